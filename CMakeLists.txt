@@ -1,0 +1,52 @@
+cmake_minimum_required(VERSION 3.25)
+
+project(handtrack
+  VERSION 0.1.0
+  DESCRIPTION "Model-based 3D tracking of hand articulations in RGB-D video"
+  LANGUAGES CXX)
+
+# Tests, examples, benchmarks and install rules default ON only when this is the
+# top-level project, so that add_subdirectory() consumers get just the library.
+set(HANDTRACK_IS_TOP_LEVEL ${PROJECT_IS_TOP_LEVEL})
+option(HANDTRACK_BUILD_TESTS "Build the GoogleTest suite" ${HANDTRACK_IS_TOP_LEVEL})
+option(HANDTRACK_BUILD_EXAMPLES "Build the example programs" ${HANDTRACK_IS_TOP_LEVEL})
+option(HANDTRACK_BUILD_BENCHMARKS "Build the benchmarks" ${HANDTRACK_IS_TOP_LEVEL})
+option(HANDTRACK_INSTALL "Generate install rules" ${HANDTRACK_IS_TOP_LEVEL})
+option(HANDTRACK_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(HANDTRACK_WERROR "Treat compiler warnings as errors" OFF)
+option(BUILD_SHARED_LIBS "Build shared libraries" OFF)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_CXX_VISIBILITY_PRESET hidden)
+set(CMAKE_VISIBILITY_INLINES_HIDDEN ON)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+list(APPEND CMAKE_MODULE_PATH ${PROJECT_SOURCE_DIR}/cmake)
+include(HandtrackWarnings)
+include(GNUInstallDirs)
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(nlohmann_json 3.9 REQUIRED)
+find_package(Threads REQUIRED)
+
+add_subdirectory(src)
+
+if(HANDTRACK_BUILD_EXAMPLES)
+  add_subdirectory(examples)
+endif()
+
+if(HANDTRACK_BUILD_TESTS OR HANDTRACK_BUILD_BENCHMARKS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+
+if(HANDTRACK_INSTALL)
+  include(HandtrackInstall)
+endif()

@@ -1,0 +1,10 @@
+// Umbrella header: includes the whole public API of libhandtrack.
+#pragma once
+
+#include <handtrack/errors.hpp>
+#include <handtrack/export.hpp>
+#include <handtrack/hand_description.hpp>
+#include <handtrack/hand_model.hpp>
+#include <handtrack/hand_pose.hpp>
+#include <handtrack/primitive.hpp>
+#include <handtrack/version.hpp>

@@ -1,0 +1,17 @@
+if(HANDTRACK_BUILD_TESTS)
+  find_package(GTest REQUIRED)
+  include(GoogleTest)
+
+  add_executable(handtrack_tests
+    test_hand_pose.cpp
+    test_hand_model.cpp
+    test_hand_description.cpp
+  )
+  target_link_libraries(handtrack_tests PRIVATE handtrack::handtrack GTest::gtest GTest::gtest_main
+    handtrack_warnings)
+  gtest_discover_tests(handtrack_tests DISCOVERY_TIMEOUT 60)
+endif()
+
+if(HANDTRACK_BUILD_BENCHMARKS)
+  add_subdirectory(bench)
+endif()
