@@ -34,4 +34,4 @@ target_include_directories(handtrack
 target_compile_features(handtrack PUBLIC cxx_std_17)
 target_link_libraries(handtrack
   PUBLIC Eigen3::Eigen
-  PRIVATE nlohmann_json::nlohmann_json Threads::Threads $<BUILD_INTERFACE:handtrack_warnings>)
+  PRIVATE $<BUILD_INTERFACE:nlohmann_json::nlohmann_json> Threads::Threads $<BUILD_INTERFACE:handtrack_warnings>)

@@ -10,6 +10,8 @@ if(HANDTRACK_BUILD_TESTS)
   target_link_libraries(handtrack_tests PRIVATE handtrack::handtrack GTest::gtest GTest::gtest_main
     handtrack_warnings)
   gtest_discover_tests(handtrack_tests DISCOVERY_TIMEOUT 60)
+
+  include(${PROJECT_SOURCE_DIR}/tests/package/PackageTest.cmake)
 endif()
 
 if(HANDTRACK_BUILD_BENCHMARKS)
