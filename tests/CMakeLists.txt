@@ -6,6 +6,7 @@ if(HANDTRACK_BUILD_TESTS)
     test_hand_pose.cpp
     test_hand_model.cpp
     test_hand_description.cpp
+    test_renderer.cpp
   )
   target_link_libraries(handtrack_tests PRIVATE handtrack::handtrack GTest::gtest GTest::gtest_main
     handtrack_warnings)

@@ -1,10 +1,14 @@
 // Umbrella header: includes the whole public API of libhandtrack.
 #pragma once
 
+#include <handtrack/camera.hpp>
 #include <handtrack/errors.hpp>
 #include <handtrack/export.hpp>
 #include <handtrack/hand_description.hpp>
 #include <handtrack/hand_model.hpp>
 #include <handtrack/hand_pose.hpp>
+#include <handtrack/objective.hpp>
+#include <handtrack/observation.hpp>
 #include <handtrack/primitive.hpp>
+#include <handtrack/renderer.hpp>
 #include <handtrack/version.hpp>

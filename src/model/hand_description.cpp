@@ -155,8 +155,9 @@ HandDescription HandDescription::defaultRight() {
                   {kDip[0], kDip[1]});
   setFingerRanges(b, Finger::kPinky, {kMcp[0], kMcp[1]}, {-0.57, 0.13}, {kPip[0], kPip[1]},
                   {kDip[0], kDip[1]});
-  // Thumb (AAOS: MCP flexion 50°, IP flexion 80° and 20° hyperextension; CMC ranges narrowed
-  // about the rest orientation above).
+  // Thumb (AAOS: MCP flexion 50°, widened to 57° here because the model's two CMC angles do
+  // not capture all of the thumb's base motion; IP flexion 80° and 20° hyperextension; CMC
+  // ranges narrowed about the rest orientation above).
   setFingerRanges(b, Finger::kThumb, {-0.35, 0.87}, {-0.35, 0.7}, {-0.17, 1.0}, {-0.35, 1.4});
   return d;
 }

@@ -1,0 +1,76 @@
+// Objective: the paper's energy E(h, O) = D(O, h, C) + λ_k · k_c(h) (Eq. 1–2) for whole
+// batches of hand hypotheses.
+//
+//   D = Σ min(|o_d − r_d|, d_M) / (Σ (o_s ∨ r_m) + ε)
+//       + λ · (1 − 2 Σ (o_s ∧ r_m) / (Σ (o_s ∧ r_m) + Σ (o_s ∨ r_m)))
+//   k_c(h) = Σ over the pairs (index, middle), (middle, ring), (ring, pinky) of −min(φ, 0),
+//            φ = abduction of the finger nearer the thumb − abduction of its neighbour
+//            (radians; negative exactly when the two cross, see hand_pose.hpp).
+//
+// When both skin sums are zero (no skin observed and nothing matched) the second term is 0:
+// the hypothesis and the observation agree on an empty hand.
+#pragma once
+
+#include <cstddef>
+#include <vector>
+
+#include <handtrack/export.hpp>
+#include <handtrack/hand_model.hpp>
+#include <handtrack/observation.hpp>
+#include <handtrack/renderer.hpp>
+
+namespace handtrack {
+
+struct HANDTRACK_EXPORT ObjectiveParams {
+  double lambda = 20.0;            ///< λ, weight of the skin term
+  double lambda_collision = 10.0;  ///< λ_k, weight of k_c
+  float d_m = 10.0F;               ///< mm, depth agreement for r_m
+  float d_M = 40.0F;               ///< mm, clamp of depth differences
+  double epsilon = 1e-6;           ///< ε of the first term's denominator
+
+  /// Throws InvalidArgument naming the first bad field (negative weights, d_m or d_M not
+  /// finite and > 0, d_m > d_M, ε not finite and > 0).
+  void validate() const;
+};
+
+/// Per-hypothesis terms, for diagnostics and tests.
+struct EnergyTerms {
+  double depth = 0.0;      ///< first term of D
+  double skin = 0.0;       ///< second term of D (including λ)
+  double collision = 0.0;  ///< λ_k · k_c
+  double total() const { return depth + skin + collision; }
+};
+
+class HANDTRACK_EXPORT Objective {
+ public:
+  /// Keeps references to `model` and `renderer`, which must outlive the Objective.
+  Objective(const HandModel& model, Renderer& renderer, const ObjectiveParams& params = {});
+
+  const ObjectiveParams& params() const { return params_; }
+  const HandModel& model() const { return model_; }
+
+  /// Sets the frame's observation tile on the renderer.
+  void setObservation(const ObservationTile& tile);
+
+  /// E for `count` poses into energies[0 .. count). Allocates only when count grows.
+  void evaluate(const HandPose* poses, std::size_t count, double* energies);
+  /// Same with the separate terms.
+  void evaluateTerms(const HandPose* poses, std::size_t count, EnergyTerms* terms);
+
+  /// E from the three sums of one hypothesis and its pose (no rendering).
+  EnergyTerms energyFromSums(const HypothesisSums& sums, const HandPose& pose) const;
+
+  /// k_c(h) of the paper (radians, ≥ 0), without λ_k.
+  static double collisionPenalty(const HandPose& pose);
+
+ private:
+  const HandModel& model_;
+  Renderer& renderer_;
+  ObjectiveParams params_;
+  bool has_observation_ = false;
+  std::vector<PrimitiveInstance> primitives_;
+  std::vector<HypothesisSums> sums_;
+  std::vector<EnergyTerms> terms_;
+};
+
+}  // namespace handtrack

@@ -1,0 +1,59 @@
+// Observation: what the tracker fits a hand hypothesis to, after the paper's Sec. 2.1: a skin
+// mask o_s and a depth map o_d (mm, 0 = no reading) of one frame, the camera that took it, and
+// the region of interest holding the hand.
+//
+// Building an Observation from raw RGB-D frames (skin detection, blob selection, depth
+// windowing) is ObservationBuilder's job; here is the data type and the per-frame resampling of
+// the ROI to the small tile every hypothesis is rendered into (makeTile).
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include <handtrack/camera.hpp>
+#include <handtrack/export.hpp>
+
+namespace handtrack {
+
+/// One frame's segmented observation at full resolution. Images are row-major,
+/// width × height of `camera`.
+struct HANDTRACK_EXPORT Observation {
+  CameraIntrinsics camera;
+  /// o_d: depth in mm; 0 (or any value <= 0, or non-finite) means no reading / not hand.
+  std::vector<float> depth;
+  /// o_s: 1 where the pixel is (hand) skin, 0 elsewhere.
+  std::vector<std::uint8_t> skin;
+  /// Region holding the hand; the tile is cut from here.
+  RegionOfInterest roi;
+
+  /// Throws InvalidArgument naming what is wrong: invalid camera, image sizes that do not
+  /// match the camera, an ROI that does not overlap the image.
+  void validate() const;
+};
+
+/// The ROI of an Observation resampled to the renderer's tile, with the matching tile camera.
+/// Rendering a hypothesis with `camera` lines up with `depth` / `skin` pixel for pixel.
+struct HANDTRACK_EXPORT ObservationTile {
+  CameraIntrinsics camera;  ///< tile camera: width × height = the tile size
+  std::vector<float> depth;          ///< mm, 0 = missing
+  std::vector<std::uint8_t> skin;    ///< 0 / 1
+
+  int width() const { return camera.width; }
+  int height() const { return camera.height; }
+
+  /// Throws InvalidArgument unless the camera is valid and both images have its size.
+  void validate() const;
+};
+
+/// Resamples observation.roi to a tile of tile_width × tile_height pixels (docs/method.md):
+///  - skin: a tile pixel is skin when at least half of the source pixels it covers are skin;
+///  - depth: the median of the *valid* source readings it covers, or 0 when fewer than half of
+///    them are valid; missing readings are never averaged into valid ones, and the median picks
+///    a depth that exists at a depth edge instead of inventing one between the surfaces.
+/// Source pixels outside the image count as missing and not skin. A tile pixel smaller than a
+/// source pixel takes the source pixel under its centre.
+/// Throws InvalidArgument for a tile size < 1 or an invalid observation.
+HANDTRACK_EXPORT ObservationTile makeTile(const Observation& observation, int tile_width,
+                                          int tile_height);
+
+}  // namespace handtrack

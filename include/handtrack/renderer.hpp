@@ -1,0 +1,96 @@
+// Renderer: the backend interface that renders batches of hand hypotheses and compares them
+// with the observation, the hot loop of the tracker (paper Sec. 2.3 and 2.5).
+//
+// Usage per frame: setObservation() once with the frame's ObservationTile, then score() each
+// PSO generation. Only three sums per hypothesis come back (Eq. 2): pixel work and reductions
+// stay inside the backend. renderDepth() renders the depth map of one hypothesis with any
+// camera, for tests, overlays and synthetic data.
+//
+// Backends are created by createRenderer(): "cpu" (multi-threaded analytic ray casting of the
+// quadrics, always built), "auto" (the best one available, see RendererOptions::backend).
+// A Renderer is move-only in spirit (held through unique_ptr), owns threads and buffers, and
+// must not be used from two threads at once.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <memory>
+#include <string>
+
+#include <handtrack/camera.hpp>
+#include <handtrack/export.hpp>
+#include <handtrack/observation.hpp>
+#include <handtrack/primitive.hpp>
+
+namespace handtrack {
+
+/// Per-hypothesis sums of Eq. 2 over the tile.
+struct HypothesisSums {
+  /// Σ min(|o_d − r_d|, d_M) over all tile pixels (r_d = 0 where the hypothesis shows nothing,
+  /// o_d = 0 where there is no reading), mm.
+  double depth_difference = 0.0;
+  /// Σ (o_s ∧ r_m) and Σ (o_s ∨ r_m), pixel counts; r_m(p) = 1 where the hypothesis covers p
+  /// and either o_d(p) = 0 or |o_d(p) − r_d(p)| < d_m.
+  std::int64_t skin_and_match = 0;
+  std::int64_t skin_or_match = 0;
+};
+
+/// The pixel-wise compare thresholds of Eq. 2 (mm).
+struct CompareThresholds {
+  float d_m = 10.0F;  ///< depth agreement for r_m
+  float d_M = 40.0F;  ///< clamp of the depth difference
+};
+
+struct HANDTRACK_EXPORT RendererOptions {
+  /// "cpu", "auto" ("gl" once that backend exists). "auto" picks the GL backend on a hardware
+  /// GPU and the CPU backend otherwise; see Renderer::info() for what was chosen and why.
+  std::string backend = "auto";
+  /// Worker threads of the CPU backend; 0 = the hardware's concurrency.
+  int threads = 0;
+  /// Instruction set of the CPU backend's pixel kernels: "auto" (the widest this CPU runs),
+  /// "avx512", "avx2" or "sse2". Naming one this CPU lacks is an error.
+  std::string cpu_isa = "auto";
+
+  /// Throws InvalidArgument naming the bad option.
+  void validate() const;
+};
+
+class HANDTRACK_EXPORT Renderer {
+ public:
+  virtual ~Renderer();
+  Renderer(const Renderer&) = delete;
+  Renderer& operator=(const Renderer&) = delete;
+
+  /// Backend name ("cpu", ...).
+  virtual std::string name() const = 0;
+  /// Human-readable description: backend, threads / device, instruction set, why chosen.
+  virtual std::string info() const = 0;
+
+  /// Sets the frame's observation tile and compare thresholds; the tile is copied. Throws
+  /// InvalidArgument for an invalid tile or thresholds (d_m, d_M must be finite and > 0).
+  virtual void setObservation(const ObservationTile& tile, const CompareThresholds& thresholds) = 0;
+
+  /// Renders `count` hypotheses of `primitives_per_hypothesis` consecutive instances each (the
+  /// layout HandModel::forwardKinematics writes) with the tile camera and writes their sums to
+  /// out[0 .. count). Throws InvalidArgument if no observation has been set.
+  virtual void score(const PrimitiveInstance* primitives, std::size_t primitives_per_hypothesis,
+                     std::size_t count, HypothesisSums* out) = 0;
+
+  /// Depth (mm, 0 = no surface; nearest surface wins) of `count` instances seen by `camera`,
+  /// written row-major to depth_out[0 .. width × height).
+  virtual void renderDepth(const CameraIntrinsics& camera, const PrimitiveInstance* primitives,
+                           std::size_t count, float* depth_out) = 0;
+
+ protected:
+  Renderer() = default;
+};
+
+/// Creates a renderer ("cpu", "auto", or "reference": a deliberately naive scalar backend
+/// without culling, for tests and benchmark ratios); throws InvalidArgument for unknown names or bad options, RuntimeError
+/// when a named backend is not available here (with the reason).
+HANDTRACK_EXPORT std::unique_ptr<Renderer> createRenderer(const RendererOptions& options = {});
+
+/// Backends compiled into this build ("cpu", ...).
+HANDTRACK_EXPORT std::string availableRenderers();
+
+}  // namespace handtrack

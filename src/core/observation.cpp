@@ -1,0 +1,109 @@
+#include <handtrack/errors.hpp>
+#include <handtrack/observation.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+namespace handtrack {
+
+void Observation::validate() const {
+  camera.validate();
+  const std::size_t n = static_cast<std::size_t>(camera.width) * static_cast<std::size_t>(camera.height);
+  if (depth.size() != n) {
+    std::ostringstream msg;
+    msg << "Observation: depth has " << depth.size() << " pixels, the camera's "
+        << camera.width << "x" << camera.height << " image needs " << n;
+    throw InvalidArgument(msg.str());
+  }
+  if (skin.size() != n) {
+    std::ostringstream msg;
+    msg << "Observation: skin has " << skin.size() << " pixels, the camera's " << camera.width
+        << "x" << camera.height << " image needs " << n;
+    throw InvalidArgument(msg.str());
+  }
+  if (roi.width <= 0 || roi.height <= 0 || roi.x >= camera.width || roi.y >= camera.height ||
+      roi.x + roi.width <= 0 || roi.y + roi.height <= 0) {
+    std::ostringstream msg;
+    msg << "Observation: roi (x " << roi.x << ", y " << roi.y << ", " << roi.width << "x"
+        << roi.height << ") does not overlap the " << camera.width << "x" << camera.height
+        << " image";
+    throw InvalidArgument(msg.str());
+  }
+}
+
+void ObservationTile::validate() const {
+  camera.validate();
+  const std::size_t n = static_cast<std::size_t>(camera.width) * static_cast<std::size_t>(camera.height);
+  if (depth.size() != n || skin.size() != n) {
+    std::ostringstream msg;
+    msg << "ObservationTile: depth has " << depth.size() << " and skin " << skin.size()
+        << " pixels, the " << camera.width << "x" << camera.height << " tile needs " << n;
+    throw InvalidArgument(msg.str());
+  }
+}
+
+namespace {
+
+// Source pixel indices whose centres lie in [start, end): the footprint of one tile pixel
+// along one axis. Empty footprints (tile pixels smaller than source pixels) fall back to the
+// source pixel under the tile pixel's centre.
+void footprint(double start, double end, int& first, int& last) {
+  first = static_cast<int>(std::ceil(start));
+  last = static_cast<int>(std::ceil(end)) - 1;
+  if (last < first) first = last = static_cast<int>(std::floor(0.5 * (start + end) + 0.5));
+}
+
+}  // namespace
+
+ObservationTile makeTile(const Observation& obs, int tile_width, int tile_height) {
+  if (tile_width < 1 || tile_height < 1) {
+    std::ostringstream msg;
+    msg << "makeTile: tile size must be at least 1x1, got " << tile_width << "x" << tile_height;
+    throw InvalidArgument(msg.str());
+  }
+  obs.validate();
+  ObservationTile tile;
+  tile.camera = obs.camera.tileCamera(obs.roi, tile_width, tile_height);
+  const std::size_t n = static_cast<std::size_t>(tile_width) * static_cast<std::size_t>(tile_height);
+  tile.depth.assign(n, 0.0F);
+  tile.skin.assign(n, 0);
+
+  const double sx = static_cast<double>(obs.roi.width) / tile_width;
+  const double sy = static_cast<double>(obs.roi.height) / tile_height;
+  const int w = obs.camera.width;
+  const int h = obs.camera.height;
+  std::vector<float> valid;
+  for (int ty = 0; ty < tile_height; ++ty) {
+    int y0 = 0, y1 = 0;
+    footprint(obs.roi.y - 0.5 + ty * sy, obs.roi.y - 0.5 + (ty + 1) * sy, y0, y1);
+    for (int tx = 0; tx < tile_width; ++tx) {
+      int x0 = 0, x1 = 0;
+      footprint(obs.roi.x - 0.5 + tx * sx, obs.roi.x - 0.5 + (tx + 1) * sx, x0, x1);
+      const int total = (x1 - x0 + 1) * (y1 - y0 + 1);
+      int skin = 0;
+      valid.clear();
+      for (int y = std::max(y0, 0); y <= std::min(y1, h - 1); ++y) {
+        const std::size_t row = static_cast<std::size_t>(y) * static_cast<std::size_t>(w);
+        for (int x = std::max(x0, 0); x <= std::min(x1, w - 1); ++x) {
+          const std::size_t i = row + static_cast<std::size_t>(x);
+          skin += obs.skin[i] != 0 ? 1 : 0;
+          const float d = obs.depth[i];
+          if (std::isfinite(d) && d > 0.0F) valid.push_back(d);
+        }
+      }
+      const std::size_t t = static_cast<std::size_t>(ty) * static_cast<std::size_t>(tile_width) +
+                            static_cast<std::size_t>(tx);
+      tile.skin[t] = 2 * skin >= total ? 1 : 0;
+      if (2 * static_cast<int>(valid.size()) >= total && !valid.empty()) {
+        // Lower median: always one of the readings.
+        const auto mid = valid.begin() + static_cast<std::ptrdiff_t>((valid.size() - 1) / 2);
+        std::nth_element(valid.begin(), mid, valid.end());
+        tile.depth[t] = *mid;
+      }
+    }
+  }
+  return tile;
+}
+
+}  // namespace handtrack

@@ -1,0 +1,189 @@
+#include "render/cpu/cpu_renderer.hpp"
+
+#include <handtrack/errors.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+#include <thread>
+#include <vector>
+
+#include "render/cpu/kernel.hpp"
+#include "render/cpu/thread_pool.hpp"
+#include "render/observation_layout.hpp"
+#include "render/prepare.hpp"
+
+namespace handtrack::cpu {
+
+namespace {
+
+// Padding per row: the widest vector, so a vector starting at any pixel of a row stays in it.
+constexpr int kPad = 16;
+constexpr int kBandRows = 16;  // rows per task of renderDepth
+
+bool cpuHas(const char* isa) {
+#if defined(__GNUC__) && (defined(__x86_64__) || defined(__i386__))
+  __builtin_cpu_init();
+  if (std::string(isa) == "avx512") {
+    return __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq") &&
+           __builtin_cpu_supports("avx512bw") && __builtin_cpu_supports("avx512vl");
+  }
+  if (std::string(isa) == "avx2") {
+    return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
+  }
+  return std::string(isa) == "sse2";
+#else
+  return false;
+#endif
+}
+
+const KernelTable* tableFor(const std::string& isa) {
+  if (isa == "avx512") return &avx512::kTable;
+  if (isa == "avx2") return &avx2::kTable;
+  if (isa == "sse2") return &sse2::kTable;
+  return nullptr;
+}
+
+const KernelTable* chooseKernel(const std::string& wanted) {
+  if (wanted == "auto") {
+    for (const char* isa : {"avx512", "avx2", "sse2"}) {
+      if (cpuHas(isa)) return tableFor(isa);
+    }
+    throw RuntimeError("CPU renderer: this CPU runs none of the kernels built (avx512, avx2, sse2)");
+  }
+  const KernelTable* t = tableFor(wanted);
+  if (t == nullptr) {
+    throw InvalidArgument("RendererOptions::cpu_isa must be auto, avx512, avx2 or sse2, got '" +
+                          wanted + "'");
+  }
+  if (!cpuHas(wanted.c_str())) {
+    throw RuntimeError("CPU renderer: cpu_isa '" + wanted + "' was asked for but this CPU lacks it (it runs: " +
+                       supportedIsas() + "); use cpu_isa = auto");
+  }
+  return t;
+}
+
+class CpuRenderer final : public Renderer {
+ public:
+  CpuRenderer(const KernelTable* kernel, int threads) : kernel_(kernel), pool_(threads) {
+    scratch_.resize(static_cast<std::size_t>(pool_.threads()));
+  }
+
+  std::string name() const override { return "cpu"; }
+
+  std::string info() const override {
+    std::ostringstream s;
+    s << "cpu: analytic ray casting, " << pool_.threads() << " thread(s), " << kernel_->name
+      << " kernels (" << kernel_->lanes << " lanes)";
+    return s.str();
+  }
+
+  void setObservation(const ObservationTile& tile, const CompareThresholds& thresholds) override {
+    obs_.assign(tile, thresholds, kPad);
+  }
+
+  void score(const PrimitiveInstance* prims, std::size_t per_hypothesis, std::size_t count,
+             HypothesisSums* out) override {
+    if (!obs_.set) {
+      throw InvalidArgument("Renderer::score: no observation set; call setObservation() first");
+    }
+    if (count == 0) return;
+    if (prims == nullptr || out == nullptr) {
+      throw InvalidArgument("Renderer::score: primitives or out is null for count " +
+                            std::to_string(count));
+    }
+    const std::size_t zsize = static_cast<std::size_t>(obs_.stride) *
+                              static_cast<std::size_t>(obs_.camera.height);
+    const cpu::KernelObservation view = obs_.view();
+    const PixelRect tile{0, 0, obs_.camera.width - 1, obs_.camera.height - 1};
+    pool_.parallelFor(count, [&](std::size_t h, int worker) {
+      Scratch& s = scratch_[static_cast<std::size_t>(worker)];
+      if (s.zbuf.size() < zsize) s.zbuf.resize(zsize);
+      if (s.prims.size() < per_hypothesis) s.prims.resize(per_hypothesis);
+      // Prepare, cull, and find the union rectangle of what this hypothesis can cover.
+      PixelRect u{tile.x1 + 1, tile.y1 + 1, -1, -1};
+      int n = 0;
+      for (std::size_t i = 0; i < per_hypothesis; ++i) {
+        PreparedPrimitive& p = s.prims[static_cast<std::size_t>(n)];
+        render::validateInstance(prims[h * per_hypothesis + i], h * per_hypothesis + i);
+        render::preparePrimitive(prims[h * per_hypothesis + i], obs_.camera, &p);
+        if (p.rect.x1 < p.rect.x0 || p.rect.y1 < p.rect.y0) continue;
+        u.x0 = std::min(u.x0, p.rect.x0);
+        u.y0 = std::min(u.y0, p.rect.y0);
+        u.x1 = std::max(u.x1, p.rect.x1);
+        u.y1 = std::max(u.y1, p.rect.y1);
+        ++n;
+      }
+      CompareSums sums{0.0, 0, 0};
+      if (n > 0) {
+        kernel_->clear(s.zbuf.data(), obs_.stride, u);
+        kernel_->rasterize(s.prims.data(), n, s.zbuf.data(), obs_.stride, u);
+        kernel_->compare(s.zbuf.data(), view, u, &sums);
+      }
+      out[h].depth_difference = obs_.base_depth + sums.depth_delta;
+      out[h].skin_and_match = sums.and_count;
+      out[h].skin_or_match = obs_.base_skin + sums.or_extra;
+    });
+  }
+
+  void renderDepth(const CameraIntrinsics& camera, const PrimitiveInstance* prims,
+                   std::size_t count, float* depth_out) override {
+    camera.validate();
+    if (depth_out == nullptr) throw InvalidArgument("Renderer::renderDepth: depth_out is null");
+    if (count > 0 && prims == nullptr) {
+      throw InvalidArgument("Renderer::renderDepth: primitives is null for count " +
+                            std::to_string(count));
+    }
+    for (std::size_t i = 0; i < count; ++i) render::validateInstance(prims[i], i);
+    const int w = camera.width, h = camera.height, stride = w + kPad;
+    prepared_.resize(count);
+    for (std::size_t i = 0; i < count; ++i) render::preparePrimitive(prims[i], camera, &prepared_[i]);
+    depth_.resize(static_cast<std::size_t>(stride) * static_cast<std::size_t>(h));
+    const std::size_t bands = static_cast<std::size_t>((h + kBandRows - 1) / kBandRows);
+    pool_.parallelFor(bands, [&](std::size_t b, int) {
+      const PixelRect band{0, static_cast<int>(b) * kBandRows, w - 1,
+                           std::min(h, static_cast<int>(b + 1) * kBandRows) - 1};
+      kernel_->clear(depth_.data(), stride, band);
+      kernel_->rasterize(prepared_.data(), static_cast<int>(count), depth_.data(), stride, band);
+      for (int y = band.y0; y <= band.y1; ++y) {
+        for (int x = 0; x < w; ++x) {
+          const float z = depth_[static_cast<std::size_t>(y) * static_cast<std::size_t>(stride) + static_cast<std::size_t>(x)];
+          depth_out[static_cast<std::size_t>(y) * static_cast<std::size_t>(w) + static_cast<std::size_t>(x)] =
+              std::isfinite(z) ? z : 0.0F;
+        }
+      }
+    });
+  }
+
+ private:
+  struct Scratch {
+    std::vector<float> zbuf;
+    std::vector<PreparedPrimitive> prims;
+  };
+
+  const KernelTable* kernel_;
+  ThreadPool pool_;
+  render::PaddedObservation obs_;
+  std::vector<Scratch> scratch_;
+  std::vector<PreparedPrimitive> prepared_;
+  std::vector<float> depth_;
+};
+
+}  // namespace
+
+std::string supportedIsas() {
+  std::string s;
+  for (const char* isa : {"avx512", "avx2", "sse2"}) {
+    if (cpuHas(isa)) s += (s.empty() ? "" : ", ") + std::string(isa);
+  }
+  return s;
+}
+
+std::unique_ptr<Renderer> createCpuRenderer(const RendererOptions& options) {
+  const KernelTable* kernel = chooseKernel(options.cpu_isa);
+  int threads = options.threads;
+  if (threads == 0) threads = static_cast<int>(std::max(1U, std::thread::hardware_concurrency()));
+  return std::make_unique<CpuRenderer>(kernel, threads);
+}
+
+}  // namespace handtrack::cpu

@@ -1,0 +1,74 @@
+// Internal interface between the CPU renderer and its per-instruction-set pixel kernels.
+//
+// Plain data only: the kernels are compiled several times with different target flags
+// (kernel_sse2.cpp, kernel_avx2.cpp, kernel_avx512.cpp), so nothing here may instantiate a
+// template or inline function that another translation unit also emits (it could be linked
+// with the wrong instruction set).
+#pragma once
+
+#include <cstdint>
+
+namespace handtrack::cpu {
+
+/// An inclusive pixel rectangle; empty when x1 < x0 or y1 < y0.
+struct PixelRect {
+  int x0, y0, x1, y1;
+};
+
+/// One primitive ready for ray casting with one camera. For pixel centre (u, v) the ray is
+/// X = z·d(u, v), d = ((u − cx)/fx, (v − cy)/fy, 1); in the primitive's scaled local frame the
+/// ray point is y = q + δ·w with δ = z − z0, where w and q are linear in the pixel offset
+/// (i, j) = (u − ox, v − oy) from an origin pixel near the primitive (which keeps the terms
+/// small and the float arithmetic accurate):
+///   w = (w0 + j·wv) + i·wu,   q = (q0 + j·qv) + i·qu   (evaluated in exactly this order).
+/// Ellipsoid: |y| = 1. Cylinder: y_x² + y_y² = (1 + k·y_z)², 0 ≤ y_z ≤ len, caps y_z = 0
+/// (radius 1) and y_z = len (radius² taper2).
+struct PreparedPrimitive {
+  std::int32_t type;  // 0 ellipsoid, 1 cylinder
+  PixelRect rect;     // conservative screen rectangle, clipped to the image
+  std::int32_t ox, oy;  // origin pixel of the linear forms
+  float z0;
+  float w0[3], wu[3], wv[3];
+  float q0[3], qu[3], qv[3];
+  float k, len, taper2;
+};
+
+/// The observation tile laid out for the kernels: rows of `stride` floats (padded by at least
+/// one vector), zeros in the padding.
+struct KernelObservation {
+  const float* depth;  // o_d, mm, 0 = missing
+  const float* skin;   // o_s as 0.0 / 1.0
+  int width, height, stride;
+  float d_m, d_M;
+};
+
+struct CompareSums {
+  double depth_delta;  // Σ over covered pixels of min(|o_d − r_d|, d_M) − min(o_d, d_M)
+  std::int64_t and_count;
+  std::int64_t or_extra;  // pixels with r_m = 1 and o_s = 0
+};
+
+struct KernelTable {
+  const char* name;
+  int lanes;
+  /// zbuf[y·stride + x] = +inf for (x, y) in rect.
+  void (*clear)(float* zbuf, int stride, PixelRect rect);
+  /// Nearest positive depth of every primitive into zbuf (min), within rect ∩ clip.
+  void (*rasterize)(const PreparedPrimitive* prims, int count, float* zbuf, int stride,
+                    PixelRect clip);
+  /// Eq. 2 compare of zbuf against the observation over rect.
+  void (*compare)(const float* zbuf, const KernelObservation& obs, PixelRect rect,
+                  CompareSums* out);
+};
+
+namespace sse2 {
+extern const KernelTable kTable;
+}
+namespace avx2 {
+extern const KernelTable kTable;
+}
+namespace avx512 {
+extern const KernelTable kTable;
+}
+
+}  // namespace handtrack::cpu

@@ -1,0 +1,22 @@
+// Turning posed primitive instances into ray-casting coefficients for one camera: the common
+// front end of the CPU and reference backends.
+#pragma once
+
+#include <handtrack/camera.hpp>
+#include <handtrack/primitive.hpp>
+
+#include "render/cpu/kernel.hpp"
+
+namespace handtrack::render {
+
+/// Fills `out` for `instance` seen by `camera`; out->rect is the exact screen rectangle of the
+/// primitive's silhouette (expanded by 1e-3 px against rounding) clipped to the image, empty
+/// when the primitive is outside the view or entirely behind the camera. Throws
+/// InvalidArgument for an instance with non-finite or non-positive dimensions.
+void preparePrimitive(const PrimitiveInstance& instance, const CameraIntrinsics& camera,
+                      cpu::PreparedPrimitive* out);
+
+/// Validates one instance (type, finite transform, positive dimensions, taper > 0).
+void validateInstance(const PrimitiveInstance& instance, std::size_t index);
+
+}  // namespace handtrack::render

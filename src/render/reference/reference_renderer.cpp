@@ -1,0 +1,151 @@
+// The deliberately naive reference backend: one pixel at a time, every primitive at every pixel,
+// no culling, no SIMD, sums accumulated in double. Its per-pixel depth arithmetic repeats the
+// kernels' operation for operation (kernel_impl.inl), so masks agree exactly with the CPU
+// backend; what it does not share is everything that makes the CPU backend fast (culling
+// rectangles, union rectangles, lanes, threads), which is what the comparison tests.
+#include <handtrack/errors.hpp>
+
+#include <cmath>
+#include <limits>
+#include <vector>
+
+#include "render/cpu/cpu_renderer.hpp"
+#include "render/observation_layout.hpp"
+#include "render/prepare.hpp"
+
+namespace handtrack::reference {
+
+namespace {
+
+using cpu::PreparedPrimitive;
+
+// Nearest positive depth of one primitive at pixel (x, y), +inf if none.
+float hitDepth(const PreparedPrimitive& p, int x, int y) {
+  const float inf = std::numeric_limits<float>::infinity();
+  const float fv = static_cast<float>(y - p.oy);
+  const float fu = static_cast<float>(x - p.ox);
+  const float wx = (p.w0[0] + fv * p.wv[0]) + fu * p.wu[0];
+  const float wy = (p.w0[1] + fv * p.wv[1]) + fu * p.wu[1];
+  const float wz = (p.w0[2] + fv * p.wv[2]) + fu * p.wu[2];
+  const float qx = (p.q0[0] + fv * p.qv[0]) + fu * p.qu[0];
+  const float qy = (p.q0[1] + fv * p.qv[1]) + fu * p.qu[1];
+  const float qz = (p.q0[2] + fv * p.qv[2]) + fu * p.qu[2];
+  float best = inf;
+  if (p.type == 0) {
+    const float a = (wx * wx + wy * wy) + wz * wz;
+    const float b = (qx * wx + qy * wy) + qz * wz;
+    const float c = ((qx * qx + qy * qy) + qz * qz) - 1.0F;
+    const float disc = b * b - a * c;
+    if (!(disc >= 0.0F)) return inf;
+    const float z = p.z0 + (-b - std::sqrt(disc)) / a;
+    return z > 0.0F ? z : inf;
+  }
+  const float g = 1.0F + p.k * qz, h = p.k * wz;
+  const float a = (wx * wx + wy * wy) - h * h;
+  const float b = (qx * wx + qy * wy) - g * h;
+  const float c = (qx * qx + qy * qy) - g * g;
+  const float disc = b * b - a * c;
+  if (disc >= 0.0F) {
+    const float s = std::sqrt(disc);
+    const float m = -b - std::copysign(s, b);
+    const float r1 = m / a, r2 = c / m;
+    const float z1 = qz + r1 * wz, z2 = qz + r2 * wz;
+    if (z1 >= 0.0F && z1 <= p.len && r1 < best) best = r1;
+    if (z2 >= 0.0F && z2 <= p.len && r2 < best) best = r2;
+  }
+  const float r3 = -qz / wz;
+  const float x3 = qx + r3 * wx, y3 = qy + r3 * wy;
+  if ((x3 * x3 + y3 * y3) <= 1.0F && r3 < best) best = r3;
+  const float r4 = (p.len - qz) / wz;
+  const float x4 = qx + r4 * wx, y4 = qy + r4 * wy;
+  if ((x4 * x4 + y4 * y4) <= p.taper2 && r4 < best) best = r4;
+  if (!(best < inf)) return inf;
+  const float z = p.z0 + best;
+  return z > 0.0F ? z : inf;
+}
+
+float nearest(const std::vector<PreparedPrimitive>& prims, int x, int y) {
+  float z = std::numeric_limits<float>::infinity();
+  for (const auto& p : prims) {
+    const float d = hitDepth(p, x, y);
+    if (d < z) z = d;
+  }
+  return z;
+}
+
+class ReferenceRenderer final : public Renderer {
+ public:
+  std::string name() const override { return "reference"; }
+  std::string info() const override {
+    return "reference: naive scalar ray casting, every pixel against every primitive, 1 thread";
+  }
+
+  void setObservation(const ObservationTile& tile, const CompareThresholds& thresholds) override {
+    obs_.assign(tile, thresholds, 0);
+  }
+
+  void score(const PrimitiveInstance* prims, std::size_t per_hypothesis, std::size_t count,
+             HypothesisSums* out) override {
+    if (!obs_.set) {
+      throw InvalidArgument("Renderer::score: no observation set; call setObservation() first");
+    }
+    const int w = obs_.camera.width, h = obs_.camera.height;
+    const float dm = obs_.thresholds.d_m, dM = obs_.thresholds.d_M;
+    for (std::size_t n = 0; n < count; ++n) {
+      prepare(prims + n * per_hypothesis, per_hypothesis, obs_.camera);
+      double depth = 0.0;
+      std::int64_t both = 0, either = 0;
+      for (int y = 0; y < h; ++y) {
+        for (int x = 0; x < w; ++x) {
+          const std::size_t i = static_cast<std::size_t>(y) * static_cast<std::size_t>(w) + static_cast<std::size_t>(x);
+          const float od = obs_.depth[i];
+          const bool os = obs_.skin[i] > 0.0F;
+          const float z = nearest(prepared_, x, y);
+          const bool covered = z < std::numeric_limits<float>::infinity();
+          const float rd = covered ? z : 0.0F;
+          const float diff = std::fabs(od - rd);
+          depth += static_cast<double>(diff < dM ? diff : dM);
+          const bool match = covered && (od == 0.0F || diff < dm);
+          both += (os && match) ? 1 : 0;
+          either += (os || match) ? 1 : 0;
+        }
+      }
+      out[n].depth_difference = depth;
+      out[n].skin_and_match = both;
+      out[n].skin_or_match = either;
+    }
+  }
+
+  void renderDepth(const CameraIntrinsics& camera, const PrimitiveInstance* prims,
+                   std::size_t count, float* depth_out) override {
+    camera.validate();
+    prepare(prims, count, camera);
+    for (int y = 0; y < camera.height; ++y) {
+      for (int x = 0; x < camera.width; ++x) {
+        const float z = nearest(prepared_, x, y);
+        depth_out[static_cast<std::size_t>(y) * static_cast<std::size_t>(camera.width) + static_cast<std::size_t>(x)] =
+            z < std::numeric_limits<float>::infinity() ? z : 0.0F;
+      }
+    }
+  }
+
+ private:
+  void prepare(const PrimitiveInstance* prims, std::size_t count, const CameraIntrinsics& cam) {
+    prepared_.resize(count);
+    for (std::size_t i = 0; i < count; ++i) {
+      render::validateInstance(prims[i], i);
+      render::preparePrimitive(prims[i], cam, &prepared_[i]);
+    }
+  }
+
+  render::PaddedObservation obs_;
+  std::vector<PreparedPrimitive> prepared_;
+};
+
+}  // namespace
+
+std::unique_ptr<Renderer> createReferenceRenderer(const RendererOptions&) {
+  return std::make_unique<ReferenceRenderer>();
+}
+
+}  // namespace handtrack::reference

@@ -1,0 +1,229 @@
+// handtrack_bench: how many tracker frames of P particles × G generations the renderer scores
+// per second. Each frame has its own ground-truth pose (seeded random articulation and
+// orientation); its observation tile is rendered exactly from that pose; each generation scores
+// P seeded perturbations of it, as a PSO generation near convergence would.
+//
+// Prints a table (one row per variant) and, last, one line of JSON with the figures of the
+// main variant. The deliberately naive reference backend is timed in the same run on a few
+// generations so the speed-up is a ratio measured on the same machine at the same moment.
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <iostream>
+#include <random>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
+#include <handtrack/handtrack.hpp>
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+using namespace handtrack;
+
+CameraIntrinsics vga() {
+  CameraIntrinsics c;
+  c.fx = c.fy = 575.8;
+  c.cx = 319.5;
+  c.cy = 239.5;
+  c.width = 640;
+  c.height = 480;
+  return c;
+}
+
+struct Frame {
+  ObservationTile tile;
+  std::vector<HandPose> hypotheses;  // G × P
+};
+
+RegionOfInterest roiAround(const HandModel& model, const HandPose& pose, const CameraIntrinsics& cam) {
+  double u0 = 1e9, u1 = -1e9, v0 = 1e9, v1 = -1e9;
+  for (const auto& k : model.keypoints(pose)) {
+    const Eigen::Vector2d uv = cam.project(k.cast<double>());
+    u0 = std::min(u0, uv.x());
+    u1 = std::max(u1, uv.x());
+    v0 = std::min(v0, uv.y());
+    v1 = std::max(v1, uv.y());
+  }
+  const double side = std::max(u1 - u0, v1 - v0) + 40.0;
+  return {static_cast<int>(0.5 * (u0 + u1 - side)), static_cast<int>(0.5 * (v0 + v1 - side)),
+          static_cast<int>(side), static_cast<int>(side)};
+}
+
+std::vector<Frame> makeFrames(const HandModel& model, Renderer& renderer, int frames, int tile,
+                              int particles, int generations, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> g(0.0, 1.0);
+  std::vector<Frame> out;
+  for (int f = 0; f < frames; ++f) {
+    HandPose gt = model.defaultPose();
+    for (int i = HandPose::kFirstFingerAngle; i < HandPose::kNumParameters; ++i) {
+      gt[i] = std::uniform_real_distribution<double>(model.bounds().lower[i], model.bounds().upper[i])(rng);
+    }
+    // Mostly palm-on views (as in tracking), with random tilt.
+    const Eigen::Quaterniond q = Eigen::Quaterniond::Identity() *
+                                 Eigen::Quaterniond(Eigen::AngleAxisd(0.6 * g(rng), Eigen::Vector3d::UnitX())) *
+                                 Eigen::Quaterniond(Eigen::AngleAxisd(0.6 * g(rng), Eigen::Vector3d::UnitY())) *
+                                 Eigen::Quaterniond(Eigen::AngleAxisd(0.6 * g(rng), Eigen::Vector3d::UnitZ()));
+    gt.setOrientation(q);
+    gt.setPosition(Eigen::Vector3d(30 * g(rng), 30 * g(rng), 500 + 50 * g(rng)));
+    Frame fr;
+    fr.tile.camera = vga().tileCamera(roiAround(model, gt, vga()), tile, tile);
+    fr.tile.depth.resize(static_cast<std::size_t>(tile * tile));
+    const auto prims = model.primitives(gt);
+    renderer.renderDepth(fr.tile.camera, prims.data(), prims.size(), fr.tile.depth.data());
+    fr.tile.skin.resize(fr.tile.depth.size());
+    for (std::size_t i = 0; i < fr.tile.depth.size(); ++i) fr.tile.skin[i] = fr.tile.depth[i] > 0 ? 1 : 0;
+    for (int h = 0; h < particles * generations; ++h) {
+      HandPose p = gt;
+      for (int i = 0; i < 3; ++i) p[i] += 10.0 * g(rng);
+      for (int i = 3; i < 7; ++i) p[i] += 0.1 * g(rng);
+      for (int i = 7; i < HandPose::kNumParameters; ++i) p[i] += 0.1 * g(rng);
+      fr.hypotheses.push_back(model.clamp(p));
+    }
+    out.push_back(std::move(fr));
+  }
+  return out;
+}
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  return n % 2 == 1 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+double percentile(std::vector<double> v, double p) {
+  std::sort(v.begin(), v.end());
+  const double idx = p * static_cast<double>(v.size() - 1);
+  const auto lo = static_cast<std::size_t>(idx);
+  const std::size_t hi = std::min(lo + 1, v.size() - 1);
+  return v[lo] + (idx - static_cast<double>(lo)) * (v[hi] - v[lo]);
+}
+
+struct Result {
+  std::string variant;
+  double ms_per_generation;  // median
+  double fps;                // median frames per second
+  double p10_ms_frame, p90_ms_frame;
+  std::size_t frames;
+};
+
+// Times whole frames: set the observation, then G evaluations of P poses each.
+Result timeFrames(const std::string& variant, const HandModel& model, Renderer& renderer,
+                  const std::vector<Frame>& frames, int particles, int generations, int repeats) {
+  Objective objective(model, renderer);
+  std::vector<double> energies(static_cast<std::size_t>(particles));
+  std::vector<double> frame_ms;
+  for (int rep = 0; rep < repeats; ++rep) {
+    for (const Frame& f : frames) {
+      const auto t0 = Clock::now();
+      objective.setObservation(f.tile);
+      for (int g = 0; g < generations; ++g) {
+        objective.evaluate(f.hypotheses.data() + static_cast<std::size_t>(g * particles),
+                           static_cast<std::size_t>(particles), energies.data());
+      }
+      frame_ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
+    }
+  }
+  const double med = median(frame_ms);
+  return {variant, med / generations, 1000.0 / med, percentile(frame_ms, 0.1),
+          percentile(frame_ms, 0.9), frame_ms.size()};
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"Benchmark the renderer + objective on tracker-sized batches"};
+  std::string backend = "cpu";
+  std::string isa = "auto";
+  int tile = 64, particles = 64, generations = 25, threads = 0, frames = 20, repeats = 3;
+  int reference_generations = 2;
+  unsigned seed = 1;
+  bool compare_isas = true;
+  app.add_option("--backend", backend, "Renderer backend: cpu, auto, reference")->capture_default_str();
+  app.add_option("--cpu-isa", isa, "CPU kernels: auto, avx512, avx2, sse2")->capture_default_str();
+  app.add_option("--tile", tile, "Tile size (pixels per side)")->check(CLI::Range(8, 1024))->capture_default_str();
+  app.add_option("--particles", particles, "Particles (hypotheses per generation)")->check(CLI::Range(1, 4096))->capture_default_str();
+  app.add_option("--generations", generations, "Generations per frame")->check(CLI::Range(1, 1000))->capture_default_str();
+  app.add_option("--threads", threads, "Renderer threads (0 = all cores)")->check(CLI::Range(0, 1024))->capture_default_str();
+  app.add_option("--frames", frames, "Distinct frames (ground-truth poses)")->check(CLI::Range(1, 100000))->capture_default_str();
+  app.add_option("--repeats", repeats, "Passes over the frames")->check(CLI::Range(1, 1000))->capture_default_str();
+  app.add_option("--reference-generations", reference_generations,
+                 "Generations of one frame to time the naive reference on (0 = skip)")
+      ->check(CLI::Range(0, 1000))->capture_default_str();
+  app.add_option("--seed", seed, "Seed of the poses")->capture_default_str();
+  app.add_flag("!--no-isa-comparison", compare_isas, "Do not also time the narrower instruction sets");
+  CLI11_PARSE(app, argc, argv);
+
+  try {
+    const HandModel model;
+    RendererOptions opts;
+    opts.backend = backend;
+    opts.cpu_isa = isa;
+    opts.threads = threads;
+    auto renderer = createRenderer(opts);
+    std::cerr << "renderer: " << renderer->info() << "\n";
+    const auto data = makeFrames(model, *renderer, frames, tile, particles, generations, seed);
+
+    std::vector<Result> results;
+    results.push_back(timeFrames(renderer->info(), model, *renderer, data, particles, generations, repeats));
+    if (compare_isas && renderer->name() == "cpu" && isa == "auto") {
+      for (const char* other : {"avx2", "sse2"}) {
+        RendererOptions o = opts;
+        o.cpu_isa = other;
+        try {
+          auto r = createRenderer(o);
+          if (r->info() == renderer->info()) continue;
+          results.push_back(timeFrames(r->info(), model, *r, data, particles, generations, repeats));
+        } catch (const RuntimeError&) {
+          // not on this CPU
+        }
+      }
+    }
+    double reference_ms_per_generation = 0.0;
+    if (reference_generations > 0) {
+      RendererOptions o;
+      o.backend = "reference";
+      auto ref = createRenderer(o);
+      const auto one = std::vector<Frame>(data.begin(), data.begin() + 1);
+      const int g = std::min(reference_generations, generations);
+      const Result r = timeFrames(ref->info(), model, *ref, one, particles, g, 1);
+      reference_ms_per_generation = r.ms_per_generation;
+      Result scaled = r;
+      scaled.fps = 1000.0 / (r.ms_per_generation * generations);
+      results.push_back(scaled);
+    }
+
+    std::printf("%-72s %12s %10s %12s %12s\n", "variant", "ms/gen(med)", "fps(med)", "p10 ms/frame", "p90 ms/frame");
+    for (const auto& r : results) {
+      std::printf("%-72s %12.3f %10.1f %12.2f %12.2f\n", r.variant.c_str(), r.ms_per_generation,
+                  r.fps, r.p10_ms_frame, r.p90_ms_frame);
+    }
+    const Result& main = results.front();
+    nlohmann::json j;
+    j["backend"] = renderer->name();
+    j["renderer"] = renderer->info();
+    j["mode"] = "objective";
+    j["tile"] = tile;
+    j["particles"] = particles;
+    j["generations"] = generations;
+    j["threads"] = threads;
+    j["frames"] = main.frames;
+    j["ms_per_generation"] = main.ms_per_generation;
+    j["fps"] = main.fps;
+    j["p10_ms_per_frame"] = main.p10_ms_frame;
+    j["p90_ms_per_frame"] = main.p90_ms_frame;
+    if (reference_generations > 0) {
+      j["reference_ms_per_generation"] = reference_ms_per_generation;
+      j["speedup_vs_reference"] = reference_ms_per_generation / main.ms_per_generation;
+    }
+    std::cout << j.dump() << std::endl;
+  } catch (const std::exception& e) {
+    std::cerr << "handtrack_bench: " << e.what() << "\n";
+    return 1;
+  }
+  return 0;
+}
