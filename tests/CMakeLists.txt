@@ -7,6 +7,8 @@ if(HANDTRACK_BUILD_TESTS)
     test_hand_model.cpp
     test_hand_description.cpp
     test_renderer.cpp
+    test_observation.cpp
+    test_objective.cpp
   )
   target_link_libraries(handtrack_tests PRIVATE handtrack::handtrack GTest::gtest GTest::gtest_main
     handtrack_warnings)

@@ -68,7 +68,6 @@ class HANDTRACK_EXPORT Objective {
   Renderer& renderer_;
   ObjectiveParams params_;
   bool has_observation_ = false;
-  std::vector<PrimitiveInstance> primitives_;
   std::vector<HypothesisSums> sums_;
   std::vector<EnergyTerms> terms_;
 };

@@ -11,6 +11,11 @@
 //    semi-axes (dims[0], dims[1]) at z = 0 scaled linearly to dims[3]·(dims[0], dims[1]) at
 //    z = dims[2]; flat end caps. dims[3] = 1 gives an (elliptic) cylinder, dims[3] < 1 a cone.
 //
+// Flags: kPrimitiveCapsInside on a cylinder promises that both end caps lie inside other
+// primitives of the same hypothesis (true of every cylinder of HandModel: a finger cone ends in
+// joint spheres of its own end radii, the palm cylinder in cap ellipsoids of its cross-section),
+// so a renderer may skip the cap intersections without changing the nearest depth.
+//
 // The struct is plain data, 68 bytes, so a batch is one contiguous array.
 #pragma once
 
@@ -19,6 +24,9 @@
 namespace handtrack {
 
 enum class PrimitiveType : std::uint8_t { kEllipsoid = 0, kCylinder = 1 };
+
+/// Bits of PrimitiveInstance::flags.
+inline constexpr std::uint8_t kPrimitiveCapsInside = 1;
 
 /// Which part of the hand an instance belongs to (for overlays and tests).
 enum class HandPart : std::uint8_t {
@@ -42,7 +50,8 @@ struct PrimitiveInstance {
   HandPart part;
   /// Index of the instance within its hand (0 .. HandModel::kNumPrimitives - 1).
   std::uint8_t index;
-  std::uint8_t reserved;
+  /// kPrimitiveCapsInside or 0.
+  std::uint8_t flags;
 };
 
 static_assert(sizeof(PrimitiveInstance) == 68, "PrimitiveInstance is expected to be tightly packed");

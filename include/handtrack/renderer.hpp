@@ -16,6 +16,7 @@
 #include <cstdint>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include <handtrack/camera.hpp>
 #include <handtrack/export.hpp>
@@ -39,6 +40,21 @@ struct HypothesisSums {
 struct CompareThresholds {
   float d_m = 10.0F;  ///< depth agreement for r_m
   float d_M = 40.0F;  ///< clamp of the depth difference
+};
+
+/// Produces hypotheses' primitive instances on demand, so a backend can pose each hypothesis on
+/// the worker thread that renders it (e.g. HandModel forward kinematics inside the CPU
+/// backend's threads). produce() may be called concurrently for different hypotheses.
+class HANDTRACK_EXPORT InstanceSource {
+ public:
+  virtual ~InstanceSource();
+  /// Writes the instances of `hypothesis` to out[0 .. primitives_per_hypothesis).
+  virtual void produce(std::size_t hypothesis, PrimitiveInstance* out) const = 0;
+
+ protected:
+  InstanceSource() = default;
+  InstanceSource(const InstanceSource&) = default;
+  InstanceSource& operator=(const InstanceSource&) = default;
 };
 
 struct HANDTRACK_EXPORT RendererOptions {
@@ -76,6 +92,12 @@ class HANDTRACK_EXPORT Renderer {
   virtual void score(const PrimitiveInstance* primitives, std::size_t primitives_per_hypothesis,
                      std::size_t count, HypothesisSums* out) = 0;
 
+  /// Same as score() with the instances of hypothesis h taken from source.produce(h, ...).
+  /// The default produces all of them first, then calls score(); the CPU backend produces each
+  /// hypothesis on the thread that renders it. Exceptions from produce() propagate.
+  virtual void score(const InstanceSource& source, std::size_t primitives_per_hypothesis,
+                     std::size_t count, HypothesisSums* out);
+
   /// Depth (mm, 0 = no surface; nearest surface wins) of `count` instances seen by `camera`,
   /// written row-major to depth_out[0 .. width × height).
   virtual void renderDepth(const CameraIntrinsics& camera, const PrimitiveInstance* primitives,
@@ -83,6 +105,9 @@ class HANDTRACK_EXPORT Renderer {
 
  protected:
   Renderer() = default;
+
+ private:
+  std::vector<PrimitiveInstance> produced_;  // buffer of the default score(InstanceSource)
 };
 
 /// Creates a renderer ("cpu", "auto", or "reference": a deliberately naive scalar backend

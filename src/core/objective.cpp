@@ -64,11 +64,25 @@ void Objective::evaluateTerms(const HandPose* poses, std::size_t count, EnergyTe
     throw InvalidArgument("Objective::evaluate: poses or output is null for count " +
                           std::to_string(count));
   }
-  const std::size_t per = HandModel::kNumPrimitives;
-  if (primitives_.size() < count * per) primitives_.resize(count * per);
+  // Validate here, on the calling thread, so a bad pose is reported before any rendering.
+  for (std::size_t i = 0; i < count; ++i) {
+    try {
+      poses[i].validate();
+    } catch (const InvalidArgument& e) {
+      throw InvalidArgument("Objective::evaluate: pose " + std::to_string(i) + ": " + e.what());
+    }
+  }
   if (sums_.size() < count) sums_.resize(count);
-  model_.computePrimitives(poses, count, primitives_.data());
-  renderer_.score(primitives_.data(), per, count, sums_.data());
+  // Forward kinematics runs inside the renderer, per hypothesis, on its worker threads.
+  struct Poser final : InstanceSource {
+    const HandModel& model;
+    const HandPose* poses;
+    Poser(const HandModel& m, const HandPose* p) : model(m), poses(p) {}
+    void produce(std::size_t h, PrimitiveInstance* out) const override {
+      model.computePrimitives(poses + h, 1, out);
+    }
+  };
+  renderer_.score(Poser(model_, poses), HandModel::kNumPrimitives, count, sums_.data());
   for (std::size_t i = 0; i < count; ++i) terms[i] = energyFromSums(sums_[i], poses[i]);
 }
 

@@ -55,7 +55,8 @@ struct Placer {
     out.type = type;
     out.part = part;
     out.index = static_cast<std::uint8_t>(index);
-    out.reserved = 0;
+    // Every cylinder of the model ends inside spheres or cap ellipsoids of its end sections.
+    out.flags = type == PrimitiveType::kCylinder ? kPrimitiveCapsInside : 0;
   }
 };
 

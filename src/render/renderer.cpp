@@ -6,6 +6,14 @@
 namespace handtrack {
 
 Renderer::~Renderer() = default;
+InstanceSource::~InstanceSource() = default;
+
+void Renderer::score(const InstanceSource& source, std::size_t per, std::size_t count,
+                     HypothesisSums* out) {
+  if (produced_.size() < per * count) produced_.resize(per * count);
+  for (std::size_t h = 0; h < count; ++h) source.produce(h, produced_.data() + h * per);
+  score(produced_.data(), per, count, out);
+}
 
 void RendererOptions::validate() const {
   if (backend != "auto" && backend != "cpu" && backend != "reference" && backend != "gl") {

@@ -84,45 +84,21 @@ class CpuRenderer final : public Renderer {
 
   void score(const PrimitiveInstance* prims, std::size_t per_hypothesis, std::size_t count,
              HypothesisSums* out) override {
-    if (!obs_.set) {
-      throw InvalidArgument("Renderer::score: no observation set; call setObservation() first");
-    }
     if (count == 0) return;
-    if (prims == nullptr || out == nullptr) {
-      throw InvalidArgument("Renderer::score: primitives or out is null for count " +
-                            std::to_string(count));
+    if (prims == nullptr) {
+      throw InvalidArgument("Renderer::score: primitives is null for count " + std::to_string(count));
     }
-    const std::size_t zsize = static_cast<std::size_t>(obs_.stride) *
-                              static_cast<std::size_t>(obs_.camera.height);
-    const cpu::KernelObservation view = obs_.view();
-    const PixelRect tile{0, 0, obs_.camera.width - 1, obs_.camera.height - 1};
-    pool_.parallelFor(count, [&](std::size_t h, int worker) {
-      Scratch& s = scratch_[static_cast<std::size_t>(worker)];
-      if (s.zbuf.size() < zsize) s.zbuf.resize(zsize);
-      if (s.prims.size() < per_hypothesis) s.prims.resize(per_hypothesis);
-      // Prepare, cull, and find the union rectangle of what this hypothesis can cover.
-      PixelRect u{tile.x1 + 1, tile.y1 + 1, -1, -1};
-      int n = 0;
-      for (std::size_t i = 0; i < per_hypothesis; ++i) {
-        PreparedPrimitive& p = s.prims[static_cast<std::size_t>(n)];
-        render::validateInstance(prims[h * per_hypothesis + i], h * per_hypothesis + i);
-        render::preparePrimitive(prims[h * per_hypothesis + i], obs_.camera, &p);
-        if (p.rect.x1 < p.rect.x0 || p.rect.y1 < p.rect.y0) continue;
-        u.x0 = std::min(u.x0, p.rect.x0);
-        u.y0 = std::min(u.y0, p.rect.y0);
-        u.x1 = std::max(u.x1, p.rect.x1);
-        u.y1 = std::max(u.y1, p.rect.y1);
-        ++n;
-      }
-      CompareSums sums{0.0, 0, 0};
-      if (n > 0) {
-        kernel_->clear(s.zbuf.data(), obs_.stride, u);
-        kernel_->rasterize(s.prims.data(), n, s.zbuf.data(), obs_.stride, u);
-        kernel_->compare(s.zbuf.data(), view, u, &sums);
-      }
-      out[h].depth_difference = obs_.base_depth + sums.depth_delta;
-      out[h].skin_and_match = sums.and_count;
-      out[h].skin_or_match = obs_.base_skin + sums.or_extra;
+    scoreImpl(per_hypothesis, count, out, [&](std::size_t h, std::vector<PrimitiveInstance>&) {
+      return prims + h * per_hypothesis;
+    });
+  }
+
+  void score(const InstanceSource& source, std::size_t per_hypothesis, std::size_t count,
+             HypothesisSums* out) override {
+    scoreImpl(per_hypothesis, count, out, [&](std::size_t h, std::vector<PrimitiveInstance>& buf) {
+      if (buf.size() < per_hypothesis) buf.resize(per_hypothesis);
+      source.produce(h, buf.data());
+      return static_cast<const PrimitiveInstance*>(buf.data());
     });
   }
 
@@ -159,7 +135,54 @@ class CpuRenderer final : public Renderer {
   struct Scratch {
     std::vector<float> zbuf;
     std::vector<PreparedPrimitive> prims;
+    std::vector<PrimitiveInstance> instances;
   };
+
+  // Scores `count` hypotheses whose instances `get(h, scratch)` returns, each hypothesis wholly
+  // on one worker (so the sums do not depend on the thread count).
+  template <typename Get>
+  void scoreImpl(std::size_t per_hypothesis, std::size_t count, HypothesisSums* out, Get&& get) {
+    if (!obs_.set) {
+      throw InvalidArgument("Renderer::score: no observation set; call setObservation() first");
+    }
+    if (count == 0) return;
+    if (out == nullptr) {
+      throw InvalidArgument("Renderer::score: out is null for count " + std::to_string(count));
+    }
+    const std::size_t zsize = static_cast<std::size_t>(obs_.stride) *
+                              static_cast<std::size_t>(obs_.camera.height);
+    const cpu::KernelObservation view = obs_.view();
+    const PixelRect tile{0, 0, obs_.camera.width - 1, obs_.camera.height - 1};
+    pool_.parallelFor(count, [&](std::size_t h, int worker) {
+      Scratch& s = scratch_[static_cast<std::size_t>(worker)];
+      if (s.zbuf.size() < zsize) s.zbuf.resize(zsize);
+      if (s.prims.size() < per_hypothesis) s.prims.resize(per_hypothesis);
+      const PrimitiveInstance* prims = get(h, s.instances);
+      // Prepare, cull, and find the union rectangle of what this hypothesis can cover.
+      PixelRect u{tile.x1 + 1, tile.y1 + 1, -1, -1};
+      int n = 0;
+      for (std::size_t i = 0; i < per_hypothesis; ++i) {
+        PreparedPrimitive& p = s.prims[static_cast<std::size_t>(n)];
+        render::validateInstance(prims[i], h * per_hypothesis + i);
+        render::preparePrimitive(prims[i], obs_.camera, &p);
+        if (p.rect.x1 < p.rect.x0 || p.rect.y1 < p.rect.y0) continue;
+        u.x0 = std::min(u.x0, p.rect.x0);
+        u.y0 = std::min(u.y0, p.rect.y0);
+        u.x1 = std::max(u.x1, p.rect.x1);
+        u.y1 = std::max(u.y1, p.rect.y1);
+        ++n;
+      }
+      CompareSums sums{0.0, 0, 0};
+      if (n > 0) {
+        kernel_->clear(s.zbuf.data(), obs_.stride, u);
+        kernel_->rasterize(s.prims.data(), n, s.zbuf.data(), obs_.stride, u);
+        kernel_->compare(s.zbuf.data(), view, u, &sums);
+      }
+      out[h].depth_difference = obs_.base_depth + sums.depth_delta;
+      out[h].skin_and_match = sums.and_count;
+      out[h].skin_or_match = obs_.base_skin + sums.or_extra;
+    });
+  }
 
   const KernelTable* kernel_;
   ThreadPool pool_;

@@ -25,12 +25,18 @@ struct PixelRect {
 /// (radius 1) and y_z = len (radius² taper2).
 struct PreparedPrimitive {
   std::int32_t type;  // 0 ellipsoid, 1 cylinder
+  std::int32_t caps;  // cylinder: 1 = intersect the end caps, 0 = they lie inside other primitives
   PixelRect rect;     // conservative screen rectangle, clipped to the image
   std::int32_t ox, oy;  // origin pixel of the linear forms
   float z0;
   float w0[3], wu[3], wv[3];
   float q0[3], qu[3], qv[3];
   float k, len, taper2;
+  /// Cylinders: a stadium in pixel coordinates that contains the silhouette, the segment
+  /// (segment[0], segment[1]) → (segment[2], segment[3]) thickened by `radius`; radius < 0
+  /// when there is none (ellipsoids, or a primitive reaching behind the camera).
+  float segment[4];
+  float radius;
 };
 
 /// The observation tile laid out for the kernels: rows of `stride` floats (padded by at least

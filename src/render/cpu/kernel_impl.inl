@@ -6,8 +6,9 @@
 // symbol compiled for one instruction set can be picked by the linker for another.
 //
 // The per-pixel arithmetic must stay operation-for-operation identical to the scalar reference
-// backend (src/render/reference/): the library is compiled with -ffp-contract=off, so both
-// round the same IEEE operations in the same order and agree bit for bit on every pixel.
+// backend (src/render/reference/): the library is compiled with -ffp-contract=off and fuses
+// multiply-adds only where written (fma here, std::fma there), so both round the same IEEE
+// operations in the same order and agree bit for bit on every pixel.
 
 #include <immintrin.h>
 
@@ -17,6 +18,12 @@
 
 #ifndef HT_ISA
 #error "HT_ISA must name the instruction set namespace"
+#endif
+
+#if defined(__GNUC__) && !defined(__clang__)
+// GCC 12's AVX-512 intrinsics pass undefined pass-through operands and warn about them.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 #endif
 
 namespace handtrack::cpu::HT_ISA {
@@ -53,11 +60,6 @@ inline F asFloat(I v) {
   return r;
 }
 
-#if defined(__GNUC__) && !defined(__clang__)
-// GCC 12's _mm512_sqrt_ps passes an undefined pass-through operand and warns about it.
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
-#endif
 inline F vsqrt(F v) {
 #if HT_LANES == 16
   return _mm512_sqrt_ps(v);
@@ -67,9 +69,21 @@ inline F vsqrt(F v) {
   return _mm_sqrt_ps(v);
 #endif
 }
-#if defined(__GNUC__) && !defined(__clang__)
-#pragma GCC diagnostic pop
+
+
+// a·b + c with a single rounding (the scalar reference uses std::fma, so both agree exactly).
+inline F fma(F a, F b, F c) {
+#if HT_LANES == 16
+  return _mm512_fmadd_ps(a, b, c);
+#elif HT_LANES == 8
+  return _mm256_fmadd_ps(a, b, c);
+#else
+  // SSE2 has no fused multiply-add: per lane in software (correct, slow; a fallback path).
+  F r;
+  for (int i = 0; i < L; ++i) r[i] = __builtin_fmaf(a[i], b[i], c[i]);
+  return r;
 #endif
+}
 
 inline F select(I m, F a, F b) { return m ? a : b; }
 
@@ -103,82 +117,228 @@ void clearImpl(float* zbuf, int stride, PixelRect r) {
   }
 }
 
-void ellipsoidRows(const PreparedPrimitive& p, PixelRect r, float* zbuf, int stride) {
-  const F lane = iota();
+// Lanes of a vector cover a block of W = L / R columns × R rows of pixels, so that narrow
+// primitives do not waste most of a wide vector. Lane i sits at column i % W, row i / W.
+template <int R>
+inline F laneColumn() {
+  F v = {};
+  for (int i = 0; i < L; ++i) v[i] = static_cast<float>(i % (L / R));
+  return v;
+}
+
+template <int R>
+inline F laneRow() {
+  F v = {};
+  for (int i = 0; i < L; ++i) v[i] = static_cast<float>(i / (L / R));
+  return v;
+}
+
+// Loads/stores the block whose top-left pixel is base[0]; only rows < `rows` are touched (the
+// others are neither read nor written, so a block never reaches outside the caller's rows).
+// Built from row-sized loads and inserts (not through a stack buffer, which would stall on
+// store forwarding).
+constexpr int kMaxRows = L >= 16 ? 4 : 2;
+
+template <int R>
+inline F loadBlock(const float* base, int stride, int rows) {
+  if constexpr (R == 1) {
+    (void)stride;
+    (void)rows;
+    return load(base);
+  } else {
+    static_assert(R == 2 || (R == 4 && L == 16), "unsupported block shape");
+#if HT_LANES == 16
+    if constexpr (R == 2) {
+      const __m256 inf = _mm256_set1_ps(__builtin_inff());
+      const __m256 hi = rows > 1 ? _mm256_loadu_ps(base + stride) : inf;
+      return _mm512_insertf32x8(_mm512_castps256_ps512(_mm256_loadu_ps(base)), hi, 1);
+    } else {
+      const __m128 inf = _mm_set1_ps(__builtin_inff());
+      __m512 v = _mm512_castps128_ps512(_mm_loadu_ps(base));
+      v = _mm512_insertf32x4(v, rows > 1 ? _mm_loadu_ps(base + stride) : inf, 1);
+      v = _mm512_insertf32x4(v, rows > 2 ? _mm_loadu_ps(base + 2 * stride) : inf, 2);
+      v = _mm512_insertf32x4(v, rows > 3 ? _mm_loadu_ps(base + 3 * stride) : inf, 3);
+      return v;
+    }
+#elif HT_LANES == 8
+    const __m128 hi = rows > 1 ? _mm_loadu_ps(base + stride) : _mm_set1_ps(__builtin_inff());
+    return _mm256_insertf128_ps(_mm256_castps128_ps256(_mm_loadu_ps(base)), hi, 1);
+#else
+    const __m128 inf = _mm_set1_ps(__builtin_inff());
+    const __m128 lo = _mm_loadl_pi(inf, reinterpret_cast<const __m64*>(base));
+    return rows > 1 ? _mm_loadh_pi(lo, reinterpret_cast<const __m64*>(base + stride)) : lo;
+#endif
+  }
+}
+
+template <int R>
+inline void storeBlock(float* base, int stride, int rows, F v) {
+  if constexpr (R == 1) {
+    (void)stride;
+    (void)rows;
+    store(base, v);
+  } else {
+#if HT_LANES == 16
+    if constexpr (R == 2) {
+      _mm256_storeu_ps(base, _mm512_castps512_ps256(v));
+      if (rows > 1) _mm256_storeu_ps(base + stride, _mm512_extractf32x8_ps(v, 1));
+    } else {
+      _mm_storeu_ps(base, _mm512_castps512_ps128(v));
+      if (rows > 1) _mm_storeu_ps(base + stride, _mm512_extractf32x4_ps(v, 1));
+      if (rows > 2) _mm_storeu_ps(base + 2 * stride, _mm512_extractf32x4_ps(v, 2));
+      if (rows > 3) _mm_storeu_ps(base + 3 * stride, _mm512_extractf32x4_ps(v, 3));
+    }
+#elif HT_LANES == 8
+    _mm_storeu_ps(base, _mm256_castps256_ps128(v));
+    if (rows > 1) _mm_storeu_ps(base + stride, _mm256_extractf128_ps(v, 1));
+#else
+    _mm_storel_pi(reinterpret_cast<__m64*>(base), v);
+    if (rows > 1) _mm_storeh_pi(reinterpret_cast<__m64*>(base + stride), v);
+#endif
+  }
+}
+
+// Nearest hit of the ray y = q + δ·w with the unit-sphere-scaled ellipsoid |y| = 1; returns δ
+// and sets `hit`.
+struct EllipsoidShader {
+  F one, zero;
+  explicit EllipsoidShader(const PreparedPrimitive&) : one(splat(1.0F)), zero(splat(0.0F)) {}
+  inline F operator()(F wx, F wy, F wz, F qx, F qy, F qz, I& hit) const {
+    const F a = fma(wz, wz, fma(wy, wy, wx * wx));
+    const F b = fma(qz, wz, fma(qy, wy, qx * wx));
+    const F c = fma(qz, qz, fma(qy, qy, fma(qx, qx, -one)));
+    const F disc = fma(b, b, -(a * c));
+    hit = disc >= zero;
+    const F s = vsqrt(select(hit, disc, zero));
+    return (-b - s) / a;
+  }
+};
+
+// Nearest hit with the truncated cone y_x² + y_y² = (1 + k·y_z)², 0 <= y_z <= len, and (unless
+// the instance says they lie inside other primitives, kPrimitiveCapsInside) its caps.
+// Divisions per vector: the side roots share 1 / (a·m) and the caps share 1 / w_z.
+template <bool kCaps>
+struct CylinderShader {
+  F one, zero, k, len, taper2, inf;
+  explicit CylinderShader(const PreparedPrimitive& p)
+      : one(splat(1.0F)), zero(splat(0.0F)), k(splat(p.k)), len(splat(p.len)),
+        taper2(splat(p.taper2)), inf(splat(__builtin_inff())) {}
+  inline F operator()(F wx, F wy, F wz, F qx, F qy, F qz, I& hit) const {
+    // Side: (qx + δwx)² + (qy + δwy)² = (g + hδ)², g = 1 + k·qz, h = k·wz.
+    const F g = fma(k, qz, one), h = k * wz;
+    const F a = fma(-h, h, fma(wy, wy, wx * wx));
+    const F b = fma(-g, h, fma(qy, wy, qx * wx));
+    const F c = fma(-g, g, fma(qy, qy, qx * qx));
+    const F disc = fma(b, b, -(a * c));
+    const I real = disc >= zero;
+    const F s = vsqrt(select(real, disc, zero));
+    // Roots m / a and c / m with m = −b − sign(b)·s (no cancellation), over one division.
+    const F m = -b - withSignOf(s, b);
+    const F inv = one / (a * m);
+    const F r1 = (m * m) * inv, r2 = (c * a) * inv;
+    const F z1 = fma(r1, wz, qz), z2 = fma(r2, wz, qz);
+    F best = inf;
+    best = select(real & (z1 >= zero) & (z1 <= len) & (r1 < best), r1, best);
+    best = select(real & (z2 >= zero) & (z2 <= len) & (r2 < best), r2, best);
+    if constexpr (!kCaps) {
+      hit = best < inf;
+      return best;
+    }
+    // Caps y_z = 0 (radius 1) and y_z = len (radius² taper2).
+    const F iwz = one / wz;
+    const F r3 = -qz * iwz;
+    const F x3 = fma(r3, wx, qx), y3 = fma(r3, wy, qy);
+    best = select((fma(y3, y3, x3 * x3) <= one) & (r3 < best), r3, best);
+    const F r4 = (len - qz) * iwz;
+    const F x4 = fma(r4, wx, qx), y4 = fma(r4, wy, qy);
+    best = select((fma(y4, y4, x4 * x4) <= taper2) & (r4 < best), r4, best);
+    hit = best < inf;
+    return best;
+  }
+};
+
+// Narrows [xs, xe] to the columns where the primitive's stadium (see PreparedPrimitive) meets
+// rows [ya, yb]; false if it misses them. Any stadium point p = s + e (s on the segment,
+// |e| <= radius) in those rows has s_y in [ya − radius, yb + radius] and p_x within radius of
+// s_x, so clipping the segment to that slab bounds the columns.
+inline bool stadiumSpan(const PreparedPrimitive& p, int ya, int yb, int& xs, int& xe) {
+  const float ax = p.segment[0], ay = p.segment[1], bx = p.segment[2], by = p.segment[3];
+  const float lo = static_cast<float>(ya) - p.radius, hi = static_cast<float>(yb) + p.radius;
+  float t0 = 0.0F, t1 = 1.0F;
+  const float dy = by - ay;
+  if (dy == 0.0F) {
+    if (ay < lo || ay > hi) return false;
+  } else {
+    float ta = (lo - ay) / dy, tb = (hi - ay) / dy;
+    if (ta > tb) {
+      const float tmp = ta;
+      ta = tb;
+      tb = tmp;
+    }
+    t0 = ta > 0.0F ? ta : 0.0F;
+    t1 = tb < 1.0F ? tb : 1.0F;
+    if (t0 > t1) return false;
+  }
+  const float xa = ax + t0 * (bx - ax), xb = ax + t1 * (bx - ax);
+  const float left = (xa < xb ? xa : xb) - p.radius, right = (xa < xb ? xb : xa) + p.radius;
+  // Integer columns inside [left, right], clamped to the rectangle.
+  const int l = static_cast<int>(__builtin_ceilf(left)), rr = static_cast<int>(__builtin_floorf(right));
+  if (l > xs) xs = l;
+  if (rr < xe) xe = rr;
+  return xs <= xe;
+}
+
+template <int R, typename Shader>
+void rasterRect(const PreparedPrimitive& p, PixelRect r, float* zbuf, int stride) {
+  constexpr int W = L / R;
+  const Shader shade(p);
+  const F col = laneColumn<R>(), row = laneRow<R>();
+  const F w00 = splat(p.w0[0]), w01 = splat(p.w0[1]), w02 = splat(p.w0[2]);
+  const F q00 = splat(p.q0[0]), q01 = splat(p.q0[1]), q02 = splat(p.q0[2]);
+  const F wv0 = splat(p.wv[0]), wv1 = splat(p.wv[1]), wv2 = splat(p.wv[2]);
+  const F qv0 = splat(p.qv[0]), qv1 = splat(p.qv[1]), qv2 = splat(p.qv[2]);
   const F wu0 = splat(p.wu[0]), wu1 = splat(p.wu[1]), wu2 = splat(p.wu[2]);
   const F qu0 = splat(p.qu[0]), qu1 = splat(p.qu[1]), qu2 = splat(p.qu[2]);
-  const F one = splat(1.0F), zero = splat(0.0F), z0 = splat(p.z0);
-  const F last = splat(static_cast<float>(r.x1 - p.ox));
-  for (int y = r.y0; y <= r.y1; ++y) {
-    const float fv = static_cast<float>(y - p.oy);
-    const F wr0 = splat(p.w0[0] + fv * p.wv[0]), wr1 = splat(p.w0[1] + fv * p.wv[1]),
-            wr2 = splat(p.w0[2] + fv * p.wv[2]);
-    const F qr0 = splat(p.q0[0] + fv * p.qv[0]), qr1 = splat(p.q0[1] + fv * p.qv[1]),
-            qr2 = splat(p.q0[2] + fv * p.qv[2]);
-    float* row = zbuf + static_cast<std::ptrdiff_t>(y) * stride;
-    for (int x = r.x0; x <= r.x1; x += L) {
-      const F fu = lane + static_cast<float>(x - p.ox);
-      const F wx = wr0 + fu * wu0, wy = wr1 + fu * wu1, wz = wr2 + fu * wu2;
-      const F qx = qr0 + fu * qu0, qy = qr1 + fu * qu1, qz = qr2 + fu * qu2;
-      const F a = (wx * wx + wy * wy) + wz * wz;
-      const F b = (qx * wx + qy * wy) + qz * wz;
-      const F c = ((qx * qx + qy * qy) + qz * qz) - one;
-      const F disc = b * b - a * c;
-      const I hit = disc >= zero;
-      const F s = vsqrt(select(hit, disc, zero));
-      const F z = z0 + (-b - s) / a;
-      const F old = load(row + x);
-      const I take = hit & (fu <= last) & (z > zero) & (z < old);
-      store(row + x, select(take, z, old));
+  const F zero = splat(0.0F), z0 = splat(p.z0);
+  const F last_col = splat(static_cast<float>(r.x1 - p.ox));
+  const F last_row = splat(static_cast<float>(r.y1 - p.oy));
+  for (int y = r.y0; y <= r.y1; y += R) {
+    // Per lane exactly the scalar reference's fma(i, wu, fma(j, wv, w0)).
+    const F fv = row + static_cast<float>(y - p.oy);
+    const I row_ok = fv <= last_row;
+    const F wr0 = fma(fv, wv0, w00), wr1 = fma(fv, wv1, w01), wr2 = fma(fv, wv2, w02);
+    const F qr0 = fma(fv, qv0, q00), qr1 = fma(fv, qv1, q01), qr2 = fma(fv, qv2, q02);
+    const int rows = r.y1 - y + 1;
+    float* line = zbuf + static_cast<std::ptrdiff_t>(y) * stride;
+    int xs = r.x0, xe = r.x1;
+    if (p.radius >= 0.0F && !stadiumSpan(p, y, y + R - 1, xs, xe)) continue;
+    for (int x = xs; x <= xe; x += W) {
+      const F fu = col + static_cast<float>(x - p.ox);
+      const F wx = fma(fu, wu0, wr0), wy = fma(fu, wu1, wr1), wz = fma(fu, wu2, wr2);
+      const F qx = fma(fu, qu0, qr0), qy = fma(fu, qu1, qr1), qz = fma(fu, qu2, qr2);
+      I hit;
+      const F delta = shade(wx, wy, wz, qx, qy, qz, hit);
+      const F z = z0 + delta;
+      const F old = loadBlock<R>(line + x, stride, rows);
+      const I take = hit & row_ok & (fu <= last_col) & (z > zero) & (z < old);
+      storeBlock<R>(line + x, stride, rows, select(take, z, old));
     }
   }
 }
 
-void cylinderRows(const PreparedPrimitive& p, PixelRect r, float* zbuf, int stride) {
-  const F lane = iota();
-  const F wu0 = splat(p.wu[0]), wu1 = splat(p.wu[1]), wu2 = splat(p.wu[2]);
-  const F qu0 = splat(p.qu[0]), qu1 = splat(p.qu[1]), qu2 = splat(p.qu[2]);
-  const F one = splat(1.0F), zero = splat(0.0F), z0 = splat(p.z0);
-  const F k = splat(p.k), len = splat(p.len), taper2 = splat(p.taper2);
-  const F inf = splat(__builtin_inff());
-  const F last = splat(static_cast<float>(r.x1 - p.ox));
-  for (int y = r.y0; y <= r.y1; ++y) {
-    const float fv = static_cast<float>(y - p.oy);
-    const F wr0 = splat(p.w0[0] + fv * p.wv[0]), wr1 = splat(p.w0[1] + fv * p.wv[1]),
-            wr2 = splat(p.w0[2] + fv * p.wv[2]);
-    const F qr0 = splat(p.q0[0] + fv * p.qv[0]), qr1 = splat(p.q0[1] + fv * p.qv[1]),
-            qr2 = splat(p.q0[2] + fv * p.qv[2]);
-    float* row = zbuf + static_cast<std::ptrdiff_t>(y) * stride;
-    for (int x = r.x0; x <= r.x1; x += L) {
-      const F fu = lane + static_cast<float>(x - p.ox);
-      const F wx = wr0 + fu * wu0, wy = wr1 + fu * wu1, wz = wr2 + fu * wu2;
-      const F qx = qr0 + fu * qu0, qy = qr1 + fu * qu1, qz = qr2 + fu * qu2;
-      // Side: (qx + δwx)² + (qy + δwy)² = (g + hδ)², g = 1 + k·qz, h = k·wz.
-      const F g = one + k * qz, h = k * wz;
-      const F a = (wx * wx + wy * wy) - h * h;
-      const F b = (qx * wx + qy * wy) - g * h;
-      const F c = (qx * qx + qy * qy) - g * g;
-      const F disc = b * b - a * c;
-      const I real = disc >= zero;
-      const F s = vsqrt(select(real, disc, zero));
-      const F m = -b - withSignOf(s, b);
-      const F r1 = m / a, r2 = c / m;
-      const F z1 = qz + r1 * wz, z2 = qz + r2 * wz;
-      F best = inf;
-      best = select(real & (z1 >= zero) & (z1 <= len) & (r1 < best), r1, best);
-      best = select(real & (z2 >= zero) & (z2 <= len) & (r2 < best), r2, best);
-      // Caps y_z = 0 (radius 1) and y_z = len (radius² taper2).
-      const F r3 = -qz / wz;
-      const F x3 = qx + r3 * wx, y3 = qy + r3 * wy;
-      best = select(((x3 * x3 + y3 * y3) <= one) & (r3 < best), r3, best);
-      const F r4 = (len - qz) / wz;
-      const F x4 = qx + r4 * wx, y4 = qy + r4 * wy;
-      best = select(((x4 * x4 + y4 * y4) <= taper2) & (r4 < best), r4, best);
-      const F z = z0 + best;
-      const F old = load(row + x);
-      const I take = (best < inf) & (fu <= last) & (z > zero) & (z < old);
-      store(row + x, select(take, z, old));
-    }
+template <typename Shader>
+void rasterShape(const PreparedPrimitive& p, PixelRect r, float* zbuf, int stride) {
+  // Pick the block shape with the fewest vectors for this rectangle.
+  const int w = r.x1 - r.x0 + 1, h = r.y1 - r.y0 + 1;
+  const int v1 = ((w + L - 1) / L) * h;
+  const int v2 = ((w + L / 2 - 1) / (L / 2)) * ((h + 1) / 2);
+  const int v4 = kMaxRows >= 4 ? ((w + L / 4 - 1) / (L / 4)) * ((h + 3) / 4) : v1 + v2 + 1;
+  if (v1 <= v2 && v1 <= v4) {
+    rasterRect<1, Shader>(p, r, zbuf, stride);
+  } else if (v2 <= v4) {
+    rasterRect<2, Shader>(p, r, zbuf, stride);
+  } else {
+    if constexpr (kMaxRows >= 4) rasterRect<kMaxRows, Shader>(p, r, zbuf, stride);
   }
 }
 
@@ -189,9 +349,11 @@ void rasterizeImpl(const PreparedPrimitive* prims, int count, float* zbuf, int s
     const PixelRect r = intersect(p.rect, clip);
     if (r.x1 < r.x0 || r.y1 < r.y0) continue;
     if (p.type == 0) {
-      ellipsoidRows(p, r, zbuf, stride);
+      rasterShape<EllipsoidShader>(p, r, zbuf, stride);
+    } else if (p.caps != 0) {
+      rasterShape<CylinderShader<true>>(p, r, zbuf, stride);
     } else {
-      cylinderRows(p, r, zbuf, stride);
+      rasterShape<CylinderShader<false>>(p, r, zbuf, stride);
     }
   }
 }
@@ -240,3 +402,7 @@ void compareImpl(const float* zbuf, const KernelObservation& o, PixelRect r, Com
 extern const KernelTable kTable = {HT_STR(HT_ISA), L, clearImpl, rasterizeImpl, compareImpl};
 
 }  // namespace handtrack::cpu::HT_ISA
+
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic pop
+#endif

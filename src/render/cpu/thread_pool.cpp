@@ -2,7 +2,27 @@
 
 #include <exception>
 
+#if defined(__x86_64__) || defined(__i386__)
+#include <immintrin.h>
+#endif
+
 namespace handtrack::cpu {
+
+namespace {
+
+// About 20–50 µs of polling (a PAUSE is tens of cycles): long enough to bridge the gap between
+// two PSO generations, short enough not to burn a core when the tracker idles.
+constexpr int kSpinIterations = 2000;
+
+inline void spinPause() {
+#if defined(__x86_64__) || defined(__i386__)
+  _mm_pause();
+#else
+  std::this_thread::yield();
+#endif
+}
+
+}  // namespace
 
 ThreadPool::ThreadPool(int threads) {
   for (int i = 1; i < threads; ++i) workers_.emplace_back([this, i] { workerLoop(i); });
@@ -47,6 +67,7 @@ void ThreadPool::run(std::size_t n, Thunk thunk, void* ctx) {
     error_ = nullptr;
     active_ = static_cast<int>(workers_.size());
     ++generation_;
+    published_.store(generation_, std::memory_order_release);
   }
   wake_.notify_all();
   drain(0);
@@ -58,6 +79,12 @@ void ThreadPool::run(std::size_t n, Thunk thunk, void* ctx) {
 void ThreadPool::workerLoop(int worker) {
   std::uint64_t seen = 0;
   for (;;) {
+    // Consecutive jobs (PSO generations) follow each other within microseconds: spin briefly
+    // on the generation counter before paying for a sleep and a wake-up.
+    for (int spin = 0; spin < kSpinIterations; ++spin) {
+      if (published_.load(std::memory_order_acquire) != seen) break;
+      spinPause();
+    }
     {
       std::unique_lock<std::mutex> lock(mutex_);
       wake_.wait(lock, [&] { return stop_ || generation_ != seen; });

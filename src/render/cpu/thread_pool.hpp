@@ -42,6 +42,7 @@ class ThreadPool {
   std::condition_variable wake_;
   std::condition_variable done_;
   std::uint64_t generation_ = 0;
+  std::atomic<std::uint64_t> published_{0};  // generation_, readable without the mutex
   bool stop_ = false;
   int active_ = 0;  // workers still in the current job
   Thunk thunk_ = nullptr;

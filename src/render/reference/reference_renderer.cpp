@@ -1,7 +1,7 @@
 // The deliberately naive reference backend: one pixel at a time, every primitive at every pixel,
 // no culling, no SIMD, sums accumulated in double. Its per-pixel depth arithmetic repeats the
-// kernels' operation for operation (kernel_impl.inl), so masks agree exactly with the CPU
-// backend; what it does not share is everything that makes the CPU backend fast (culling
+// kernels' operation for operation, fused multiply-adds included (kernel_impl.inl), so masks
+// agree exactly with the CPU backend; what it does not share is everything that makes the CPU backend fast (culling
 // rectangles, union rectangles, lanes, threads), which is what the comparison tests.
 #include <handtrack/errors.hpp>
 
@@ -21,44 +21,49 @@ using cpu::PreparedPrimitive;
 
 // Nearest positive depth of one primitive at pixel (x, y), +inf if none.
 float hitDepth(const PreparedPrimitive& p, int x, int y) {
+  using std::fma;
   const float inf = std::numeric_limits<float>::infinity();
   const float fv = static_cast<float>(y - p.oy);
   const float fu = static_cast<float>(x - p.ox);
-  const float wx = (p.w0[0] + fv * p.wv[0]) + fu * p.wu[0];
-  const float wy = (p.w0[1] + fv * p.wv[1]) + fu * p.wu[1];
-  const float wz = (p.w0[2] + fv * p.wv[2]) + fu * p.wu[2];
-  const float qx = (p.q0[0] + fv * p.qv[0]) + fu * p.qu[0];
-  const float qy = (p.q0[1] + fv * p.qv[1]) + fu * p.qu[1];
-  const float qz = (p.q0[2] + fv * p.qv[2]) + fu * p.qu[2];
+  const float wx = fma(fu, p.wu[0], fma(fv, p.wv[0], p.w0[0]));
+  const float wy = fma(fu, p.wu[1], fma(fv, p.wv[1], p.w0[1]));
+  const float wz = fma(fu, p.wu[2], fma(fv, p.wv[2], p.w0[2]));
+  const float qx = fma(fu, p.qu[0], fma(fv, p.qv[0], p.q0[0]));
+  const float qy = fma(fu, p.qu[1], fma(fv, p.qv[1], p.q0[1]));
+  const float qz = fma(fu, p.qu[2], fma(fv, p.qv[2], p.q0[2]));
   float best = inf;
   if (p.type == 0) {
-    const float a = (wx * wx + wy * wy) + wz * wz;
-    const float b = (qx * wx + qy * wy) + qz * wz;
-    const float c = ((qx * qx + qy * qy) + qz * qz) - 1.0F;
-    const float disc = b * b - a * c;
+    const float a = fma(wz, wz, fma(wy, wy, wx * wx));
+    const float b = fma(qz, wz, fma(qy, wy, qx * wx));
+    const float c = fma(qz, qz, fma(qy, qy, fma(qx, qx, -1.0F)));
+    const float disc = fma(b, b, -(a * c));
     if (!(disc >= 0.0F)) return inf;
     const float z = p.z0 + (-b - std::sqrt(disc)) / a;
     return z > 0.0F ? z : inf;
   }
-  const float g = 1.0F + p.k * qz, h = p.k * wz;
-  const float a = (wx * wx + wy * wy) - h * h;
-  const float b = (qx * wx + qy * wy) - g * h;
-  const float c = (qx * qx + qy * qy) - g * g;
-  const float disc = b * b - a * c;
+  const float g = fma(p.k, qz, 1.0F), h = p.k * wz;
+  const float a = fma(-h, h, fma(wy, wy, wx * wx));
+  const float b = fma(-g, h, fma(qy, wy, qx * wx));
+  const float c = fma(-g, g, fma(qy, qy, qx * qx));
+  const float disc = fma(b, b, -(a * c));
   if (disc >= 0.0F) {
     const float s = std::sqrt(disc);
     const float m = -b - std::copysign(s, b);
-    const float r1 = m / a, r2 = c / m;
-    const float z1 = qz + r1 * wz, z2 = qz + r2 * wz;
+    const float inv = 1.0F / (a * m);
+    const float r1 = (m * m) * inv, r2 = (c * a) * inv;
+    const float z1 = fma(r1, wz, qz), z2 = fma(r2, wz, qz);
     if (z1 >= 0.0F && z1 <= p.len && r1 < best) best = r1;
     if (z2 >= 0.0F && z2 <= p.len && r2 < best) best = r2;
   }
-  const float r3 = -qz / wz;
-  const float x3 = qx + r3 * wx, y3 = qy + r3 * wy;
-  if ((x3 * x3 + y3 * y3) <= 1.0F && r3 < best) best = r3;
-  const float r4 = (p.len - qz) / wz;
-  const float x4 = qx + r4 * wx, y4 = qy + r4 * wy;
-  if ((x4 * x4 + y4 * y4) <= p.taper2 && r4 < best) best = r4;
+  if (p.caps != 0) {
+    const float iwz = 1.0F / wz;
+    const float r3 = -qz * iwz;
+    const float x3 = fma(r3, wx, qx), y3 = fma(r3, wy, qy);
+    if (fma(y3, y3, x3 * x3) <= 1.0F && r3 < best) best = r3;
+    const float r4 = (p.len - qz) * iwz;
+    const float x4 = fma(r4, wx, qx), y4 = fma(r4, wy, qy);
+    if (fma(y4, y4, x4 * x4) <= p.taper2 && r4 < best) best = r4;
+  }
   if (!(best < inf)) return inf;
   const float z = p.z0 + best;
   return z > 0.0F ? z : inf;
@@ -75,6 +80,8 @@ float nearest(const std::vector<PreparedPrimitive>& prims, int x, int y) {
 
 class ReferenceRenderer final : public Renderer {
  public:
+  using Renderer::score;
+
   std::string name() const override { return "reference"; }
   std::string info() const override {
     return "reference: naive scalar ray casting, every pixel against every primitive, 1 thread";
