@@ -7,6 +7,7 @@ add_library(handtrack
   core/camera.cpp
   core/observation.cpp
   core/objective.cpp
+  core/pso_optimizer.cpp
   render/renderer.cpp
   render/prepare.cpp
   render/observation_layout.cpp

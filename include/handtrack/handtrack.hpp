@@ -10,5 +10,6 @@
 #include <handtrack/objective.hpp>
 #include <handtrack/observation.hpp>
 #include <handtrack/primitive.hpp>
+#include <handtrack/pso_optimizer.hpp>
 #include <handtrack/renderer.hpp>
 #include <handtrack/version.hpp>
