@@ -32,36 +32,43 @@ Mat3 rotX(float b) {
   return m;
 }
 
-// Writes one instance given its hand-frame rotation/origin and the pose's (possibly mirrored)
-// global transform. `mirror` negates the local x axis so the instance stays a proper rotation.
-struct Placer {
-  Mat3 g;  // global rotation, times diag(-1, 1, 1) for a left hand
+// Writes one instance from its camera-frame rotation and origin.
+void write(PrimitiveInstance& out, const Mat3& rotation, const Vec3& origin, PrimitiveType type,
+           HandPart part, int index, float d0, float d1, float d2, float d3) {
+  Eigen::Map<Mat3>(out.rotation) = rotation;
+  out.translation[0] = origin.x();
+  out.translation[1] = origin.y();
+  out.translation[2] = origin.z();
+  out.dims[0] = d0;
+  out.dims[1] = d1;
+  out.dims[2] = d2;
+  out.dims[3] = d3;
+  out.type = type;
+  out.part = part;
+  out.index = static_cast<std::uint8_t>(index);
+  // Every cylinder of the model ends inside spheres or cap ellipsoids of its end sections.
+  out.flags = type == PrimitiveType::kCylinder ? kPrimitiveCapsInside : 0;
+}
+
+// The pose's global transform. For a left hand `g` is the rotation times diag(−1, 1, 1) (the
+// mirror through the hand frame's y–z plane), and a posed frame's local x axis is negated so
+// the instance keeps a proper rotation.
+struct Global {
+  Mat3 g;
   Vec3 t;
   bool mirror;
 
-  void operator()(PrimitiveInstance& out, const Mat3& r, const Vec3& p, PrimitiveType type,
-                  HandPart part, int index, float d0, float d1, float d2, float d3) const {
-    Mat3 rw = g * r;
+  Mat3 frame(const Mat3& hand_frame) const {
+    Mat3 rw = g * hand_frame;
     if (mirror) rw.col(0) = -rw.col(0);
-    const Vec3 pw = g * p + t;
-    Eigen::Map<Mat3>(out.rotation) = rw;
-    out.translation[0] = pw.x();
-    out.translation[1] = pw.y();
-    out.translation[2] = pw.z();
-    out.dims[0] = d0;
-    out.dims[1] = d1;
-    out.dims[2] = d2;
-    out.dims[3] = d3;
-    out.type = type;
-    out.part = part;
-    out.index = static_cast<std::uint8_t>(index);
-    // Every cylinder of the model ends inside spheres or cap ellipsoids of its end sections.
-    out.flags = type == PrimitiveType::kCylinder ? kPrimitiveCapsInside : 0;
+    return rw;
   }
+  Vec3 point(const Vec3& hand_point) const { return g * hand_point + t; }
 };
 
 // Cylinder frame along a finger segment: local z along the bone (−y of the joint frame),
-// local x = joint x, local y = joint z, a proper rotation.
+// local x = joint x, local y = joint z, a proper rotation. (A column permutation, so it commutes
+// with the global rotation.)
 Mat3 boneFrame(const Mat3& joint) {
   Mat3 m;
   m.col(0) = joint.col(0);
@@ -163,27 +170,25 @@ void HandModel::forwardKinematics(const HandPose* poses, std::size_t count,
     }
     const Eigen::Quaterniond q = pose.orientation();  // throws for a zero quaternion
 
-    Placer place{q.toRotationMatrix().cast<float>(), pose.position().cast<float>(), mirror};
-    if (mirror) place.g.col(0) = -place.g.col(0);
+    Global global{q.toRotationMatrix().cast<float>(), pose.position().cast<float>(), mirror};
+    if (mirror) global.g.col(0) = -global.g.col(0);
 
     PrimitiveInstance* prim = primitives != nullptr ? primitives + n * kNumPrimitives : nullptr;
     Vec3* kp = keypoints != nullptr ? keypoints + n * kNumKeypoints : nullptr;
 
     if (prim != nullptr) {
       const float half = 0.5F * palm_length_;
-      Mat3 palm_cyl;
-      palm_cyl << 1.0F, 0.0F, 0.0F,  //
-          0.0F, 0.0F, -1.0F,         //
-          0.0F, 1.0F, 0.0F;
-      const Mat3 eye = Mat3::Identity();
-      place(prim[0], palm_cyl, Vec3(0.0F, half, 0.0F), PrimitiveType::kCylinder, HandPart::kPalm,
-            0, palm_half_width_, palm_half_thickness_, palm_length_, 1.0F);
-      place(prim[1], eye, Vec3(0.0F, half, 0.0F), PrimitiveType::kEllipsoid, HandPart::kPalm, 1,
+      // The palm cylinder runs along the hand frame's −y: its frame is boneFrame(identity).
+      const Mat3 palm = global.frame(Mat3::Identity());
+      const Vec3 wrist_end = global.point(Vec3(0.0F, half, 0.0F));
+      write(prim[0], boneFrame(palm), wrist_end, PrimitiveType::kCylinder, HandPart::kPalm, 0,
+            palm_half_width_, palm_half_thickness_, palm_length_, 1.0F);
+      write(prim[1], palm, wrist_end, PrimitiveType::kEllipsoid, HandPart::kPalm, 1,
             palm_half_width_, palm_cap_, palm_half_thickness_, 0.0F);
-      place(prim[2], eye, Vec3(0.0F, -half, 0.0F), PrimitiveType::kEllipsoid, HandPart::kPalm, 2,
-            palm_half_width_, palm_cap_, palm_half_thickness_, 0.0F);
+      write(prim[2], palm, global.point(Vec3(0.0F, -half, 0.0F)), PrimitiveType::kEllipsoid,
+            HandPart::kPalm, 2, palm_half_width_, palm_cap_, palm_half_thickness_, 0.0F);
     }
-    if (kp != nullptr) kp[0] = place.g * wrist_ + place.t;
+    if (kp != nullptr) kp[0] = global.point(wrist_);
 
     for (int f = 0; f < kNumFingers; ++f) {
       const Chain& c = chains_[static_cast<std::size_t>(f)];
@@ -199,34 +204,39 @@ void HandModel::forwardKinematics(const HandPose* poses, std::size_t count,
       Vec3 p[4];
       p[0] = c.base;
       for (int k = 0; k < 3; ++k) p[k + 1] = p[k] - c.lengths[k] * r[k].col(1);
-
+      // Camera-frame joints and segment frames, each computed once and shared by the keypoints,
+      // the joint spheres and the cones.
+      Vec3 pw[4];
+      for (int k = 0; k < 4; ++k) pw[k] = global.point(p[k]);
       if (kp != nullptr) {
-        for (int k = 0; k < 4; ++k) kp[1 + 4 * f + k] = place.g * p[k] + place.t;
+        for (int k = 0; k < 4; ++k) kp[1 + 4 * f + k] = pw[k];
       }
       if (prim == nullptr) continue;
+      Mat3 rw[3];
+      for (int k = 0; k < 3; ++k) rw[k] = global.frame(r[k]);
 
       const auto part = static_cast<HandPart>(f + 1);
       if (finger == Finger::kThumb) {
         // Metacarpal ellipsoid spanning CMC → MCP, then spheres at MCP, IP, tip and two cones.
         const float half = 0.5F * c.lengths[0];
-        place(prim[3], r[0], p[0] - half * r[0].col(1), PrimitiveType::kEllipsoid, part, 3,
-              c.radii[0], half, c.radii[0], 0.0F);
+        write(prim[3], rw[0], global.point(p[0] - half * r[0].col(1)), PrimitiveType::kEllipsoid,
+              part, 3, c.radii[0], half, c.radii[0], 0.0F);
         for (int k = 1; k < 4; ++k) {
-          place(prim[3 + k], r[k < 3 ? k : 2], p[k], PrimitiveType::kEllipsoid, part, 3 + k,
+          write(prim[3 + k], rw[k < 3 ? k : 2], pw[k], PrimitiveType::kEllipsoid, part, 3 + k,
                 c.radii[k], c.radii[k], c.radii[k], 0.0F);
         }
         for (int k = 1; k < 3; ++k) {
-          place(prim[6 + k], boneFrame(r[k]), p[k], PrimitiveType::kCylinder, part, 6 + k,
+          write(prim[6 + k], boneFrame(rw[k]), pw[k], PrimitiveType::kCylinder, part, 6 + k,
                 c.radii[k], c.radii[k], c.lengths[k], c.radii[k + 1] / c.radii[k]);
         }
       } else {
         const int first = 9 + 7 * (f - 1);
         for (int k = 0; k < 4; ++k) {
-          place(prim[first + k], r[k < 3 ? k : 2], p[k], PrimitiveType::kEllipsoid, part,
+          write(prim[first + k], rw[k < 3 ? k : 2], pw[k], PrimitiveType::kEllipsoid, part,
                 first + k, c.radii[k], c.radii[k], c.radii[k], 0.0F);
         }
         for (int k = 0; k < 3; ++k) {
-          place(prim[first + 4 + k], boneFrame(r[k]), p[k], PrimitiveType::kCylinder, part,
+          write(prim[first + 4 + k], boneFrame(rw[k]), pw[k], PrimitiveType::kCylinder, part,
                 first + 4 + k, c.radii[k], c.radii[k], c.lengths[k], c.radii[k + 1] / c.radii[k]);
         }
       }

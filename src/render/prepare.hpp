@@ -16,6 +16,9 @@ namespace handtrack::render {
 void preparePrimitive(const PrimitiveInstance& instance, const CameraIntrinsics& camera,
                       cpu::PreparedPrimitive* out);
 
+/// The camera in the plain form the kernels take.
+cpu::KernelCamera kernelCamera(const CameraIntrinsics& camera);
+
 /// Validates one instance (type, finite transform, positive dimensions, taper > 0).
 void validateInstance(const PrimitiveInstance& instance, std::size_t index);
 

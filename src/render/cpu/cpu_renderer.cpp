@@ -80,6 +80,7 @@ class CpuRenderer final : public Renderer {
 
   void setObservation(const ObservationTile& tile, const CompareThresholds& thresholds) override {
     obs_.assign(tile, thresholds, kPad);
+    camera_ = render::kernelCamera(obs_.camera);
   }
 
   void score(const PrimitiveInstance* prims, std::size_t per_hypothesis, std::size_t count,
@@ -113,7 +114,9 @@ class CpuRenderer final : public Renderer {
     for (std::size_t i = 0; i < count; ++i) render::validateInstance(prims[i], i);
     const int w = camera.width, h = camera.height, stride = w + kPad;
     prepared_.resize(count);
-    for (std::size_t i = 0; i < count; ++i) render::preparePrimitive(prims[i], camera, &prepared_[i]);
+    if (count > 0) {
+      kernel_->prepare(prims, static_cast<int>(count), render::kernelCamera(camera), prepared_.data());
+    }
     depth_.resize(static_cast<std::size_t>(stride) * static_cast<std::size_t>(h));
     const std::size_t bands = static_cast<std::size_t>((h + kBandRows - 1) / kBandRows);
     pool_.parallelFor(bands, [&](std::size_t b, int) {
@@ -158,24 +161,27 @@ class CpuRenderer final : public Renderer {
       if (s.zbuf.size() < zsize) s.zbuf.resize(zsize);
       if (s.prims.size() < per_hypothesis) s.prims.resize(per_hypothesis);
       const PrimitiveInstance* prims = get(h, s.instances);
-      // Prepare, cull, and find the union rectangle of what this hypothesis can cover.
+      // Prepare (culling rectangles included) and find the union of what the hypothesis covers.
+      for (std::size_t i = 0; i < per_hypothesis; ++i) {
+        render::validateInstance(prims[i], h * per_hypothesis + i);
+      }
+      kernel_->prepare(prims, static_cast<int>(per_hypothesis), camera_, s.prims.data());
       PixelRect u{tile.x1 + 1, tile.y1 + 1, -1, -1};
       int n = 0;
       for (std::size_t i = 0; i < per_hypothesis; ++i) {
-        PreparedPrimitive& p = s.prims[static_cast<std::size_t>(n)];
-        render::validateInstance(prims[i], h * per_hypothesis + i);
-        render::preparePrimitive(prims[i], obs_.camera, &p);
-        if (p.rect.x1 < p.rect.x0 || p.rect.y1 < p.rect.y0) continue;
-        u.x0 = std::min(u.x0, p.rect.x0);
-        u.y0 = std::min(u.y0, p.rect.y0);
-        u.x1 = std::max(u.x1, p.rect.x1);
-        u.y1 = std::max(u.y1, p.rect.y1);
+        const PixelRect& r = s.prims[i].rect;
+        if (r.x1 < r.x0 || r.y1 < r.y0) continue;
+        u.x0 = std::min(u.x0, r.x0);
+        u.y0 = std::min(u.y0, r.y0);
+        u.x1 = std::max(u.x1, r.x1);
+        u.y1 = std::max(u.y1, r.y1);
         ++n;
       }
       CompareSums sums{0.0, 0, 0};
       if (n > 0) {
         kernel_->clear(s.zbuf.data(), obs_.stride, u);
-        kernel_->rasterize(s.prims.data(), n, s.zbuf.data(), obs_.stride, u);
+        kernel_->rasterize(s.prims.data(), static_cast<int>(per_hypothesis), s.zbuf.data(),
+                           obs_.stride, u);
         kernel_->compare(s.zbuf.data(), view, u, &sums);
       }
       out[h].depth_difference = obs_.base_depth + sums.depth_delta;
@@ -187,6 +193,7 @@ class CpuRenderer final : public Renderer {
   const KernelTable* kernel_;
   ThreadPool pool_;
   render::PaddedObservation obs_;
+  KernelCamera camera_{};
   std::vector<Scratch> scratch_;
   std::vector<PreparedPrimitive> prepared_;
   std::vector<float> depth_;

@@ -8,7 +8,16 @@
 
 #include <cstdint>
 
+#include <handtrack/primitive.hpp>
+
 namespace handtrack::cpu {
+
+/// A pinhole camera (see CameraIntrinsics) as plain data.
+struct KernelCamera {
+  double fx, fy, cx, cy;
+  int width, height;
+  double inv_fx, inv_fy;
+};
 
 /// An inclusive pixel rectangle; empty when x1 < x0 or y1 < y0.
 struct PixelRect {
@@ -57,6 +66,10 @@ struct CompareSums {
 struct KernelTable {
   const char* name;
   int lanes;
+  /// Prepares `count` instances for `camera` (render/prepare_impl.inl built for this
+  /// instruction set; results identical to render::preparePrimitive).
+  void (*prepare)(const PrimitiveInstance* instances, int count, const KernelCamera& camera,
+                  PreparedPrimitive* out);
   /// zbuf[y·stride + x] = +inf for (x, y) in rect.
   void (*clear)(float* zbuf, int stride, PixelRect rect);
   /// Nearest positive depth of every primitive into zbuf (min), within rect ∩ clip.

@@ -24,10 +24,85 @@
 // GCC 12's AVX-512 intrinsics pass undefined pass-through operands and warn about them.
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#pragma GCC diagnostic ignored "-Wuninitialized"
 #endif
 
 namespace handtrack::cpu::HT_ISA {
+
+#include "render/prepare_impl.inl"
+
 namespace {
+
+// Doubles per vector, for preparing spheres side by side.
+constexpr int D = HT_LANES / 2;
+typedef double VD __attribute__((vector_size(8 * D)));
+
+struct VectorOps {
+  static VD sqrt(VD x) {
+#if HT_LANES == 16
+    return _mm512_sqrt_pd(x);
+#elif HT_LANES == 8
+    return _mm256_sqrt_pd(x);
+#else
+    return _mm_sqrt_pd(x);
+#endif
+  }
+  static VD ceil(VD x) {
+    VD r;
+    for (int i = 0; i < D; ++i) r[i] = __builtin_ceil(x[i]);
+    return r;
+  }
+  static VD floor(VD x) {
+    VD r;
+    for (int i = 0; i < D; ++i) r[i] = __builtin_floor(x[i]);
+    return r;
+  }
+  static VD max(VD a, VD b) { return a > b ? a : b; }
+  static VD roundToFloat(VD x) {
+    VD r;
+    for (int i = 0; i < D; ++i) r[i] = static_cast<double>(static_cast<float>(x[i]));
+    return r;
+  }
+};
+
+void prepareImpl(const PrimitiveInstance* instances, int count, const KernelCamera& camera,
+                 PreparedPrimitive* out) {
+  // Spheres D at a time (lane-for-lane the scalar sphereSetup), the rest one by one.
+  int batch[D];
+  int n = 0;
+  auto flush = [&]() {
+    VD tx = {}, ty = {}, tz = {}, r = {};
+    for (int l = 0; l < D; ++l) {
+      const PrimitiveInstance& p = instances[batch[l < n ? l : 0]];
+      tx[l] = p.translation[0];
+      ty[l] = p.translation[1];
+      tz[l] = p.translation[2];
+      r[l] = p.dims[0];
+    }
+    SphereSetup<VD> o;
+    sphereSetup<VD, VectorOps>(tx, ty, tz, r, camera, o);
+    for (int l = 0; l < n; ++l) {
+      const double w0[3] = {o.w0[0][l], o.w0[1][l], o.w0[2][l]};
+      const double wu[3] = {o.wu[0][l], o.wu[1][l], o.wu[2][l]};
+      const double wv[3] = {o.wv[0][l], o.wv[1][l], o.wv[2][l]};
+      const double q0[3] = {o.q0[0][l], o.q0[1][l], o.q0[2][l]};
+      const double qu[3] = {o.qu[0][l], o.qu[1][l], o.qu[2][l]};
+      const double qv[3] = {o.qv[0][l], o.qv[1][l], o.qv[2][l]};
+      storeSphere(out + batch[l], o.x0[l], o.y0[l], o.x1[l], o.y1[l], o.ox[l], o.oy[l], o.z0[l],
+                  w0, wu, wv, q0, qu, qv);
+    }
+    n = 0;
+  };
+  for (int i = 0; i < count; ++i) {
+    if (isSphere(instances[i])) {
+      batch[n++] = i;
+      if (n == D) flush();
+    } else {
+      preparePrimitiveImpl(instances[i], camera, out + i);
+    }
+  }
+  if (n > 0) flush();
+}
 
 constexpr int L = HT_LANES;
 typedef float F __attribute__((vector_size(4 * L)));
@@ -399,7 +474,8 @@ void compareImpl(const float* zbuf, const KernelObservation& o, PixelRect r, Com
 
 #define HT_STR2(x) #x
 #define HT_STR(x) HT_STR2(x)
-extern const KernelTable kTable = {HT_STR(HT_ISA), L, clearImpl, rasterizeImpl, compareImpl};
+extern const KernelTable kTable = {HT_STR(HT_ISA), L, prepareImpl, clearImpl, rasterizeImpl,
+                                   compareImpl};
 
 }  // namespace handtrack::cpu::HT_ISA
 
