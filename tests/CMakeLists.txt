@@ -15,6 +15,12 @@ if(HANDTRACK_BUILD_TESTS)
     handtrack_warnings)
   gtest_discover_tests(handtrack_tests DISCOVERY_TIMEOUT 60)
 
+  # Replaces the global operator new to count allocations, hence its own executable.
+  add_executable(handtrack_allocation_tests test_allocations.cpp)
+  target_link_libraries(handtrack_allocation_tests PRIVATE handtrack::handtrack GTest::gtest
+    GTest::gtest_main handtrack_warnings)
+  gtest_discover_tests(handtrack_allocation_tests DISCOVERY_TIMEOUT 60)
+
   include(${PROJECT_SOURCE_DIR}/tests/package/PackageTest.cmake)
 endif()
 

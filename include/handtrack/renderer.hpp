@@ -57,6 +57,17 @@ class HANDTRACK_EXPORT InstanceSource {
   InstanceSource& operator=(const InstanceSource&) = default;
 };
 
+/// Work counters of a backend since creation or the last resetStats(), for benchmarks and the
+/// performance notes (docs/performance.md). Backends that do not count report zeros.
+struct RendererStats {
+  std::int64_t hypotheses = 0;         ///< hypotheses scored
+  std::int64_t primitives = 0;         ///< primitive instances prepared
+  std::int64_t primitives_culled = 0;  ///< of those, outside the tile (nothing to draw)
+  std::int64_t rectangle_pixels = 0;   ///< Σ screen-rectangle areas of the drawn primitives
+  std::int64_t pixel_tests = 0;        ///< pixel–primitive intersection tests (vector lanes)
+  std::int64_t compared_pixels = 0;    ///< pixels compared with the observation
+};
+
 struct HANDTRACK_EXPORT RendererOptions {
   /// "cpu", "auto" ("gl" once that backend exists). "auto" picks the GL backend on a hardware
   /// GPU and the CPU backend otherwise; see Renderer::info() for what was chosen and why.
@@ -97,6 +108,10 @@ class HANDTRACK_EXPORT Renderer {
   /// hypothesis on the thread that renders it. Exceptions from produce() propagate.
   virtual void score(const InstanceSource& source, std::size_t primitives_per_hypothesis,
                      std::size_t count, HypothesisSums* out);
+
+  /// Counters of the work done (see RendererStats); not to be called during score().
+  virtual RendererStats stats() const { return {}; }
+  virtual void resetStats() {}
 
   /// Depth (mm, 0 = no surface; nearest surface wins) of `count` instances seen by `camera`,
   /// written row-major to depth_out[0 .. width × height).

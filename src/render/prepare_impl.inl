@@ -198,10 +198,175 @@ void prepareSphere(const PrimitiveInstance& inst, const cpu::KernelCamera& cam,
   storeSphere(out, o.x0, o.y0, o.x1, o.y1, o.ox, o.oy, o.z0, o.w0, o.wu, o.wv, o.q0, o.qu, o.qv);
 }
 
+// Cylinders (cones), the other big group, likewise: one branch-free template for the scalar
+// path (T = double) and the kernels (one cylinder per lane). It repeats the general path's
+// arithmetic for the convex hull of the two end ellipses.
+template <class T>
+struct CylinderSetup {
+  T x0, y0, x1, y1, ox, oy, z0;
+  T w0[3], wu[3], wv[3], q0[3], qu[3], qv[3];
+  T segment[4], radius;  // radius < 0: no stadium
+  T k, len, taper2;
+};
+
+template <class T, class Ops>
+void axisRangeT(double f, double p, const T& ca, const T& cz, const T& gaa, const T& gaz,
+                const T& gzz, const T& a2, const T& inv_a2, T& lo, T& hi) {
+  const T zero = T{} + 0.0;
+  const T alpha = f * ca + p * cz;
+  const T b1 = alpha * cz - (f * gaz + p * gzz);
+  const T c0 = alpha * alpha - (f * f * gaa + 2.0 * f * p * gaz + p * p * gzz);
+  const T s = Ops::sqrt(Ops::max(b1 * b1 - a2 * c0, zero));
+  lo = (b1 - s) * inv_a2;
+  hi = (b1 + s) * inv_a2;
+}
+
+template <class T, class Ops>
+void cylinderSetup(const T ax[3][3], const T t[3], const T& rx, const T& ry, const T& len,
+                   const T& taper, const cpu::KernelCamera& cam, CylinderSetup<T>& o) {
+  const T zero = T{} + 0.0, one = T{} + 1.0;
+  // Forms of the end ellipses (as addAxis builds them from zero).
+  const T s0 = rx * rx, s1 = ry * ry;
+  const T gxx = (zero + s0 * ax[0][0] * ax[0][0]) + s1 * ax[1][0] * ax[1][0];
+  const T gyy = (zero + s0 * ax[0][1] * ax[0][1]) + s1 * ax[1][1] * ax[1][1];
+  const T gzz = (zero + s0 * ax[0][2] * ax[0][2]) + s1 * ax[1][2] * ax[1][2];
+  const T gxz = (zero + s0 * ax[0][0] * ax[0][2]) + s1 * ax[1][0] * ax[1][2];
+  const T gyz = (zero + s0 * ax[0][1] * ax[0][2]) + s1 * ax[1][1] * ax[1][2];
+  const T t2 = taper * taper;
+  const T hxx = gxx * t2, hyy = gyy * t2, hzz = gzz * t2, hxz = gxz * t2, hyz = gyz * t2;
+  const T c1[3] = {t[0] + len * ax[2][0], t[1] + len * ax[2][1], t[2] + len * ax[2][2]};
+  // Set 0 (z' = 0) and set 1 (z' = len), as addSet.
+  const T a20 = t[2] * t[2] - gzz, a21 = c1[2] * c1[2] - hzz;
+  const auto hidden = ((t[2] <= zero) & (a20 >= zero)) & ((c1[2] <= zero) & (a21 >= zero));
+  const auto straddle0 = (t[2] <= zero) | (a20 <= zero);
+  const auto straddle1 = (c1[2] <= zero) | (a21 <= zero);
+  const auto in_front = (t[2] > zero) & (a20 > zero) & (c1[2] > zero) & (a21 > zero);
+  const auto full = ((t[2] > zero) | (a20 < zero) | (c1[2] > zero) | (a21 < zero)) &
+                    (straddle0 | straddle1);
+  const T inv0 = one / a20, inv1 = one / a21;
+  T u00, u01, v00, v01, u10, u11, v10, v11;
+  axisRangeT<T, Ops>(cam.fx, cam.cx, t[0], t[2], gxx, gxz, gzz, a20, inv0, u00, u01);
+  axisRangeT<T, Ops>(cam.fy, cam.cy, t[1], t[2], gyy, gyz, gzz, a20, inv0, v00, v01);
+  axisRangeT<T, Ops>(cam.fx, cam.cx, c1[0], c1[2], hxx, hxz, hzz, a21, inv1, u10, u11);
+  axisRangeT<T, Ops>(cam.fy, cam.cy, c1[1], c1[2], hyy, hyz, hzz, a21, inv1, v10, v11);
+  const T u0 = u00 < u10 ? u00 : u10, u1 = u01 > u11 ? u01 : u11;
+  const T v0 = v00 < v10 ? v00 : v10, v1 = v01 > v11 ? v01 : v11;
+  // Stadium (see the general path).
+  const T r0 = 0.5 * Ops::sqrt((u01 - u00) * (u01 - u00) + (v01 - v00) * (v01 - v00));
+  const T r1 = 0.5 * Ops::sqrt((u11 - u10) * (u11 - u10) + (v11 - v10) * (v11 - v10));
+  o.segment[0] = 0.5 * (u00 + u01);
+  o.segment[1] = 0.5 * (v00 + v01);
+  o.segment[2] = 0.5 * (u10 + u11);
+  o.segment[3] = 0.5 * (v10 + v11);
+  o.radius = in_front ? ((r0 > r1 ? r0 : r1) * (1.0 + 1e-5) + 1e-2) : -one;
+  // Rectangle.
+  constexpr double kSlack = 1e-3;
+  const T x0 = Ops::ceil(u0 - kSlack), x1 = Ops::floor(u1 + kSlack);
+  const T y0 = Ops::ceil(v0 - kSlack), y1 = Ops::floor(v1 + kSlack);
+  const T wmax = T{} + static_cast<double>(cam.width - 1);
+  const T hmax = T{} + static_cast<double>(cam.height - 1);
+  const auto outside = (x1 < zero) | (y1 < zero) | (x0 > wmax) | (y0 > hmax) | (x1 < x0) | (y1 < y0);
+  const auto empty = (in_front & outside) | hidden;
+  const auto clampv = [&](const T& v, const T& hi) {
+    return (v > zero) ? ((v > hi) ? hi : v) : zero;
+  };
+  o.x0 = empty ? zero : (full ? zero : clampv(x0, wmax));
+  o.y0 = empty ? zero : (full ? zero : clampv(y0, hmax));
+  o.x1 = empty ? -one : (full ? wmax : clampv(x1, wmax));
+  o.y1 = empty ? -one : (full ? hmax : clampv(y1, hmax));
+  const T half_w = T{} + static_cast<double>(cam.width / 2);
+  const T half_h = T{} + static_cast<double>(cam.height / 2);
+  o.ox = (o.x1 >= o.x0) ? Ops::floor((o.x0 + o.x1) * 0.5) : half_w;
+  o.oy = (o.y1 >= o.y0) ? Ops::floor((o.y0 + o.y1) * 0.5) : half_h;
+  // Linear forms, M = S⁻¹ Rᵀ with S = diag(rx, ry, 1).
+  const T dx0 = (o.ox - cam.cx) * cam.inv_fx, dy0 = (o.oy - cam.cy) * cam.inv_fy;
+  o.z0 = Ops::roundToFloat(t[2] + 0.5 * len * ax[2][2]);
+  const T inv_scale[3] = {one / rx, one / ry, one / one};
+  for (int i = 0; i < 3; ++i) {
+    const T mx = ax[i][0] * inv_scale[i], my = ax[i][1] * inv_scale[i], mz = ax[i][2] * inv_scale[i];
+    o.w0[i] = mx * dx0 + my * dy0 + mz;
+    o.wu[i] = mx * cam.inv_fx;
+    o.wv[i] = my * cam.inv_fy;
+    const T e = mx * t[0] + my * t[1] + mz * t[2];
+    o.q0[i] = o.z0 * o.w0[i] - e;
+    o.qu[i] = o.z0 * o.wu[i];
+    o.qv[i] = o.z0 * o.wv[i];
+  }
+  o.k = (taper - 1.0) / len;
+  o.len = len;
+  o.taper2 = t2;
+}
+
+inline void storeCylinder(cpu::PreparedPrimitive* out, bool caps, const double v[35]) {
+  // v: x0 y0 x1 y1 ox oy z0, w0[3] wu[3] wv[3] q0[3] qu[3] qv[3], segment[4] radius, k len taper2
+  out->type = 1;
+  out->caps = caps ? 1 : 0;
+  out->rect = {static_cast<int>(v[0]), static_cast<int>(v[1]), static_cast<int>(v[2]), static_cast<int>(v[3])};
+  out->ox = static_cast<int>(v[4]);
+  out->oy = static_cast<int>(v[5]);
+  out->z0 = static_cast<float>(v[6]);
+  for (int i = 0; i < 3; ++i) {
+    out->w0[i] = static_cast<float>(v[7 + i]);
+    out->wu[i] = static_cast<float>(v[10 + i]);
+    out->wv[i] = static_cast<float>(v[13 + i]);
+    out->q0[i] = static_cast<float>(v[16 + i]);
+    out->qu[i] = static_cast<float>(v[19 + i]);
+    out->qv[i] = static_cast<float>(v[22 + i]);
+  }
+  for (int i = 0; i < 4; ++i) out->segment[i] = static_cast<float>(v[25 + i]);
+  out->radius = static_cast<float>(v[29]);
+  out->k = static_cast<float>(v[30]);
+  out->len = static_cast<float>(v[31]);
+  out->taper2 = static_cast<float>(v[32]);
+}
+
+template <class T, class Get>
+void flattenCylinder(const CylinderSetup<T>& o, Get get, double v[35]) {
+  v[0] = get(o.x0);
+  v[1] = get(o.y0);
+  v[2] = get(o.x1);
+  v[3] = get(o.y1);
+  v[4] = get(o.ox);
+  v[5] = get(o.oy);
+  v[6] = get(o.z0);
+  for (int i = 0; i < 3; ++i) {
+    v[7 + i] = get(o.w0[i]);
+    v[10 + i] = get(o.wu[i]);
+    v[13 + i] = get(o.wv[i]);
+    v[16 + i] = get(o.q0[i]);
+    v[19 + i] = get(o.qu[i]);
+    v[22 + i] = get(o.qv[i]);
+  }
+  for (int i = 0; i < 4; ++i) v[25 + i] = get(o.segment[i]);
+  v[29] = get(o.radius);
+  v[30] = get(o.k);
+  v[31] = get(o.len);
+  v[32] = get(o.taper2);
+}
+
+void prepareCylinder(const PrimitiveInstance& inst, const cpu::KernelCamera& cam,
+                     cpu::PreparedPrimitive* out) {
+  double ax[3][3];
+  for (int j = 0; j < 3; ++j) {
+    for (int i = 0; i < 3; ++i) ax[j][i] = static_cast<double>(inst.rotation[3 * j + i]);
+  }
+  const double t[3] = {inst.translation[0], inst.translation[1], inst.translation[2]};
+  CylinderSetup<double> o;
+  cylinderSetup<double, ScalarOps>(ax, t, inst.dims[0], inst.dims[1], inst.dims[2], inst.dims[3],
+                                   cam, o);
+  double v[35];
+  flattenCylinder(o, [](double x) { return x; }, v);
+  storeCylinder(out, (inst.flags & kPrimitiveCapsInside) == 0, v);
+}
+
 void preparePrimitiveImpl(const PrimitiveInstance& inst, const cpu::KernelCamera& cam,
                           cpu::PreparedPrimitive* out) {
   if (isSphere(inst)) {
     prepareSphere(inst, cam, out);
+    return;
+  }
+  if (inst.type == PrimitiveType::kCylinder) {
+    prepareCylinder(inst, cam, out);
     return;
   }
   // Columns of the rotation (local axes in the camera frame) and the origin, in double.
@@ -210,60 +375,18 @@ void preparePrimitiveImpl(const PrimitiveInstance& inst, const cpu::KernelCamera
     for (int i = 0; i < 3; ++i) ax[j][i] = static_cast<double>(inst.rotation[3 * j + i]);
   }
   const double t[3] = {inst.translation[0], inst.translation[1], inst.translation[2]};
-  const bool ellipsoid = inst.type == PrimitiveType::kEllipsoid;
-  double scale[3] = {inst.dims[0], inst.dims[1], ellipsoid ? static_cast<double>(inst.dims[2]) : 1.0};
+  const double scale[3] = {inst.dims[0], inst.dims[1], inst.dims[2]};
 
+  // Only ellipsoids with unequal semi-axes get here (spheres and cylinders above).
   Bounds b;
-  double zref = 0.0;      // depth of the reference point (centre, or mid-axis of a cylinder)
+  Form g{0, 0, 0, 0, 0};
+  for (int j = 0; j < 3; ++j) addAxis(g, ax[j], scale[j] * scale[j]);
+  addSet(b, t, g, cam);
+  const double zref = t[2];  // reference depth: the centre's
+  out->type = 0;
+  out->caps = 0;
+  out->k = out->len = out->taper2 = 0.0F;
   out->radius = -1.0F;  // no stadium
-  if (ellipsoid) {
-    Form g{0, 0, 0, 0, 0};
-    for (int j = 0; j < 3; ++j) addAxis(g, ax[j], scale[j] * scale[j]);
-    addSet(b, t, g, cam);
-    zref = t[2];
-    out->type = 0;
-    out->caps = 0;
-    out->k = out->len = out->taper2 = 0.0F;
-  } else {
-    const double len = inst.dims[2];
-    const double taper = inst.dims[3];
-    // The solid is the convex hull of its two end ellipses (semi-axes rx·x, ry·y at z' = 0,
-    // scaled by the taper at z' = len).
-    Form g{0, 0, 0, 0, 0};
-    addAxis(g, ax[0], scale[0] * scale[0]);
-    addAxis(g, ax[1], scale[1] * scale[1]);
-    Bounds b0, b1;
-    addSet(b0, t, g, cam);
-    const double t2 = taper * taper;
-    const Form top{g.xx * t2, g.yy * t2, g.zz * t2, g.xz * t2, g.yz * t2};
-    const double end[3] = {t[0] + len * ax[2][0], t[1] + len * ax[2][1], t[2] + len * ax[2][2]};
-    addSet(b1, end, top, cam);
-    b.whole = b0.whole || b1.whole;
-    b.visible = b0.visible || b1.visible;
-    b.u0 = mind(b0.u0, b1.u0);
-    b.u1 = maxd(b0.u1, b1.u1);
-    b.v0 = mind(b0.v0, b1.v0);
-    b.v1 = maxd(b0.v1, b1.v1);
-    // Each end ellipse lies in the circle around its rectangle's centre through the corners,
-    // so the silhouette (their convex hull) lies in the stadium: the segment between the
-    // centres thickened by the larger circle's radius. The kernel cuts row spans with it.
-    if (!b.whole) {
-      const double r0 = 0.5 * __builtin_sqrt((b0.u1 - b0.u0) * (b0.u1 - b0.u0) + (b0.v1 - b0.v0) * (b0.v1 - b0.v0));
-      const double r1 = 0.5 * __builtin_sqrt((b1.u1 - b1.u0) * (b1.u1 - b1.u0) + (b1.v1 - b1.v0) * (b1.v1 - b1.v0));
-      out->segment[0] = static_cast<float>(0.5 * (b0.u0 + b0.u1));
-      out->segment[1] = static_cast<float>(0.5 * (b0.v0 + b0.v1));
-      out->segment[2] = static_cast<float>(0.5 * (b1.u0 + b1.u1));
-      out->segment[3] = static_cast<float>(0.5 * (b1.v0 + b1.v1));
-      // Slack covers the float rounding of the centres and the radius.
-      out->radius = static_cast<float>(maxd(r0, r1) * (1.0 + 1e-5) + 1e-2);
-    }
-    zref = t[2] + 0.5 * len * ax[2][2];
-    out->type = 1;
-    out->caps = (inst.flags & kPrimitiveCapsInside) != 0 ? 0 : 1;
-    out->k = static_cast<float>((taper - 1.0) / len);
-    out->len = static_cast<float>(len);
-    out->taper2 = static_cast<float>(t2);
-  }
 
   const int w = cam.width, h = cam.height;
   if (!b.visible) {

@@ -12,6 +12,7 @@
 #include <iostream>
 #include <random>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include <CLI/CLI.hpp>
@@ -169,7 +170,24 @@ int main(int argc, char** argv) {
     const auto data = makeFrames(model, *renderer, frames, tile, particles, generations, seed);
 
     std::vector<Result> results;
+    renderer->resetStats();
     results.push_back(timeFrames(renderer->info(), model, *renderer, data, particles, generations, repeats));
+    const RendererStats stats = renderer->stats();
+
+    // The exact-footprint limit: pixels each primitive really covers, from rendering every
+    // primitive of the first generation of the first frame alone.
+    double footprint = 0.0;
+    {
+      const Frame& f = data.front();
+      std::vector<PrimitiveInstance> prims(static_cast<std::size_t>(particles) * HandModel::kNumPrimitives);
+      model.computePrimitives(f.hypotheses.data(), static_cast<std::size_t>(particles), prims.data());
+      std::vector<float> depth(f.tile.depth.size());
+      for (const PrimitiveInstance& p : prims) {
+        renderer->renderDepth(f.tile.camera, &p, 1, depth.data());
+        for (float d : depth) footprint += d > 0.0F ? 1.0 : 0.0;
+      }
+      footprint /= particles;
+    }
     if (compare_isas && renderer->name() == "cpu" && isa == "auto") {
       for (const char* other : {"avx2", "sse2"}) {
         RendererOptions o = opts;
@@ -203,6 +221,21 @@ int main(int argc, char** argv) {
                   r.fps, r.p10_ms_frame, r.p90_ms_frame);
     }
     const Result& main = results.front();
+    const double hyps = static_cast<double>(std::max<std::int64_t>(stats.hypotheses, 1));
+    const double tests_per_hyp = static_cast<double>(stats.pixel_tests) / hyps;
+    const double rect_per_hyp = static_cast<double>(stats.rectangle_pixels) / hyps;
+    const double compared_per_hyp = static_cast<double>(stats.compared_pixels) / hyps;
+    const double culled = static_cast<double>(stats.primitives_culled) /
+                          static_cast<double>(std::max<std::int64_t>(stats.primitives, 1));
+    if (stats.hypotheses > 0) {
+      const int used_threads = threads > 0 ? threads : static_cast<int>(std::thread::hardware_concurrency());
+      std::printf("\nwork per hypothesis (%s): %.0f pixel tests (vector lanes), %.0f px in primitive "
+                  "rectangles, %.0f px exact footprint (sum over primitives), %.0f px compared; "
+                  "%.1f%% of primitives culled; %.2f ns per pixel test per thread\n",
+                  renderer->name().c_str(), tests_per_hyp, rect_per_hyp, footprint, compared_per_hyp,
+                  100.0 * culled,
+                  main.ms_per_generation * 1e6 * used_threads / (tests_per_hyp * particles));
+    }
     nlohmann::json j;
     j["backend"] = renderer->name();
     j["renderer"] = renderer->info();
@@ -216,6 +249,12 @@ int main(int argc, char** argv) {
     j["fps"] = main.fps;
     j["p10_ms_per_frame"] = main.p10_ms_frame;
     j["p90_ms_per_frame"] = main.p90_ms_frame;
+    if (stats.hypotheses > 0) {
+      j["pixel_tests_per_hypothesis"] = tests_per_hyp;
+      j["rectangle_pixels_per_hypothesis"] = rect_per_hyp;
+      j["footprint_pixels_per_hypothesis"] = footprint;
+      j["compared_pixels_per_hypothesis"] = compared_per_hyp;
+    }
     if (reference_generations > 0) {
       j["reference_ms_per_generation"] = reference_ms_per_generation;
       j["speedup_vs_reference"] = reference_ms_per_generation / main.ms_per_generation;

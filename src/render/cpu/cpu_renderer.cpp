@@ -103,6 +103,23 @@ class CpuRenderer final : public Renderer {
     });
   }
 
+  RendererStats stats() const override {
+    RendererStats total;
+    for (const Scratch& s : scratch_) {
+      total.hypotheses += s.stats.hypotheses;
+      total.primitives += s.stats.primitives;
+      total.primitives_culled += s.stats.primitives_culled;
+      total.rectangle_pixels += s.stats.rectangle_pixels;
+      total.pixel_tests += s.stats.pixel_tests;
+      total.compared_pixels += s.stats.compared_pixels;
+    }
+    return total;
+  }
+
+  void resetStats() override {
+    for (Scratch& s : scratch_) s.stats = {};
+  }
+
   void renderDepth(const CameraIntrinsics& camera, const PrimitiveInstance* prims,
                    std::size_t count, float* depth_out) override {
     camera.validate();
@@ -123,7 +140,9 @@ class CpuRenderer final : public Renderer {
       const PixelRect band{0, static_cast<int>(b) * kBandRows, w - 1,
                            std::min(h, static_cast<int>(b + 1) * kBandRows) - 1};
       kernel_->clear(depth_.data(), stride, band);
-      kernel_->rasterize(prepared_.data(), static_cast<int>(count), depth_.data(), stride, band);
+      std::int64_t ignored = 0;
+      kernel_->rasterize(prepared_.data(), static_cast<int>(count), depth_.data(), stride, band,
+                         &ignored);
       for (int y = band.y0; y <= band.y1; ++y) {
         for (int x = 0; x < w; ++x) {
           const float z = depth_[static_cast<std::size_t>(y) * static_cast<std::size_t>(stride) + static_cast<std::size_t>(x)];
@@ -139,6 +158,8 @@ class CpuRenderer final : public Renderer {
     std::vector<float> zbuf;
     std::vector<PreparedPrimitive> prims;
     std::vector<PrimitiveInstance> instances;
+    RendererStats stats;  // this worker's share
+    char pad[64];         // keep workers' counters on separate cache lines
   };
 
   // Scores `count` hypotheses whose instances `get(h, scratch)` returns, each hypothesis wholly
@@ -168,9 +189,15 @@ class CpuRenderer final : public Renderer {
       kernel_->prepare(prims, static_cast<int>(per_hypothesis), camera_, s.prims.data());
       PixelRect u{tile.x1 + 1, tile.y1 + 1, -1, -1};
       int n = 0;
+      s.stats.hypotheses += 1;
+      s.stats.primitives += static_cast<std::int64_t>(per_hypothesis);
       for (std::size_t i = 0; i < per_hypothesis; ++i) {
         const PixelRect& r = s.prims[i].rect;
-        if (r.x1 < r.x0 || r.y1 < r.y0) continue;
+        if (r.x1 < r.x0 || r.y1 < r.y0) {
+          s.stats.primitives_culled += 1;
+          continue;
+        }
+        s.stats.rectangle_pixels += static_cast<std::int64_t>(r.x1 - r.x0 + 1) * (r.y1 - r.y0 + 1);
         u.x0 = std::min(u.x0, r.x0);
         u.y0 = std::min(u.y0, r.y0);
         u.x1 = std::max(u.x1, r.x1);
@@ -181,8 +208,9 @@ class CpuRenderer final : public Renderer {
       if (n > 0) {
         kernel_->clear(s.zbuf.data(), obs_.stride, u);
         kernel_->rasterize(s.prims.data(), static_cast<int>(per_hypothesis), s.zbuf.data(),
-                           obs_.stride, u);
+                           obs_.stride, u, &s.stats.pixel_tests);
         kernel_->compare(s.zbuf.data(), view, u, &sums);
+        s.stats.compared_pixels += static_cast<std::int64_t>(u.x1 - u.x0 + 1) * (u.y1 - u.y0 + 1);
       }
       out[h].depth_difference = obs_.base_depth + sums.depth_delta;
       out[h].skin_and_match = sums.and_count;

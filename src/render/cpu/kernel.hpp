@@ -72,9 +72,10 @@ struct KernelTable {
                   PreparedPrimitive* out);
   /// zbuf[y·stride + x] = +inf for (x, y) in rect.
   void (*clear)(float* zbuf, int stride, PixelRect rect);
-  /// Nearest positive depth of every primitive into zbuf (min), within rect ∩ clip.
+  /// Nearest positive depth of every primitive into zbuf (min), within rect ∩ clip. Adds the
+  /// number of pixel tests (vector lanes shaded) to *tests.
   void (*rasterize)(const PreparedPrimitive* prims, int count, float* zbuf, int stride,
-                    PixelRect clip);
+                    PixelRect clip, std::int64_t* tests);
   /// Eq. 2 compare of zbuf against the observation over rect.
   void (*compare)(const float* zbuf, const KernelObservation& obs, PixelRect rect,
                   CompareSums* out);

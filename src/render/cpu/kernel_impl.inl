@@ -67,13 +67,14 @@ struct VectorOps {
 
 void prepareImpl(const PrimitiveInstance* instances, int count, const KernelCamera& camera,
                  PreparedPrimitive* out) {
-  // Spheres D at a time (lane-for-lane the scalar sphereSetup), the rest one by one.
-  int batch[D];
-  int n = 0;
-  auto flush = [&]() {
+  // Spheres and cylinders D at a time (lane for lane the scalar templates), the few other
+  // ellipsoids one by one.
+  int spheres[D], cylinders[D];
+  int ns = 0, nc = 0;
+  auto flushSpheres = [&]() {
     VD tx = {}, ty = {}, tz = {}, r = {};
     for (int l = 0; l < D; ++l) {
-      const PrimitiveInstance& p = instances[batch[l < n ? l : 0]];
+      const PrimitiveInstance& p = instances[spheres[l < ns ? l : 0]];
       tx[l] = p.translation[0];
       ty[l] = p.translation[1];
       tz[l] = p.translation[2];
@@ -81,27 +82,54 @@ void prepareImpl(const PrimitiveInstance* instances, int count, const KernelCame
     }
     SphereSetup<VD> o;
     sphereSetup<VD, VectorOps>(tx, ty, tz, r, camera, o);
-    for (int l = 0; l < n; ++l) {
+    for (int l = 0; l < ns; ++l) {
       const double w0[3] = {o.w0[0][l], o.w0[1][l], o.w0[2][l]};
       const double wu[3] = {o.wu[0][l], o.wu[1][l], o.wu[2][l]};
       const double wv[3] = {o.wv[0][l], o.wv[1][l], o.wv[2][l]};
       const double q0[3] = {o.q0[0][l], o.q0[1][l], o.q0[2][l]};
       const double qu[3] = {o.qu[0][l], o.qu[1][l], o.qu[2][l]};
       const double qv[3] = {o.qv[0][l], o.qv[1][l], o.qv[2][l]};
-      storeSphere(out + batch[l], o.x0[l], o.y0[l], o.x1[l], o.y1[l], o.ox[l], o.oy[l], o.z0[l],
+      storeSphere(out + spheres[l], o.x0[l], o.y0[l], o.x1[l], o.y1[l], o.ox[l], o.oy[l], o.z0[l],
                   w0, wu, wv, q0, qu, qv);
     }
-    n = 0;
+    ns = 0;
+  };
+  auto flushCylinders = [&]() {
+    VD ax[3][3], t[3], rx = {}, ry = {}, len = {}, taper = {};
+    for (int l = 0; l < D; ++l) {
+      const PrimitiveInstance& p = instances[cylinders[l < nc ? l : 0]];
+      for (int j = 0; j < 3; ++j) {
+        for (int i = 0; i < 3; ++i) ax[j][i][l] = static_cast<double>(p.rotation[3 * j + i]);
+        t[j][l] = p.translation[j];
+      }
+      rx[l] = p.dims[0];
+      ry[l] = p.dims[1];
+      len[l] = p.dims[2];
+      taper[l] = p.dims[3];
+    }
+    CylinderSetup<VD> o;
+    cylinderSetup<VD, VectorOps>(ax, t, rx, ry, len, taper, camera, o);
+    for (int l = 0; l < nc; ++l) {
+      double v[35];
+      flattenCylinder(o, [l](const VD& x) { return x[l]; }, v);
+      const PrimitiveInstance& p = instances[cylinders[l]];
+      storeCylinder(out + cylinders[l], (p.flags & kPrimitiveCapsInside) == 0, v);
+    }
+    nc = 0;
   };
   for (int i = 0; i < count; ++i) {
     if (isSphere(instances[i])) {
-      batch[n++] = i;
-      if (n == D) flush();
+      spheres[ns++] = i;
+      if (ns == D) flushSpheres();
+    } else if (instances[i].type == PrimitiveType::kCylinder) {
+      cylinders[nc++] = i;
+      if (nc == D) flushCylinders();
     } else {
       preparePrimitiveImpl(instances[i], camera, out + i);
     }
   }
-  if (n > 0) flush();
+  if (ns > 0) flushSpheres();
+  if (nc > 0) flushCylinders();
 }
 
 constexpr int L = HT_LANES;
@@ -364,7 +392,9 @@ inline bool stadiumSpan(const PreparedPrimitive& p, int ya, int yb, int& xs, int
 }
 
 template <int R, typename Shader>
-void rasterRect(const PreparedPrimitive& p, PixelRect r, float* zbuf, int stride) {
+void rasterRect(const PreparedPrimitive& p, PixelRect r, float* zbuf, int stride,
+                std::int64_t* tests) {
+  std::int64_t vectors = 0;
   constexpr int W = L / R;
   const Shader shade(p);
   const F col = laneColumn<R>(), row = laneRow<R>();
@@ -387,6 +417,7 @@ void rasterRect(const PreparedPrimitive& p, PixelRect r, float* zbuf, int stride
     float* line = zbuf + static_cast<std::ptrdiff_t>(y) * stride;
     int xs = r.x0, xe = r.x1;
     if (p.radius >= 0.0F && !stadiumSpan(p, y, y + R - 1, xs, xe)) continue;
+    vectors += (xe - xs) / W + 1;
     for (int x = xs; x <= xe; x += W) {
       const F fu = col + static_cast<float>(x - p.ox);
       const F wx = fma(fu, wu0, wr0), wy = fma(fu, wu1, wr1), wz = fma(fu, wu2, wr2);
@@ -399,36 +430,38 @@ void rasterRect(const PreparedPrimitive& p, PixelRect r, float* zbuf, int stride
       storeBlock<R>(line + x, stride, rows, select(take, z, old));
     }
   }
+  *tests += vectors * L;
 }
 
 template <typename Shader>
-void rasterShape(const PreparedPrimitive& p, PixelRect r, float* zbuf, int stride) {
+void rasterShape(const PreparedPrimitive& p, PixelRect r, float* zbuf, int stride,
+                 std::int64_t* tests) {
   // Pick the block shape with the fewest vectors for this rectangle.
   const int w = r.x1 - r.x0 + 1, h = r.y1 - r.y0 + 1;
   const int v1 = ((w + L - 1) / L) * h;
   const int v2 = ((w + L / 2 - 1) / (L / 2)) * ((h + 1) / 2);
   const int v4 = kMaxRows >= 4 ? ((w + L / 4 - 1) / (L / 4)) * ((h + 3) / 4) : v1 + v2 + 1;
   if (v1 <= v2 && v1 <= v4) {
-    rasterRect<1, Shader>(p, r, zbuf, stride);
+    rasterRect<1, Shader>(p, r, zbuf, stride, tests);
   } else if (v2 <= v4) {
-    rasterRect<2, Shader>(p, r, zbuf, stride);
+    rasterRect<2, Shader>(p, r, zbuf, stride, tests);
   } else {
-    if constexpr (kMaxRows >= 4) rasterRect<kMaxRows, Shader>(p, r, zbuf, stride);
+    if constexpr (kMaxRows >= 4) rasterRect<kMaxRows, Shader>(p, r, zbuf, stride, tests);
   }
 }
 
 void rasterizeImpl(const PreparedPrimitive* prims, int count, float* zbuf, int stride,
-                   PixelRect clip) {
+                   PixelRect clip, std::int64_t* tests) {
   for (int i = 0; i < count; ++i) {
     const PreparedPrimitive& p = prims[i];
     const PixelRect r = intersect(p.rect, clip);
     if (r.x1 < r.x0 || r.y1 < r.y0) continue;
     if (p.type == 0) {
-      rasterShape<EllipsoidShader>(p, r, zbuf, stride);
+      rasterShape<EllipsoidShader>(p, r, zbuf, stride, tests);
     } else if (p.caps != 0) {
-      rasterShape<CylinderShader<true>>(p, r, zbuf, stride);
+      rasterShape<CylinderShader<true>>(p, r, zbuf, stride, tests);
     } else {
-      rasterShape<CylinderShader<false>>(p, r, zbuf, stride);
+      rasterShape<CylinderShader<false>>(p, r, zbuf, stride, tests);
     }
   }
 }
