@@ -7,6 +7,7 @@ add_library(handtrack
   core/camera.cpp
   core/observation.cpp
   core/objective.cpp
+  core/tracker.cpp
   core/pso_optimizer.cpp
   render/renderer.cpp
   render/prepare.cpp

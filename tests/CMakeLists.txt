@@ -9,6 +9,7 @@ if(HANDTRACK_BUILD_TESTS)
     test_renderer.cpp
     test_observation.cpp
     test_objective.cpp
+    test_tracker.cpp
     test_pso.cpp
   )
   target_link_libraries(handtrack_tests PRIVATE handtrack::handtrack GTest::gtest GTest::gtest_main

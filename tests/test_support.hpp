@@ -2,6 +2,7 @@
 // rendered exactly from a ground-truth pose.
 #pragma once
 
+#include <algorithm>
 #include <random>
 #include <vector>
 
@@ -79,6 +80,38 @@ inline ObservationTile renderedTile(Renderer& renderer, const HandModel& model,
   tile.skin.resize(tile.depth.size());
   for (std::size_t i = 0; i < tile.depth.size(); ++i) tile.skin[i] = tile.depth[i] > 0.0F ? 1 : 0;
   return tile;
+}
+
+/// A full-frame observation rendered from `pose`: o_d is the rendered depth, o_s its
+/// silhouette and the ROI the silhouette's bounding box with a margin (what a working
+/// segmentation gives).
+inline Observation renderedObservation(Renderer& renderer, const HandModel& model,
+                                       const HandPose& pose, const CameraIntrinsics& cam,
+                                       int margin = 10) {
+  Observation o;
+  o.camera = cam;
+  o.depth.assign(static_cast<std::size_t>(cam.width * cam.height), 0.0F);
+  const auto prims = model.primitives(pose);
+  renderer.renderDepth(cam, prims.data(), prims.size(), o.depth.data());
+  o.skin.resize(o.depth.size());
+  int x0 = cam.width, y0 = cam.height, x1 = -1, y1 = -1;
+  for (int y = 0; y < cam.height; ++y) {
+    for (int x = 0; x < cam.width; ++x) {
+      const bool hit = o.depth[static_cast<std::size_t>(y * cam.width + x)] > 0.0F;
+      o.skin[static_cast<std::size_t>(y * cam.width + x)] = hit ? 1 : 0;
+      if (hit) {
+        x0 = std::min(x0, x);
+        y0 = std::min(y0, y);
+        x1 = std::max(x1, x);
+        y1 = std::max(y1, y);
+      }
+    }
+  }
+  const int side = std::max(x1 - x0, y1 - y0) + 1 + 2 * margin;
+  o.roi.x = (x0 + x1) / 2 - side / 2;
+  o.roi.y = (y0 + y1) / 2 - side / 2;
+  o.roi.width = o.roi.height = side;
+  return o;
 }
 
 }  // namespace handtrack::test

@@ -12,4 +12,5 @@
 #include <handtrack/primitive.hpp>
 #include <handtrack/pso_optimizer.hpp>
 #include <handtrack/renderer.hpp>
+#include <handtrack/tracker.hpp>
 #include <handtrack/version.hpp>

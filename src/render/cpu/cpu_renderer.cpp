@@ -177,10 +177,15 @@ class CpuRenderer final : public Renderer {
                               static_cast<std::size_t>(obs_.camera.height);
     const cpu::KernelObservation view = obs_.view();
     const PixelRect tile{0, 0, obs_.camera.width - 1, obs_.camera.height - 1};
-    pool_.parallelFor(count, [&](std::size_t h, int worker) {
-      Scratch& s = scratch_[static_cast<std::size_t>(worker)];
+    // Size every worker's buffers here, on the calling thread: a worker that happened to get
+    // no hypothesis in an earlier call must not allocate later (no allocation once warm).
+    for (Scratch& s : scratch_) {
       if (s.zbuf.size() < zsize) s.zbuf.resize(zsize);
       if (s.prims.size() < per_hypothesis) s.prims.resize(per_hypothesis);
+      if (s.instances.size() < per_hypothesis) s.instances.resize(per_hypothesis);
+    }
+    pool_.parallelFor(count, [&](std::size_t h, int worker) {
+      Scratch& s = scratch_[static_cast<std::size_t>(worker)];
       const PrimitiveInstance* prims = get(h, s.instances);
       // Prepare (culling rectangles included) and find the union of what the hypothesis covers.
       for (std::size_t i = 0; i < per_hypothesis; ++i) {

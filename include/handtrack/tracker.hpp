@@ -1,0 +1,97 @@
+// Tracker: frame-to-frame tracking of one hand, the method of the paper's Sec. 2.4–2.5 end to
+// end. Each call to track() resamples the observation's region of interest to a tile, seeds a
+// particle swarm around the previous solution (particle 0 is the previous solution itself, the
+// others Gaussian perturbations of it), and minimises the Objective over the 27 parameters
+// within anatomical bounds and a position window around the previous solution.
+//
+// A Tracker owns its HandModel, Renderer, Objective and PSOOptimizer. It is move-only in
+// practice (it owns a renderer with threads) and must be used from one thread at a time.
+// Everything random flows from TrackerOptions::seed: the same observations in the same order
+// give the same results.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include <handtrack/export.hpp>
+#include <handtrack/hand_model.hpp>
+#include <handtrack/objective.hpp>
+#include <handtrack/observation.hpp>
+#include <handtrack/pso_optimizer.hpp>
+#include <handtrack/renderer.hpp>
+
+namespace handtrack {
+
+struct HANDTRACK_EXPORT TrackerOptions {
+  int particles = 64;     ///< PSO swarm size (paper: 64)
+  int generations = 25;   ///< PSO generations per frame, the initial one included (paper: 25)
+  int tile_size = 64;     ///< hypotheses are rendered into tile_size × tile_size tiles
+  /// Renderer backend; the CPU backend unless told otherwise.
+  RendererOptions renderer = [] {
+    RendererOptions r;
+    r.backend = "cpu";
+    return r;
+  }();
+  ObjectiveParams objective;
+  /// Standard deviations of the initial swarm around the previous solution (the authors'
+  /// public release: 10 mm per position axis, 0.1 per quaternion component, 0.1 rad per angle).
+  double sigma_position_mm = 10.0;
+  double sigma_quaternion = 0.1;
+  double sigma_angle = 0.1;
+  /// The search box for the position: ± this around the previous solution (mm), intersected
+  /// with the model's position bounds.
+  double position_window_mm = 60.0;
+  /// Randomise finger angles during the PSO as the paper does (every 3 generations, half of the
+  /// particles, one finger angle each).
+  bool randomize_fingers = true;
+  std::uint64_t seed = 1;
+
+  /// Throws InvalidArgument naming the bad field.
+  void validate() const;
+};
+
+struct HANDTRACK_EXPORT TrackResult {
+  std::int64_t frame = 0;  ///< 0-based count of track() calls since construction or reset()
+  HandPose pose;           ///< the solution (unit quaternion)
+  std::vector<Eigen::Vector3f> keypoints;  ///< 21 MediaPipe keypoints, mm, camera frame
+  double energy = 0.0;                     ///< E(h, O) of the solution
+  std::int64_t evaluations = 0;            ///< hypotheses scored for this frame
+  double seconds = 0.0;                    ///< wall time of track()
+
+  /// One line: frame, energy, evaluations, time.
+  std::string briefReport() const;
+};
+
+class HANDTRACK_EXPORT Tracker {
+ public:
+  /// Creates the renderer (throws RuntimeError if the backend is unavailable) and validates
+  /// the options. Tracking starts from model.defaultPose() until reset() says otherwise.
+  explicit Tracker(const HandModel& model, const TrackerOptions& options = {});
+  ~Tracker();
+  Tracker(Tracker&&) noexcept;
+  Tracker& operator=(Tracker&&) noexcept;
+  Tracker(const Tracker&) = delete;
+  Tracker& operator=(const Tracker&) = delete;
+
+  const HandModel& model() const;
+  const TrackerOptions& options() const;
+  Renderer& renderer();
+
+  /// Sets the pose to track from (clamped into the model's bounds) and restarts the frame count.
+  void reset(const HandPose& pose);
+  /// The pose the next frame starts from (the last solution).
+  const HandPose& current() const;
+
+  /// Solves one frame. Throws InvalidArgument for an invalid observation.
+  TrackResult track(const Observation& observation);
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace handtrack
