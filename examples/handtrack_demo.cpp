@@ -1,6 +1,7 @@
 // handtrack_demo: builds the default hand model, poses it, and writes its 21 keypoints and 37
 // primitives as JSON. This is the README's first Quick start command; later it becomes the
 // tracking demo on the built-in synthetic sequence.
+#include <algorithm>
 #include <cerrno>
 #include <cstring>
 #include <filesystem>
@@ -24,6 +25,60 @@ nlohmann::json primitiveJson(const handtrack::PrimitiveInstance& p) {
   j["translation_mm"] = std::vector<float>(p.translation, p.translation + 3);
   j["dims"] = std::vector<float>(p.dims, p.dims + 4);
   return j;
+}
+
+// Renders the hand seen by a VGA camera and writes a binary PPM: every part in its own colour,
+// shaded by depth (nearer is brighter). Each part is rendered alone and the nearest wins, so
+// the picture needs nothing but the public Renderer API.
+bool writePartsImage(const handtrack::HandModel& model, const handtrack::HandPose& pose,
+                     const std::string& path) {
+  handtrack::CameraIntrinsics cam;
+  cam.fx = cam.fy = 575.8;
+  cam.cx = 319.5;
+  cam.cy = 239.5;
+  cam.width = 640;
+  cam.height = 480;
+  auto renderer = handtrack::createRenderer();
+  const auto prims = model.primitives(pose);
+  const std::size_t n = static_cast<std::size_t>(cam.width * cam.height);
+  std::vector<float> nearest(n, 0.0F), depth(n);
+  std::vector<int> part(n, -1);
+  for (int p = 0; p < 6; ++p) {
+    std::vector<handtrack::PrimitiveInstance> mine;
+    for (const auto& q : prims) {
+      if (static_cast<int>(q.part) == p) mine.push_back(q);
+    }
+    renderer->renderDepth(cam, mine.data(), mine.size(), depth.data());
+    for (std::size_t i = 0; i < n; ++i) {
+      if (depth[i] > 0.0F && (nearest[i] == 0.0F || depth[i] < nearest[i])) {
+        nearest[i] = depth[i];
+        part[i] = p;
+      }
+    }
+  }
+  float zmin = 1e9F, zmax = 0.0F;
+  for (float z : nearest) {
+    if (z > 0.0F) {
+      zmin = std::min(zmin, z);
+      zmax = std::max(zmax, z);
+    }
+  }
+  static const unsigned char colours[6][3] = {{230, 190, 80},  {220, 80, 60},  {80, 170, 230},
+                                              {90, 200, 110}, {200, 110, 210}, {240, 150, 60}};
+  std::ofstream out(path, std::ios::binary);
+  if (!out) return false;
+  out << "P6\n" << cam.width << " " << cam.height << "\n255\n";
+  for (std::size_t i = 0; i < n; ++i) {
+    unsigned char rgb[3] = {24, 26, 32};
+    if (part[i] >= 0) {
+      const float shade = 1.0F - 0.6F * (nearest[i] - zmin) / std::max(zmax - zmin, 1.0F);
+      for (int c = 0; c < 3; ++c) {
+        rgb[c] = static_cast<unsigned char>(static_cast<float>(colours[part[i]][c]) * shade);
+      }
+    }
+    out.write(reinterpret_cast<const char*>(rgb), 3);
+  }
+  return static_cast<bool>(out);
 }
 
 }  // namespace
@@ -83,6 +138,12 @@ int main(int argc, char** argv) {
       std::cerr << "handtrack_demo: writing " << path << " failed\n";
       return 1;
     }
+    const std::string image = (std::filesystem::path(output) / "hand_parts.ppm").string();
+    if (!writePartsImage(model, pose, image)) {
+      std::cerr << "handtrack_demo: writing " << image << " failed\n";
+      return 1;
+    }
+    std::cout << "wrote " << image << ": the hand rendered by the CPU backend, one colour per part\n";
     std::cout << "wrote " << path << ": " << j["handedness"].get<std::string>() << " hand, "
               << handtrack::HandModel::kNumKeypoints << " keypoints, "
               << handtrack::HandModel::kNumPrimitives << " primitives\n";
