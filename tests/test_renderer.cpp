@@ -35,7 +35,7 @@ PrimitiveInstance makeInstance(PrimitiveType type, const Eigen::Matrix3d& r, con
 // Independent double-precision ray casting of one instance (nearest positive hit or NaN).
 double analyticDepth(const PrimitiveInstance& p, const CameraIntrinsics& cam, int x, int y) {
   const Eigen::Matrix3d r = Eigen::Map<const Eigen::Matrix3f>(p.rotation).cast<double>();
-  const Vector3d t(p.translation[0], p.translation[1], p.translation[2]);
+  const Vector3d t = Eigen::Vector3f(p.translation[0], p.translation[1], p.translation[2]).cast<double>();
   const Vector3d d((x - cam.cx) / cam.fx, (y - cam.cy) / cam.fy, 1.0);
   // Local ray: o + z·v.
   const Vector3d o = r.transpose() * (-t);
@@ -45,14 +45,15 @@ double analyticDepth(const PrimitiveInstance& p, const CameraIntrinsics& cam, in
     if (ok && z > 0 && (std::isnan(best) || z < best)) best = z;
   };
   if (p.type == PrimitiveType::kEllipsoid) {
-    const Vector3d s(p.dims[0], p.dims[1], p.dims[2]);
+    const Vector3d s = Eigen::Vector3f(p.dims[0], p.dims[1], p.dims[2]).cast<double>();
     const Vector3d os = o.cwiseQuotient(s), vs = v.cwiseQuotient(s);
     const double a = vs.squaredNorm(), b = os.dot(vs), c = os.squaredNorm() - 1;
     const double disc = b * b - a * c;
     if (disc >= 0) consider((-b - std::sqrt(disc)) / a, true);
     return best;
   }
-  const double rx = p.dims[0], ry = p.dims[1], len = p.dims[2], taper = p.dims[3];
+  const double rx = static_cast<double>(p.dims[0]), ry = static_cast<double>(p.dims[1]),
+               len = static_cast<double>(p.dims[2]), taper = static_cast<double>(p.dims[3]);
   const double k = (taper - 1) / len;
   // (ox + z vx)²/rx² + (oy + z vy)²/ry² = (1 + k (oz + z vz))², 0 <= oz + z vz <= len
   const double oxs = o.x() / rx, vxs = v.x() / rx, oys = o.y() / ry, vys = v.y() / ry;

@@ -193,8 +193,10 @@ inline bool isSphere(const PrimitiveInstance& inst) {
 void prepareSphere(const PrimitiveInstance& inst, const cpu::KernelCamera& cam,
                    cpu::PreparedPrimitive* out) {
   SphereSetup<double> o;
-  sphereSetup<double, ScalarOps>(inst.translation[0], inst.translation[1], inst.translation[2],
-                                 inst.dims[0], cam, o);
+  sphereSetup<double, ScalarOps>(static_cast<double>(inst.translation[0]),
+                                 static_cast<double>(inst.translation[1]),
+                                 static_cast<double>(inst.translation[2]),
+                                 static_cast<double>(inst.dims[0]), cam, o);
   storeSphere(out, o.x0, o.y0, o.x1, o.y1, o.ox, o.oy, o.z0, o.w0, o.wu, o.wv, o.q0, o.qu, o.qv);
 }
 
@@ -350,10 +352,14 @@ void prepareCylinder(const PrimitiveInstance& inst, const cpu::KernelCamera& cam
   for (int j = 0; j < 3; ++j) {
     for (int i = 0; i < 3; ++i) ax[j][i] = static_cast<double>(inst.rotation[3 * j + i]);
   }
-  const double t[3] = {inst.translation[0], inst.translation[1], inst.translation[2]};
+  const double t[3] = {static_cast<double>(inst.translation[0]),
+                       static_cast<double>(inst.translation[1]),
+                       static_cast<double>(inst.translation[2])};
   CylinderSetup<double> o;
-  cylinderSetup<double, ScalarOps>(ax, t, inst.dims[0], inst.dims[1], inst.dims[2], inst.dims[3],
-                                   cam, o);
+  cylinderSetup<double, ScalarOps>(ax, t, static_cast<double>(inst.dims[0]),
+                                   static_cast<double>(inst.dims[1]),
+                                   static_cast<double>(inst.dims[2]),
+                                   static_cast<double>(inst.dims[3]), cam, o);
   double v[35];
   flattenCylinder(o, [](double x) { return x; }, v);
   storeCylinder(out, (inst.flags & kPrimitiveCapsInside) == 0, v);
@@ -374,8 +380,11 @@ void preparePrimitiveImpl(const PrimitiveInstance& inst, const cpu::KernelCamera
   for (int j = 0; j < 3; ++j) {
     for (int i = 0; i < 3; ++i) ax[j][i] = static_cast<double>(inst.rotation[3 * j + i]);
   }
-  const double t[3] = {inst.translation[0], inst.translation[1], inst.translation[2]};
-  const double scale[3] = {inst.dims[0], inst.dims[1], inst.dims[2]};
+  const double t[3] = {static_cast<double>(inst.translation[0]),
+                       static_cast<double>(inst.translation[1]),
+                       static_cast<double>(inst.translation[2])};
+  const double scale[3] = {static_cast<double>(inst.dims[0]), static_cast<double>(inst.dims[1]),
+                           static_cast<double>(inst.dims[2])};
 
   // Only ellipsoids with unequal semi-axes get here (spheres and cylinders above).
   Bounds b;

@@ -48,18 +48,18 @@ struct VectorOps {
 #endif
   }
   static VD ceil(VD x) {
-    VD r;
+    VD r = {};
     for (int i = 0; i < D; ++i) r[i] = __builtin_ceil(x[i]);
     return r;
   }
   static VD floor(VD x) {
-    VD r;
+    VD r = {};
     for (int i = 0; i < D; ++i) r[i] = __builtin_floor(x[i]);
     return r;
   }
   static VD max(VD a, VD b) { return a > b ? a : b; }
   static VD roundToFloat(VD x) {
-    VD r;
+    VD r = {};
     for (int i = 0; i < D; ++i) r[i] = static_cast<double>(static_cast<float>(x[i]));
     return r;
   }
@@ -75,10 +75,10 @@ void prepareImpl(const PrimitiveInstance* instances, int count, const KernelCame
     VD tx = {}, ty = {}, tz = {}, r = {};
     for (int l = 0; l < D; ++l) {
       const PrimitiveInstance& p = instances[spheres[l < ns ? l : 0]];
-      tx[l] = p.translation[0];
-      ty[l] = p.translation[1];
-      tz[l] = p.translation[2];
-      r[l] = p.dims[0];
+      tx[l] = static_cast<double>(p.translation[0]);
+      ty[l] = static_cast<double>(p.translation[1]);
+      tz[l] = static_cast<double>(p.translation[2]);
+      r[l] = static_cast<double>(p.dims[0]);
     }
     SphereSetup<VD> o;
     sphereSetup<VD, VectorOps>(tx, ty, tz, r, camera, o);
@@ -100,12 +100,12 @@ void prepareImpl(const PrimitiveInstance* instances, int count, const KernelCame
       const PrimitiveInstance& p = instances[cylinders[l < nc ? l : 0]];
       for (int j = 0; j < 3; ++j) {
         for (int i = 0; i < 3; ++i) ax[j][i][l] = static_cast<double>(p.rotation[3 * j + i]);
-        t[j][l] = p.translation[j];
+        t[j][l] = static_cast<double>(p.translation[j]);
       }
-      rx[l] = p.dims[0];
-      ry[l] = p.dims[1];
-      len[l] = p.dims[2];
-      taper[l] = p.dims[3];
+      rx[l] = static_cast<double>(p.dims[0]);
+      ry[l] = static_cast<double>(p.dims[1]);
+      len[l] = static_cast<double>(p.dims[2]);
+      taper[l] = static_cast<double>(p.dims[3]);
     }
     CylinderSetup<VD> o;
     cylinderSetup<VD, VectorOps>(ax, t, rx, ry, len, taper, camera, o);
