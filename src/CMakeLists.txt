@@ -9,6 +9,8 @@ add_library(handtrack
   core/objective.cpp
   core/tracker.cpp
   core/pso_optimizer.cpp
+  synth/sequence.cpp
+  eval/metrics.cpp
   render/renderer.cpp
   render/prepare.cpp
   render/observation_layout.cpp

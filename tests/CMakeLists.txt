@@ -11,6 +11,8 @@ if(HANDTRACK_BUILD_TESTS)
     test_objective.cpp
     test_tracker.cpp
     test_pso.cpp
+    test_synth.cpp
+    test_metrics.cpp
   )
   target_link_libraries(handtrack_tests PRIVATE handtrack::handtrack GTest::gtest GTest::gtest_main
     handtrack_warnings)

@@ -3,6 +3,7 @@
 
 #include <handtrack/camera.hpp>
 #include <handtrack/errors.hpp>
+#include <handtrack/eval/metrics.hpp>
 #include <handtrack/export.hpp>
 #include <handtrack/hand_description.hpp>
 #include <handtrack/hand_model.hpp>
@@ -12,5 +13,6 @@
 #include <handtrack/primitive.hpp>
 #include <handtrack/pso_optimizer.hpp>
 #include <handtrack/renderer.hpp>
+#include <handtrack/synth/sequence.hpp>
 #include <handtrack/tracker.hpp>
 #include <handtrack/version.hpp>
