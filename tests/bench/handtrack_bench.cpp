@@ -134,23 +134,88 @@ Result timeFrames(const std::string& variant, const HandModel& model, Renderer& 
           percentile(frame_ms, 0.9), frame_ms.size()};
 }
 
+// --mode track: the whole tracking loop (tile resampling, P×G hypotheses, result) on the
+// default synthetic sequence, started at its first ground truth; frames are rendered outside
+// the timed region.
+int runTrack(const std::string& backend, const std::string& isa, int tile, int particles,
+             int generations, int threads, int frames, unsigned seed) {
+  const HandModel model;
+  TrackerOptions opts;
+  opts.particles = particles;
+  opts.generations = generations;
+  opts.tile_size = tile;
+  opts.renderer.backend = backend;
+  opts.renderer.cpu_isa = isa;
+  opts.renderer.threads = threads;
+  opts.seed = seed;
+  Tracker tracker(model, opts);
+  std::cerr << "renderer: " << tracker.renderer().info() << "\n";
+  auto frame_renderer = createRenderer();
+  synth::SyntheticSequence sequence(model, *frame_renderer);
+  const int n = std::min(frames, sequence.size());
+  tracker.reset(sequence.groundTruth(0));
+  synth::SyntheticFrame frame;
+  std::vector<double> ms, errors;
+  for (int i = 0; i < n; ++i) {
+    sequence.frame(i, frame);
+    const auto t0 = Clock::now();
+    const TrackResult r = tracker.track(frame.observation);
+    ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
+    errors.push_back(eval::phalanxEndpointError(model, r.pose, frame.truth));
+  }
+  const eval::SequenceError e = eval::summarize(errors);
+  const double med = median(ms);
+  std::printf("%-72s %12s %10s %12s %12s %10s\n", "variant (track)", "ms/gen(med)", "fps(med)",
+              "p10 ms/frame", "p90 ms/frame", "delta(mm)");
+  std::printf("%-72s %12.3f %10.1f %12.2f %12.2f %10.2f\n", tracker.renderer().info().c_str(),
+              med / generations, 1000.0 / med, percentile(ms, 0.1), percentile(ms, 0.9), e.mean);
+  nlohmann::json j;
+  j["backend"] = tracker.renderer().name();
+  j["renderer"] = tracker.renderer().info();
+  j["mode"] = "track";
+  j["tile"] = tile;
+  j["particles"] = particles;
+  j["generations"] = generations;
+  j["threads"] = threads;
+  j["frames"] = n;
+  j["ms_per_generation"] = med / generations;
+  j["fps"] = 1000.0 / med;
+  j["p10_ms_per_frame"] = percentile(ms, 0.1);
+  j["p90_ms_per_frame"] = percentile(ms, 0.9);
+  j["delta_mean_mm"] = e.mean;
+  j["delta_median_mm"] = e.median;
+  j["delta_p90_mm"] = e.p90;
+  j["delta_max_mm"] = e.max;
+  std::cout << j.dump() << std::endl;
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"Benchmark the renderer + objective on tracker-sized batches"};
   std::string backend = "cpu";
   std::string isa = "auto";
-  int tile = 64, particles = 64, generations = 25, threads = 0, frames = 20, repeats = 3;
+  int tile = 64, particles = 64, generations = 25, threads = 0, frames = 0, repeats = 3;
   int reference_generations = 2;
   unsigned seed = 1;
   bool compare_isas = true;
+  std::string mode = "objective";
+  app.add_option("--mode", mode,
+                 "objective: score P x G hypotheses per frame around ground truths; track: the "
+                 "whole tracking loop on the default synthetic sequence")
+      ->check(CLI::IsMember({"objective", "track"}))
+      ->capture_default_str();
   app.add_option("--backend", backend, "Renderer backend: cpu, auto, reference")->capture_default_str();
   app.add_option("--cpu-isa", isa, "CPU kernels: auto, avx512, avx2, sse2")->capture_default_str();
   app.add_option("--tile", tile, "Tile size (pixels per side)")->check(CLI::Range(8, 1024))->capture_default_str();
   app.add_option("--particles", particles, "Particles (hypotheses per generation)")->check(CLI::Range(1, 4096))->capture_default_str();
   app.add_option("--generations", generations, "Generations per frame")->check(CLI::Range(1, 1000))->capture_default_str();
   app.add_option("--threads", threads, "Renderer threads (0 = all cores)")->check(CLI::Range(0, 1024))->capture_default_str();
-  app.add_option("--frames", frames, "Distinct frames (ground-truth poses)")->check(CLI::Range(1, 100000))->capture_default_str();
+  app.add_option("--frames", frames,
+                 "Distinct frames (objective: ground-truth poses, default 20; track: sequence "
+                 "frames, default 360)")
+      ->check(CLI::Range(1, 100000));
   app.add_option("--repeats", repeats, "Passes over the frames")->check(CLI::Range(1, 1000))->capture_default_str();
   app.add_option("--reference-generations", reference_generations,
                  "Generations of one frame to time the naive reference on (0 = skip)")
@@ -160,6 +225,10 @@ int main(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
 
   try {
+    if (mode == "track") {
+      return runTrack(backend, isa, tile, particles, generations, threads, frames > 0 ? frames : 360, seed);
+    }
+    if (frames == 0) frames = 20;
     const HandModel model;
     RendererOptions opts;
     opts.backend = backend;

@@ -181,10 +181,14 @@ inline F fma(F a, F b, F c) {
 #elif HT_LANES == 8
   return _mm256_fmadd_ps(a, b, c);
 #else
-  // SSE2 has no fused multiply-add: per lane in software (correct, slow; a fallback path).
-  F r;
-  for (int i = 0; i < L; ++i) r[i] = __builtin_fmaf(a[i], b[i], c[i]);
-  return r;
+  // SSE2 has no fused multiply-add. The product of two floats is exact in double, so
+  // a·b + c in double rounded once to float is the fused result except when the double sum
+  // lands exactly on a float rounding midpoint (double rounding, ~2⁻²⁹ of operations).
+  const __m128d lo = _mm_add_pd(_mm_mul_pd(_mm_cvtps_pd(a), _mm_cvtps_pd(b)), _mm_cvtps_pd(c));
+  const __m128d hi = _mm_add_pd(_mm_mul_pd(_mm_cvtps_pd(_mm_movehl_ps(a, a)),
+                                           _mm_cvtps_pd(_mm_movehl_ps(b, b))),
+                                _mm_cvtps_pd(_mm_movehl_ps(c, c)));
+  return _mm_movelh_ps(_mm_cvtpd_ps(lo), _mm_cvtpd_ps(hi));
 #endif
 }
 
