@@ -176,7 +176,7 @@ int runTrack(const std::string& backend, const std::string& isa, int tile, int p
   j["tile"] = tile;
   j["particles"] = particles;
   j["generations"] = generations;
-  j["threads"] = threads;
+  j["threads"] = threads > 0 ? threads : static_cast<int>(std::thread::hardware_concurrency());
   j["frames"] = n;
   j["ms_per_generation"] = med / generations;
   j["fps"] = 1000.0 / med;
@@ -312,7 +312,7 @@ int main(int argc, char** argv) {
     j["tile"] = tile;
     j["particles"] = particles;
     j["generations"] = generations;
-    j["threads"] = threads;
+    j["threads"] = threads > 0 ? threads : static_cast<int>(std::thread::hardware_concurrency());
     j["frames"] = main.frames;
     j["ms_per_generation"] = main.ms_per_generation;
     j["fps"] = main.fps;
