@@ -25,6 +25,9 @@ if(HANDTRACK_BUILD_TESTS)
   gtest_discover_tests(handtrack_allocation_tests DISCOVERY_TIMEOUT 60)
 
   include(${PROJECT_SOURCE_DIR}/tests/package/PackageTest.cmake)
+  if(TARGET handtrack_reproduce)  # examples/ is processed first; its add_test would not register
+    add_test(NAME handtrack_reproduce_smoke COMMAND $<TARGET_FILE:handtrack_reproduce> --experiment budget --particles 8 --generations 3 --repetitions 1 --frames 4 --no-plot --output ${CMAKE_CURRENT_BINARY_DIR}/reproduce_smoke)
+  endif()
 endif()
 
 if(HANDTRACK_BUILD_BENCHMARKS)

@@ -1,0 +1,530 @@
+// handtrack_reproduce: reproduces the quantitative evaluation of the paper (Oikonomidis,
+// Kyriazis & Argyros, BMVC 2011, Sec. 3 and Fig. 2) on the library's synthetic sequence.
+//
+// Four experiments, one per panel of Fig. 2:
+//   budget     Δ against the PSO budget, particles × generations (Fig. 2a), at 500 mm, no noise
+//   distance   Δ against the mean distance of the hand from the camera (Fig. 2b), 64 × 25
+//   noise      Δ against Gaussian depth noise σ and against the fraction of flipped skin labels
+//              (Fig. 2c), 64 × 25, 500 mm: a depth sweep (no skin noise), a skin sweep (no depth
+//              noise) and one cell with both at their largest values
+//   viewpoint  Δ for the 8 camera placements of SequenceOptions::paperViewpoints() (Fig. 2d)
+//
+// A run tracks the whole sequence once, started at its first ground truth (automatic
+// initialisation is not part of this evaluation), with tracker seed base + repetition; the
+// sequence's noise seed is the same number, so noisy cells see fresh noise in every repetition.
+// A run's Δ is the paper's: the per-frame phalanx end point error averaged over the sequence.
+// A cell's figure is the median of its runs' Δ over the repetitions (20 in the paper).
+//
+// Output (DIR = --output): DIR/<experiment>.csv, one row per run, written as the runs finish;
+// DIR/<experiment>_summary.csv, one row per cell; DIR/<experiment>.png from
+// docs/figures/plot_reproduce.py (Debian's /usr/bin/python3 with python3-matplotlib), unless
+// --no-plot; progress on stderr; one last line of JSON on stdout with the medians.
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <chrono>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+#include <numeric>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
+#include <handtrack/handtrack.hpp>
+
+extern char** environ;
+
+namespace {
+
+constexpr const char* kProgram = "handtrack_reproduce";
+constexpr double kPi = 3.14159265358979323846;
+
+#ifdef HANDTRACK_SOURCE_DIR
+const char* const kSourceDir = HANDTRACK_SOURCE_DIR;
+#else
+const char* const kSourceDir = "";
+#endif
+
+/// A bad command line: reported on one line, exit status 2.
+struct UsageError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+std::vector<std::string> splitList(const std::string& option, const std::string& text) {
+  std::vector<std::string> items;
+  std::string item;
+  std::istringstream in(text);
+  while (std::getline(in, item, ',')) {
+    item.erase(0, item.find_first_not_of(" \t"));
+    item.erase(item.find_last_not_of(" \t") + 1);
+    if (item.empty()) throw UsageError(option + ": empty entry in the list '" + text + "'");
+    items.push_back(item);
+  }
+  if (items.empty()) throw UsageError(option + ": the list is empty");
+  return items;
+}
+
+std::vector<int> parsePositiveInts(const std::string& option, const std::string& text) {
+  std::vector<int> values;
+  for (const std::string& s : splitList(option, text)) {
+    std::size_t used = 0;
+    long v = 0;
+    try {
+      v = std::stol(s, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used != s.size()) throw UsageError(option + ": '" + s + "' is not an integer");
+    if (v <= 0 || v > 100000) throw UsageError(option + ": " + s + " must be in [1, 100000]");
+    values.push_back(static_cast<int>(v));
+  }
+  return values;
+}
+
+std::vector<double> parseDoubles(const std::string& option, const std::string& text, double lo,
+                                 double hi) {
+  std::vector<double> values;
+  for (const std::string& s : splitList(option, text)) {
+    std::size_t used = 0;
+    double v = 0;
+    try {
+      v = std::stod(s, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used != s.size() || !std::isfinite(v)) throw UsageError(option + ": '" + s + "' is not a number");
+    if (v < lo || v > hi) {
+      std::ostringstream m;
+      m << option << ": " << s << " must be in [" << lo << ", " << hi << "]";
+      throw UsageError(m.str());
+    }
+    values.push_back(v);
+  }
+  return values;
+}
+
+/// Shortest decimal text of a value ("500", "0.05"), for cell names and CSV.
+std::string num(double v) {
+  std::ostringstream s;
+  s << std::setprecision(10) << v;
+  return s.str();
+}
+
+std::string fixed(double v, int digits) {
+  std::ostringstream s;
+  s << std::fixed << std::setprecision(digits) << v;
+  return s.str();
+}
+
+/// One cell of an experiment: the settings of its runs.
+struct Cell {
+  std::string key;     ///< name in the JSON line and the CSVs ("32x15", "1500", ...)
+  std::string series;  ///< noise: "depth", "skin" or "both"; empty otherwise
+  int particles = 64;
+  int generations = 25;
+  handtrack::synth::SequenceOptions sequence;
+  int viewpoint = -1;  ///< index into paperViewpoints(), or -1
+};
+
+struct RunResult {
+  int repetition = 0;
+  std::uint64_t seed = 0;
+  double mean_delta = 0.0;
+  double median_delta = 0.0;
+  double p90_delta = 0.0;
+  double max_delta = 0.0;
+  double fps = 0.0;
+  double seconds = 0.0;  // tracking time only
+};
+
+double medianOf(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  return n % 2 == 1 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+const char* kRunHeader =
+    "experiment,cell,series,particles,generations,distance_mm,depth_noise_mm,skin_flip_fraction,"
+    "viewpoint,azimuth_deg,elevation_deg,frames,repetition,seed,mean_delta_mm,median_delta_mm,"
+    "p90_delta_mm,max_delta_mm,fps,track_seconds";
+const char* kSummaryHeader =
+    "experiment,cell,series,particles,generations,distance_mm,depth_noise_mm,skin_flip_fraction,"
+    "viewpoint,azimuth_deg,elevation_deg,frames,repetitions,median_delta_mm,mean_delta_mm,"
+    "min_delta_mm,max_delta_mm,median_fps";
+
+std::string cellColumns(const std::string& experiment, const Cell& c) {
+  std::ostringstream s;
+  s << experiment << "," << c.key << "," << c.series << "," << c.particles << "," << c.generations
+    << "," << num(c.sequence.distance_mm) << "," << num(c.sequence.depth_noise_mm) << ","
+    << num(c.sequence.skin_flip_fraction) << ",";
+  if (c.viewpoint >= 0) s << c.viewpoint;
+  s << "," << fixed(c.sequence.viewpoint_azimuth_rad * 180.0 / kPi, 1) << ","
+    << fixed(c.sequence.viewpoint_elevation_rad * 180.0 / kPi, 1) << "," << c.sequence.frames;
+  return s.str();
+}
+
+std::string cellLabel(const std::string& experiment, const Cell& c) {
+  if (experiment == "budget") return c.key;
+  if (experiment == "distance") return c.key + " mm";
+  if (experiment == "noise") {
+    return "sigma " + num(c.sequence.depth_noise_mm) + " mm, flip " +
+           num(c.sequence.skin_flip_fraction);
+  }
+  return "viewpoint " + c.key + " (az " + fixed(c.sequence.viewpoint_azimuth_rad * 180.0 / kPi, 0) +
+         ", el " + fixed(c.sequence.viewpoint_elevation_rad * 180.0 / kPi, 0) + ")";
+}
+
+/// Tracks the whole sequence of `cell` once with the given seed.
+RunResult runOnce(const handtrack::HandModel& model, handtrack::Renderer& frame_renderer,
+                  const Cell& cell, int threads, std::uint64_t seed, bool live,
+                  const std::string& label) {
+  handtrack::synth::SequenceOptions so = cell.sequence;
+  so.seed = seed;
+  handtrack::synth::SyntheticSequence sequence(model, frame_renderer, so);
+  handtrack::TrackerOptions to;
+  to.particles = cell.particles;
+  to.generations = cell.generations;
+  to.renderer.threads = threads;
+  to.seed = seed;
+  handtrack::Tracker tracker(model, to);
+  tracker.reset(sequence.groundTruth(0));
+
+  handtrack::synth::SyntheticFrame frame;
+  std::vector<double> delta;
+  delta.reserve(static_cast<std::size_t>(sequence.size()));
+  double seconds = 0.0;
+  for (int i = 0; i < sequence.size(); ++i) {
+    sequence.frame(i, frame);
+    const auto t0 = std::chrono::steady_clock::now();
+    const handtrack::TrackResult r = tracker.track(frame.observation);
+    seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    delta.push_back(handtrack::eval::phalanxEndpointError(model, r.pose, frame.truth));
+    if (live && (i % 10 == 9 || i + 1 == sequence.size())) {
+      std::cerr << "\r" << label << ": frame " << (i + 1) << "/" << sequence.size() << "   "
+                << std::flush;
+    }
+  }
+  if (live) std::cerr << "\r" << std::string(label.size() + 24, ' ') << "\r";
+  const handtrack::eval::SequenceError e = handtrack::eval::summarize(delta);
+  RunResult out;
+  out.seed = seed;
+  out.mean_delta = e.mean;
+  out.median_delta = e.median;
+  out.p90_delta = e.p90;
+  out.max_delta = e.max;
+  out.seconds = seconds;
+  out.fps = seconds > 0.0 ? static_cast<double>(sequence.size()) / seconds : 0.0;
+  return out;
+}
+
+/// Runs `program args...` without a shell; returns "" on success, else the reason.
+std::string runProcess(const std::vector<std::string>& args) {
+  std::vector<char*> argv;
+  for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+  argv.push_back(nullptr);
+  pid_t pid = 0;
+  const int rc = posix_spawn(&pid, argv[0], nullptr, nullptr, argv.data(), environ);
+  if (rc != 0) return std::string("cannot start ") + args[0] + ": " + std::strerror(rc);
+  int status = 0;
+  while (waitpid(pid, &status, 0) < 0) {
+    if (errno != EINTR) return std::string("waitpid failed: ") + std::strerror(errno);
+  }
+  if (WIFEXITED(status) && WEXITSTATUS(status) == 0) return "";
+  if (WIFEXITED(status)) return args[0] + " exited with status " + std::to_string(WEXITSTATUS(status));
+  if (WIFSIGNALED(status)) return args[0] + " was killed by signal " + std::to_string(WTERMSIG(status));
+  return args[0] + " failed";
+}
+
+void writeOrThrow(std::ofstream& out, const std::string& path) {
+  out.flush();
+  if (!out) throw std::runtime_error("writing " + path + " failed: " + std::strerror(errno));
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{
+      "Reproduce the quantitative evaluation of Oikonomidis et al. (BMVC 2011, Sec. 3, Fig. 2) on "
+      "the synthetic sequence: writes DIR/<experiment>.csv (one row per run), "
+      "DIR/<experiment>_summary.csv (one row per cell), DIR/<experiment>.png, and prints one "
+      "last line of JSON with the median error per cell"};
+  std::string experiment;
+  int repetitions = 20;
+  int frames = 360;
+  int threads = 0;
+  long long seed = 1;
+  std::string particles_text, generations_text;
+  std::string distances_text = "500,1000,1500,2000,2500";
+  std::string depth_text = "0,5,10,20,30";
+  std::string flip_text = "0,0.05,0.1,0.2";
+  std::string output = "out/reproduce";
+  std::string plot_script;
+  bool no_plot = false;
+
+  app.add_option("-e,--experiment", experiment,
+                 "budget (Fig. 2a: error vs particles x generations), distance (Fig. 2b), noise "
+                 "(Fig. 2c), viewpoint (Fig. 2d)")
+      ->required();
+  app.add_option("-r,--repetitions", repetitions,
+                 "Runs per cell, each the whole sequence with another tracker seed (paper: 20)")
+      ->capture_default_str();
+  CLI::Option* particles_opt = app.add_option("-p,--particles", particles_text,
+                 "Comma-separated particle counts; budget default 8,16,32,64, others 64 (one value)");
+  CLI::Option* generations_opt = app.add_option("-g,--generations", generations_text,
+                 "Comma-separated generation counts; budget default 5,10,15,20,25,30,40,50, "
+                 "others 25 (one value)");
+  app.add_option("--distances", distances_text, "distance: comma-separated mean distances, mm")
+      ->capture_default_str();
+  app.add_option("--depth-noise", depth_text, "noise: comma-separated depth noise sigmas, mm")
+      ->capture_default_str();
+  app.add_option("--skin-flip", flip_text,
+                 "noise: comma-separated fractions of pixels whose skin label flips")
+      ->capture_default_str();
+  app.add_option("-f,--frames", frames, "Sequence length (the key-pose schedule stretches to it)")
+      ->capture_default_str();
+  app.add_option("-o,--output", output, "Folder for the CSVs and the plot")->capture_default_str();
+  app.add_option("-t,--threads", threads, "Renderer worker threads (0 = all cores)")
+      ->capture_default_str();
+  app.add_option("--seed", seed, "Seed of repetition 0; repetition r uses seed + r")
+      ->capture_default_str();
+  app.add_option("--plot-script", plot_script,
+                 "Plot script (default: docs/figures/plot_reproduce.py of the source tree)");
+  app.add_flag("--no-plot", no_plot, "Write the CSVs only");
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    if (e.get_exit_code() == 0) return app.exit(e);  // --help
+    std::cerr << kProgram << ": " << e.what() << " (see --help)\n";
+    return 2;
+  }
+
+  using handtrack::synth::SequenceOptions;
+  std::vector<Cell> cells;
+  std::vector<int> particles, generations;
+  try {
+    if (experiment != "budget" && experiment != "distance" && experiment != "noise" &&
+        experiment != "viewpoint") {
+      throw UsageError("--experiment: unknown experiment '" + experiment +
+                       "' (budget, distance, noise or viewpoint)");
+    }
+    if (repetitions <= 0) throw UsageError("--repetitions must be positive, got " + std::to_string(repetitions));
+    if (frames <= 0) throw UsageError("--frames must be positive, got " + std::to_string(frames));
+    if (threads < 0 || threads > 1024) throw UsageError("--threads must be in [0, 1024], got " + std::to_string(threads));
+    if (seed < 0) throw UsageError("--seed must not be negative, got " + std::to_string(seed));
+    if (output.empty()) throw UsageError("--output must not be empty");
+    const bool budget = experiment == "budget";
+    particles = particles_opt->count() == 0 ? (budget ? std::vector<int>{8, 16, 32, 64} : std::vector<int>{64})
+                                       : parsePositiveInts("--particles", particles_text);
+    generations = generations_opt->count() == 0
+                      ? (budget ? std::vector<int>{5, 10, 15, 20, 25, 30, 40, 50} : std::vector<int>{25})
+                      : parsePositiveInts("--generations", generations_text);
+    if (!budget && (particles.size() != 1 || generations.size() != 1)) {
+      throw UsageError("--particles/--generations: the " + experiment +
+                       " experiment takes one value each (a grid is the budget experiment)");
+    }
+    SequenceOptions base;
+    base.frames = frames;
+    base.distance_mm = 500.0;
+    Cell proto;
+    proto.particles = particles[0];
+    proto.generations = generations[0];
+    proto.sequence = base;
+    if (budget) {
+      for (int p : particles) {
+        for (int g : generations) {
+          Cell c = proto;
+          c.particles = p;
+          c.generations = g;
+          c.key = std::to_string(p) + "x" + std::to_string(g);
+          cells.push_back(c);
+        }
+      }
+    } else if (experiment == "distance") {
+      for (double d : parseDoubles("--distances", distances_text, 200.0, 10000.0)) {
+        Cell c = proto;
+        c.sequence.distance_mm = d;
+        c.key = num(d);
+        cells.push_back(c);
+      }
+    } else if (experiment == "noise") {
+      const auto sigmas = parseDoubles("--depth-noise", depth_text, 0.0, 1000.0);
+      const auto flips = parseDoubles("--skin-flip", flip_text, 0.0, 1.0);
+      auto add = [&](const std::string& series, double sigma, double flip) {
+        for (const Cell& c : cells) {
+          if (c.sequence.depth_noise_mm == sigma && c.sequence.skin_flip_fraction == flip) return;
+        }
+        Cell c = proto;
+        c.series = series;
+        c.sequence.depth_noise_mm = sigma;
+        c.sequence.skin_flip_fraction = flip;
+        c.key = "sigma" + num(sigma) + "_flip" + num(flip);
+        cells.push_back(c);
+      };
+      for (double s : sigmas) add(s == 0.0 ? "none" : "depth", s, 0.0);
+      for (double f : flips) add(f == 0.0 ? "none" : "skin", 0.0, f);
+      const double smax = *std::max_element(sigmas.begin(), sigmas.end());
+      const double fmax = *std::max_element(flips.begin(), flips.end());
+      if (smax > 0.0 && fmax > 0.0) add("both", smax, fmax);
+    } else {
+      const auto views = SequenceOptions::paperViewpoints();
+      for (std::size_t v = 0; v < views.size(); ++v) {
+        Cell c = proto;
+        c.viewpoint = static_cast<int>(v);
+        c.sequence.viewpoint_azimuth_rad = views[v].first;
+        c.sequence.viewpoint_elevation_rad = views[v].second;
+        c.key = std::to_string(v);
+        cells.push_back(c);
+      }
+    }
+    for (const Cell& c : cells) c.sequence.validate();
+  } catch (const UsageError& e) {
+    std::cerr << kProgram << ": " << e.what() << "\n";
+    return 2;
+  } catch (const handtrack::InvalidArgument& e) {
+    std::cerr << kProgram << ": " << e.what() << "\n";
+    return 2;
+  }
+
+  try {
+    const auto start = std::chrono::steady_clock::now();
+    const std::filesystem::path dir(output);
+    std::filesystem::create_directories(dir);
+    const std::string runs_path = (dir / (experiment + ".csv")).string();
+    const std::string summary_path = (dir / (experiment + "_summary.csv")).string();
+    const std::string png_path = (dir / (experiment + ".png")).string();
+    std::ofstream runs_csv(runs_path);
+    if (!runs_csv) throw std::runtime_error("cannot write " + runs_path + ": " + std::strerror(errno));
+    runs_csv << kRunHeader << "\n";
+    writeOrThrow(runs_csv, runs_path);
+
+    const handtrack::HandModel model;
+    handtrack::RendererOptions ro;
+    ro.backend = "cpu";
+    ro.threads = threads;
+    auto frame_renderer = handtrack::createRenderer(ro);
+    const bool live = isatty(STDERR_FILENO) != 0;
+    std::string renderer_info;
+    {
+      handtrack::TrackerOptions to;
+      to.renderer.threads = threads;
+      renderer_info = handtrack::Tracker(model, to).renderer().info();
+    }
+    std::cerr << kProgram << ": " << experiment << ", " << cells.size() << " cells x " << repetitions
+              << " repetitions x " << frames << " frames; tracker renderer: " << renderer_info << "\n";
+
+    nlohmann::ordered_json medians = nlohmann::ordered_json::object();
+    std::ostringstream summary_text;
+    summary_text << kSummaryHeader << "\n";
+    for (const Cell& cell : cells) {
+      const std::string label = experiment + " " + (experiment == "budget" ? cell.key : cellLabel(experiment, cell));
+      std::vector<double> deltas, fps;
+      for (int r = 0; r < repetitions; ++r) {
+        const std::uint64_t s = static_cast<std::uint64_t>(seed) + static_cast<std::uint64_t>(r);
+        const std::string run_label = label + " rep " + std::to_string(r + 1) + "/" + std::to_string(repetitions);
+        RunResult res = runOnce(model, *frame_renderer, cell, threads, s, live, run_label);
+        res.repetition = r;
+        deltas.push_back(res.mean_delta);
+        fps.push_back(res.fps);
+        runs_csv << cellColumns(experiment, cell) << "," << r << "," << s << ","
+                 << fixed(res.mean_delta, 4) << "," << fixed(res.median_delta, 4) << ","
+                 << fixed(res.p90_delta, 4) << "," << fixed(res.max_delta, 4) << ","
+                 << fixed(res.fps, 2) << "," << fixed(res.seconds, 3) << "\n";
+        writeOrThrow(runs_csv, runs_path);
+        std::cerr << run_label << ": delta " << fixed(res.mean_delta, 2) << " mm, "
+                  << fixed(res.fps, 1) << " fps\n";
+      }
+      const double md = medianOf(deltas);
+      const double mean = std::accumulate(deltas.begin(), deltas.end(), 0.0) / static_cast<double>(deltas.size());
+      const double mn = *std::min_element(deltas.begin(), deltas.end());
+      const double mx = *std::max_element(deltas.begin(), deltas.end());
+      const double mfps = medianOf(fps);
+      summary_text << cellColumns(experiment, cell) << "," << repetitions << "," << fixed(md, 4)
+                   << "," << fixed(mean, 4) << "," << fixed(mn, 4) << "," << fixed(mx, 4) << ","
+                   << fixed(mfps, 2) << "\n";
+      medians[cell.key] = std::round(md * 1000.0) / 1000.0;
+      std::cerr << label << ": median delta " << fixed(md, 2) << " mm (mean " << fixed(mean, 2)
+                << ", min " << fixed(mn, 2) << ", max " << fixed(mx, 2) << ") over " << repetitions
+                << " repetitions, " << fixed(mfps, 1) << " fps\n";
+    }
+    runs_csv.close();
+    {
+      std::ofstream out(summary_path);
+      if (!out) throw std::runtime_error("cannot write " + summary_path + ": " + std::strerror(errno));
+      out << summary_text.str();
+      writeOrThrow(out, summary_path);
+    }
+    std::cerr << kProgram << ": wrote " << runs_path << " and " << summary_path << "\n";
+
+    nlohmann::ordered_json plot = nullptr;
+    if (!no_plot) {
+      const std::string python = "/usr/bin/python3";
+      std::string script = plot_script;
+      if (script.empty() && kSourceDir[0] != '\0') {
+        script = (std::filesystem::path(kSourceDir) / "docs" / "figures" / "plot_reproduce.py").string();
+      }
+      std::string why;
+      if (script.empty()) {
+        why = "no plot script known (give --plot-script)";
+      } else if (!std::filesystem::exists(script)) {
+        why = "plot script " + script + " not found";
+      } else if (access(python.c_str(), X_OK) != 0) {
+        why = python + " not available";
+      } else {
+        why = runProcess({python, script, summary_path, png_path, experiment});
+      }
+      if (why.empty()) {
+        std::cerr << kProgram << ": wrote " << png_path << "\n";
+        plot = png_path;
+      } else {
+        std::cerr << kProgram << ": no plot: " << why << "; the CSVs are complete\n";
+      }
+    }
+
+    const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    nlohmann::ordered_json j;
+    j["experiment"] = experiment;
+    j["median_delta_mm"] = medians;
+    j["repetitions"] = repetitions;
+    j["frames"] = frames;
+    if (experiment == "budget") {
+      j["particles"] = particles;
+      j["generations"] = generations;
+    } else {
+      j["particles"] = particles[0];
+      j["generations"] = generations[0];
+    }
+    if (experiment == "viewpoint") {
+      nlohmann::ordered_json views = nlohmann::ordered_json::object();
+      for (const Cell& c : cells) {
+        views[c.key] = {{"azimuth_deg", std::round(c.sequence.viewpoint_azimuth_rad * 1800.0 / kPi) / 10.0},
+                        {"elevation_deg", std::round(c.sequence.viewpoint_elevation_rad * 1800.0 / kPi) / 10.0}};
+      }
+      j["viewpoints"] = views;
+    }
+    j["seed"] = seed;
+    j["renderer"] = renderer_info;
+    j["csv"] = runs_path;
+    j["summary_csv"] = summary_path;
+    j["plot"] = plot;
+    j["seconds"] = std::round(total * 10.0) / 10.0;
+    std::cout << j.dump() << std::endl;
+  } catch (const std::exception& e) {
+    std::cerr << kProgram << ": " << e.what() << "\n";
+    return 1;
+  }
+  return 0;
+}
