@@ -25,6 +25,12 @@ if(HANDTRACK_BUILD_TESTS)
   gtest_discover_tests(handtrack_allocation_tests DISCOVERY_TIMEOUT 60)
 
   include(${PROJECT_SOURCE_DIR}/tests/package/PackageTest.cmake)
+  if(TARGET handtrack_demo)
+    # The README's main job on a few frames: it must run and write its outputs.
+    add_test(NAME handtrack_demo_smoke
+      COMMAND ${CMAKE_COMMAND} -DDEMO=$<TARGET_FILE:handtrack_demo>
+        -DOUT=${CMAKE_CURRENT_BINARY_DIR}/demo_smoke -P ${CMAKE_CURRENT_SOURCE_DIR}/DemoSmoke.cmake)
+  endif()
   if(TARGET handtrack_reproduce)  # examples/ is processed first; its add_test would not register
     add_test(NAME handtrack_reproduce_smoke COMMAND $<TARGET_FILE:handtrack_reproduce> --experiment budget --particles 8 --generations 3 --repetitions 1 --frames 4 --no-plot --output ${CMAKE_CURRENT_BINARY_DIR}/reproduce_smoke)
   endif()
