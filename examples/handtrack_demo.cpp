@@ -57,15 +57,7 @@ nlohmann::json keypointsJson(const std::vector<Eigen::Vector3f>& kp) {
   return j;
 }
 
-handtrack::CameraIntrinsics vga() {
-  handtrack::CameraIntrinsics cam;
-  cam.fx = cam.fy = 575.8;
-  cam.cx = 319.5;
-  cam.cy = 239.5;
-  cam.width = 640;
-  cam.height = 480;
-  return cam;
-}
+handtrack::CameraIntrinsics vga() { return handtrack::CameraIntrinsics::kinectV1(); }
 
 bool writePpm(const std::string& path, int w, int h, const std::vector<unsigned char>& rgb) {
   std::ofstream out(path, std::ios::binary);

@@ -14,16 +14,7 @@
 namespace handtrack::test {
 
 /// A Kinect-v1-like VGA camera.
-inline CameraIntrinsics vgaCamera() {
-  CameraIntrinsics c;
-  c.fx = 575.8;
-  c.fy = 575.8;
-  c.cx = 319.5;
-  c.cy = 239.5;
-  c.width = 640;
-  c.height = 480;
-  return c;
-}
+inline CameraIntrinsics vgaCamera() { return CameraIntrinsics::kinectV1(); }
 
 /// A pose in front of the camera with random articulation and orientation (seeded).
 inline HandPose randomPose(const HandModel& model, std::mt19937& rng, double z = 500.0) {

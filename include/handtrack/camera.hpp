@@ -32,6 +32,10 @@ struct HANDTRACK_EXPORT CameraIntrinsics {
   int width = 0;   ///< image size, pixels
   int height = 0;
 
+  /// A Kinect v1 / PrimeSense-like VGA depth camera: fx = fy = 575.8, principal point at the
+  /// image centre (319.5, 239.5), 640 × 480; the default of the synthetic sequences.
+  static CameraIntrinsics kinectV1();
+
   /// Throws InvalidArgument naming the field unless focal lengths are finite and > 0, the
   /// principal point finite, and the size positive.
   void validate() const;

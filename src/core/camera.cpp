@@ -16,6 +16,17 @@ namespace {
 
 }  // namespace
 
+CameraIntrinsics CameraIntrinsics::kinectV1() {
+  CameraIntrinsics c;
+  c.fx = 575.8;
+  c.fy = 575.8;
+  c.cx = 319.5;
+  c.cy = 239.5;
+  c.width = 640;
+  c.height = 480;
+  return c;
+}
+
 void CameraIntrinsics::validate() const {
   if (!std::isfinite(fx) || fx <= 0.0) bad("fx", fx, "finite and > 0");
   if (!std::isfinite(fy) || fy <= 0.0) bad("fy", fy, "finite and > 0");

@@ -245,16 +245,7 @@ std::uint8_t toByte(double v) {
 
 // --- SequenceOptions -----------------------------------------------------------------------
 
-CameraIntrinsics SequenceOptions::kinectCamera() {
-  CameraIntrinsics c;
-  c.fx = 575.8;
-  c.fy = 575.8;
-  c.cx = 319.5;
-  c.cy = 239.5;
-  c.width = 640;
-  c.height = 480;
-  return c;
-}
+CameraIntrinsics SequenceOptions::kinectCamera() { return CameraIntrinsics::kinectV1(); }
 
 std::vector<std::pair<double, double>> SequenceOptions::paperViewpoints() {
   std::vector<std::pair<double, double>> v;

@@ -20,39 +20,20 @@
 
 #include <handtrack/handtrack.hpp>
 
+#include "../test_support.hpp"
+
 namespace {
 
 using Clock = std::chrono::steady_clock;
 using namespace handtrack;
 
-CameraIntrinsics vga() {
-  CameraIntrinsics c;
-  c.fx = c.fy = 575.8;
-  c.cx = 319.5;
-  c.cy = 239.5;
-  c.width = 640;
-  c.height = 480;
-  return c;
-}
+CameraIntrinsics vga() { return CameraIntrinsics::kinectV1(); }
 
 struct Frame {
   ObservationTile tile;
   std::vector<HandPose> hypotheses;  // G × P
 };
 
-RegionOfInterest roiAround(const HandModel& model, const HandPose& pose, const CameraIntrinsics& cam) {
-  double u0 = 1e9, u1 = -1e9, v0 = 1e9, v1 = -1e9;
-  for (const auto& k : model.keypoints(pose)) {
-    const Eigen::Vector2d uv = cam.project(k.cast<double>());
-    u0 = std::min(u0, uv.x());
-    u1 = std::max(u1, uv.x());
-    v0 = std::min(v0, uv.y());
-    v1 = std::max(v1, uv.y());
-  }
-  const double side = std::max(u1 - u0, v1 - v0) + 40.0;
-  return {static_cast<int>(0.5 * (u0 + u1 - side)), static_cast<int>(0.5 * (v0 + v1 - side)),
-          static_cast<int>(side), static_cast<int>(side)};
-}
 
 std::vector<Frame> makeFrames(const HandModel& model, Renderer& renderer, int frames, int tile,
                               int particles, int generations, unsigned seed) {
@@ -72,7 +53,7 @@ std::vector<Frame> makeFrames(const HandModel& model, Renderer& renderer, int fr
     gt.setOrientation(q);
     gt.setPosition(Eigen::Vector3d(30 * g(rng), 30 * g(rng), 500 + 50 * g(rng)));
     Frame fr;
-    fr.tile.camera = vga().tileCamera(roiAround(model, gt, vga()), tile, tile);
+    fr.tile.camera = vga().tileCamera(test::roiAround(model, gt, vga(), 20.0), tile, tile);
     fr.tile.depth.resize(static_cast<std::size_t>(tile * tile));
     const auto prims = model.primitives(gt);
     renderer.renderDepth(fr.tile.camera, prims.data(), prims.size(), fr.tile.depth.data());
