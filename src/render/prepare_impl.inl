@@ -209,6 +209,7 @@ struct CylinderSetup {
   T w0[3], wu[3], wv[3], q0[3], qu[3], qv[3];
   T segment[4], radius;  // radius < 0: no stadium
   T k, len, taper2;
+  T outside;  // 1 if the camera lies outside the infinite double cone, else 0
 };
 
 template <class T, class Ops>
@@ -284,25 +285,34 @@ void cylinderSetup(const T ax[3][3], const T t[3], const T& rx, const T& ry, con
   const T dx0 = (o.ox - cam.cx) * cam.inv_fx, dy0 = (o.oy - cam.cy) * cam.inv_fy;
   o.z0 = Ops::roundToFloat(t[2] + 0.5 * len * ax[2][2]);
   const T inv_scale[3] = {one / rx, one / ry, one / one};
+  T e[3];
   for (int i = 0; i < 3; ++i) {
     const T mx = ax[i][0] * inv_scale[i], my = ax[i][1] * inv_scale[i], mz = ax[i][2] * inv_scale[i];
     o.w0[i] = mx * dx0 + my * dy0 + mz;
     o.wu[i] = mx * cam.inv_fx;
     o.wv[i] = my * cam.inv_fy;
-    const T e = mx * t[0] + my * t[1] + mz * t[2];
-    o.q0[i] = o.z0 * o.w0[i] - e;
+    e[i] = mx * t[0] + my * t[1] + mz * t[2];
+    o.q0[i] = o.z0 * o.w0[i] - e[i];
     o.qu[i] = o.z0 * o.wu[i];
     o.qv[i] = o.z0 * o.wv[i];
   }
   o.k = (taper - 1.0) / len;
+  // The camera is at y = −e in the scaled local frame; outside the double cone when
+  // y_x² + y_y² > (1 + k·y_z)² (a margin keeps rounding from deciding).
+  const T g = one - o.k * e[2];
+  const T f = e[0] * e[0] + e[1] * e[1] - g * g;
+  o.outside = f > 1e-6 * (e[0] * e[0] + e[1] * e[1] + g * g) ? one : zero;
   o.len = len;
   o.taper2 = t2;
 }
 
 inline void storeCylinder(cpu::PreparedPrimitive* out, bool caps, const double v[35]) {
-  // v: x0 y0 x1 y1 ox oy z0, w0[3] wu[3] wv[3] q0[3] qu[3] qv[3], segment[4] radius, k len taper2
+  // v: x0 y0 x1 y1 ox oy z0, w0[3] wu[3] wv[3] q0[3] qu[3] qv[3], segment[4] radius, k len
+  // taper2 outside
   out->type = 1;
-  out->caps = caps ? 1 : 0;
+  // 1: intersect the caps; 2: caps inside other primitives and the camera outside the double
+  // cone, so only the nearer side root can be the visible surface; 0: caps inside otherwise.
+  out->caps = caps ? 1 : (v[33] > 0.5 ? 2 : 0);
   out->rect = {static_cast<int>(v[0]), static_cast<int>(v[1]), static_cast<int>(v[2]), static_cast<int>(v[3])};
   out->ox = static_cast<int>(v[4]);
   out->oy = static_cast<int>(v[5]);
@@ -344,6 +354,7 @@ void flattenCylinder(const CylinderSetup<T>& o, Get get, double v[35]) {
   v[30] = get(o.k);
   v[31] = get(o.len);
   v[32] = get(o.taper2);
+  v[33] = get(o.outside);
 }
 
 void prepareCylinder(const PrimitiveInstance& inst, const cpu::KernelCamera& cam,

@@ -34,7 +34,10 @@ struct PixelRect {
 /// (radius 1) and y_z = len (radius² taper2).
 struct PreparedPrimitive {
   std::int32_t type;  // 0 ellipsoid, 1 cylinder
-  std::int32_t caps;  // cylinder: 1 = intersect the end caps, 0 = they lie inside other primitives
+  /// Cylinder: 1 = intersect the end caps; 0 = they lie inside other primitives; 2 = they do
+  /// and the camera is outside the infinite double cone, so the nearer side root is the only
+  /// candidate (a farther one is seen only through a cap, which other primitives cover).
+  std::int32_t caps;
   PixelRect rect;     // conservative screen rectangle, clipped to the image
   std::int32_t ox, oy;  // origin pixel of the linear forms
   float z0;

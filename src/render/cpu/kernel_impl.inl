@@ -324,7 +324,7 @@ struct EllipsoidShader {
 // Nearest hit with the truncated cone y_x² + y_y² = (1 + k·y_z)², 0 <= y_z <= len, and (unless
 // the instance says they lie inside other primitives, kPrimitiveCapsInside) its caps.
 // Divisions per vector: the side roots share 1 / (a·m) and the caps share 1 / w_z.
-template <bool kCaps>
+template <bool kCaps, bool kNearOnly = false>
 struct CylinderShader {
   F one, zero, k, len, taper2, inf;
   explicit CylinderShader(const PreparedPrimitive& p)
@@ -343,8 +343,15 @@ struct CylinderShader {
     const F m = -b - withSignOf(s, b);
     const F inv = one / (a * m);
     const F r1 = (m * m) * inv, r2 = (c * a) * inv;
-    const F z1 = fma(r1, wz, qz), z2 = fma(r2, wz, qz);
     F best = inf;
+    if constexpr (kNearOnly) {
+      const F rn = select(r1 < r2, r1, r2);
+      const F zn = fma(rn, wz, qz);
+      best = select(real & (zn >= zero) & (zn <= len), rn, inf);
+      hit = best < inf;
+      return best;
+    }
+    const F z1 = fma(r1, wz, qz), z2 = fma(r2, wz, qz);
     best = select(real & (z1 >= zero) & (z1 <= len) & (r1 < best), r1, best);
     best = select(real & (z2 >= zero) & (z2 <= len) & (r2 < best), r2, best);
     if constexpr (!kCaps) {
@@ -462,6 +469,8 @@ void rasterizeImpl(const PreparedPrimitive* prims, int count, float* zbuf, int s
     if (r.x1 < r.x0 || r.y1 < r.y0) continue;
     if (p.type == 0) {
       rasterShape<EllipsoidShader>(p, r, zbuf, stride, tests);
+    } else if (p.caps == 2) {
+      rasterShape<CylinderShader<false, true>>(p, r, zbuf, stride, tests);
     } else if (p.caps != 0) {
       rasterShape<CylinderShader<true>>(p, r, zbuf, stride, tests);
     } else {

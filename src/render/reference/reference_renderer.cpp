@@ -51,11 +51,19 @@ float hitDepth(const PreparedPrimitive& p, int x, int y) {
     const float m = -b - std::copysign(s, b);
     const float inv = 1.0F / (a * m);
     const float r1 = (m * m) * inv, r2 = (c * a) * inv;
+    if (p.caps == 2) {
+      // The camera is outside the double cone and the caps are covered: the nearer root only.
+      const float rn = r1 < r2 ? r1 : r2;
+      const float zn = fma(rn, wz, qz);
+      if (!(zn >= 0.0F && zn <= p.len)) return inf;
+      const float z = p.z0 + rn;
+      return z > 0.0F ? z : inf;
+    }
     const float z1 = fma(r1, wz, qz), z2 = fma(r2, wz, qz);
     if (z1 >= 0.0F && z1 <= p.len && r1 < best) best = r1;
     if (z2 >= 0.0F && z2 <= p.len && r2 < best) best = r2;
   }
-  if (p.caps != 0) {
+  if (p.caps == 1) {
     const float iwz = 1.0F / wz;
     const float r3 = -qz * iwz;
     const float x3 = fma(r3, wx, qx), y3 = fma(r3, wy, qy);
