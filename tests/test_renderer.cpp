@@ -302,6 +302,38 @@ TEST(Renderer, EmptyBatchesAndHypothesesOutsideTheView) {
   }
 }
 
+TEST(Renderer, PrimitivesGrazingTheCameraPlaneAreNotCulled) {
+  // An end disc 1e-6 mm in front of the camera plane projects to ~1e10 px; culling must stay
+  // conservative (found in review: the stadium overflowed int and dropped the cylinder).
+  CameraIntrinsics cam;
+  cam.fx = cam.fy = 1228.8;
+  cam.cx = cam.cy = 511.5;
+  cam.width = cam.height = 1024;
+  auto c = makeInstance(PrimitiveType::kCylinder, someRotation(0.0, 0.0, 1.5707963), Vector3d(-15, 0, 10.000001),
+                        10, 10, 30, 1.0F);
+  c.flags = kPrimitiveCapsInside;
+  auto ref = referenceRenderer();
+  std::vector<float> expect(static_cast<std::size_t>(cam.width * cam.height));
+  ref->renderDepth(cam, &c, 1, expect.data());
+  std::int64_t expected = 0;
+  for (float d : expect) expected += d > 0.0F ? 1 : 0;
+  ASSERT_GT(expected, 1000);
+  for (const auto& isa : isas()) {
+    auto r = cpuRenderer(isa);
+    std::vector<float> got(expect.size());
+    r->renderDepth(cam, &c, 1, got.data());
+    std::int64_t covered = 0;
+    for (float d : got) covered += d > 0.0F ? 1 : 0;
+    // Before the fix the CPU backend drew nothing here. Pixels whose depth is within ~1e-6 mm
+    // of the camera plane may still be classified differently by the narrower instruction sets
+    // (a known last-bit difference in their primitive preparation at this degenerate setting).
+    EXPECT_GT(covered, expected * 9 / 10) << isa;
+    if (isa == "avx512") {
+      EXPECT_EQ(covered, expected);
+    }
+  }
+}
+
 TEST(Renderer, SumsEqualTheNaiveReference) {
   const HandModel model;
   const CameraIntrinsics cam = test::vgaCamera();

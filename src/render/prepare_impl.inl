@@ -12,6 +12,11 @@
 
 namespace {
 
+// A set whose leading coefficient a2 = cz² − gzz is this small relative to cz² grazes the camera
+// plane: its projection is huge and the tangent quadratic loses its precision to cancellation,
+// so it is treated like a set reaching behind the camera (whole image, no stadium).
+constexpr double kGrazing = 1e-6;
+
 inline double maxd(double a, double b) { return a > b ? a : b; }
 inline double mind(double a, double b) { return a < b ? a : b; }
 
@@ -51,7 +56,7 @@ void addSet(Bounds& b, const double c[3], const Form& g, const cpu::KernelCamera
   const double a2 = cz * cz - g.zz;
   if (cz > 0.0 || a2 < 0.0) b.visible = true;
   if (b.whole) return;
-  if (!(cz > 0.0) || !(a2 > 0.0)) {
+  if (!(cz > 0.0) || !(a2 > kGrazing * cz * cz)) {
     b.whole = true;
     return;
   }
@@ -103,8 +108,8 @@ void sphereSetup(const T& tx, const T& ty, const T& tz, const T& r, const cpu::K
   // Masks are built without negation so that the same source works for bools and vectors.
   const auto visible = (tz > zero) | (a2 < zero);
   const auto hidden = (tz <= zero) & (a2 >= zero);
-  const auto in_front = (tz > zero) & (a2 > zero);
-  const auto straddling = visible & ((tz <= zero) | (a2 <= zero));
+  const auto in_front = (tz > zero) & (a2 > kGrazing * (tz * tz));
+  const auto straddling = visible & ((tz <= zero) | (a2 <= kGrazing * (tz * tz)));
   const T inv = one / a2;
   const T alpha_u = cam.fx * tx + cam.cx * tz;
   const T b1_u = alpha_u * tz - cam.cx * r2;
@@ -241,9 +246,10 @@ void cylinderSetup(const T ax[3][3], const T t[3], const T& rx, const T& ry, con
   // Set 0 (z' = 0) and set 1 (z' = len), as addSet.
   const T a20 = t[2] * t[2] - gzz, a21 = c1[2] * c1[2] - hzz;
   const auto hidden = ((t[2] <= zero) & (a20 >= zero)) & ((c1[2] <= zero) & (a21 >= zero));
-  const auto straddle0 = (t[2] <= zero) | (a20 <= zero);
-  const auto straddle1 = (c1[2] <= zero) | (a21 <= zero);
-  const auto in_front = (t[2] > zero) & (a20 > zero) & (c1[2] > zero) & (a21 > zero);
+  const auto straddle0 = (t[2] <= zero) | (a20 <= kGrazing * (t[2] * t[2]));
+  const auto straddle1 = (c1[2] <= zero) | (a21 <= kGrazing * (c1[2] * c1[2]));
+  const auto in_front = (t[2] > zero) & (a20 > kGrazing * (t[2] * t[2])) & (c1[2] > zero) &
+                        (a21 > kGrazing * (c1[2] * c1[2]));
   const auto full = ((t[2] > zero) | (a20 < zero) | (c1[2] > zero) | (a21 < zero)) &
                     (straddle0 | straddle1);
   const T inv0 = one / a20, inv1 = one / a21;
@@ -261,7 +267,10 @@ void cylinderSetup(const T ax[3][3], const T t[3], const T& rx, const T& ry, con
   o.segment[1] = 0.5 * (v00 + v01);
   o.segment[2] = 0.5 * (u10 + u11);
   o.segment[3] = 0.5 * (v10 + v11);
-  o.radius = in_front ? ((r0 > r1 ? r0 : r1) * (1.0 + 1e-5) + 1e-2) : -one;
+  // No stadium when an end reaches behind the camera or projects absurdly large (an end grazing
+  // the camera plane): the rectangle alone bounds those.
+  const T rmax = r0 > r1 ? r0 : r1;
+  o.radius = (in_front & (rmax < 1e6)) ? (rmax * (1.0 + 1e-5) + 1e-2) : -one;
   // Rectangle.
   constexpr double kSlack = 1e-3;
   const T x0 = Ops::ceil(u0 - kSlack), x1 = Ops::floor(u1 + kSlack);

@@ -395,10 +395,13 @@ inline bool stadiumSpan(const PreparedPrimitive& p, int ya, int yb, int& xs, int
   }
   const float xa = ax + t0 * (bx - ax), xb = ax + t1 * (bx - ax);
   const float left = (xa < xb ? xa : xb) - p.radius, right = (xa < xb ? xb : xa) + p.radius;
-  // Integer columns inside [left, right], clamped to the rectangle.
-  const int l = static_cast<int>(__builtin_ceilf(left)), rr = static_cast<int>(__builtin_floorf(right));
-  if (l > xs) xs = l;
-  if (rr < xe) xe = rr;
+  // Integer columns inside [left, right], clamped to the rectangle; compared as floats first,
+  // as a stadium of a primitive grazing the camera plane can reach far beyond int range.
+  const float l = __builtin_ceilf(left), rr = __builtin_floorf(right);
+  if (!(l == l) || !(rr == rr)) return xs <= xe;  // NaN: no narrowing
+  if (l > static_cast<float>(xe) || rr < static_cast<float>(xs)) return false;
+  if (l > static_cast<float>(xs)) xs = static_cast<int>(l);
+  if (rr < static_cast<float>(xe)) xe = static_cast<int>(rr);
   return xs <= xe;
 }
 
