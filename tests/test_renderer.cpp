@@ -324,13 +324,9 @@ TEST(Renderer, PrimitivesGrazingTheCameraPlaneAreNotCulled) {
     r->renderDepth(cam, &c, 1, got.data());
     std::int64_t covered = 0;
     for (float d : got) covered += d > 0.0F ? 1 : 0;
-    // Before the fix the CPU backend drew nothing here. Pixels whose depth is within ~1e-6 mm
-    // of the camera plane may still be classified differently by the narrower instruction sets
-    // (a known last-bit difference in their primitive preparation at this degenerate setting).
-    EXPECT_GT(covered, expected * 9 / 10) << isa;
-    if (isa == "avx512") {
-      EXPECT_EQ(covered, expected);
-    }
+    // Before the fix the CPU backend drew nothing here; every instruction set must now agree
+    // with the reference exactly, even for surfaces within 1e-6 mm of the camera plane.
+    EXPECT_EQ(covered, expected) << isa;
   }
 }
 

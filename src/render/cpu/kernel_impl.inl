@@ -58,10 +58,17 @@ struct VectorOps {
     return r;
   }
   static VD max(VD a, VD b) { return a > b ? a : b; }
+  // Explicit conversions: GCC 12 folded the element-wise double → float → double round trip
+  // of a loop over 2- and 4-lane vectors into nothing, which made the narrower instruction
+  // sets' preparation differ from the scalar one.
   static VD roundToFloat(VD x) {
-    VD r = {};
-    for (int i = 0; i < D; ++i) r[i] = static_cast<double>(static_cast<float>(x[i]));
-    return r;
+#if HT_LANES == 16
+    return _mm512_cvtps_pd(_mm512_cvtpd_ps(x));
+#elif HT_LANES == 8
+    return _mm256_cvtps_pd(_mm256_cvtpd_ps(x));
+#else
+    return _mm_cvtps_pd(_mm_cvtpd_ps(x));
+#endif
   }
 };
 
