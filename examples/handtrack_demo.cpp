@@ -95,14 +95,15 @@ bool writePartsImage(handtrack::Renderer& renderer, const HandModel& model, cons
       zmax = std::max(zmax, z);
     }
   }
-  static const unsigned char colours[6][3] = {{230, 190, 80},  {220, 80, 60},  {80, 170, 230},
+  static const unsigned char colours[6][3] = {{230, 190, 80}, {220, 80, 60},   {80, 170, 230},
                                               {90, 200, 110}, {200, 110, 210}, {240, 150, 60}};
   std::vector<unsigned char> rgb(n * 3);
   for (std::size_t i = 0; i < n; ++i) {
     unsigned char c[3] = {24, 26, 32};
     if (part[i] >= 0) {
       const float shade = 1.0F - 0.6F * (nearest[i] - zmin) / std::max(zmax - zmin, 1.0F);
-      for (int k = 0; k < 3; ++k) c[k] = static_cast<unsigned char>(static_cast<float>(colours[part[i]][k]) * shade);
+      for (int k = 0; k < 3; ++k)
+        c[k] = static_cast<unsigned char>(static_cast<float>(colours[part[i]][k]) * shade);
     }
     std::memcpy(&rgb[3 * i], c, 3);
   }
@@ -164,19 +165,31 @@ int main(int argc, char** argv) {
   std::string output = "out";
   int frames = 360, particles = 64, generations = 25, threads = 0, overlay_every = 60;
   app.add_option("-o,--output", output, "Folder for the outputs")->capture_default_str();
-  app.add_option("--frames", frames, "Frames of the synthetic sequence")->check(CLI::Range(1, 100000))->capture_default_str();
-  app.add_option("--particles", particles, "PSO particles")->check(CLI::Range(1, 4096))->capture_default_str();
-  app.add_option("--generations", generations, "PSO generations")->check(CLI::Range(1, 1000))->capture_default_str();
-  app.add_option("--threads", threads, "Renderer threads (0 = all cores)")->check(CLI::Range(0, 1024))->capture_default_str();
-  app.add_option("--overlay-every", overlay_every, "Write an overlay image every N frames (0 = none)")
-      ->check(CLI::Range(0, 100000))->capture_default_str();
+  app.add_option("--frames", frames, "Frames of the synthetic sequence")
+      ->check(CLI::Range(1, 100000))
+      ->capture_default_str();
+  app.add_option("--particles", particles, "PSO particles")
+      ->check(CLI::Range(1, 4096))
+      ->capture_default_str();
+  app.add_option("--generations", generations, "PSO generations")
+      ->check(CLI::Range(1, 1000))
+      ->capture_default_str();
+  app.add_option("--threads", threads, "Renderer threads (0 = all cores)")
+      ->check(CLI::Range(0, 1024))
+      ->capture_default_str();
+  app.add_option("--overlay-every", overlay_every,
+                 "Write an overlay image every N frames (0 = none)")
+      ->check(CLI::Range(0, 100000))
+      ->capture_default_str();
   CLI11_PARSE(app, argc, argv);
 
   try {
     std::filesystem::create_directories(output);
     const HandModel model;
     auto renderer = handtrack::createRenderer();
-    const auto out = [&](const std::string& name) { return (std::filesystem::path(output) / name).string(); };
+    const auto out = [&](const std::string& name) {
+      return (std::filesystem::path(output) / name).string();
+    };
 
     // The model itself.
     {
@@ -184,7 +197,8 @@ int main(int argc, char** argv) {
       nlohmann::json j;
       j["library_version"] = handtrack::versionString();
       j["handedness"] = "right";
-      j["units"] = {{"length", "mm"}, {"angle", "rad"}, {"frame", "camera (x right, y down, z forward)"}};
+      j["units"] = {
+          {"length", "mm"}, {"angle", "rad"}, {"frame", "camera (x right, y down, z forward)"}};
       j["pose"] = poseJson(pose);
       j["keypoints"] = keypointsJson(model.keypoints(pose));
       nlohmann::json prims = nlohmann::json::array();
@@ -192,7 +206,9 @@ int main(int argc, char** argv) {
       j["primitives"] = prims;
       std::ofstream f(out("hand.json"));
       f << j.dump(2) << "\n";
-      if (!f) throw handtrack::RuntimeError("cannot write " + out("hand.json") + ": " + std::strerror(errno));
+      if (!f)
+        throw handtrack::RuntimeError("cannot write " + out("hand.json") + ": " +
+                                      std::strerror(errno));
       if (!writePartsImage(*renderer, model, pose, out("hand_parts.ppm"))) {
         throw handtrack::RuntimeError("cannot write " + out("hand_parts.ppm"));
       }
@@ -209,7 +225,9 @@ int main(int argc, char** argv) {
     handtrack::Tracker tracker(model, to);
     tracker.reset(sequence.groundTruth(0));
     std::ofstream jsonl(out("track.jsonl"));
-    if (!jsonl) throw handtrack::RuntimeError("cannot write " + out("track.jsonl") + ": " + std::strerror(errno));
+    if (!jsonl)
+      throw handtrack::RuntimeError("cannot write " + out("track.jsonl") + ": " +
+                                    std::strerror(errno));
     const bool progress = isatty(STDERR_FILENO) != 0;
     std::vector<double> errors;
     double track_seconds = 0.0;

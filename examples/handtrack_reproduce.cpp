@@ -105,7 +105,8 @@ std::vector<double> parseDoubles(const std::string& option, const std::string& t
     } catch (const std::exception&) {
       used = 0;
     }
-    if (used != s.size() || !std::isfinite(v)) throw UsageError(option + ": '" + s + "' is not a number");
+    if (used != s.size() || !std::isfinite(v))
+      throw UsageError(option + ": '" + s + "' is not a number");
     if (v < lo || v > hi) {
       std::ostringstream m;
       m << option << ": " << s << " must be in [" << lo << ", " << hi << "]";
@@ -243,8 +244,10 @@ std::string runProcess(const std::vector<std::string>& args) {
     if (errno != EINTR) return std::string("waitpid failed: ") + std::strerror(errno);
   }
   if (WIFEXITED(status) && WEXITSTATUS(status) == 0) return "";
-  if (WIFEXITED(status)) return args[0] + " exited with status " + std::to_string(WEXITSTATUS(status));
-  if (WIFSIGNALED(status)) return args[0] + " was killed by signal " + std::to_string(WTERMSIG(status));
+  if (WIFEXITED(status))
+    return args[0] + " exited with status " + std::to_string(WEXITSTATUS(status));
+  if (WIFSIGNALED(status))
+    return args[0] + " was killed by signal " + std::to_string(WTERMSIG(status));
   return args[0] + " failed";
 }
 
@@ -281,11 +284,13 @@ int main(int argc, char** argv) {
   app.add_option("-r,--repetitions", repetitions,
                  "Runs per cell, each the whole sequence with another tracker seed (paper: 20)")
       ->capture_default_str();
-  CLI::Option* particles_opt = app.add_option("-p,--particles", particles_text,
-                 "Comma-separated particle counts; budget default 8,16,32,64, others 64 (one value)");
-  CLI::Option* generations_opt = app.add_option("-g,--generations", generations_text,
-                 "Comma-separated generation counts; budget default 5,10,15,20,25,30,40,50, "
-                 "others 25 (one value)");
+  CLI::Option* particles_opt = app.add_option(
+      "-p,--particles", particles_text,
+      "Comma-separated particle counts; budget default 8,16,32,64, others 64 (one value)");
+  CLI::Option* generations_opt =
+      app.add_option("-g,--generations", generations_text,
+                     "Comma-separated generation counts; budget default 5,10,15,20,25,30,40,50, "
+                     "others 25 (one value)");
   app.add_option("--distances", distances_text, "distance: comma-separated mean distances, mm")
       ->capture_default_str();
   app.add_option("--depth-noise", depth_text, "noise: comma-separated depth noise sigmas, mm")
@@ -321,17 +326,21 @@ int main(int argc, char** argv) {
       throw UsageError("--experiment: unknown experiment '" + experiment +
                        "' (budget, distance, noise or viewpoint)");
     }
-    if (repetitions <= 0) throw UsageError("--repetitions must be positive, got " + std::to_string(repetitions));
+    if (repetitions <= 0)
+      throw UsageError("--repetitions must be positive, got " + std::to_string(repetitions));
     if (frames <= 0) throw UsageError("--frames must be positive, got " + std::to_string(frames));
-    if (threads < 0 || threads > 1024) throw UsageError("--threads must be in [0, 1024], got " + std::to_string(threads));
+    if (threads < 0 || threads > 1024)
+      throw UsageError("--threads must be in [0, 1024], got " + std::to_string(threads));
     if (seed < 0) throw UsageError("--seed must not be negative, got " + std::to_string(seed));
     if (output.empty()) throw UsageError("--output must not be empty");
     const bool budget = experiment == "budget";
-    particles = particles_opt->count() == 0 ? (budget ? std::vector<int>{8, 16, 32, 64} : std::vector<int>{64})
-                                       : parsePositiveInts("--particles", particles_text);
-    generations = generations_opt->count() == 0
-                      ? (budget ? std::vector<int>{5, 10, 15, 20, 25, 30, 40, 50} : std::vector<int>{25})
-                      : parsePositiveInts("--generations", generations_text);
+    particles = particles_opt->count() == 0
+                    ? (budget ? std::vector<int>{8, 16, 32, 64} : std::vector<int>{64})
+                    : parsePositiveInts("--particles", particles_text);
+    generations =
+        generations_opt->count() == 0
+            ? (budget ? std::vector<int>{5, 10, 15, 20, 25, 30, 40, 50} : std::vector<int>{25})
+            : parsePositiveInts("--generations", generations_text);
     if (!budget && (particles.size() != 1 || generations.size() != 1)) {
       throw UsageError("--particles/--generations: the " + experiment +
                        " experiment takes one value each (a grid is the budget experiment)");
@@ -407,7 +416,8 @@ int main(int argc, char** argv) {
     const std::string summary_path = (dir / (experiment + "_summary.csv")).string();
     const std::string png_path = (dir / (experiment + ".png")).string();
     std::ofstream runs_csv(runs_path);
-    if (!runs_csv) throw std::runtime_error("cannot write " + runs_path + ": " + std::strerror(errno));
+    if (!runs_csv)
+      throw std::runtime_error("cannot write " + runs_path + ": " + std::strerror(errno));
     runs_csv << kRunHeader << "\n";
     writeOrThrow(runs_csv, runs_path);
 
@@ -423,18 +433,21 @@ int main(int argc, char** argv) {
       to.renderer.threads = threads;
       renderer_info = handtrack::Tracker(model, to).renderer().info();
     }
-    std::cerr << kProgram << ": " << experiment << ", " << cells.size() << " cells x " << repetitions
-              << " repetitions x " << frames << " frames; tracker renderer: " << renderer_info << "\n";
+    std::cerr << kProgram << ": " << experiment << ", " << cells.size() << " cells x "
+              << repetitions << " repetitions x " << frames
+              << " frames; tracker renderer: " << renderer_info << "\n";
 
     nlohmann::ordered_json medians = nlohmann::ordered_json::object();
     std::ostringstream summary_text;
     summary_text << kSummaryHeader << "\n";
     for (const Cell& cell : cells) {
-      const std::string label = experiment + " " + (experiment == "budget" ? cell.key : cellLabel(experiment, cell));
+      const std::string label =
+          experiment + " " + (experiment == "budget" ? cell.key : cellLabel(experiment, cell));
       std::vector<double> deltas, fps;
       for (int r = 0; r < repetitions; ++r) {
         const std::uint64_t s = static_cast<std::uint64_t>(seed) + static_cast<std::uint64_t>(r);
-        const std::string run_label = label + " rep " + std::to_string(r + 1) + "/" + std::to_string(repetitions);
+        const std::string run_label =
+            label + " rep " + std::to_string(r + 1) + "/" + std::to_string(repetitions);
         RunResult res = runOnce(model, *frame_renderer, cell, threads, s, live, run_label);
         res.repetition = r;
         deltas.push_back(res.mean_delta);
@@ -448,7 +461,8 @@ int main(int argc, char** argv) {
                   << fixed(res.fps, 1) << " fps\n";
       }
       const double md = medianOf(deltas);
-      const double mean = std::accumulate(deltas.begin(), deltas.end(), 0.0) / static_cast<double>(deltas.size());
+      const double mean =
+          std::accumulate(deltas.begin(), deltas.end(), 0.0) / static_cast<double>(deltas.size());
       const double mn = *std::min_element(deltas.begin(), deltas.end());
       const double mx = *std::max_element(deltas.begin(), deltas.end());
       const double mfps = medianOf(fps);
@@ -463,7 +477,8 @@ int main(int argc, char** argv) {
     runs_csv.close();
     {
       std::ofstream out(summary_path);
-      if (!out) throw std::runtime_error("cannot write " + summary_path + ": " + std::strerror(errno));
+      if (!out)
+        throw std::runtime_error("cannot write " + summary_path + ": " + std::strerror(errno));
       out << summary_text.str();
       writeOrThrow(out, summary_path);
     }
@@ -474,7 +489,8 @@ int main(int argc, char** argv) {
       const std::string python = "/usr/bin/python3";
       std::string script = plot_script;
       if (script.empty() && kSourceDir[0] != '\0') {
-        script = (std::filesystem::path(kSourceDir) / "docs" / "figures" / "plot_reproduce.py").string();
+        script =
+            (std::filesystem::path(kSourceDir) / "docs" / "figures" / "plot_reproduce.py").string();
       }
       std::string why;
       if (script.empty()) {
@@ -494,7 +510,8 @@ int main(int argc, char** argv) {
       }
     }
 
-    const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    const double total =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     nlohmann::ordered_json j;
     j["experiment"] = experiment;
     j["median_delta_mm"] = medians;
@@ -510,8 +527,10 @@ int main(int argc, char** argv) {
     if (experiment == "viewpoint") {
       nlohmann::ordered_json views = nlohmann::ordered_json::object();
       for (const Cell& c : cells) {
-        views[c.key] = {{"azimuth_deg", std::round(c.sequence.viewpoint_azimuth_rad * 1800.0 / kPi) / 10.0},
-                        {"elevation_deg", std::round(c.sequence.viewpoint_elevation_rad * 1800.0 / kPi) / 10.0}};
+        views[c.key] = {
+            {"azimuth_deg", std::round(c.sequence.viewpoint_azimuth_rad * 1800.0 / kPi) / 10.0},
+            {"elevation_deg",
+             std::round(c.sequence.viewpoint_elevation_rad * 1800.0 / kPi) / 10.0}};
       }
       j["viewpoints"] = views;
     }

@@ -79,13 +79,27 @@ TEST(HandModel, PositionBoundsAreSettable) {
 }
 
 TEST(HandModel, KeypointNamesAreMediaPipes) {
-  const char* expected[kK] = {
-      "wrist",           "thumb_cmc",         "thumb_mcp",         "thumb_ip",
-      "thumb_tip",       "index_finger_mcp",  "index_finger_pip",  "index_finger_dip",
-      "index_finger_tip", "middle_finger_mcp", "middle_finger_pip", "middle_finger_dip",
-      "middle_finger_tip", "ring_finger_mcp", "ring_finger_pip",   "ring_finger_dip",
-      "ring_finger_tip", "pinky_mcp",         "pinky_pip",         "pinky_dip",
-      "pinky_tip"};
+  const char* expected[kK] = {"wrist",
+                              "thumb_cmc",
+                              "thumb_mcp",
+                              "thumb_ip",
+                              "thumb_tip",
+                              "index_finger_mcp",
+                              "index_finger_pip",
+                              "index_finger_dip",
+                              "index_finger_tip",
+                              "middle_finger_mcp",
+                              "middle_finger_pip",
+                              "middle_finger_dip",
+                              "middle_finger_tip",
+                              "ring_finger_mcp",
+                              "ring_finger_pip",
+                              "ring_finger_dip",
+                              "ring_finger_tip",
+                              "pinky_mcp",
+                              "pinky_pip",
+                              "pinky_dip",
+                              "pinky_tip"};
   for (int i = 0; i < kK; ++i) EXPECT_EQ(HandModel::keypointName(i), expected[i]);
   EXPECT_THROW(HandModel::keypointName(21), InvalidArgument);
   for (const auto& e : HandModel::skeletonEdges()) {
@@ -151,7 +165,8 @@ TEST(HandModel, ShapesAreInvariantUnderPose) {
         const auto& c = prims[static_cast<std::size_t>(i)];
         if (c.type != PrimitiveType::kCylinder || c.part == HandPart::kPalm) continue;
         const Vec3 end = originOf(c) + c.dims[2] * rotationOf(c).col(2);
-        const auto& next = prims[static_cast<std::size_t>(c.part == HandPart::kThumb ? i - 2 : i - 3)];
+        const auto& next =
+            prims[static_cast<std::size_t>(c.part == HandPart::kThumb ? i - 2 : i - 3)];
         ASSERT_LT((end - originOf(next)).norm(), 1e-3F) << "cone " << i;
       }
     }
@@ -207,7 +222,8 @@ TEST(HandModel, FlexingAFingerMovesOnlyItsDescendants) {
       const auto pr = model.primitives(moved);
       for (int i = 0; i < kP; ++i) {
         if (static_cast<int>(pr[static_cast<std::size_t>(i)].part) == f + 1) continue;
-        EXPECT_EQ(originOf(pr[static_cast<std::size_t>(i)]), originOf(pr0[static_cast<std::size_t>(i)]));
+        EXPECT_EQ(originOf(pr[static_cast<std::size_t>(i)]),
+                  originOf(pr0[static_cast<std::size_t>(i)]));
       }
     }
   }
@@ -227,7 +243,8 @@ TEST(HandModel, LeftHandIsTheRightHandMirrored) {
     const auto kr = right.keypoints(pose);
     const auto kl = left.keypoints(pose);
     for (int i = 0; i < kK; ++i) {
-      ASSERT_LT((reflect(kr[static_cast<std::size_t>(i)]) - kl[static_cast<std::size_t>(i)]).norm(), 1e-3F);
+      ASSERT_LT((reflect(kr[static_cast<std::size_t>(i)]) - kl[static_cast<std::size_t>(i)]).norm(),
+                1e-3F);
     }
     const auto pr = right.primitives(pose);
     const auto pl = left.primitives(pose);
@@ -265,11 +282,15 @@ TEST(HandModel, ScaledQuaternionGivesTheSameOutput) {
         if (k == 2.0 || k == 0.25) {
           ASSERT_EQ(kps[static_cast<std::size_t>(i)], kp[static_cast<std::size_t>(i)]);  // exact
         } else {
-          ASSERT_LT((kps[static_cast<std::size_t>(i)] - kp[static_cast<std::size_t>(i)]).norm(), 1e-4F);
+          ASSERT_LT((kps[static_cast<std::size_t>(i)] - kp[static_cast<std::size_t>(i)]).norm(),
+                    1e-4F);
         }
       }
       for (int i = 0; i < kP; ++i) {
-        ASSERT_LT((originOf(prs[static_cast<std::size_t>(i)]) - originOf(pr[static_cast<std::size_t>(i)])).norm(), 1e-4F);
+        ASSERT_LT(
+            (originOf(prs[static_cast<std::size_t>(i)]) - originOf(pr[static_cast<std::size_t>(i)]))
+                .norm(),
+            1e-4F);
       }
     }
   }
@@ -311,13 +332,16 @@ TEST(HandModel, BatchEqualsSinglePoseAndPhalanxEndpointsAreKeypoints) {
   for (std::size_t n = 0; n < poses.size(); ++n) {
     const auto kp = model.keypoints(poses[n]);
     const auto pr = model.primitives(poses[n]);
-    for (int i = 0; i < kK; ++i) ASSERT_EQ(kps[n * kK + static_cast<std::size_t>(i)], kp[static_cast<std::size_t>(i)]);
-    for (int i = 0; i < kP; ++i) ASSERT_EQ(originOf(prims[n * kP + static_cast<std::size_t>(i)]), originOf(pr[static_cast<std::size_t>(i)]));
+    for (int i = 0; i < kK; ++i)
+      ASSERT_EQ(kps[n * kK + static_cast<std::size_t>(i)], kp[static_cast<std::size_t>(i)]);
+    for (int i = 0; i < kP; ++i)
+      ASSERT_EQ(originOf(prims[n * kP + static_cast<std::size_t>(i)]),
+                originOf(pr[static_cast<std::size_t>(i)]));
     for (int i = 0; i < HandModel::kNumPhalanxEndpoints; ++i) {
       ASSERT_EQ(ends[n * 20 + static_cast<std::size_t>(i)], kp[static_cast<std::size_t>(i + 1)]);
     }
     // Joint spheres sit on the joint keypoints.
-    ASSERT_LT((originOf(pr[9]) - kp[5]).norm(), 1e-4F);   // index MCP
+    ASSERT_LT((originOf(pr[9]) - kp[5]).norm(), 1e-4F);        // index MCP
     ASSERT_LT((originOf(pr[36 - 3]) - kp[20]).norm(), 1e-4F);  // pinky tip
   }
 }

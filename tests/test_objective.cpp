@@ -79,7 +79,8 @@ TEST(Objective, EnergyFromSumsIsEquation2) {
   EXPECT_NEAR(e.skin, 20.0 * (1.0 - 600.0 / 700.0), 1e-12);
   EXPECT_EQ(e.collision, 0.0);
   s = {};
-  EXPECT_EQ(objective.energyFromSums(s, model.defaultPose()).total(), 0.0);  // empty agrees with empty
+  EXPECT_EQ(objective.energyFromSums(s, model.defaultPose()).total(),
+            0.0);  // empty agrees with empty
 }
 
 class ObjectiveAtGroundTruth : public ::testing::TestWithParam<int> {};

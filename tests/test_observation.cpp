@@ -57,12 +57,14 @@ TEST(Camera, TileCameraAndFullFrameProjectionAgree) {
   const CameraIntrinsics full = test::vgaCamera();
   std::mt19937 rng(3);
   std::uniform_real_distribution<double> u(-150, 150), z(300, 2500);
-  for (const RegionOfInterest roi : {RegionOfInterest{200, 120, 160, 160}, RegionOfInterest{-20, 300, 90, 200},
-                                     RegionOfInterest{500, -10, 64, 64}}) {
+  for (const RegionOfInterest roi :
+       {RegionOfInterest{200, 120, 160, 160}, RegionOfInterest{-20, 300, 90, 200},
+        RegionOfInterest{500, -10, 64, 64}}) {
     for (int size : {32, 64, 128}) {
       const CameraIntrinsics tile = full.tileCamera(roi, size, size);
       EXPECT_EQ(tile.width, size);
-      const double sx = static_cast<double>(size) / roi.width, sy = static_cast<double>(size) / roi.height;
+      const double sx = static_cast<double>(size) / roi.width,
+                   sy = static_cast<double>(size) / roi.height;
       for (int i = 0; i < 50; ++i) {
         const Eigen::Vector3d p(u(rng), u(rng), z(rng));
         const Eigen::Vector2d a = full.project(p), b = tile.project(p);
@@ -137,7 +139,8 @@ TEST(Observation, ValidationNamesTheProblem) {
 TEST(Observation, TileAtUnitScaleIsACrop) {
   Observation o = blankObservation(80, 60);
   for (int i = 0; i < 80 * 60; ++i) {
-    o.depth[static_cast<std::size_t>(i)] = (i % 5 == 0) ? 0.0F : 400.0F + static_cast<float>(i % 97);
+    o.depth[static_cast<std::size_t>(i)] =
+        (i % 5 == 0) ? 0.0F : 400.0F + static_cast<float>(i % 97);
     o.skin[static_cast<std::size_t>(i)] = (i % 3 == 0) ? 1 : 0;
   }
   o.roi = {10, 7, 32, 32};
@@ -186,7 +189,8 @@ TEST(Observation, RoiOutsideTheImageCountsAsMissing) {
   for (int y = 0; y < 8; ++y) {
     for (int x = 0; x < 8; ++x) {
       const bool inside = x < 4 && y < 4;
-      EXPECT_EQ(t.depth[static_cast<std::size_t>(y * 8 + x)], inside ? 700.0F : 0.0F) << x << "," << y;
+      EXPECT_EQ(t.depth[static_cast<std::size_t>(y * 8 + x)], inside ? 700.0F : 0.0F)
+          << x << "," << y;
       EXPECT_EQ(t.skin[static_cast<std::size_t>(y * 8 + x)], inside ? 1 : 0);
     }
   }
@@ -194,12 +198,14 @@ TEST(Observation, RoiOutsideTheImageCountsAsMissing) {
 
 TEST(Observation, UpsamplingTakesThePixelUnderTheCentre) {
   Observation o = blankObservation(4, 4);
-  for (int i = 0; i < 16; ++i) o.depth[static_cast<std::size_t>(i)] = 100.0F + static_cast<float>(i);
+  for (int i = 0; i < 16; ++i)
+    o.depth[static_cast<std::size_t>(i)] = 100.0F + static_cast<float>(i);
   o.roi = {0, 0, 4, 4};
   const ObservationTile t = makeTile(o, 8, 8);
   for (int y = 0; y < 8; ++y) {
     for (int x = 0; x < 8; ++x) {
-      EXPECT_EQ(t.depth[static_cast<std::size_t>(y * 8 + x)], 100.0F + static_cast<float>((y / 2) * 4 + x / 2));
+      EXPECT_EQ(t.depth[static_cast<std::size_t>(y * 8 + x)],
+                100.0F + static_cast<float>((y / 2) * 4 + x / 2));
     }
   }
 }

@@ -35,7 +35,8 @@ PrimitiveInstance makeInstance(PrimitiveType type, const Eigen::Matrix3d& r, con
 // Independent double-precision ray casting of one instance (nearest positive hit or NaN).
 double analyticDepth(const PrimitiveInstance& p, const CameraIntrinsics& cam, int x, int y) {
   const Eigen::Matrix3d r = Eigen::Map<const Eigen::Matrix3f>(p.rotation).cast<double>();
-  const Vector3d t = Eigen::Vector3f(p.translation[0], p.translation[1], p.translation[2]).cast<double>();
+  const Vector3d t =
+      Eigen::Vector3f(p.translation[0], p.translation[1], p.translation[2]).cast<double>();
   const Vector3d d((x - cam.cx) / cam.fx, (y - cam.cy) / cam.fy, 1.0);
   // Local ray: o + z·v.
   const Vector3d o = r.transpose() * (-t);
@@ -125,7 +126,8 @@ std::unique_ptr<Renderer> referenceRenderer() {
 
 // Checks rendered depth against the double-precision analytic depth at every pixel: covered
 // pixels agree within 1e-3 mm; coverage differs only where the ray grazes the silhouette.
-void expectAnalytic(Renderer& r, const std::vector<PrimitiveInstance>& prims, int* covered_out = nullptr) {
+void expectAnalytic(Renderer& r, const std::vector<PrimitiveInstance>& prims,
+                    int* covered_out = nullptr) {
   const CameraIntrinsics cam = smallCamera();
   std::vector<float> depth(static_cast<std::size_t>(cam.width * cam.height));
   r.renderDepth(cam, prims.data(), prims.size(), depth.data());
@@ -151,7 +153,8 @@ void expectAnalytic(Renderer& r, const std::vector<PrimitiveInstance>& prims, in
       for (std::size_t i = 0; i < prims.size(); ++i) {
         if (analyticDepth(prims[i], cam, x, y) == truth) which = static_cast<int>(i);
       }
-      ASSERT_NEAR(got, truth, 1e-3) << r.name() << " pixel " << x << "," << y << " primitive " << which;
+      ASSERT_NEAR(got, truth, 1e-3)
+          << r.name() << " pixel " << x << "," << y << " primitive " << which;
     }
   }
   EXPECT_LE(grazing, 2) << r.name();
@@ -214,7 +217,8 @@ TEST(Renderer, CylinderAndConeDepthsAreAnalytic) {
   for (const auto& rot : {someRotation(0.0, 1.5708, 0.0), someRotation(0.4, 0.7, 0.2),
                           someRotation(0.1, 0.15, 0.0)}) {
     for (float taper : {1.0F, 0.6F}) {
-      const auto c = makeInstance(PrimitiveType::kCylinder, rot, Vector3d(5, 3, 450), 18, 12, 60, taper);
+      const auto c =
+          makeInstance(PrimitiveType::kCylinder, rot, Vector3d(5, 3, 450), 18, 12, 60, taper);
       for (auto& r : allRenderers()) expectAnalytic(*r, {c});
     }
   }
@@ -298,7 +302,8 @@ TEST(Renderer, EmptyBatchesAndHypothesesOutsideTheView) {
   for (std::size_t i = 0; i < poses.size(); ++i) {
     EXPECT_EQ(sums[i].skin_and_match, expect[i].skin_and_match) << i;
     EXPECT_EQ(sums[i].skin_or_match, expect[i].skin_or_match) << i;
-    EXPECT_NEAR(sums[i].depth_difference, expect[i].depth_difference, 1e-4 * expect[i].depth_difference + 1e-3);
+    EXPECT_NEAR(sums[i].depth_difference, expect[i].depth_difference,
+                1e-4 * expect[i].depth_difference + 1e-3);
   }
 }
 
@@ -309,8 +314,8 @@ TEST(Renderer, PrimitivesGrazingTheCameraPlaneAreNotCulled) {
   cam.fx = cam.fy = 1228.8;
   cam.cx = cam.cy = 511.5;
   cam.width = cam.height = 1024;
-  auto c = makeInstance(PrimitiveType::kCylinder, someRotation(0.0, 0.0, 1.5707963), Vector3d(-15, 0, 10.000001),
-                        10, 10, 30, 1.0F);
+  auto c = makeInstance(PrimitiveType::kCylinder, someRotation(0.0, 0.0, 1.5707963),
+                        Vector3d(-15, 0, 10.000001), 10, 10, 30, 1.0F);
   c.flags = kPrimitiveCapsInside;
   auto ref = referenceRenderer();
   std::vector<float> expect(static_cast<std::size_t>(cam.width * cam.height));
@@ -356,8 +361,10 @@ TEST(Renderer, SumsEqualTheNaiveReference) {
         cpu->setObservation(tile, {});
         cpu->score(prims.data(), 37, hyps.size(), got.data());
         for (std::size_t h = 0; h < hyps.size(); ++h) {
-          ASSERT_EQ(got[h].skin_and_match, expect[h].skin_and_match) << cpu->info() << " size " << size;
-          ASSERT_EQ(got[h].skin_or_match, expect[h].skin_or_match) << cpu->info() << " size " << size;
+          ASSERT_EQ(got[h].skin_and_match, expect[h].skin_and_match)
+              << cpu->info() << " size " << size;
+          ASSERT_EQ(got[h].skin_or_match, expect[h].skin_or_match)
+              << cpu->info() << " size " << size;
           ASSERT_NEAR(got[h].depth_difference, expect[h].depth_difference,
                       1e-5 * expect[h].depth_difference)
               << cpu->info();
@@ -418,7 +425,8 @@ TEST(Renderer, InvalidInputsThrowClearErrors) {
   bad.depth.pop_back();
   EXPECT_THROW(r->setObservation(bad, {}), InvalidArgument);
   EXPECT_THROW(r->setObservation(tile, {0.0F, 40.0F}), InvalidArgument);
-  EXPECT_THROW(r->setObservation(tile, {10.0F, std::numeric_limits<float>::quiet_NaN()}), InvalidArgument);
+  EXPECT_THROW(r->setObservation(tile, {10.0F, std::numeric_limits<float>::quiet_NaN()}),
+               InvalidArgument);
   r->setObservation(tile, {});
   prims[5].dims[1] = std::numeric_limits<float>::quiet_NaN();
   EXPECT_THROW(r->score(prims.data(), 37, 1, &sums), InvalidArgument);

@@ -20,7 +20,8 @@ inline CameraIntrinsics vgaCamera() { return CameraIntrinsics::kinectV1(); }
 inline HandPose randomPose(const HandModel& model, std::mt19937& rng, double z = 500.0) {
   HandPose p = model.defaultPose();
   for (int i = HandPose::kFirstFingerAngle; i < HandPose::kNumParameters; ++i) {
-    p[i] = std::uniform_real_distribution<double>(model.bounds().lower[i], model.bounds().upper[i])(rng);
+    p[i] = std::uniform_real_distribution<double>(model.bounds().lower[i],
+                                                  model.bounds().upper[i])(rng);
   }
   std::normal_distribution<double> g(0.0, 1.0);
   p.setOrientation(Eigen::Quaterniond(g(rng), g(rng), g(rng), g(rng)).normalized());

@@ -54,8 +54,10 @@ TEST(Tracker, StaysAtTheGroundTruthOfAStaticFrame) {
   Tracker tracker(model);
   std::mt19937 rng(21);
   HandPose gt = test::randomPose(model, rng, 520.0);
-  gt.setOrientation(Eigen::Quaterniond(Eigen::AngleAxisd(0.4, Eigen::Vector3d(1, 2, 0.5).normalized())));
-  const Observation obs = test::renderedObservation(tracker.renderer(), model, gt, test::vgaCamera());
+  gt.setOrientation(
+      Eigen::Quaterniond(Eigen::AngleAxisd(0.4, Eigen::Vector3d(1, 2, 0.5).normalized())));
+  const Observation obs =
+      test::renderedObservation(tracker.renderer(), model, gt, test::vgaCamera());
   tracker.reset(gt);
   for (int frame = 0; frame < 5; ++frame) {
     const TrackResult r = tracker.track(obs);
@@ -77,7 +79,8 @@ Clip makeClip(const HandModel& model, Renderer& renderer) {
   HandPose a = model.defaultPose();
   HandPose b = a;
   b.setPosition(Eigen::Vector3d(40, -25, 560));
-  b.setOrientation(Eigen::Quaterniond(Eigen::AngleAxisd(0.6, Eigen::Vector3d(0.3, 1, 0.2).normalized())));
+  b.setOrientation(
+      Eigen::Quaterniond(Eigen::AngleAxisd(0.6, Eigen::Vector3d(0.3, 1, 0.2).normalized())));
   for (int f = 1; f < 5; ++f) {
     b.setAngle(static_cast<Finger>(f), FingerAngle::kBaseFlexion, 0.2 + 0.25 * f);
     b.setAngle(static_cast<Finger>(f), FingerAngle::kMiddleFlexion, 0.9);
@@ -87,7 +90,8 @@ Clip makeClip(const HandModel& model, Renderer& renderer) {
   for (int i = 0; i < 60; ++i) {
     const double t = 0.5 - 0.5 * std::cos(M_PI * i / 59.0);
     c.truth.push_back(lerp(model, a, b, t));
-    c.frames.push_back(test::renderedObservation(renderer, model, c.truth.back(), test::vgaCamera()));
+    c.frames.push_back(
+        test::renderedObservation(renderer, model, c.truth.back(), test::vgaCamera()));
   }
   return c;
 }
@@ -157,7 +161,8 @@ TEST(Tracker, IsDeterministic) {
 TEST(Tracker, BadObservationsThrow) {
   const HandModel model;
   Tracker tracker(model);
-  Observation o = test::renderedObservation(tracker.renderer(), model, model.defaultPose(), test::vgaCamera());
+  Observation o =
+      test::renderedObservation(tracker.renderer(), model, model.defaultPose(), test::vgaCamera());
   o.depth.resize(10);
   EXPECT_THROW(tracker.track(o), InvalidArgument);
   HandPose bad = model.defaultPose();

@@ -29,7 +29,7 @@ struct HANDTRACK_EXPORT CameraIntrinsics {
   double fy = 0.0;  ///< focal length in pixels along y
   double cx = 0.0;  ///< principal point, pixels
   double cy = 0.0;
-  int width = 0;   ///< image size, pixels
+  int width = 0;  ///< image size, pixels
   int height = 0;
 
   /// A Kinect v1 / PrimeSense-like VGA depth camera: fx = fy = 575.8, principal point at the

@@ -70,7 +70,8 @@ class HANDTRACK_EXPORT HandPose {
 
   /// Index of one finger angle in the parameter vector.
   static constexpr int index(Finger finger, FingerAngle angle) {
-    return kFirstFingerAngle + kAnglesPerFinger * static_cast<int>(finger) + static_cast<int>(angle);
+    return kFirstFingerAngle + kAnglesPerFinger * static_cast<int>(finger) +
+           static_cast<int>(angle);
   }
 
   /// lower_snake_case name of parameter `i` ("position_x", "quaternion_w", "index_base_flexion").

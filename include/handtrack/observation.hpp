@@ -34,9 +34,9 @@ struct HANDTRACK_EXPORT Observation {
 /// The ROI of an Observation resampled to the renderer's tile, with the matching tile camera.
 /// Rendering a hypothesis with `camera` lines up with `depth` / `skin` pixel for pixel.
 struct HANDTRACK_EXPORT ObservationTile {
-  CameraIntrinsics camera;  ///< tile camera: width × height = the tile size
-  std::vector<float> depth;          ///< mm, 0 = missing
-  std::vector<std::uint8_t> skin;    ///< 0 / 1
+  CameraIntrinsics camera;         ///< tile camera: width × height = the tile size
+  std::vector<float> depth;        ///< mm, 0 = missing
+  std::vector<std::uint8_t> skin;  ///< 0 / 1
 
   int width() const { return camera.width; }
   int height() const { return camera.height; }

@@ -54,6 +54,7 @@ struct PrimitiveInstance {
   std::uint8_t flags;
 };
 
-static_assert(sizeof(PrimitiveInstance) == 68, "PrimitiveInstance is expected to be tightly packed");
+static_assert(sizeof(PrimitiveInstance) == 68,
+              "PrimitiveInstance is expected to be tightly packed");
 
 }  // namespace handtrack

@@ -126,8 +126,8 @@ class HANDTRACK_EXPORT Renderer {
 };
 
 /// Creates a renderer ("cpu", "auto", or "reference": a deliberately naive scalar backend
-/// without culling, for tests and benchmark ratios); throws InvalidArgument for unknown names or bad options, RuntimeError
-/// when a named backend is not available here (with the reason).
+/// without culling, for tests and benchmark ratios); throws InvalidArgument for unknown names or
+/// bad options, RuntimeError when a named backend is not available here (with the reason).
 HANDTRACK_EXPORT std::unique_ptr<Renderer> createRenderer(const RendererOptions& options = {});
 
 /// Backends compiled into this build ("cpu", ...).

@@ -27,9 +27,9 @@
 namespace handtrack {
 
 struct HANDTRACK_EXPORT TrackerOptions {
-  int particles = 64;     ///< PSO swarm size (paper: 64)
-  int generations = 25;   ///< PSO generations per frame, the initial one included (paper: 25)
-  int tile_size = 64;     ///< hypotheses are rendered into tile_size × tile_size tiles
+  int particles = 64;    ///< PSO swarm size (paper: 64)
+  int generations = 25;  ///< PSO generations per frame, the initial one included (paper: 25)
+  int tile_size = 64;    ///< hypotheses are rendered into tile_size × tile_size tiles
   /// Renderer backend; the CPU backend unless told otherwise.
   RendererOptions renderer = [] {
     RendererOptions r;

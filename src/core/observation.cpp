@@ -9,11 +9,12 @@ namespace handtrack {
 
 void Observation::validate() const {
   camera.validate();
-  const std::size_t n = static_cast<std::size_t>(camera.width) * static_cast<std::size_t>(camera.height);
+  const std::size_t n =
+      static_cast<std::size_t>(camera.width) * static_cast<std::size_t>(camera.height);
   if (depth.size() != n) {
     std::ostringstream msg;
-    msg << "Observation: depth has " << depth.size() << " pixels, the camera's "
-        << camera.width << "x" << camera.height << " image needs " << n;
+    msg << "Observation: depth has " << depth.size() << " pixels, the camera's " << camera.width
+        << "x" << camera.height << " image needs " << n;
     throw InvalidArgument(msg.str());
   }
   if (skin.size() != n) {
@@ -34,7 +35,8 @@ void Observation::validate() const {
 
 void ObservationTile::validate() const {
   camera.validate();
-  const std::size_t n = static_cast<std::size_t>(camera.width) * static_cast<std::size_t>(camera.height);
+  const std::size_t n =
+      static_cast<std::size_t>(camera.width) * static_cast<std::size_t>(camera.height);
   if (depth.size() != n || skin.size() != n) {
     std::ostringstream msg;
     msg << "ObservationTile: depth has " << depth.size() << " and skin " << skin.size()
@@ -65,7 +67,8 @@ ObservationTile makeTile(const Observation& obs, int tile_width, int tile_height
   obs.validate();
   ObservationTile tile;
   tile.camera = obs.camera.tileCamera(obs.roi, tile_width, tile_height);
-  const std::size_t n = static_cast<std::size_t>(tile_width) * static_cast<std::size_t>(tile_height);
+  const std::size_t n =
+      static_cast<std::size_t>(tile_width) * static_cast<std::size_t>(tile_height);
   tile.depth.assign(n, 0.0F);
   tile.skin.assign(n, 0);
 

@@ -3,8 +3,8 @@
 
 #include <algorithm>
 #include <chrono>
-#include <limits>
 #include <cmath>
+#include <limits>
 #include <random>
 #include <sstream>
 
@@ -17,7 +17,8 @@ void TrackerOptions::validate() const {
   };
   if (particles < 1) fail("particles", std::to_string(particles), ">= 1");
   if (generations < 1) fail("generations", std::to_string(generations), ">= 1");
-  if (tile_size < 8 || tile_size > 1024) fail("tile_size", std::to_string(tile_size), "in [8, 1024]");
+  if (tile_size < 8 || tile_size > 1024)
+    fail("tile_size", std::to_string(tile_size), "in [8, 1024]");
   auto checkSigma = [&](const char* field, double v) {
     if (!std::isfinite(v) || v < 0.0) fail(field, std::to_string(v), "finite and >= 0");
   };
@@ -136,19 +137,21 @@ TrackResult Tracker::track(const Observation& observation) {
   for (int i = 0; i < 3; ++i) {
     lower[i] = std::max(lower[i], s.previous[i] - s.options.position_window_mm);
     upper[i] = std::min(upper[i], s.previous[i] + s.options.position_window_mm);
-    if (lower[i] > upper[i]) lower[i] = upper[i] = std::min(std::max(s.previous[i], b.lower[i]), b.upper[i]);
+    if (lower[i] > upper[i])
+      lower[i] = upper[i] = std::min(std::max(s.previous[i], b.lower[i]), b.upper[i]);
   }
 
   // Initial swarm: the previous solution, then Gaussian perturbations of it (seeded per frame).
   const int n = s.options.particles;
-  const std::uint64_t frame_seed = s.options.seed + 0x9E3779B97F4A7C15ULL * static_cast<std::uint64_t>(s.frame + 1);
+  const std::uint64_t frame_seed =
+      s.options.seed + 0x9E3779B97F4A7C15ULL * static_cast<std::uint64_t>(s.frame + 1);
   Normal normal(frame_seed);
   s.population.resize(HandPose::kNumParameters, n);
   for (int j = 0; j < n; ++j) {
     for (int i = 0; i < HandPose::kNumParameters; ++i) {
       double v = s.previous[i];
       if (j > 0) {
-        const double sigma = i < 3 ? s.options.sigma_position_mm
+        const double sigma = i < 3   ? s.options.sigma_position_mm
                              : i < 7 ? s.options.sigma_quaternion
                                      : s.options.sigma_angle;
         v += sigma * normal();
@@ -159,7 +162,8 @@ TrackResult Tracker::track(const Observation& observation) {
 
   // The batch objective of one generation. A swarm member can reach a (near-)zero quaternion
   // only at the box's centre; it is scored +inf instead of failing the frame.
-  const BatchObjective f = [&s](const double* x, std::size_t count, std::size_t dim, double* costs) {
+  const BatchObjective f = [&s](const double* x, std::size_t count, std::size_t dim,
+                                double* costs) {
     if (s.poses.size() < count) s.poses.resize(count);
     if (s.degenerate.size() < count) s.degenerate.resize(count);
     for (std::size_t p = 0; p < count; ++p) {

@@ -122,17 +122,17 @@ HandDescription HandDescription::defaultRight() {
   // Thumb: CMC on the radial, palmar side of the palm; rest orientation spreads it ~43° from
   // the palm's long axis, tilts it 20° out of the palm and rolls it 52° about its own axis so
   // that its flexion opposes it to the fingers.
-  d.fingers[0] = finger({22.0, 24.0, -6.0}, {0.75, 0.35, 0.9}, {0.251, 0.196, 0.158},
-                        {12.0, 10.0, 9.0, 8.0});
+  d.fingers[0] =
+      finger({22.0, 24.0, -6.0}, {0.75, 0.35, 0.9}, {0.251, 0.196, 0.158}, {12.0, 10.0, 9.0, 8.0});
   // MCP joints spread across the knuckles; radii from finger breadths at the joints.
-  d.fingers[1] = finger({25.0, -34.0, 0.0}, {0.0, 0.0, 0.0}, {0.265, 0.143, 0.097},
-                        {9.5, 8.5, 7.5, 6.5});
-  d.fingers[2] = finger({5.5, -36.0, 0.0}, {0.0, 0.0, 0.0}, {0.277, 0.170, 0.108},
-                        {9.8, 8.8, 7.8, 6.8});
-  d.fingers[3] = finger({-13.5, -33.0, 0.0}, {0.0, 0.0, 0.0}, {0.259, 0.165, 0.107},
-                        {9.2, 8.3, 7.3, 6.4});
-  d.fingers[4] = finger({-30.0, -27.0, 0.0}, {0.0, 0.0, 0.0}, {0.206, 0.117, 0.093},
-                        {8.2, 7.3, 6.5, 5.8});
+  d.fingers[1] =
+      finger({25.0, -34.0, 0.0}, {0.0, 0.0, 0.0}, {0.265, 0.143, 0.097}, {9.5, 8.5, 7.5, 6.5});
+  d.fingers[2] =
+      finger({5.5, -36.0, 0.0}, {0.0, 0.0, 0.0}, {0.277, 0.170, 0.108}, {9.8, 8.8, 7.8, 6.8});
+  d.fingers[3] =
+      finger({-13.5, -33.0, 0.0}, {0.0, 0.0, 0.0}, {0.259, 0.165, 0.107}, {9.2, 8.3, 7.3, 6.4});
+  d.fingers[4] =
+      finger({-30.0, -27.0, 0.0}, {0.0, 0.0, 0.0}, {0.206, 0.117, 0.093}, {8.2, 7.3, 6.5, 5.8});
 
   PoseBounds& b = d.bounds;
   // Global position: anywhere a depth sensor sees a hand (mm, camera frame).
@@ -170,7 +170,8 @@ HandDescription HandDescription::defaultLeft() {
 
 void HandDescription::validate() const {
   if (handedness != Handedness::kRight && handedness != Handedness::kLeft) {
-    fail("handedness", "must be right or left, got " + std::to_string(static_cast<int>(handedness)));
+    fail("handedness",
+         "must be right or left, got " + std::to_string(static_cast<int>(handedness)));
   }
   checkPositive("scale", scale);
   checkPositive("palm.half_width", palm.half_width);
@@ -192,8 +193,7 @@ void HandDescription::validate() const {
     checkFinite(name + ".upper", bounds.upper[i]);
     if (!(bounds.lower[i] <= bounds.upper[i])) {
       std::ostringstream msg;
-      msg << "must have lower <= upper, got [" << bounds.lower[i] << ", " << bounds.upper[i]
-          << "]";
+      msg << "must have lower <= upper, got [" << bounds.lower[i] << ", " << bounds.upper[i] << "]";
       fail(name, msg.str());
     }
   }
@@ -224,8 +224,8 @@ std::string HandDescription::toJson() const {
   j["fingers"] = fs;
   Json names = Json::array();
   for (int i = 0; i < HandPose::kNumParameters; ++i) names.push_back(HandPose::parameterName(i));
-  j["bounds"] = {{"parameters", names}, {"lower", toArray(bounds.lower)},
-                 {"upper", toArray(bounds.upper)}};
+  j["bounds"] = {
+      {"parameters", names}, {"lower", toArray(bounds.lower)}, {"upper", toArray(bounds.upper)}};
   return j.dump(2);
 }
 

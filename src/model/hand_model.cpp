@@ -92,15 +92,16 @@ HandModel::HandModel(const HandDescription& description) : description_(descript
   for (int f = 0; f < kNumFingers; ++f) {
     const FingerDescription& fd = description_.fingers[static_cast<std::size_t>(f)];
     Chain& c = chains_[static_cast<std::size_t>(f)];
-    const Eigen::Matrix3d rest =
-        (Eigen::AngleAxisd(fd.rest[0], Eigen::Vector3d::UnitZ()) *
-         Eigen::AngleAxisd(fd.rest[1], Eigen::Vector3d::UnitX()) *
-         Eigen::AngleAxisd(fd.rest[2], Eigen::Vector3d::UnitY()))
-            .toRotationMatrix();
+    const Eigen::Matrix3d rest = (Eigen::AngleAxisd(fd.rest[0], Eigen::Vector3d::UnitZ()) *
+                                  Eigen::AngleAxisd(fd.rest[1], Eigen::Vector3d::UnitX()) *
+                                  Eigen::AngleAxisd(fd.rest[2], Eigen::Vector3d::UnitY()))
+                                     .toRotationMatrix();
     c.rest = rest.cast<float>();
     c.base = Eigen::Vector3d(fd.base[0], fd.base[1], fd.base[2]).cast<float>() * s;
-    for (int k = 0; k < 3; ++k) c.lengths[k] = static_cast<float>(fd.lengths[static_cast<std::size_t>(k)]) * s;
-    for (int k = 0; k < 4; ++k) c.radii[k] = static_cast<float>(fd.radii[static_cast<std::size_t>(k)]) * s;
+    for (int k = 0; k < 3; ++k)
+      c.lengths[k] = static_cast<float>(fd.lengths[static_cast<std::size_t>(k)]) * s;
+    for (int k = 0; k < 4; ++k)
+      c.radii[k] = static_cast<float>(fd.radii[static_cast<std::size_t>(k)]) * s;
   }
   const PalmDescription& p = description_.palm;
   wrist_ = Eigen::Vector3d(p.wrist[0], p.wrist[1], p.wrist[2]).cast<float>() * s;
@@ -268,13 +269,27 @@ std::vector<Eigen::Vector3f> HandModel::keypoints(const HandPose& pose) const {
 }
 
 const std::string& HandModel::keypointName(int i) {
-  static const std::array<std::string, kNumKeypoints> names = {
-      "wrist",             "thumb_cmc",         "thumb_mcp",         "thumb_ip",
-      "thumb_tip",         "index_finger_mcp",  "index_finger_pip",  "index_finger_dip",
-      "index_finger_tip",  "middle_finger_mcp", "middle_finger_pip", "middle_finger_dip",
-      "middle_finger_tip", "ring_finger_mcp",   "ring_finger_pip",   "ring_finger_dip",
-      "ring_finger_tip",   "pinky_mcp",         "pinky_pip",         "pinky_dip",
-      "pinky_tip"};
+  static const std::array<std::string, kNumKeypoints> names = {"wrist",
+                                                               "thumb_cmc",
+                                                               "thumb_mcp",
+                                                               "thumb_ip",
+                                                               "thumb_tip",
+                                                               "index_finger_mcp",
+                                                               "index_finger_pip",
+                                                               "index_finger_dip",
+                                                               "index_finger_tip",
+                                                               "middle_finger_mcp",
+                                                               "middle_finger_pip",
+                                                               "middle_finger_dip",
+                                                               "middle_finger_tip",
+                                                               "ring_finger_mcp",
+                                                               "ring_finger_pip",
+                                                               "ring_finger_dip",
+                                                               "ring_finger_tip",
+                                                               "pinky_mcp",
+                                                               "pinky_pip",
+                                                               "pinky_dip",
+                                                               "pinky_tip"};
   if (i < 0 || i >= kNumKeypoints) {
     throw InvalidArgument("HandModel::keypointName: index must be in [0, 21), got " +
                           std::to_string(i));
@@ -284,13 +299,10 @@ const std::string& HandModel::keypointName(int i) {
 
 const std::array<std::array<int, 2>, 21>& HandModel::skeletonEdges() {
   // MediaPipe's HAND_CONNECTIONS.
-  static const std::array<std::array<int, 2>, 21> edges = {{{0, 1},   {1, 2},   {2, 3},
-                                                            {3, 4},   {0, 5},   {5, 6},
-                                                            {6, 7},   {7, 8},   {5, 9},
-                                                            {9, 10},  {10, 11}, {11, 12},
-                                                            {9, 13},  {13, 14}, {14, 15},
-                                                            {15, 16}, {13, 17}, {0, 17},
-                                                            {17, 18}, {18, 19}, {19, 20}}};
+  static const std::array<std::array<int, 2>, 21> edges = {
+      {{0, 1},   {1, 2},   {2, 3},   {3, 4},   {0, 5},   {5, 6},   {6, 7},
+       {7, 8},   {5, 9},   {9, 10},  {10, 11}, {11, 12}, {9, 13},  {13, 14},
+       {14, 15}, {15, 16}, {13, 17}, {0, 17},  {17, 18}, {18, 19}, {19, 20}}};
   return edges;
 }
 

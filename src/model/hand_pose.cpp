@@ -88,8 +88,8 @@ void HandPose::validate() const {
   for (int i = 0; i < kNumParameters; ++i) {
     if (!std::isfinite(params_[i])) {
       std::ostringstream msg;
-      msg << "HandPose: parameter " << i << " (" << parameterName(i) << ") is not finite: "
-          << params_[i];
+      msg << "HandPose: parameter " << i << " (" << parameterName(i)
+          << ") is not finite: " << params_[i];
       throw InvalidArgument(msg.str());
     }
   }

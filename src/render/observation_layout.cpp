@@ -25,8 +25,10 @@ void PaddedObservation::assign(const ObservationTile& tile, const CompareThresho
   base_skin = 0;
   for (int y = 0; y < h; ++y) {
     for (int x = 0; x < w; ++x) {
-      const std::size_t src = static_cast<std::size_t>(y) * static_cast<std::size_t>(w) + static_cast<std::size_t>(x);
-      const std::size_t dst = static_cast<std::size_t>(y) * static_cast<std::size_t>(stride) + static_cast<std::size_t>(x);
+      const std::size_t src =
+          static_cast<std::size_t>(y) * static_cast<std::size_t>(w) + static_cast<std::size_t>(x);
+      const std::size_t dst = static_cast<std::size_t>(y) * static_cast<std::size_t>(stride) +
+                              static_cast<std::size_t>(x);
       const float d = tile.depth[src];
       depth[dst] = std::isfinite(d) && d > 0.0F ? d : 0.0F;
       skin[dst] = tile.skin[src] != 0 ? 1.0F : 0.0F;
@@ -38,8 +40,8 @@ void PaddedObservation::assign(const ObservationTile& tile, const CompareThresho
 }
 
 cpu::KernelObservation PaddedObservation::view() const {
-  return {depth.data(), skin.data(), camera.width, camera.height, stride, thresholds.d_m,
-          thresholds.d_M};
+  return {depth.data(), skin.data(),    camera.width,  camera.height,
+          stride,       thresholds.d_m, thresholds.d_M};
 }
 
 }  // namespace handtrack::render

@@ -16,8 +16,8 @@ void validateInstance(const PrimitiveInstance& p, std::size_t index) {
   const bool cylinder = p.type == PrimitiveType::kCylinder;
   const bool known = cylinder || p.type == PrimitiveType::kEllipsoid;
   const bool dims_ok = p.dims[0] > 0.0F && p.dims[1] > 0.0F && p.dims[2] > 0.0F &&
-                       (!cylinder || p.dims[3] > 0.0F) && p.dims[0] < 1e30F &&
-                       p.dims[1] < 1e30F && p.dims[2] < 1e30F && p.dims[3] < 1e30F;
+                       (!cylinder || p.dims[3] > 0.0F) && p.dims[0] < 1e30F && p.dims[1] < 1e30F &&
+                       p.dims[2] < 1e30F && p.dims[3] < 1e30F;
   if (poison == 0.0F && known && dims_ok) return;
 
   std::ostringstream msg;
@@ -27,8 +27,8 @@ void validateInstance(const PrimitiveInstance& p, std::size_t index) {
   } else if (!(poison == 0.0F)) {
     msg << "has a non-finite rotation or translation";
   } else {
-    msg << "has dims (" << p.dims[0] << ", " << p.dims[1] << ", " << p.dims[2] << ", "
-        << p.dims[3] << "); sizes must be finite and > 0";
+    msg << "has dims (" << p.dims[0] << ", " << p.dims[1] << ", " << p.dims[2] << ", " << p.dims[3]
+        << "); sizes must be finite and > 0";
   }
   throw InvalidArgument(msg.str());
 }

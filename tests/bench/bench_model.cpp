@@ -30,7 +30,8 @@ void BM_ForwardKinematicsPrimitives(benchmark::State& state) {
   const handtrack::HandModel model;
   const int n = static_cast<int>(state.range(0));
   const auto poses = randomPoses(model, n);
-  std::vector<handtrack::PrimitiveInstance> out(poses.size() * handtrack::HandModel::kNumPrimitives);
+  std::vector<handtrack::PrimitiveInstance> out(poses.size() *
+                                                handtrack::HandModel::kNumPrimitives);
   for (auto _ : state) {
     model.computePrimitives(poses.data(), poses.size(), out.data());
     benchmark::DoNotOptimize(out.data());
@@ -44,7 +45,8 @@ void BM_ForwardKinematicsAll(benchmark::State& state) {
   const handtrack::HandModel model;
   const int n = static_cast<int>(state.range(0));
   const auto poses = randomPoses(model, n);
-  std::vector<handtrack::PrimitiveInstance> prims(poses.size() * handtrack::HandModel::kNumPrimitives);
+  std::vector<handtrack::PrimitiveInstance> prims(poses.size() *
+                                                  handtrack::HandModel::kNumPrimitives);
   std::vector<Eigen::Vector3f> kps(poses.size() * handtrack::HandModel::kNumKeypoints);
   for (auto _ : state) {
     model.forwardKinematics(poses.data(), poses.size(), prims.data(), kps.data());

@@ -34,7 +34,6 @@ struct Frame {
   std::vector<HandPose> hypotheses;  // G × P
 };
 
-
 std::vector<Frame> makeFrames(const HandModel& model, Renderer& renderer, int frames, int tile,
                               int particles, int generations, unsigned seed) {
   std::mt19937 rng(seed);
@@ -43,13 +42,15 @@ std::vector<Frame> makeFrames(const HandModel& model, Renderer& renderer, int fr
   for (int f = 0; f < frames; ++f) {
     HandPose gt = model.defaultPose();
     for (int i = HandPose::kFirstFingerAngle; i < HandPose::kNumParameters; ++i) {
-      gt[i] = std::uniform_real_distribution<double>(model.bounds().lower[i], model.bounds().upper[i])(rng);
+      gt[i] = std::uniform_real_distribution<double>(model.bounds().lower[i],
+                                                     model.bounds().upper[i])(rng);
     }
     // Mostly palm-on views (as in tracking), with random tilt.
-    const Eigen::Quaterniond q = Eigen::Quaterniond::Identity() *
-                                 Eigen::Quaterniond(Eigen::AngleAxisd(0.6 * g(rng), Eigen::Vector3d::UnitX())) *
-                                 Eigen::Quaterniond(Eigen::AngleAxisd(0.6 * g(rng), Eigen::Vector3d::UnitY())) *
-                                 Eigen::Quaterniond(Eigen::AngleAxisd(0.6 * g(rng), Eigen::Vector3d::UnitZ()));
+    const Eigen::Quaterniond q =
+        Eigen::Quaterniond::Identity() *
+        Eigen::Quaterniond(Eigen::AngleAxisd(0.6 * g(rng), Eigen::Vector3d::UnitX())) *
+        Eigen::Quaterniond(Eigen::AngleAxisd(0.6 * g(rng), Eigen::Vector3d::UnitY())) *
+        Eigen::Quaterniond(Eigen::AngleAxisd(0.6 * g(rng), Eigen::Vector3d::UnitZ()));
     gt.setOrientation(q);
     gt.setPosition(Eigen::Vector3d(30 * g(rng), 30 * g(rng), 500 + 50 * g(rng)));
     Frame fr;
@@ -58,7 +59,8 @@ std::vector<Frame> makeFrames(const HandModel& model, Renderer& renderer, int fr
     const auto prims = model.primitives(gt);
     renderer.renderDepth(fr.tile.camera, prims.data(), prims.size(), fr.tile.depth.data());
     fr.tile.skin.resize(fr.tile.depth.size());
-    for (std::size_t i = 0; i < fr.tile.depth.size(); ++i) fr.tile.skin[i] = fr.tile.depth[i] > 0 ? 1 : 0;
+    for (std::size_t i = 0; i < fr.tile.depth.size(); ++i)
+      fr.tile.skin[i] = fr.tile.depth[i] > 0 ? 1 : 0;
     for (int h = 0; h < particles * generations; ++h) {
       HandPose p = gt;
       for (int i = 0; i < 3; ++i) p[i] += 10.0 * g(rng);
@@ -111,8 +113,12 @@ Result timeFrames(const std::string& variant, const HandModel& model, Renderer& 
     }
   }
   const double med = median(frame_ms);
-  return {variant, med / generations, 1000.0 / med, percentile(frame_ms, 0.1),
-          percentile(frame_ms, 0.9), frame_ms.size()};
+  return {variant,
+          med / generations,
+          1000.0 / med,
+          percentile(frame_ms, 0.1),
+          percentile(frame_ms, 0.9),
+          frame_ms.size()};
 }
 
 // --mode track: the whole tracking loop (tile resampling, P×G hypotheses, result) on the
@@ -187,27 +193,41 @@ int main(int argc, char** argv) {
                  "whole tracking loop on the default synthetic sequence")
       ->check(CLI::IsMember({"objective", "track"}))
       ->capture_default_str();
-  app.add_option("--backend", backend, "Renderer backend: cpu, auto, reference")->capture_default_str();
+  app.add_option("--backend", backend, "Renderer backend: cpu, auto, reference")
+      ->capture_default_str();
   app.add_option("--cpu-isa", isa, "CPU kernels: auto, avx512, avx2, sse2")->capture_default_str();
-  app.add_option("--tile", tile, "Tile size (pixels per side)")->check(CLI::Range(8, 1024))->capture_default_str();
-  app.add_option("--particles", particles, "Particles (hypotheses per generation)")->check(CLI::Range(1, 4096))->capture_default_str();
-  app.add_option("--generations", generations, "Generations per frame")->check(CLI::Range(1, 1000))->capture_default_str();
-  app.add_option("--threads", threads, "Renderer threads (0 = all cores)")->check(CLI::Range(0, 1024))->capture_default_str();
+  app.add_option("--tile", tile, "Tile size (pixels per side)")
+      ->check(CLI::Range(8, 1024))
+      ->capture_default_str();
+  app.add_option("--particles", particles, "Particles (hypotheses per generation)")
+      ->check(CLI::Range(1, 4096))
+      ->capture_default_str();
+  app.add_option("--generations", generations, "Generations per frame")
+      ->check(CLI::Range(1, 1000))
+      ->capture_default_str();
+  app.add_option("--threads", threads, "Renderer threads (0 = all cores)")
+      ->check(CLI::Range(0, 1024))
+      ->capture_default_str();
   app.add_option("--frames", frames,
                  "Distinct frames (objective: ground-truth poses, default 20; track: sequence "
                  "frames, default 360)")
       ->check(CLI::Range(1, 100000));
-  app.add_option("--repeats", repeats, "Passes over the frames")->check(CLI::Range(1, 1000))->capture_default_str();
+  app.add_option("--repeats", repeats, "Passes over the frames")
+      ->check(CLI::Range(1, 1000))
+      ->capture_default_str();
   app.add_option("--reference-generations", reference_generations,
                  "Generations of one frame to time the naive reference on (0 = skip)")
-      ->check(CLI::Range(0, 1000))->capture_default_str();
+      ->check(CLI::Range(0, 1000))
+      ->capture_default_str();
   app.add_option("--seed", seed, "Seed of the poses")->capture_default_str();
-  app.add_flag("!--no-isa-comparison", compare_isas, "Do not also time the narrower instruction sets");
+  app.add_flag("!--no-isa-comparison", compare_isas,
+               "Do not also time the narrower instruction sets");
   CLI11_PARSE(app, argc, argv);
 
   try {
     if (mode == "track") {
-      return runTrack(backend, isa, tile, particles, generations, threads, frames > 0 ? frames : 360, seed);
+      return runTrack(backend, isa, tile, particles, generations, threads,
+                      frames > 0 ? frames : 360, seed);
     }
     if (frames == 0) frames = 20;
     const HandModel model;
@@ -221,7 +241,8 @@ int main(int argc, char** argv) {
 
     std::vector<Result> results;
     renderer->resetStats();
-    results.push_back(timeFrames(renderer->info(), model, *renderer, data, particles, generations, repeats));
+    results.push_back(
+        timeFrames(renderer->info(), model, *renderer, data, particles, generations, repeats));
     const RendererStats stats = renderer->stats();
 
     // The exact-footprint limit: pixels each primitive really covers, from rendering every
@@ -229,8 +250,10 @@ int main(int argc, char** argv) {
     double footprint = 0.0;
     {
       const Frame& f = data.front();
-      std::vector<PrimitiveInstance> prims(static_cast<std::size_t>(particles) * HandModel::kNumPrimitives);
-      model.computePrimitives(f.hypotheses.data(), static_cast<std::size_t>(particles), prims.data());
+      std::vector<PrimitiveInstance> prims(static_cast<std::size_t>(particles) *
+                                           HandModel::kNumPrimitives);
+      model.computePrimitives(f.hypotheses.data(), static_cast<std::size_t>(particles),
+                              prims.data());
       std::vector<float> depth(f.tile.depth.size());
       for (const PrimitiveInstance& p : prims) {
         renderer->renderDepth(f.tile.camera, &p, 1, depth.data());
@@ -245,7 +268,8 @@ int main(int argc, char** argv) {
         try {
           auto r = createRenderer(o);
           if (r->info() == renderer->info()) continue;
-          results.push_back(timeFrames(r->info(), model, *r, data, particles, generations, repeats));
+          results.push_back(
+              timeFrames(r->info(), model, *r, data, particles, generations, repeats));
         } catch (const RuntimeError&) {
           // not on this CPU
         }
@@ -265,7 +289,8 @@ int main(int argc, char** argv) {
       results.push_back(scaled);
     }
 
-    std::printf("%-72s %12s %10s %12s %12s\n", "variant", "ms/gen(med)", "fps(med)", "p10 ms/frame", "p90 ms/frame");
+    std::printf("%-72s %12s %10s %12s %12s\n", "variant", "ms/gen(med)", "fps(med)", "p10 ms/frame",
+                "p90 ms/frame");
     for (const auto& r : results) {
       std::printf("%-72s %12.3f %10.1f %12.2f %12.2f\n", r.variant.c_str(), r.ms_per_generation,
                   r.fps, r.p10_ms_frame, r.p90_ms_frame);
@@ -278,13 +303,15 @@ int main(int argc, char** argv) {
     const double culled = static_cast<double>(stats.primitives_culled) /
                           static_cast<double>(std::max<std::int64_t>(stats.primitives, 1));
     if (stats.hypotheses > 0) {
-      const int used_threads = threads > 0 ? threads : static_cast<int>(std::thread::hardware_concurrency());
-      std::printf("\nwork per hypothesis (%s): %.0f pixel tests (vector lanes), %.0f px in primitive "
-                  "rectangles, %.0f px exact footprint (sum over primitives), %.0f px compared; "
-                  "%.1f%% of primitives culled; %.2f ns per pixel test per thread\n",
-                  renderer->name().c_str(), tests_per_hyp, rect_per_hyp, footprint, compared_per_hyp,
-                  100.0 * culled,
-                  main.ms_per_generation * 1e6 * used_threads / (tests_per_hyp * particles));
+      const int used_threads =
+          threads > 0 ? threads : static_cast<int>(std::thread::hardware_concurrency());
+      std::printf(
+          "\nwork per hypothesis (%s): %.0f pixel tests (vector lanes), %.0f px in primitive "
+          "rectangles, %.0f px exact footprint (sum over primitives), %.0f px compared; "
+          "%.1f%% of primitives culled; %.2f ns per pixel test per thread\n",
+          renderer->name().c_str(), tests_per_hyp, rect_per_hyp, footprint, compared_per_hyp,
+          100.0 * culled,
+          main.ms_per_generation * 1e6 * used_threads / (tests_per_hyp * particles));
     }
     nlohmann::json j;
     j["backend"] = renderer->name();

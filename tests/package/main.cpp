@@ -9,11 +9,13 @@
 int main() {
   const handtrack::HandModel model;
   const auto keypoints = model.keypoints(model.defaultPose());
-  if (keypoints.size() != 21 || std::string(handtrack::versionString()) != HANDTRACK_VERSION_STRING) {
+  if (keypoints.size() != 21 ||
+      std::string(handtrack::versionString()) != HANDTRACK_VERSION_STRING) {
     std::cerr << "unexpected library behaviour\n";
     return 1;
   }
-  std::cout << "libhandtrack " << HANDTRACK_VERSION_STRING << ": " << keypoints.size() << " keypoints, "
-            << handtrack::HandModel::keypointName(8) << " at z = " << keypoints[8].z() << " mm\n";
+  std::cout << "libhandtrack " << HANDTRACK_VERSION_STRING << ": " << keypoints.size()
+            << " keypoints, " << handtrack::HandModel::keypointName(8)
+            << " at z = " << keypoints[8].z() << " mm\n";
   return 0;
 }

@@ -49,7 +49,8 @@ const KernelTable* chooseKernel(const std::string& wanted) {
     for (const char* isa : {"avx512", "avx2", "sse2"}) {
       if (cpuHas(isa)) return tableFor(isa);
     }
-    throw RuntimeError("CPU renderer: this CPU runs none of the kernels built (avx512, avx2, sse2)");
+    throw RuntimeError(
+        "CPU renderer: this CPU runs none of the kernels built (avx512, avx2, sse2)");
   }
   const KernelTable* t = tableFor(wanted);
   if (t == nullptr) {
@@ -57,8 +58,9 @@ const KernelTable* chooseKernel(const std::string& wanted) {
                           wanted + "'");
   }
   if (!cpuHas(wanted.c_str())) {
-    throw RuntimeError("CPU renderer: cpu_isa '" + wanted + "' was asked for but this CPU lacks it (it runs: " +
-                       supportedIsas() + "); use cpu_isa = auto");
+    throw RuntimeError("CPU renderer: cpu_isa '" + wanted +
+                       "' was asked for but this CPU lacks it (it runs: " + supportedIsas() +
+                       "); use cpu_isa = auto");
   }
   return t;
 }
@@ -87,7 +89,8 @@ class CpuRenderer final : public Renderer {
              HypothesisSums* out) override {
     if (count == 0) return;
     if (prims == nullptr) {
-      throw InvalidArgument("Renderer::score: primitives is null for count " + std::to_string(count));
+      throw InvalidArgument("Renderer::score: primitives is null for count " +
+                            std::to_string(count));
     }
     scoreImpl(per_hypothesis, count, out, [&](std::size_t h, std::vector<PrimitiveInstance>&) {
       return prims + h * per_hypothesis;
@@ -132,7 +135,8 @@ class CpuRenderer final : public Renderer {
     const int w = camera.width, h = camera.height, stride = w + kPad;
     prepared_.resize(count);
     if (count > 0) {
-      kernel_->prepare(prims, static_cast<int>(count), render::kernelCamera(camera), prepared_.data());
+      kernel_->prepare(prims, static_cast<int>(count), render::kernelCamera(camera),
+                       prepared_.data());
     }
     depth_.resize(static_cast<std::size_t>(stride) * static_cast<std::size_t>(h));
     const std::size_t bands = static_cast<std::size_t>((h + kBandRows - 1) / kBandRows);
@@ -145,9 +149,10 @@ class CpuRenderer final : public Renderer {
                          &ignored);
       for (int y = band.y0; y <= band.y1; ++y) {
         for (int x = 0; x < w; ++x) {
-          const float z = depth_[static_cast<std::size_t>(y) * static_cast<std::size_t>(stride) + static_cast<std::size_t>(x)];
-          depth_out[static_cast<std::size_t>(y) * static_cast<std::size_t>(w) + static_cast<std::size_t>(x)] =
-              std::isfinite(z) ? z : 0.0F;
+          const float z = depth_[static_cast<std::size_t>(y) * static_cast<std::size_t>(stride) +
+                                 static_cast<std::size_t>(x)];
+          depth_out[static_cast<std::size_t>(y) * static_cast<std::size_t>(w) +
+                    static_cast<std::size_t>(x)] = std::isfinite(z) ? z : 0.0F;
         }
       }
     });
@@ -173,8 +178,8 @@ class CpuRenderer final : public Renderer {
     if (out == nullptr) {
       throw InvalidArgument("Renderer::score: out is null for count " + std::to_string(count));
     }
-    const std::size_t zsize = static_cast<std::size_t>(obs_.stride) *
-                              static_cast<std::size_t>(obs_.camera.height);
+    const std::size_t zsize =
+        static_cast<std::size_t>(obs_.stride) * static_cast<std::size_t>(obs_.camera.height);
     const cpu::KernelObservation view = obs_.view();
     const PixelRect tile{0, 0, obs_.camera.width - 1, obs_.camera.height - 1};
     // Size every worker's buffers here, on the calling thread: a worker that happened to get

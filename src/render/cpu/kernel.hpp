@@ -38,7 +38,7 @@ struct PreparedPrimitive {
   /// and the camera is outside the infinite double cone, so the nearer side root is the only
   /// candidate (a farther one is seen only through a cap, which other primitives cover).
   std::int32_t caps;
-  PixelRect rect;     // conservative screen rectangle, clipped to the image
+  PixelRect rect;       // conservative screen rectangle, clipped to the image
   std::int32_t ox, oy;  // origin pixel of the linear forms
   float z0;
   float w0[3], wu[3], wv[3];

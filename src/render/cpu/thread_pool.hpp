@@ -5,10 +5,10 @@
 #pragma once
 
 #include <atomic>
-#include <cstdint>
-#include <exception>
 #include <condition_variable>
 #include <cstddef>
+#include <cstdint>
+#include <exception>
 #include <mutex>
 #include <thread>
 #include <vector>

@@ -1,8 +1,9 @@
 // The deliberately naive reference backend: one pixel at a time, every primitive at every pixel,
 // no culling, no SIMD, sums accumulated in double. Its per-pixel depth arithmetic repeats the
 // kernels' operation for operation, fused multiply-adds included (kernel_impl.inl), so masks
-// agree exactly with the CPU backend; what it does not share is everything that makes the CPU backend fast (culling
-// rectangles, union rectangles, lanes, threads), which is what the comparison tests.
+// agree exactly with the CPU backend; what it does not share is everything that makes the CPU
+// backend fast (culling rectangles, union rectangles, lanes, threads), which is what the comparison
+// tests.
 #include <handtrack/errors.hpp>
 
 #include <cmath>
@@ -112,7 +113,8 @@ class ReferenceRenderer final : public Renderer {
       std::int64_t both = 0, either = 0;
       for (int y = 0; y < h; ++y) {
         for (int x = 0; x < w; ++x) {
-          const std::size_t i = static_cast<std::size_t>(y) * static_cast<std::size_t>(w) + static_cast<std::size_t>(x);
+          const std::size_t i = static_cast<std::size_t>(y) * static_cast<std::size_t>(w) +
+                                static_cast<std::size_t>(x);
           const float od = obs_.depth[i];
           const bool os = obs_.skin[i] > 0.0F;
           const float z = nearest(prepared_, x, y);
@@ -138,7 +140,8 @@ class ReferenceRenderer final : public Renderer {
     for (int y = 0; y < camera.height; ++y) {
       for (int x = 0; x < camera.width; ++x) {
         const float z = nearest(prepared_, x, y);
-        depth_out[static_cast<std::size_t>(y) * static_cast<std::size_t>(camera.width) + static_cast<std::size_t>(x)] =
+        depth_out[static_cast<std::size_t>(y) * static_cast<std::size_t>(camera.width) +
+                  static_cast<std::size_t>(x)] =
             z < std::numeric_limits<float>::infinity() ? z : 0.0F;
       }
     }
