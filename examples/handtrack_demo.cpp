@@ -57,8 +57,6 @@ nlohmann::json keypointsJson(const std::vector<Eigen::Vector3f>& kp) {
   return j;
 }
 
-handtrack::CameraIntrinsics vga() { return handtrack::CameraIntrinsics::kinectV1(); }
-
 bool writePpm(const std::string& path, int w, int h, const std::vector<unsigned char>& rgb) {
   std::ofstream out(path, std::ios::binary);
   if (!out) return false;
@@ -70,7 +68,7 @@ bool writePpm(const std::string& path, int w, int h, const std::vector<unsigned 
 // The default hand, every part in its own colour, shaded by depth.
 bool writePartsImage(handtrack::Renderer& renderer, const HandModel& model, const HandPose& pose,
                      const std::string& path) {
-  const auto cam = vga();
+  const auto cam = handtrack::CameraIntrinsics::kinectV1();
   const auto prims = model.primitives(pose);
   const std::size_t n = static_cast<std::size_t>(cam.width * cam.height);
   std::vector<float> nearest(n, 0.0F), depth(n);

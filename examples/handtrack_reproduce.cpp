@@ -151,12 +151,6 @@ struct RunResult {
   double seconds = 0.0;  // tracking time only
 };
 
-double medianOf(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  const std::size_t n = v.size();
-  return n % 2 == 1 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
-
 const char* kRunHeader =
     "experiment,cell,series,particles,generations,distance_mm,depth_noise_mm,skin_flip_fraction,"
     "viewpoint,azimuth_deg,elevation_deg,frames,repetition,seed,mean_delta_mm,median_delta_mm,"
@@ -460,12 +454,12 @@ int main(int argc, char** argv) {
         std::cerr << run_label << ": delta " << fixed(res.mean_delta, 2) << " mm, "
                   << fixed(res.fps, 1) << " fps\n";
       }
-      const double md = medianOf(deltas);
+      const double md = handtrack::eval::percentile(deltas, 0.5);
       const double mean =
           std::accumulate(deltas.begin(), deltas.end(), 0.0) / static_cast<double>(deltas.size());
       const double mn = *std::min_element(deltas.begin(), deltas.end());
       const double mx = *std::max_element(deltas.begin(), deltas.end());
-      const double mfps = medianOf(fps);
+      const double mfps = handtrack::eval::percentile(fps, 0.5);
       summary_text << cellColumns(experiment, cell) << "," << repetitions << "," << fixed(md, 4)
                    << "," << fixed(mean, 4) << "," << fixed(mn, 4) << "," << fixed(mx, 4) << ","
                    << fixed(mfps, 2) << "\n";

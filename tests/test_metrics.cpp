@@ -101,3 +101,18 @@ TEST(MetricSummary, RejectsEmptyAndInvalidValues) {
 
 }  // namespace
 }  // namespace handtrack
+
+namespace handtrack::eval {
+namespace {
+
+TEST(Metrics, PercentileInterpolatesLikeNumPy) {
+  EXPECT_DOUBLE_EQ(percentile({4.0, 1.0, 3.0}, 0.5), 3.0);
+  EXPECT_DOUBLE_EQ(percentile({4.0, 1.0, 3.0, 2.0}, 0.5), 2.5);
+  EXPECT_DOUBLE_EQ(percentile({0.0, 10.0}, 0.1), 1.0);
+  EXPECT_DOUBLE_EQ(percentile({7.0}, 0.9), 7.0);
+  EXPECT_THROW(percentile({}, 0.5), InvalidArgument);
+  EXPECT_THROW(percentile({1.0}, 1.5), InvalidArgument);
+}
+
+}  // namespace
+}  // namespace handtrack::eval

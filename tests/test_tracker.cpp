@@ -5,22 +5,13 @@
 #include <random>
 
 #include <handtrack/errors.hpp>
+#include <handtrack/eval/metrics.hpp>
 #include <handtrack/tracker.hpp>
 
 #include "test_support.hpp"
 
 namespace handtrack {
 namespace {
-
-// Mean distance of the 20 phalanx end points (the paper's Δ), mm.
-double delta(const HandModel& model, const HandPose& a, const HandPose& b) {
-  Eigen::Vector3f pa[20], pb[20];
-  model.computePhalanxEndpoints(&a, 1, pa);
-  model.computePhalanxEndpoints(&b, 1, pb);
-  double sum = 0;
-  for (int i = 0; i < 20; ++i) sum += static_cast<double>((pa[i] - pb[i]).norm());
-  return sum / 20.0;
-}
 
 HandPose lerp(const HandModel& model, const HandPose& a, const HandPose& b, double t) {
   HandPose p = a;
@@ -64,7 +55,7 @@ TEST(Tracker, StaysAtTheGroundTruthOfAStaticFrame) {
     EXPECT_EQ(r.frame, frame);
     EXPECT_EQ(r.evaluations, 64 * 25);
     EXPECT_EQ(r.keypoints.size(), 21U);
-    EXPECT_LT(delta(model, r.pose, gt), 1.0) << "frame " << frame;
+    EXPECT_LT(eval::phalanxEndpointError(model, r.pose, gt), 1.0) << "frame " << frame;
     EXPECT_NEAR(r.pose.orientation().norm(), 1.0, 1e-12);
   }
 }
@@ -101,7 +92,7 @@ double meanError(const HandModel& model, const Clip& clip, const TrackerOptions&
   tracker.reset(clip.truth.front());
   double sum = 0;
   for (std::size_t i = 0; i < clip.frames.size(); ++i) {
-    sum += delta(model, tracker.track(clip.frames[i]).pose, clip.truth[i]);
+    sum += eval::phalanxEndpointError(model, tracker.track(clip.frames[i]).pose, clip.truth[i]);
   }
   return sum / static_cast<double>(clip.frames.size());
 }

@@ -27,7 +27,7 @@ double meanKeypointDistance(const HandModel& model, const HandPose& estimate, co
 }
 
 // Linear interpolation at position q·(n − 1) of the sorted values.
-double percentile(const std::vector<double>& sorted, double q) {
+double sortedPercentile(const std::vector<double>& sorted, double q) {
   const double pos = q * static_cast<double>(sorted.size() - 1);
   const auto lo = static_cast<std::size_t>(std::floor(pos));
   const std::size_t hi = std::min(lo + 1, sorted.size() - 1);
@@ -36,6 +36,15 @@ double percentile(const std::vector<double>& sorted, double q) {
 }
 
 }  // namespace
+
+double percentile(std::vector<double> values, double q) {
+  if (values.empty()) throw InvalidArgument("eval::percentile: values is empty");
+  if (!(q >= 0.0 && q <= 1.0)) {
+    throw InvalidArgument("eval::percentile: q must be in [0, 1], got " + std::to_string(q));
+  }
+  std::sort(values.begin(), values.end());
+  return sortedPercentile(values, q);
+}
 
 double phalanxEndpointError(const HandModel& model, const HandPose& estimate,
                             const HandPose& truth) {
@@ -70,8 +79,8 @@ SequenceError summarize(const std::vector<double>& per_frame) {
   double sum = 0.0;
   for (double v : sorted) sum += v;
   out.mean = sum / static_cast<double>(sorted.size());
-  out.median = percentile(sorted, 0.5);
-  out.p90 = percentile(sorted, 0.9);
+  out.median = sortedPercentile(sorted, 0.5);
+  out.p90 = sortedPercentile(sorted, 0.9);
   out.max = sorted.back();
   return out;
 }

@@ -27,8 +27,6 @@ namespace {
 using Clock = std::chrono::steady_clock;
 using namespace handtrack;
 
-CameraIntrinsics vga() { return CameraIntrinsics::kinectV1(); }
-
 struct Frame {
   ObservationTile tile;
   std::vector<HandPose> hypotheses;  // G × P
@@ -54,7 +52,8 @@ std::vector<Frame> makeFrames(const HandModel& model, Renderer& renderer, int fr
     gt.setOrientation(q);
     gt.setPosition(Eigen::Vector3d(30 * g(rng), 30 * g(rng), 500 + 50 * g(rng)));
     Frame fr;
-    fr.tile.camera = vga().tileCamera(test::roiAround(model, gt, vga(), 20.0), tile, tile);
+    fr.tile.camera = CameraIntrinsics::kinectV1().tileCamera(
+        test::roiAround(model, gt, CameraIntrinsics::kinectV1(), 20.0), tile, tile);
     fr.tile.depth.resize(static_cast<std::size_t>(tile * tile));
     const auto prims = model.primitives(gt);
     renderer.renderDepth(fr.tile.camera, prims.data(), prims.size(), fr.tile.depth.data());
@@ -71,20 +70,6 @@ std::vector<Frame> makeFrames(const HandModel& model, Renderer& renderer, int fr
     out.push_back(std::move(fr));
   }
   return out;
-}
-
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  const std::size_t n = v.size();
-  return n % 2 == 1 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
-
-double percentile(std::vector<double> v, double p) {
-  std::sort(v.begin(), v.end());
-  const double idx = p * static_cast<double>(v.size() - 1);
-  const auto lo = static_cast<std::size_t>(idx);
-  const std::size_t hi = std::min(lo + 1, v.size() - 1);
-  return v[lo] + (idx - static_cast<double>(lo)) * (v[hi] - v[lo]);
 }
 
 struct Result {
@@ -112,12 +97,12 @@ Result timeFrames(const std::string& variant, const HandModel& model, Renderer& 
       frame_ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
     }
   }
-  const double med = median(frame_ms);
+  const double med = eval::percentile(frame_ms, 0.5);
   return {variant,
           med / generations,
           1000.0 / med,
-          percentile(frame_ms, 0.1),
-          percentile(frame_ms, 0.9),
+          eval::percentile(frame_ms, 0.1),
+          eval::percentile(frame_ms, 0.9),
           frame_ms.size()};
 }
 
@@ -151,11 +136,12 @@ int runTrack(const std::string& backend, const std::string& isa, int tile, int p
     errors.push_back(eval::phalanxEndpointError(model, r.pose, frame.truth));
   }
   const eval::SequenceError e = eval::summarize(errors);
-  const double med = median(ms);
+  const double med = eval::percentile(ms, 0.5);
   std::printf("%-72s %12s %10s %12s %12s %10s\n", "variant (track)", "ms/gen(med)", "fps(med)",
               "p10 ms/frame", "p90 ms/frame", "delta(mm)");
   std::printf("%-72s %12.3f %10.1f %12.2f %12.2f %10.2f\n", tracker.renderer().info().c_str(),
-              med / generations, 1000.0 / med, percentile(ms, 0.1), percentile(ms, 0.9), e.mean);
+              med / generations, 1000.0 / med, eval::percentile(ms, 0.1), eval::percentile(ms, 0.9),
+              e.mean);
   nlohmann::json j;
   j["backend"] = tracker.renderer().name();
   j["renderer"] = tracker.renderer().info();
@@ -167,8 +153,8 @@ int runTrack(const std::string& backend, const std::string& isa, int tile, int p
   j["frames"] = n;
   j["ms_per_generation"] = med / generations;
   j["fps"] = 1000.0 / med;
-  j["p10_ms_per_frame"] = percentile(ms, 0.1);
-  j["p90_ms_per_frame"] = percentile(ms, 0.9);
+  j["p10_ms_per_frame"] = eval::percentile(ms, 0.1);
+  j["p90_ms_per_frame"] = eval::percentile(ms, 0.9);
   j["delta_mean_mm"] = e.mean;
   j["delta_median_mm"] = e.median;
   j["delta_p90_mm"] = e.p90;

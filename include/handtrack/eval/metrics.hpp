@@ -38,6 +38,11 @@ struct HANDTRACK_EXPORT SequenceError {
   double max = 0.0;               ///< largest value
 };
 
+/// The q-quantile (q in [0, 1]) of `values` (any order), interpolating linearly between the
+/// sorted values at position q·(n − 1), as NumPy's default; percentile(v, 0.5) is the median.
+/// Throws InvalidArgument for an empty vector or q outside [0, 1].
+HANDTRACK_EXPORT double percentile(std::vector<double> values, double q);
+
 /// Summarises per-frame errors. Percentiles interpolate linearly between the sorted values
 /// (position q·(n − 1), as NumPy's default), so the median of an even count is the mean of the
 /// middle two. Throws InvalidArgument for an empty vector or a non-finite or negative value.
