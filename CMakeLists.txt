@@ -35,6 +35,8 @@ include(GNUInstallDirs)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3.9 REQUIRED)
 find_package(Threads REQUIRED)
+# Images in the public API (ObservationBuilder, SkinDetector, frame sources) are cv::Mat.
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs)
 
 add_subdirectory(src)
 

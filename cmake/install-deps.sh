@@ -1,8 +1,11 @@
 #!/usr/bin/env bash
 # Installs the Debian 12 packages that libhandtrack needs to build, test and run its examples.
 #
-#   ./cmake/install-deps.sh                 # build, test and example dependencies
-#   ./cmake/install-deps.sh --with-sensors  # also OpenNI2 / libfreenect for live Kinect input
+#   ./cmake/install-deps.sh   # build, test and example dependencies, sensor libraries included
+#
+# The sensor libraries (OpenNI2, libfreenect and its fakenect replay) are installed too: the
+# .oni reader and the live examples are built and tested against them. --with-sensors is
+# accepted for compatibility and changes nothing.
 #
 # Idempotent and non-interactive: when every package is already installed it does nothing (no
 # apt-get at all), so reruns are fast. Runs as root, or through sudo when that exists.
@@ -15,8 +18,8 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   libcli11-dev nlohmann-json3-dev
   gnuplot-nox python3-matplotlib
+  libopenni2-dev libfreenect-dev libfreenect-bin
 )
-sensor_packages=(libopenni2-dev libfreenect-dev libfreenect-bin)
 
 usage() {
   echo "usage: $0 [--with-sensors]" >&2
@@ -24,7 +27,7 @@ usage() {
 
 for arg in "$@"; do
   case "${arg}" in
-    --with-sensors) packages+=("${sensor_packages[@]}") ;;
+    --with-sensors) ;;
     -h | --help) usage; exit 0 ;;
     *) usage; exit 2 ;;
   esac

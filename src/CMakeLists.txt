@@ -11,6 +11,8 @@ add_library(handtrack
   core/pso_optimizer.cpp
   synth/sequence.cpp
   eval/metrics.cpp
+  observation/skin_detector.cpp
+  observation/observation_builder.cpp
   render/renderer.cpp
   render/prepare.cpp
   render/observation_layout.cpp
@@ -32,6 +34,20 @@ else()
   message(FATAL_ERROR "libhandtrack's CPU renderer currently needs an x86-64 target, got ${CMAKE_SYSTEM_PROCESSOR}")
 endif()
 add_library(handtrack::handtrack ALIAS handtrack)
+
+# The default skin colour model is computed at build time from Jones & Rehg's published
+# mixtures (src/observation/skin_model_generator.cpp; docs/observation.md).
+add_executable(handtrack_skin_model_generator observation/skin_model_generator.cpp)
+target_compile_options(handtrack_skin_model_generator PRIVATE -O2)  # ~1 s, even in Debug builds
+set(HANDTRACK_SKIN_MODEL_INC ${CMAKE_CURRENT_BINARY_DIR}/generated/default_skin_model.inc)
+add_custom_command(OUTPUT ${HANDTRACK_SKIN_MODEL_INC}
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${CMAKE_CURRENT_BINARY_DIR}/generated
+  COMMAND handtrack_skin_model_generator ${HANDTRACK_SKIN_MODEL_INC}
+  DEPENDS handtrack_skin_model_generator
+  COMMENT "Computing the default skin colour model")
+target_sources(handtrack PRIVATE ${HANDTRACK_SKIN_MODEL_INC})
+set_source_files_properties(observation/skin_detector.cpp PROPERTIES
+  OBJECT_DEPENDS ${HANDTRACK_SKIN_MODEL_INC})
 
 set_target_properties(handtrack PROPERTIES
   VERSION ${PROJECT_VERSION}
@@ -55,12 +71,91 @@ target_include_directories(handtrack
     $<BUILD_INTERFACE:${HANDTRACK_GENERATED_INCLUDE_DIR}>
     $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
   PRIVATE
-    ${CMAKE_CURRENT_SOURCE_DIR})
+    ${CMAKE_CURRENT_SOURCE_DIR}
+    ${CMAKE_CURRENT_BINARY_DIR}/generated)
 
 target_compile_features(handtrack PUBLIC cxx_std_17)
 # No floating-point contraction: the SIMD kernels and the scalar reference backend must round
 # the same operations the same way (and results must not change with the compiler's mood).
 target_compile_options(handtrack PRIVATE -ffp-contract=off)
 target_link_libraries(handtrack
-  PUBLIC Eigen3::Eigen
+  PUBLIC Eigen3::Eigen opencv_core
+  PRIVATE opencv_imgproc opencv_imgcodecs
   PRIVATE $<BUILD_INTERFACE:nlohmann_json::nlohmann_json> Threads::Threads $<BUILD_INTERFACE:handtrack_warnings>)
+
+# --- GL backend ---
+# The "gl" renderer (src/render/gl/, shaders/*.glsl): headless EGL + desktop OpenGL 4.3 core.
+# It links libEGL only (GL entry points come from eglGetProcAddress) and needs the Khronos
+# headers (EGL/egl.h, GL/glcorearb.h) and GLM at build time. Default ON when they are found.
+find_package(OpenGL COMPONENTS EGL)
+find_package(glm CONFIG QUIET)
+find_path(HANDTRACK_GLCOREARB_INCLUDE_DIR GL/glcorearb.h HINTS ${OPENGL_INCLUDE_DIR})
+if(TARGET OpenGL::EGL AND TARGET glm::glm AND HANDTRACK_GLCOREARB_INCLUDE_DIR)
+  set(_handtrack_gl_found ON)
+else()
+  set(_handtrack_gl_found OFF)
+endif()
+option(HANDTRACK_WITH_GL "Build the GL (EGL + OpenGL 4.3) renderer backend" ${_handtrack_gl_found})
+if(HANDTRACK_WITH_GL)
+  if(NOT _handtrack_gl_found)
+    message(FATAL_ERROR
+      "HANDTRACK_WITH_GL is ON but its build dependencies were not all found: libEGL "
+      "(OpenGL::EGL: ${OpenGL_EGL_FOUND}), GLM (glm::glm: ${glm_FOUND}), GL/glcorearb.h "
+      "(${HANDTRACK_GLCOREARB_INCLUDE_DIR}). On Debian/Ubuntu: apt-get install libegl-dev "
+      "libgl-dev libglm-dev (cmake/install-deps.sh), or configure with -DHANDTRACK_WITH_GL=OFF.")
+  endif()
+  include(HandtrackShaders)
+  target_sources(handtrack PRIVATE
+    render/gl/gl_api.cpp
+    render/gl/egl_context.cpp
+    render/gl/gl_objects.cpp
+    render/gl/gl_renderer.cpp)
+  handtrack_embed_shaders(handtrack
+    NAMESPACE handtrack::gl::shaders
+    OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/handtrack_shaders.cpp
+    SHADERS
+      ${PROJECT_SOURCE_DIR}/shaders/primitive.vert.glsl
+      ${PROJECT_SOURCE_DIR}/shaders/primitive.frag.glsl
+      ${PROJECT_SOURCE_DIR}/shaders/compare.comp.glsl)
+  target_include_directories(handtrack SYSTEM PRIVATE ${HANDTRACK_GLCOREARB_INCLUDE_DIR})
+  target_link_libraries(handtrack PRIVATE OpenGL::EGL $<BUILD_INTERFACE:glm::glm>)
+  target_compile_definitions(handtrack PRIVATE HANDTRACK_HAVE_GL)
+  message(STATUS "handtrack: GL renderer backend ON")
+else()
+  message(STATUS "handtrack: GL renderer backend OFF")
+endif()
+
+# --- frame sources ---
+# RGB-D dataset readers and writers (include/handtrack/io/frame_source.hpp). The OpenNI2 .oni
+# reader is built when libopenni2-dev is found (HANDTRACK_WITH_OPENNI2, ON by default then);
+# formatAvailable(FrameFormat::kOni) tells at run time.
+target_sources(handtrack PRIVATE
+  io/frame_source.cpp
+  io/frame_writer.cpp
+  io/intrinsics_json.cpp
+  io/io_util.cpp
+  io/listed_source.cpp
+  io/nyu_source.cpp
+  io/pairs_source.cpp
+  io/tum_source.cpp
+)
+find_package(PkgConfig QUIET)
+if(PKG_CONFIG_FOUND)
+  pkg_check_modules(HANDTRACK_OPENNI2 QUIET IMPORTED_TARGET libopenni2)
+endif()
+option(HANDTRACK_WITH_OPENNI2 "Build the OpenNI2 .oni frame source" ${HANDTRACK_OPENNI2_FOUND})
+if(HANDTRACK_WITH_OPENNI2)
+  if(NOT HANDTRACK_OPENNI2_FOUND)
+    message(FATAL_ERROR "HANDTRACK_WITH_OPENNI2 is ON but pkg-config finds no libopenni2 "
+      "(install libopenni2-dev, or configure with -DHANDTRACK_WITH_OPENNI2=OFF)")
+  endif()
+  target_sources(handtrack PRIVATE io/oni_source.cpp)
+  target_compile_definitions(handtrack PRIVATE HANDTRACK_HAVE_OPENNI2)
+  # OpenNI2's headers are not warning-clean: include them as system headers.
+  target_include_directories(handtrack SYSTEM PRIVATE ${HANDTRACK_OPENNI2_INCLUDE_DIRS})
+  target_link_libraries(handtrack PRIVATE $<BUILD_INTERFACE:PkgConfig::HANDTRACK_OPENNI2>
+    $<INSTALL_INTERFACE:OpenNI2>)
+  message(STATUS "handtrack: OpenNI2 .oni frame source enabled (${HANDTRACK_OPENNI2_LINK_LIBRARIES})")
+else()
+  message(STATUS "handtrack: OpenNI2 .oni frame source disabled")
+endif()

@@ -13,6 +13,7 @@ if(HANDTRACK_BUILD_TESTS)
     test_pso.cpp
     test_synth.cpp
     test_metrics.cpp
+    test_observation_builder.cpp
   )
   target_link_libraries(handtrack_tests PRIVATE handtrack::handtrack GTest::gtest GTest::gtest_main
     handtrack_warnings)
@@ -23,6 +24,15 @@ if(HANDTRACK_BUILD_TESTS)
   target_link_libraries(handtrack_allocation_tests PRIVATE handtrack::handtrack GTest::gtest
     GTest::gtest_main handtrack_warnings)
   gtest_discover_tests(handtrack_allocation_tests DISCOVERY_TIMEOUT 60)
+
+  # --- renderer conformance suite ---
+  # One suite, parameterised over every backend built (cpu, reference, and gl when
+  # HANDTRACK_WITH_GL), in its own executable so CI can run it alone (on llvmpipe without a GPU).
+  add_executable(handtrack_conformance_tests test_renderer_conformance.cpp)
+  target_link_libraries(handtrack_conformance_tests PRIVATE handtrack::handtrack GTest::gtest
+    GTest::gtest_main Threads::Threads handtrack_warnings)
+  gtest_discover_tests(handtrack_conformance_tests DISCOVERY_TIMEOUT 60)
+  # --- end of renderer conformance suite ---
 
   include(${PROJECT_SOURCE_DIR}/tests/package/PackageTest.cmake)
   if(TARGET handtrack_demo)
@@ -38,4 +48,13 @@ endif()
 
 if(HANDTRACK_BUILD_BENCHMARKS)
   add_subdirectory(bench)
+endif()
+
+# --- frame sources ---
+# The RGB-D readers and writers on small datasets the tests write into temporary folders.
+if(HANDTRACK_BUILD_TESTS)
+  add_executable(handtrack_io_tests test_io.cpp)
+  target_link_libraries(handtrack_io_tests PRIVATE handtrack::handtrack GTest::gtest
+    GTest::gtest_main handtrack_warnings opencv_imgcodecs)
+  gtest_discover_tests(handtrack_io_tests DISCOVERY_TIMEOUT 60)
 endif()

@@ -10,9 +10,11 @@
 #include <handtrack/hand_pose.hpp>
 #include <handtrack/objective.hpp>
 #include <handtrack/observation.hpp>
+#include <handtrack/observation_builder.hpp>
 #include <handtrack/primitive.hpp>
 #include <handtrack/pso_optimizer.hpp>
 #include <handtrack/renderer.hpp>
+#include <handtrack/skin_detector.hpp>
 #include <handtrack/synth/sequence.hpp>
 #include <handtrack/tracker.hpp>
 #include <handtrack/version.hpp>

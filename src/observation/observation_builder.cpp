@@ -1,0 +1,316 @@
+// ObservationBuilder: skin detection → largest blob → dilation → depth window → ROI
+// (include/handtrack/observation_builder.hpp, docs/observation.md).
+//
+// Cost per 640 × 480 frame is dominated by one pass of skin classification and one
+// connected-component labelling over the whole image; everything after that works inside the
+// bounding box of the kept blob. All scratch images are members, so a builder that is used
+// frame after frame allocates nothing once warm.
+#include <handtrack/errors.hpp>
+#include <handtrack/observation_builder.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+#include <opencv2/imgproc.hpp>
+
+namespace handtrack {
+
+namespace {
+
+std::string typeName(const cv::Mat& m) {
+  static const char* const kDepths[] = {"8U", "8S", "16U", "16S", "32S", "32F", "64F", "16F"};
+  return std::string(kDepths[m.depth()]) + "C" + std::to_string(m.channels());
+}
+
+void checkSize(const cv::Mat& image, const char* what, const CameraIntrinsics& camera,
+               const char* function) {
+  if (image.empty()) throw InvalidArgument(std::string(function) + ": the " + what + " is empty");
+  if (image.cols != camera.width || image.rows != camera.height) {
+    std::ostringstream msg;
+    msg << function << ": the " << what << " is " << image.cols << "x" << image.rows
+        << " but the camera is " << camera.width << "x" << camera.height;
+    throw InvalidArgument(msg.str());
+  }
+}
+
+}  // namespace
+
+void ObservationBuilderOptions::validate() const {
+  skin.validate();
+  auto fail = [](const char* field, double value, const char* need) {
+    std::ostringstream msg;
+    msg << "ObservationBuilderOptions::" << field << " must be " << need << ", got " << value;
+    throw InvalidArgument(msg.str());
+  };
+  if (dilation_radius_px < 0 || dilation_radius_px > 100) {
+    fail("dilation_radius_px", dilation_radius_px, "in [0, 100]");
+  }
+  if (!(depth_window_mm > 0.0) || !std::isfinite(depth_window_mm)) {
+    fail("depth_window_mm", depth_window_mm, "finite and > 0");
+  }
+  if (roi_margin_px < 0) fail("roi_margin_px", roi_margin_px, ">= 0");
+  if (min_blob_pixels < 1) fail("min_blob_pixels", min_blob_pixels, ">= 1");
+  if (min_depth_pixels < 1) fail("min_depth_pixels", min_depth_pixels, ">= 1");
+  if (!(depth_unit_mm > 0.0) || !std::isfinite(depth_unit_mm)) {
+    fail("depth_unit_mm", depth_unit_mm, "finite and > 0");
+  }
+}
+
+ObservationBuilder::ObservationBuilder(ObservationBuilderOptions options, SkinDetector detector)
+    : options_(options), detector_(std::move(detector)) {
+  options_.validate();
+  const int r = options_.dilation_radius_px;
+  kernel_ = cv::Mat::zeros(2 * r + 1, 2 * r + 1, CV_8UC1);
+  // A disc of radius r: every pixel whose centre is within r of the centre (cv::getStructuring-
+  // Element's ellipse is not quite round for small sizes).
+  for (int y = -r; y <= r; ++y) {
+    for (int x = -r; x <= r; ++x) {
+      if (x * x + y * y <= r * r) kernel_.at<std::uint8_t>(y + r, x + r) = 1;
+    }
+  }
+}
+
+void ObservationBuilder::build(const cv::Mat& color, const cv::Mat& depth,
+                               const CameraIntrinsics& camera, Observation& out,
+                               const std::optional<Eigen::Vector3d>& previous_hand_mm,
+                               BuildReport* report) {
+  camera.validate();
+  checkSize(color, "colour image", camera, "ObservationBuilder::build");
+  if (color.type() != CV_8UC3) {
+    throw InvalidArgument("ObservationBuilder::build: the colour image must be 8UC3 (BGR), got " +
+                          typeName(color));
+  }
+  checkSize(depth, "depth image", camera, "ObservationBuilder::build");
+  // Classes 0 / 1 / 2 (below low, between, above high): candidates are 1 and 2, and the seeded
+  // components of the candidates are the skin regions (hysteresis).
+  detector_.classify(color, options_.skin, classes_);
+  candidates_.create(classes_.size(), CV_8UC1);
+  for (int y = 0; y < classes_.rows; ++y) {
+    const std::uint8_t* c = classes_.ptr<std::uint8_t>(y);
+    std::uint8_t* m = candidates_.ptr<std::uint8_t>(y);
+    for (int x = 0; x < classes_.cols; ++x) m[x] = c[x] != 0 ? 1 : 0;
+  }
+  segment(candidates_, &classes_, depth, camera, out, previous_hand_mm, report);
+}
+
+Observation ObservationBuilder::build(const cv::Mat& color, const cv::Mat& depth,
+                                      const CameraIntrinsics& camera,
+                                      const std::optional<Eigen::Vector3d>& previous_hand_mm,
+                                      BuildReport* report) {
+  Observation out;
+  build(color, depth, camera, out, previous_hand_mm, report);
+  return out;
+}
+
+void ObservationBuilder::buildFromMask(const cv::Mat& hand_mask, const cv::Mat& depth,
+                                       const CameraIntrinsics& camera, Observation& out,
+                                       const std::optional<Eigen::Vector3d>& previous_hand_mm,
+                                       BuildReport* report) {
+  camera.validate();
+  checkSize(hand_mask, "hand mask", camera, "ObservationBuilder::buildFromMask");
+  if (hand_mask.type() != CV_8UC1) {
+    throw InvalidArgument("ObservationBuilder::buildFromMask: the hand mask must be 8UC1, got " +
+                          typeName(hand_mask));
+  }
+  checkSize(depth, "depth image", camera, "ObservationBuilder::buildFromMask");
+  candidates_.create(hand_mask.size(), CV_8UC1);
+  for (int y = 0; y < hand_mask.rows; ++y) {
+    const std::uint8_t* s = hand_mask.ptr<std::uint8_t>(y);
+    std::uint8_t* m = candidates_.ptr<std::uint8_t>(y);
+    for (int x = 0; x < hand_mask.cols; ++x) m[x] = s[x] != 0 ? 1 : 0;
+  }
+  segment(candidates_, nullptr, depth, camera, out, previous_hand_mm, report);
+}
+
+void ObservationBuilder::convertDepth(const cv::Mat& depth) {
+  const int w = depth.cols;
+  const int h = depth.rows;
+  depth_mm_.create(h, w, CV_32FC1);
+  if (depth.type() == CV_16UC1) {
+    const auto unit = static_cast<float>(options_.depth_unit_mm);
+    for (int y = 0; y < h; ++y) {
+      const std::uint16_t* s = depth.ptr<std::uint16_t>(y);
+      float* d = depth_mm_.ptr<float>(y);
+      for (int x = 0; x < w; ++x) d[x] = static_cast<float>(s[x]) * unit;
+    }
+    return;
+  }
+  if (depth.type() == CV_32FC1) {
+    for (int y = 0; y < h; ++y) {
+      const float* s = depth.ptr<float>(y);
+      float* d = depth_mm_.ptr<float>(y);
+      for (int x = 0; x < w; ++x) {
+        const float v = s[x];
+        if (!(v >= 0.0F) || !std::isfinite(v)) {
+          std::ostringstream msg;
+          msg << "ObservationBuilder: float depth must be finite and >= 0 mm (0 = no reading), got "
+              << v << " at pixel (" << x << ", " << y << "); set missing readings to 0";
+          throw InvalidArgument(msg.str());
+        }
+        d[x] = v;
+      }
+    }
+    return;
+  }
+  throw InvalidArgument(
+      "ObservationBuilder: the depth image must be 16UC1 (in depth_unit_mm "
+      "units) or 32FC1 (mm), got " +
+      typeName(depth) + (depth.depth() == CV_8U ? " (8-bit depth cannot hold millimetres)" : ""));
+}
+
+void ObservationBuilder::segment(const cv::Mat& candidates, const cv::Mat* classes,
+                                 const cv::Mat& depth, const CameraIntrinsics& camera,
+                                 Observation& out,
+                                 const std::optional<Eigen::Vector3d>& previous_hand_mm,
+                                 BuildReport* report) {
+  if (previous_hand_mm && (!previous_hand_mm->allFinite() || !(previous_hand_mm->z() > 0.0))) {
+    std::ostringstream msg;
+    msg << "ObservationBuilder: the previous hand position must be finite with z > 0, got ("
+        << previous_hand_mm->transpose() << ")";
+    throw InvalidArgument(msg.str());
+  }
+  convertDepth(depth);
+  const int w = camera.width;
+  const int h = camera.height;
+  const std::size_t n = static_cast<std::size_t>(w) * static_cast<std::size_t>(h);
+
+  BuildReport r;
+  out.camera = camera;
+  out.depth.assign(n, 0.0F);
+  out.skin.assign(n, 0);
+  out.roi = {0, 0, w, h};
+
+  // Blobs: 8-connected components of the candidates; with hysteresis only those holding a seed
+  // pixel (class 2) are skin.
+  const int count =
+      cv::connectedComponentsWithStats(candidates, labels_, stats_, centroids_, 8, CV_32S);
+  seeded_.assign(static_cast<std::size_t>(count), classes == nullptr ? 1 : 0);
+  if (classes != nullptr) {
+    for (int y = 0; y < h; ++y) {
+      const std::uint8_t* c = classes->ptr<std::uint8_t>(y);
+      const int* l = labels_.ptr<int>(y);
+      for (int x = 0; x < w; ++x) {
+        if (c[x] == 2) seeded_[static_cast<std::size_t>(l[x])] = 1;
+      }
+    }
+  }
+  int best = 0;
+  for (int label = 1; label < count; ++label) {
+    if (seeded_[static_cast<std::size_t>(label)] == 0) continue;
+    ++r.blobs;
+    const int area = stats_.at<int>(label, cv::CC_STAT_AREA);
+    r.skin_pixels += area;
+    if (best == 0 || area > stats_.at<int>(best, cv::CC_STAT_AREA)) best = label;
+  }
+
+  skin_.create(h, w, CV_8UC1);
+  for (int y = 0; y < h; ++y) {
+    const int* l = labels_.ptr<int>(y);
+    std::uint8_t* s = skin_.ptr<std::uint8_t>(y);
+    for (int x = 0; x < w; ++x) s[x] = seeded_[static_cast<std::size_t>(l[x])];
+  }
+  blob_.create(h, w, CV_8UC1);
+  blob_.setTo(0);
+  dilated_.create(h, w, CV_8UC1);
+  dilated_.setTo(0);
+
+  auto finish = [&] {
+    r.roi = out.roi;
+    if (report != nullptr) *report = r;
+  };
+  if (best == 0 || stats_.at<int>(best, cv::CC_STAT_AREA) < options_.min_blob_pixels) {
+    if (best != 0) r.blob_pixels = stats_.at<int>(best, cv::CC_STAT_AREA);
+    finish();
+    return;
+  }
+  r.blob_pixels = stats_.at<int>(best, cv::CC_STAT_AREA);
+
+  // The blob and its dilation, inside the blob's box grown by the radius.
+  const int rad = options_.dilation_radius_px;
+  const cv::Rect box(stats_.at<int>(best, cv::CC_STAT_LEFT), stats_.at<int>(best, cv::CC_STAT_TOP),
+                     stats_.at<int>(best, cv::CC_STAT_WIDTH),
+                     stats_.at<int>(best, cv::CC_STAT_HEIGHT));
+  const cv::Rect grown =
+      cv::Rect(box.x - rad, box.y - rad, box.width + 2 * rad, box.height + 2 * rad) &
+      cv::Rect(0, 0, w, h);
+  depths_.clear();
+  for (int y = box.y; y < box.y + box.height; ++y) {
+    const int* l = labels_.ptr<int>(y);
+    const float* d = depth_mm_.ptr<float>(y);
+    std::uint8_t* b = blob_.ptr<std::uint8_t>(y);
+    for (int x = box.x; x < box.x + box.width; ++x) {
+      if (l[x] != best) continue;
+      b[x] = 1;
+      if (d[x] > 0.0F) depths_.push_back(d[x]);
+    }
+  }
+  if (rad > 0) {
+    cv::dilate(blob_(grown), dilated_(grown), kernel_, cv::Point(-1, -1), 1, cv::BORDER_CONSTANT,
+               cv::Scalar(0));
+  } else {
+    blob_(grown).copyTo(dilated_(grown));
+  }
+
+  // The depth window's centre: the previous hand's depth, else the median of the blob's readings.
+  if (previous_hand_mm) {
+    r.reference_depth_mm = previous_hand_mm->z();
+  } else if (!depths_.empty()) {
+    const auto mid = depths_.begin() + static_cast<std::ptrdiff_t>(depths_.size() / 2);
+    std::nth_element(depths_.begin(), mid, depths_.end());
+    r.reference_depth_mm = *mid;
+  } else {
+    finish();  // a skin blob without a single depth reading: nothing to fit
+    return;
+  }
+  const auto lo = static_cast<float>(r.reference_depth_mm - options_.depth_window_mm);
+  const auto hi = static_cast<float>(r.reference_depth_mm + options_.depth_window_mm);
+
+  int x0 = w, y0 = h, x1 = -1, y1 = -1;
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  for (int y = grown.y; y < grown.y + grown.height; ++y) {
+    const float* d = depth_mm_.ptr<float>(y);
+    const std::uint8_t* b = blob_.ptr<std::uint8_t>(y);
+    const std::uint8_t* g = dilated_.ptr<std::uint8_t>(y);
+    const std::size_t row = static_cast<std::size_t>(y) * static_cast<std::size_t>(w);
+    for (int x = grown.x; x < grown.x + grown.width; ++x) {
+      if (g[x] == 0) continue;
+      const float z = d[x];
+      const bool reading = z > 0.0F;
+      const bool in_window = reading && z >= lo && z <= hi;
+      // o_d: readings of the dilated blob inside the window. o_s: the blob's pixels, less those
+      // whose reading lies outside the window (skin of something else behind or in front).
+      if (in_window) {
+        out.depth[row + static_cast<std::size_t>(x)] = z;
+        ++r.depth_pixels;
+        sum += camera.backProject(x, y, z);
+      }
+      const bool skin = b[x] != 0 && (!reading || in_window);
+      if (skin) out.skin[row + static_cast<std::size_t>(x)] = 1;
+      if (in_window || skin) {
+        x0 = std::min(x0, x);
+        x1 = std::max(x1, x);
+        y0 = std::min(y0, y);
+        y1 = std::max(y1, y);
+      }
+    }
+  }
+  if (r.depth_pixels < options_.min_depth_pixels) {
+    std::fill(out.depth.begin(), out.depth.end(), 0.0F);
+    std::fill(out.skin.begin(), out.skin.end(), std::uint8_t{0});
+    r.depth_pixels = 0;
+    finish();
+    return;
+  }
+  r.hand_found = true;
+  r.centroid_mm = sum / static_cast<double>(r.depth_pixels);
+  const int m = options_.roi_margin_px;
+  const int left = std::max(0, x0 - m);
+  const int top = std::max(0, y0 - m);
+  const int right = std::min(w, x1 + 1 + m);
+  const int bottom = std::min(h, y1 + 1 + m);
+  out.roi = {left, top, right - left, bottom - top};
+  finish();
+}
+
+}  // namespace handtrack

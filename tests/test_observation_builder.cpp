@@ -1,0 +1,415 @@
+// SkinDetector and ObservationBuilder: skin classification accuracy on generated images,
+// training and persistence, blob selection, dilation, depth window, ROI, bad input, and the
+// synthetic sequence end to end through builder and objective.
+#include <gtest/gtest.h>
+
+#include <handtrack/errors.hpp>
+#include <handtrack/hand_model.hpp>
+#include <handtrack/objective.hpp>
+#include <handtrack/observation_builder.hpp>
+#include <handtrack/renderer.hpp>
+#include <handtrack/skin_detector.hpp>
+#include <handtrack/synth/sequence.hpp>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <set>
+
+#include <opencv2/imgproc.hpp>
+
+namespace handtrack {
+namespace {
+
+// Camera-measured skin tones from light to dark (RGB hex), the classic five-tone palette plus
+// photographs' skin swatches.
+const char* const kSkinTones[] = {"ffdbac", "f1c27d", "e0ac69", "c68642", "8d5524", "e8beac",
+                                  "d19f8c", "b57a66", "a05a43", "7d4330", "c58c85", "a1665e"};
+// Backgrounds whose chrominance is not skin's: greys, blues, greens, purples, saturated red
+// and yellow (wood, beige and brown are skin-like in chrominance and excluded; see
+// docs/observation.md).
+const cv::Vec3b kBackgrounds[] = {{128, 128, 128}, {30, 30, 30},   {235, 235, 235}, {200, 60, 40},
+                                  {40, 160, 0},    {160, 40, 120}, {0, 0, 255},     {0, 255, 255},
+                                  {90, 200, 90},   {220, 150, 60}};
+
+cv::Vec3b hexBgr(const char* hex, double k) {
+  unsigned r = 0, g = 0, b = 0;
+  std::sscanf(hex, "%02x%02x%02x", &r, &g, &b);
+  auto q = [k](unsigned v) { return cv::saturate_cast<std::uint8_t>(v * k); };
+  return {q(b), q(g), q(r)};
+}
+
+// An image with a background of one colour (plus noise) and a few skin-coloured ellipses of one
+// tone under a brightness gradient; mask = where the ellipses are.
+void skinScene(std::mt19937& rng, int tone, int background, cv::Mat& image, cv::Mat& mask) {
+  image.create(240, 320, CV_8UC3);
+  mask = cv::Mat::zeros(240, 320, CV_8UC1);
+  image.setTo(kBackgrounds[background]);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  for (int e = 0; e < 3; ++e) {
+    const cv::Point c(static_cast<int>(40 + 240 * u(rng)), static_cast<int>(40 + 160 * u(rng)));
+    const cv::Size axes(static_cast<int>(15 + 30 * u(rng)), static_cast<int>(15 + 30 * u(rng)));
+    cv::ellipse(mask, c, axes, 360 * u(rng), 0, 360, cv::Scalar(1), cv::FILLED);
+  }
+  // Brightness from 0.5–0.7 to 1.0 across the image (a dim side and a lit side), sensor noise
+  // of σ = 5 levels per channel.
+  const double k0 = 0.5 + 0.2 * u(rng);
+  std::normal_distribution<double> noise(0.0, 5.0);
+  for (int y = 0; y < image.rows; ++y) {
+    for (int x = 0; x < image.cols; ++x) {
+      cv::Vec3b& px = image.at<cv::Vec3b>(y, x);
+      if (mask.at<std::uint8_t>(y, x) != 0)
+        px = hexBgr(kSkinTones[tone], k0 + (1.0 - k0) * x / 319.0);
+      for (int c = 0; c < 3; ++c) px[c] = cv::saturate_cast<std::uint8_t>(px[c] + noise(rng));
+    }
+  }
+}
+
+TEST(SkinDetector, DefaultModelFindsVariedSkinTonesUnderVariedBrightness) {
+  const SkinDetector detector;
+  std::mt19937 rng(7);
+  std::int64_t tp = 0, fp = 0, fn = 0;
+  cv::Mat image, truth, detected;
+  for (int tone = 0; tone < static_cast<int>(std::size(kSkinTones)); ++tone) {
+    std::int64_t tone_tp = 0, tone_fn = 0;
+    for (int bg = 0; bg < static_cast<int>(std::size(kBackgrounds)); ++bg) {
+      skinScene(rng, tone, bg, image, truth);
+      detector.detect(image, detected);
+      for (int y = 0; y < image.rows; ++y) {
+        for (int x = 0; x < image.cols; ++x) {
+          const bool t = truth.at<std::uint8_t>(y, x) != 0;
+          const bool d = detected.at<std::uint8_t>(y, x) != 0;
+          tp += t && d;
+          fp += !t && d;
+          fn += t && !d;
+          tone_tp += t && d;
+          tone_fn += t && !d;
+        }
+      }
+    }
+    EXPECT_GE(static_cast<double>(tone_tp) / static_cast<double>(tone_tp + tone_fn), 0.9)
+        << "tone " << kSkinTones[tone];
+  }
+  const double precision = static_cast<double>(tp) / static_cast<double>(tp + fp);
+  const double recall = static_cast<double>(tp) / static_cast<double>(tp + fn);
+  std::printf("default skin model: precision %.4f, recall %.4f\n", precision, recall);
+  EXPECT_GE(precision, 0.95);
+  EXPECT_GE(recall, 0.95);
+}
+
+// The (Cr, Cb) bin of a BGR colour as OpenCV's YCrCb conversion computes it.
+std::size_t binOf(const cv::Vec3b& bgr) {
+  cv::Mat px(1, 1, CV_8UC3, cv::Scalar(bgr[0], bgr[1], bgr[2])), ycrcb;
+  cv::cvtColor(px, ycrcb, cv::COLOR_BGR2YCrCb);
+  const cv::Vec3b v = ycrcb.at<cv::Vec3b>(0, 0);
+  return static_cast<std::size_t>((v[1] >> SkinDetector::kShift) * SkinDetector::kBins +
+                                  (v[2] >> SkinDetector::kShift));
+}
+
+TEST(SkinDetector, HysteresisGrowsSeedsOnlyIntoConnectedCandidates) {
+  // A table that is 0 everywhere but 0.3 for the field's colour and 0.9 for the seed's: with
+  // thresholds (high 0.5, low 0.2) the field is a candidate, the seed a seed.
+  const cv::Vec3b field(100, 150, 200), seed(60, 120, 230), wall(255, 0, 0);
+  ASSERT_NE(binOf(field), binOf(seed));
+  std::vector<float> table(SkinDetector::kBins * SkinDetector::kBins, 0.0F);
+  table[binOf(field)] = 0.3F;
+  table[binOf(seed)] = 0.9F;
+  const SkinDetector detector(table);
+  ASSERT_EQ(detector.probabilityOfBgr(field[0], field[1], field[2]), 0.3F);
+  ASSERT_EQ(detector.probabilityOfBgr(seed[0], seed[1], seed[2]), 0.9F);
+  ASSERT_EQ(detector.probabilityOfBgr(wall[0], wall[1], wall[2]), 0.0F);
+
+  // Two fields of candidates split by a wall; no seed: nothing is skin.
+  cv::Mat scene(30, 61, CV_8UC3, cv::Scalar(field[0], field[1], field[2])), mask;
+  scene.col(30).setTo(cv::Scalar(wall[0], wall[1], wall[2]));
+  const SkinThresholds thresholds{0.5, 0.2};
+  detector.detect(scene, mask, thresholds);
+  EXPECT_EQ(cv::countNonZero(mask), 0);
+  // One seed in the left field: the whole left field (30 × 30) and nothing else.
+  scene.at<cv::Vec3b>(5, 5) = seed;
+  detector.detect(scene, mask, thresholds);
+  EXPECT_EQ(cv::countNonZero(mask), 30 * 30);
+  EXPECT_EQ(cv::countNonZero(mask(cv::Rect(0, 0, 30, 30))), 30 * 30);
+  // With low above the field's probability only the seed itself remains.
+  detector.detect(scene, mask, {0.5, 0.4});
+  EXPECT_EQ(cv::countNonZero(mask), 1);
+}
+
+TEST(SkinDetector, TrainedModelRoundTripsThroughSaveAndLoad) {
+  std::mt19937 rng(3);
+  std::vector<cv::Mat> images, masks;
+  for (int i = 0; i < 4; ++i) {
+    cv::Mat image, mask;
+    skinScene(rng, i % 5, i % 4, image, mask);
+    images.push_back(image);
+    masks.push_back(mask);
+  }
+  const SkinDetector trained = SkinDetector::train(images, masks);
+  const std::string path =
+      (std::filesystem::temp_directory_path() / "handtrack_skin_model_test.json").string();
+  trained.save(path);
+  const SkinDetector loaded = SkinDetector::load(path);
+  EXPECT_EQ(loaded.table(), trained.table());
+  cv::Mat a, b, image, mask;
+  skinScene(rng, 2, 5, image, mask);
+  trained.detect(image, a);
+  loaded.detect(image, b);
+  EXPECT_EQ(cv::countNonZero(a != b), 0);
+  // The trained model finds the tones it was trained on.
+  EXPECT_GT(cv::countNonZero(a & mask), 0.9 * cv::countNonZero(mask));
+  std::filesystem::remove(path);
+}
+
+TEST(SkinDetector, BadInputGivesClearErrors) {
+  const SkinDetector detector;
+  cv::Mat mask;
+  EXPECT_THROW(detector.detect(cv::Mat(), mask), InvalidArgument);
+  EXPECT_THROW(detector.detect(cv::Mat(4, 4, CV_8UC1, cv::Scalar(0)), mask), InvalidArgument);
+  EXPECT_THROW(detector.detect(cv::Mat(4, 4, CV_8UC3, cv::Scalar(0)), mask, {0.2, 0.5}),
+               InvalidArgument);
+  EXPECT_THROW(SkinDetector(std::vector<float>(10, 0.5F)), InvalidArgument);
+  EXPECT_THROW(SkinDetector(std::vector<float>(4096, 1.5F)), InvalidArgument);
+  EXPECT_THROW(SkinDetector::load("/nonexistent/model.json"), RuntimeError);
+  const std::string path =
+      (std::filesystem::temp_directory_path() / "handtrack_skin_model_bad.json").string();
+  std::ofstream(path) << "{\"format\": \"something-else\"}";
+  try {
+    SkinDetector::load(path);
+    FAIL() << "expected InvalidArgument";
+  } catch (const InvalidArgument& e) {
+    EXPECT_NE(std::string(e.what()).find(path), std::string::npos) << e.what();
+  }
+  std::ofstream(path) << "{not json";
+  EXPECT_THROW(SkinDetector::load(path), InvalidArgument);
+  std::filesystem::remove(path);
+  cv::Mat image(4, 4, CV_8UC3), wrong(5, 4, CV_8UC1);
+  EXPECT_THROW(SkinDetector::train({image}, {wrong}), InvalidArgument);
+  EXPECT_THROW(SkinDetector::train({image}, {cv::Mat::zeros(4, 4, CV_8UC1)}), InvalidArgument);
+}
+
+// ---- ObservationBuilder ---------------------------------------------------------------------
+
+constexpr int kW = 160;
+constexpr int kH = 120;
+
+CameraIntrinsics smallCamera() { return CameraIntrinsics{150.0, 150.0, 79.5, 59.5, kW, kH}; }
+
+// Draws a skin disc of radius r at (x, y) with depth z (mm) into colour + 16-bit depth.
+void drawDisc(cv::Mat& color, cv::Mat& depth, cv::Point centre, int radius, std::uint16_t z) {
+  cv::circle(color, centre, radius, cv::Scalar(105, 150, 210), cv::FILLED);  // BGR skin
+  cv::circle(depth, centre, radius, cv::Scalar(z), cv::FILLED);
+}
+
+TEST(ObservationBuilder, KeepsTheLargestBlobDilatesItAndWindowsItsDepth) {
+  cv::Mat color(kH, kW, CV_8UC3, cv::Scalar(200, 60, 40));
+  cv::Mat depth(kH, kW, CV_16UC1, cv::Scalar(900));  // a wall at 900 mm behind everything
+  drawDisc(color, depth, {50, 60}, 20, 500);         // the hand: the largest blob
+  drawDisc(color, depth, {130, 30}, 8, 520);         // a smaller skin blob
+  ObservationBuilder builder;
+  BuildReport report;
+  const Observation obs = builder.build(color, depth, smallCamera(), {}, &report);
+  ASSERT_TRUE(report.hand_found);
+  EXPECT_EQ(report.blobs, 2);
+  EXPECT_NEAR(report.reference_depth_mm, 500.0, 1e-9);
+  // o_s: exactly the big disc.
+  cv::Mat disc = cv::Mat::zeros(kH, kW, CV_8UC1);
+  cv::circle(disc, {50, 60}, 20, cv::Scalar(1), cv::FILLED);
+  std::int64_t skin_mismatch = 0, depth_kept = 0;
+  for (int y = 0; y < kH; ++y) {
+    for (int x = 0; x < kW; ++x) {
+      const std::size_t p = static_cast<std::size_t>(y * kW + x);
+      skin_mismatch += (obs.skin[p] != 0) != (disc.at<std::uint8_t>(y, x) != 0);
+      // o_d: the disc's 500 mm readings only; the 900 mm wall inside the dilated ring is more
+      // than 250 mm away, the small blob is not the largest.
+      if (obs.depth[p] > 0.0F) {
+        ++depth_kept;
+        EXPECT_EQ(obs.depth[p], 500.0F);
+        EXPECT_EQ(disc.at<std::uint8_t>(y, x), 1) << x << "," << y;
+      }
+    }
+  }
+  EXPECT_EQ(skin_mismatch, 0);
+  EXPECT_EQ(depth_kept, cv::countNonZero(disc));
+  EXPECT_EQ(report.blob_pixels, cv::countNonZero(disc));
+  // Dilation by exactly 5 px: a pixel is in the dilated blob iff within 5 px of the disc.
+  cv::Mat dist;
+  cv::distanceTransform(1 - disc, dist, cv::DIST_L2, cv::DIST_MASK_PRECISE);
+  const cv::Mat& dilated = builder.lastDilatedBlob();
+  std::int64_t wrong = 0;
+  for (int y = 0; y < kH; ++y) {
+    for (int x = 0; x < kW; ++x) {
+      const bool inside = dist.at<float>(y, x) <= 5.0F + 1e-4F;
+      wrong += inside != (dilated.at<std::uint8_t>(y, x) != 0);
+    }
+  }
+  EXPECT_EQ(wrong, 0);
+  // ROI: the disc's box grown by the margin.
+  EXPECT_EQ(obs.roi, (RegionOfInterest{30 - 10, 40 - 10, 41 + 20, 41 + 20}));
+  EXPECT_NEAR(report.centroid_mm.z(), 500.0, 1e-6);
+}
+
+TEST(ObservationBuilder, DepthWindowIsExactlyPlusMinus250mmAroundTheReference) {
+  cv::Mat color(kH, kW, CV_8UC3, cv::Scalar(200, 60, 40));
+  cv::Mat depth(kH, kW, CV_32FC1, cv::Scalar(0));
+  cv::circle(color, {80, 60}, 30, cv::Scalar(105, 150, 210), cv::FILLED);
+  // Five vertical bands of the disc at depths around a previous hand at 700 mm.
+  const float bands[] = {449.0F, 450.0F, 700.0F, 950.0F, 951.0F};
+  for (int y = 0; y < kH; ++y) {
+    for (int x = 50; x <= 110; ++x) depth.at<float>(y, x) = bands[std::min(4, (x - 50) / 13)];
+  }
+  ObservationBuilder builder;
+  BuildReport report;
+  const Observation obs =
+      builder.build(color, depth, smallCamera(), Eigen::Vector3d(10.0, 0.0, 700.0), &report);
+  ASSERT_TRUE(report.hand_found);
+  EXPECT_EQ(report.reference_depth_mm, 700.0);
+  for (std::size_t p = 0; p < obs.depth.size(); ++p) {
+    if (obs.depth[p] > 0.0F) {
+      EXPECT_GE(obs.depth[p], 450.0F);
+      EXPECT_LE(obs.depth[p], 950.0F);
+    }
+  }
+  std::set<float> kept(obs.depth.begin(), obs.depth.end());
+  EXPECT_EQ(kept, (std::set<float>{0.0F, 450.0F, 700.0F, 950.0F}));
+  // Skin pixels whose reading is outside the window are not o_s.
+  for (int y = 0; y < kH; ++y) {
+    for (int x = 0; x < kW; ++x) {
+      const std::size_t p = static_cast<std::size_t>(y * kW + x);
+      const float d = depth.at<float>(y, x);
+      if (d == 449.0F || d == 951.0F) {
+        EXPECT_EQ(obs.skin[p], 0);
+      }
+    }
+  }
+  // A narrower window from the options.
+  ObservationBuilderOptions narrow;
+  narrow.depth_window_mm = 10.0;
+  ObservationBuilder narrow_builder(narrow);
+  const Observation n =
+      narrow_builder.build(color, depth, smallCamera(), Eigen::Vector3d(0, 0, 700));
+  std::set<float> kept_narrow(n.depth.begin(), n.depth.end());
+  EXPECT_EQ(kept_narrow, (std::set<float>{0.0F, 700.0F}));
+}
+
+TEST(ObservationBuilder, CallerMaskReplacesSkinDetection) {
+  cv::Mat mask = cv::Mat::zeros(kH, kW, CV_8UC1);
+  cv::rectangle(mask, cv::Rect(40, 30, 30, 20), cv::Scalar(255), cv::FILLED);
+  cv::Mat depth(kH, kW, CV_16UC1, cv::Scalar(600));
+  ObservationBuilder builder;
+  Observation obs;
+  BuildReport report;
+  builder.buildFromMask(mask, depth, smallCamera(), obs, {}, &report);
+  ASSERT_TRUE(report.hand_found);
+  EXPECT_EQ(report.blob_pixels, 600);
+  EXPECT_EQ(std::count(obs.skin.begin(), obs.skin.end(), 1), 600);
+  // o_d covers the dilated rectangle (the wall is at the hand's depth here).
+  EXPECT_GT(report.depth_pixels, 600);
+}
+
+TEST(ObservationBuilder, FramesWithoutAHandGiveAnEmptyObservationNotAnError) {
+  ObservationBuilder builder;
+  BuildReport report;
+  cv::Mat color(kH, kW, CV_8UC3, cv::Scalar(200, 60, 40));
+  cv::Mat depth(kH, kW, CV_16UC1, cv::Scalar(800));
+  Observation obs = builder.build(color, depth, smallCamera(), {}, &report);
+  EXPECT_FALSE(report.hand_found);
+  EXPECT_EQ(std::count(obs.skin.begin(), obs.skin.end(), 1), 0);
+  EXPECT_EQ(std::count_if(obs.depth.begin(), obs.depth.end(), [](float d) { return d > 0; }), 0);
+  EXPECT_EQ(obs.roi, (RegionOfInterest{0, 0, kW, kH}));
+  EXPECT_NO_THROW(obs.validate());
+  // A tiny blob is no hand either, nor a skin blob with no depth readings.
+  cv::circle(color, {20, 20}, 2, cv::Scalar(105, 150, 210), cv::FILLED);
+  obs = builder.build(color, depth, smallCamera(), {}, &report);
+  EXPECT_FALSE(report.hand_found);
+  EXPECT_GT(report.blob_pixels, 0);
+  cv::circle(color, {80, 60}, 20, cv::Scalar(105, 150, 210), cv::FILLED);
+  obs = builder.build(color, cv::Mat(kH, kW, CV_16UC1, cv::Scalar(0)), smallCamera(), {}, &report);
+  EXPECT_FALSE(report.hand_found);
+  // A blob at the image border: found, and the ROI is clipped to the image.
+  cv::Mat edge(kH, kW, CV_8UC3, cv::Scalar(200, 60, 40));
+  cv::circle(edge, {0, 0}, 25, cv::Scalar(105, 150, 210), cv::FILLED);
+  obs = builder.build(edge, depth, smallCamera(), {}, &report);
+  EXPECT_TRUE(report.hand_found);
+  EXPECT_EQ(obs.roi.x, 0);
+  EXPECT_EQ(obs.roi.y, 0);
+  EXPECT_NO_THROW(obs.validate());
+}
+
+TEST(ObservationBuilder, BadInputGivesClearErrors) {
+  ObservationBuilder builder;
+  const CameraIntrinsics cam = smallCamera();
+  cv::Mat color(kH, kW, CV_8UC3, cv::Scalar(0)), depth(kH, kW, CV_16UC1, cv::Scalar(0));
+  auto expectMessage = [](auto&& call, const std::string& needle) {
+    try {
+      call();
+      ADD_FAILURE() << "expected InvalidArgument mentioning '" << needle << "'";
+    } catch (const InvalidArgument& e) {
+      EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
+    }
+  };
+  expectMessage([&] { builder.build(cv::Mat(kH, kW + 1, CV_8UC3), depth, cam); }, "161x120");
+  expectMessage([&] { builder.build(color, cv::Mat(kH, kW, CV_8UC1), cam); }, "8-bit");
+  expectMessage([&] { builder.build(cv::Mat(), depth, cam); }, "empty");
+  expectMessage([&] { builder.build(cv::Mat(kH, kW, CV_8UC1), depth, cam); }, "8UC3");
+  cv::Mat nan_depth(kH, kW, CV_32FC1, cv::Scalar(0));
+  nan_depth.at<float>(3, 4) = std::nanf("");
+  expectMessage([&] { builder.build(color, nan_depth, cam); }, "(4, 3)");
+  nan_depth.at<float>(3, 4) = -5.0F;
+  expectMessage([&] { builder.build(color, nan_depth, cam); }, "-5");
+  expectMessage(
+      [&] {
+        builder.build(color, depth, CameraIntrinsics{0, 150, 80, 60, kW, kH});
+      },
+      "fx");
+  expectMessage([&] { builder.build(color, depth, cam, Eigen::Vector3d(0, 0, -1)); }, "z > 0");
+  ObservationBuilderOptions bad;
+  bad.depth_window_mm = 0;
+  expectMessage([&] { ObservationBuilder{bad}; }, "depth_window_mm");
+  bad = {};
+  bad.skin.low = 0.9;
+  expectMessage([&] { ObservationBuilder{bad}; }, "low");
+}
+
+TEST(ObservationBuilder, SyntheticFrameGivesTheGroundTruthEnergy) {
+  // The synthetic sequence's colour image through skin detection, blob and depth window must
+  // give the observation the generator rendered: same o_s, o_d, ROI, hence the same energy.
+  const HandModel model;
+  RendererOptions ro;
+  ro.backend = "cpu";
+  auto renderer = createRenderer(ro);
+  synth::SequenceOptions so;
+  so.frames = 40;
+  synth::SyntheticSequence sequence(model, *renderer, so);
+  Objective objective(model, *renderer);
+  ObservationBuilder builder;
+  for (int i : {0, 12, 25, 39}) {
+    const synth::SyntheticFrame frame = sequence.frame(i);
+    const CameraIntrinsics& cam = frame.observation.camera;
+    const cv::Mat color(cam.height, cam.width, CV_8UC3,
+                        const_cast<std::uint8_t*>(frame.color_bgr.data()));
+    const cv::Mat depth(cam.height, cam.width, CV_32FC1,
+                        const_cast<float*>(frame.observation.depth.data()));
+    BuildReport report;
+    const Observation built = builder.build(color, depth, cam, {}, &report);
+    ASSERT_TRUE(report.hand_found) << "frame " << i;
+    EXPECT_EQ(built.roi, frame.observation.roi) << "frame " << i;
+    std::int64_t skin_diff = 0;
+    for (std::size_t p = 0; p < built.skin.size(); ++p) {
+      skin_diff += built.skin[p] != frame.observation.skin[p];
+    }
+    EXPECT_LE(static_cast<double>(skin_diff), 0.005 * static_cast<double>(report.blob_pixels))
+        << "frame " << i;
+    EXPECT_EQ(built.depth, frame.observation.depth) << "frame " << i;
+    double e_truth = 0.0, e_built = 0.0;
+    objective.setObservation(makeTile(frame.observation, 64, 64));
+    objective.evaluate(&frame.truth, 1, &e_truth);
+    objective.setObservation(makeTile(built, 64, 64));
+    objective.evaluate(&frame.truth, 1, &e_built);
+    EXPECT_NEAR(e_built, e_truth, 0.02 * e_truth + 0.01) << "frame " << i;
+  }
+}
+
+}  // namespace
+}  // namespace handtrack
