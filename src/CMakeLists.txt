@@ -139,23 +139,35 @@ target_sources(handtrack PRIVATE
   io/pairs_source.cpp
   io/tum_source.cpp
 )
+# pkg-config (libopenni2.pc) only gives hints; the library is linked by its full path, so the
+# exported target needs no find_dependency() in consumers.
 find_package(PkgConfig QUIET)
 if(PKG_CONFIG_FOUND)
-  pkg_check_modules(HANDTRACK_OPENNI2 QUIET IMPORTED_TARGET libopenni2)
+  pkg_check_modules(HANDTRACK_PC_OPENNI2 QUIET libopenni2)
 endif()
-option(HANDTRACK_WITH_OPENNI2 "Build the OpenNI2 .oni frame source" ${HANDTRACK_OPENNI2_FOUND})
+find_path(HANDTRACK_OPENNI2_INCLUDE_DIR OpenNI.h
+  HINTS ${HANDTRACK_PC_OPENNI2_INCLUDE_DIRS} PATH_SUFFIXES openni2)
+find_library(HANDTRACK_OPENNI2_LIBRARY NAMES OpenNI2 HINTS ${HANDTRACK_PC_OPENNI2_LIBRARY_DIRS})
+mark_as_advanced(HANDTRACK_OPENNI2_INCLUDE_DIR HANDTRACK_OPENNI2_LIBRARY)
+if(HANDTRACK_OPENNI2_INCLUDE_DIR AND HANDTRACK_OPENNI2_LIBRARY)
+  set(_handtrack_openni2_found ON)
+else()
+  set(_handtrack_openni2_found OFF)
+endif()
+option(HANDTRACK_WITH_OPENNI2 "Build the OpenNI2 .oni frame source" ${_handtrack_openni2_found})
 if(HANDTRACK_WITH_OPENNI2)
-  if(NOT HANDTRACK_OPENNI2_FOUND)
-    message(FATAL_ERROR "HANDTRACK_WITH_OPENNI2 is ON but pkg-config finds no libopenni2 "
-      "(install libopenni2-dev, or configure with -DHANDTRACK_WITH_OPENNI2=OFF)")
+  if(NOT _handtrack_openni2_found)
+    message(FATAL_ERROR "HANDTRACK_WITH_OPENNI2 is ON but OpenNI2 was not found (OpenNI.h: "
+      "${HANDTRACK_OPENNI2_INCLUDE_DIR}, libOpenNI2: ${HANDTRACK_OPENNI2_LIBRARY}); install "
+      "libopenni2-dev or configure with -DHANDTRACK_WITH_OPENNI2=OFF")
   endif()
   target_sources(handtrack PRIVATE io/oni_source.cpp)
   target_compile_definitions(handtrack PRIVATE HANDTRACK_HAVE_OPENNI2)
   # OpenNI2's headers are not warning-clean: include them as system headers.
-  target_include_directories(handtrack SYSTEM PRIVATE ${HANDTRACK_OPENNI2_INCLUDE_DIRS})
-  target_link_libraries(handtrack PRIVATE $<BUILD_INTERFACE:PkgConfig::HANDTRACK_OPENNI2>
-    $<INSTALL_INTERFACE:OpenNI2>)
-  message(STATUS "handtrack: OpenNI2 .oni frame source enabled (${HANDTRACK_OPENNI2_LINK_LIBRARIES})")
+  target_include_directories(handtrack SYSTEM PRIVATE ${HANDTRACK_OPENNI2_INCLUDE_DIR})
+  target_link_libraries(handtrack PRIVATE ${HANDTRACK_OPENNI2_LIBRARY})
+  message(STATUS "handtrack: OpenNI2 .oni frame source enabled (${HANDTRACK_OPENNI2_LIBRARY})")
 else()
   message(STATUS "handtrack: OpenNI2 .oni frame source disabled")
 endif()
+unset(_handtrack_openni2_found)

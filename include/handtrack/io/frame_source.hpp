@@ -1,0 +1,208 @@
+// RGB-D frame sources and writers: read colour + registered depth + intrinsics from recorded
+// datasets, frame by frame, and record any source in a replayable layout.
+//
+// Every source hands out the same RgbdFrame: colour as 8-bit BGR, depth as 32-bit float
+// millimetres (0 = no reading) registered to the colour image, both of the camera's size.
+//
+// Formats (FrameFormat):
+//
+//  kTum    The TUM RGB-D benchmark layout (https://cvg.cit.tum.de/data/datasets/rgbd-dataset):
+//            DIR/rgb.txt, DIR/depth.txt   index files: "# comment" lines and "timestamp path"
+//                                         lines, timestamps in seconds strictly increasing,
+//                                         paths relative to DIR (e.g. rgb/1305031102.175304.png)
+//            colour: 8-bit 3-channel PNG; depth: 16-bit 1-channel PNG, value / depth_per_metre
+//                                         metres (5000 by default, FrameSourceOptions)
+//          Each depth image is paired with the colour image nearest in time, as TUM's
+//          associate.py does: candidate pairs differ by less than tum_max_time_difference_s,
+//          taken greedily by increasing difference, each image used at most once; frames come in
+//          order of depth timestamps, and a frame's timestamp is its depth image's. Intrinsics:
+//          DIR/intrinsics.json when it exists (as this library's TUM writer leaves it), else the
+//          ROS default the TUM site gives for its data: fx = fy = 525, cx = 319.5, cy = 239.5,
+//          640 × 480.
+//
+//  kPairs  This library's own folder of image pairs:
+//            DIR/intrinsics.json     {"width", "height", "fx", "fy", "cx", "cy", "depth_unit_mm"}
+//                                    (see readIntrinsicsJson; Open3D's PinholeCameraIntrinsic
+//                                    JSON is read too, with depth_unit_mm = 1)
+//            DIR/color_NNNNNN.png    8-bit 3-channel colour, NNNNNN = frame number (any number
+//                                    of digits; the writer uses 6, from 000000)
+//            DIR/depth_NNNNNN.png    16-bit 1-channel depth, value × depth_unit_mm millimetres,
+//            or DIR/depth_NNNNNN.tiff  32-bit float 1-channel depth, value × depth_unit_mm mm
+//                                    (finite and >= 0), never both for one frame
+//            DIR/frames.txt          optional: "# comment" lines and "NNNNNN timestamp_s" lines,
+//                                    one per frame, timestamps strictly increasing
+//          Frames come in increasing frame number (gaps allowed); without frames.txt a frame's
+//          timestamp is index / fps.
+//
+//  kNyu    The NYU hand pose dataset (Tompson et al., 2014) frames of one of its three Kinects:
+//            DIR/rgb_K_NNNNNNN.png   8-bit colour, K = 1, 2, 3 (FrameSourceOptions::nyu_kinect)
+//            DIR/depth_K_NNNNNNN.png depth in mm packed in an 8-bit 3-channel PNG as
+//                                    (green << 8) | blue
+//          Frames in increasing frame number; timestamps index / fps; intrinsics fx = 588.03,
+//          fy = 587.07, cx = 320, cy = 240, 640 × 480 (the dataset's own).
+//
+//  kOni    An OpenNI2 recording (.oni file of a Kinect v1, Xtion or PrimeSense camera), read
+//          frame by frame through OpenNI2's playback control; available only when libhandtrack
+//          was built with OpenNI2 (formatAvailable). Depth must be registered to colour: the
+//          recording's registration mode must be depth-to-colour, or the player must be able to
+//          switch it on; otherwise opening fails. Intrinsics from the colour stream's fields of
+//          view (fx = width / (2 tan(hfov / 2))), timestamps from the depth stream's clock.
+//
+// Intrinsics: FrameSourceOptions::camera, else FrameSourceOptions::intrinsics_path, else the
+// format's own as above. They must match every frame's image size.
+//
+// Errors: InvalidArgument for bad data or arguments (undecodable or truncated images, wrong
+// image types or sizes, bad depth values, malformed index files, bad intrinsics), RuntimeError
+// for files that are missing or cannot be read or written and for a missing OpenNI2. Every
+// message names the file, and for a frame its index. docs/errors.md lists the cases.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include <opencv2/core/mat.hpp>
+
+#include <handtrack/camera.hpp>
+#include <handtrack/export.hpp>
+
+namespace handtrack::io {
+
+/// One registered colour + depth frame.
+struct RgbdFrame {
+  std::int64_t index = 0;    ///< 0-based position in the source
+  double timestamp_s = 0.0;  ///< seconds, the source's clock (index / fps where it has none)
+  cv::Mat color;             ///< CV_8UC3, BGR
+  cv::Mat depth;             ///< CV_32FC1, millimetres, 0 = no reading; registered to color
+  CameraIntrinsics camera;   ///< intrinsics of both images (their size is camera's)
+  std::string color_path;    ///< file the colour image came from ("" when not from a file)
+  std::string depth_path;    ///< file the depth image came from ("" when not from a file)
+};
+
+/// The dataset layouts read (all) and written (kTum, kPairs); see the file comment.
+enum class FrameFormat { kTum, kPairs, kNyu, kOni };
+
+/// "tum", "pairs", "nyu" or "oni"; InvalidArgument listing the valid names otherwise.
+HANDTRACK_EXPORT FrameFormat parseFrameFormat(const std::string& name);
+
+/// The name parseFrameFormat accepts for `format`.
+HANDTRACK_EXPORT std::string formatName(FrameFormat format);
+
+/// Guesses the format of `path`: a file ending in .oni → kOni; a directory with rgb.txt and
+/// depth.txt → kTum; with intrinsics.json and color_* files → kPairs; with rgb_1_*.png files →
+/// kNyu. RuntimeError when `path` does not exist; InvalidArgument saying what was looked for when
+/// nothing or more than one format matches.
+HANDTRACK_EXPORT FrameFormat detectFrameFormat(const std::string& path);
+
+/// Whether this build can read `format` (kOni needs OpenNI2 at build time; the others always).
+HANDTRACK_EXPORT bool formatAvailable(FrameFormat format);
+
+/// How a source is read.
+struct HANDTRACK_EXPORT FrameSourceOptions {
+  /// Intrinsics to use instead of the source's own (at most one of camera, intrinsics_path).
+  std::optional<CameraIntrinsics> camera;
+  /// An intrinsics JSON (readIntrinsicsJson) to use instead of the source's own; "" = none.
+  /// Only its camera is used: depth units stay the format's.
+  std::string intrinsics_path;
+  /// TUM: depth PNG values per metre (TUM's data: 5000, i.e. 0.2 mm per unit).
+  double tum_depth_per_metre = 5000.0;
+  /// TUM: the largest colour/depth timestamp difference that pairs them, seconds (strict).
+  double tum_max_time_difference_s = 0.02;
+  /// Frames per second giving timestamps index / fps where the source has no clock.
+  double fps = 30.0;
+  /// NYU: which of the dataset's three Kinects to read (1 = frontal, 2, 3).
+  int nyu_kinect = 1;
+  /// OpenNI2: accept a recording whose depth is not registered to colour (and cannot be
+  /// registered by the player) instead of failing; frames then carry unregistered depth.
+  bool oni_allow_unregistered = false;
+
+  /// InvalidArgument naming the field unless camera is valid, camera and intrinsics_path are
+  /// not both set, tum_depth_per_metre and fps are finite and > 0, tum_max_time_difference_s is
+  /// finite and > 0 and nyu_kinect is 1, 2 or 3.
+  void validate() const;
+};
+
+/// A sequence of RGB-D frames read one at a time. Not thread-safe; move-only through its owner.
+class HANDTRACK_EXPORT FrameSource {
+ public:
+  virtual ~FrameSource();
+  FrameSource() = default;
+  FrameSource(const FrameSource&) = delete;
+  FrameSource& operator=(const FrameSource&) = delete;
+
+  /// Reads the next frame into `frame` (its images are newly allocated, never shared with an
+  /// earlier frame); false, leaving `frame` unchanged, when the source has no more frames.
+  /// Throws as described in the file comment when the frame's data is bad; the source then
+  /// moves past that frame, so a caller may log the error and call next() again.
+  virtual bool next(RgbdFrame& frame) = 0;
+  /// What is being read, e.g. "TUM RGB-D folder /data/fr1_desk (573 frames)".
+  virtual std::string description() const = 0;
+  /// Number of frames, when the source knows it.
+  virtual std::optional<std::int64_t> size() const = 0;
+  /// The format read.
+  virtual FrameFormat format() const = 0;
+};
+
+/// Opens `path` (a directory, or an .oni file) as `format`. Throws as described in the file
+/// comment when the path, index files or intrinsics are missing or bad (image files are checked
+/// when read), InvalidArgument when options.validate() fails, RuntimeError for kOni in a build
+/// without OpenNI2.
+HANDTRACK_EXPORT std::unique_ptr<FrameSource> openFrameSource(
+    const std::string& path, FrameFormat format, const FrameSourceOptions& options = {});
+
+/// How frames are written.
+struct HANDTRACK_EXPORT FrameWriterOptions {
+  /// kPairs: millimetres per depth PNG unit (written to intrinsics.json). kTum always writes
+  /// TUM's 5000 units per metre (0.2 mm).
+  double depth_unit_mm = 1.0;
+
+  /// InvalidArgument unless depth_unit_mm is finite and > 0.
+  void validate() const;
+};
+
+/// Records frames in a layout a FrameSource reads back: the same colour images, depth rounded to
+/// the format's unit, the same timestamps (written in the shortest decimal form that reads back
+/// exactly) and intrinsics. Not thread-safe.
+class HANDTRACK_EXPORT FrameWriter {
+ public:
+  virtual ~FrameWriter();
+  FrameWriter() = default;
+  FrameWriter(const FrameWriter&) = delete;
+  FrameWriter& operator=(const FrameWriter&) = delete;
+
+  /// Writes one frame. InvalidArgument (naming the frame index) unless color is CV_8UC3 and
+  /// depth CV_32FC1 of the writer's camera size, depth is finite, >= 0 and representable in the
+  /// format's 16-bit unit, and the timestamp is finite and greater than the previous frame's;
+  /// RuntimeError when a file cannot be written; InvalidArgument after close().
+  virtual void write(const RgbdFrame& frame) = 0;
+  /// Flushes and closes the index files; RuntimeError if that fails. Idempotent. The
+  /// destructor calls it too but cannot report failures: call it to know the files are whole.
+  virtual void close() = 0;
+};
+
+/// Creates `directory` (it must not exist or be empty) and a writer of `format` (kTum or kPairs;
+/// InvalidArgument otherwise) for frames of `camera` (validated). A TUM folder gets rgb/, depth/,
+/// rgb.txt, depth.txt and an intrinsics.json; a pairs folder the files of the file comment, with
+/// frames numbered from 0 in the order written and frames.txt holding their timestamps.
+/// RuntimeError when the directory or its files cannot be created.
+HANDTRACK_EXPORT std::unique_ptr<FrameWriter> openFrameWriter(
+    const std::string& directory, FrameFormat format, const CameraIntrinsics& camera,
+    const FrameWriterOptions& options = {});
+
+/// Reads an intrinsics JSON: this library's {"width", "height", "fx", "fy", "cx", "cy",
+/// "depth_unit_mm"} (depth_unit_mm optional, 1 when absent) or Open3D's PinholeCameraIntrinsic
+/// {"width", "height", "intrinsic_matrix": [fx, 0, 0, 0, fy, 0, cx, cy, 1]} (column-major, no
+/// skew; depth unit 1 mm, Open3D's default depth scale of 1000 per metre). Stores the depth unit
+/// in *depth_unit_mm when given. RuntimeError when the file cannot be read; InvalidArgument naming
+/// the file and field when it is not such JSON or the values are not valid intrinsics.
+HANDTRACK_EXPORT CameraIntrinsics readIntrinsicsJson(const std::string& path,
+                                                     double* depth_unit_mm = nullptr);
+
+/// Writes `camera` and `depth_unit_mm` in this library's intrinsics JSON format. InvalidArgument
+/// for invalid intrinsics or a depth unit that is not finite and > 0; RuntimeError when the file
+/// cannot be written.
+HANDTRACK_EXPORT void writeIntrinsicsJson(const std::string& path, const CameraIntrinsics& camera,
+                                          double depth_unit_mm);
+
+}  // namespace handtrack::io

@@ -1,0 +1,233 @@
+// Reader of OpenNI2 .oni recordings (Kinect v1, Xtion, PrimeSense), frame by frame through
+// OpenNI2's playback control in manual mode, with depth registered to colour. Built only with
+// OpenNI2 (HANDTRACK_HAVE_OPENNI2).
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <sstream>
+#include <utility>
+
+#include <OpenNI.h>
+#include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <handtrack/errors.hpp>
+
+#include "io/io_util.hpp"
+
+namespace handtrack::io::detail {
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+std::string openNiError() {
+  std::string text = openni::OpenNI::getExtendedError();
+  while (!text.empty() && std::isspace(static_cast<unsigned char>(text.back()))) text.pop_back();
+  const auto start = text.find_first_not_of(" \t\n");
+  return start == std::string::npos ? "no details" : text.substr(start);
+}
+
+// OpenNI::initialize() / shutdown() for the lifetime of a source (OpenNI2 counts them).
+class OpenNiRuntime {
+ public:
+  explicit OpenNiRuntime(const std::string& path) {
+    if (openni::OpenNI::initialize() != openni::STATUS_OK) {
+      throw RuntimeError(path + ": cannot initialise OpenNI2: " + openNiError() +
+                         " (OpenNI2 loads its drivers, libOniFile.so among them, from the "
+                         "Drivers directory named in its OpenNI.ini; on Debian "
+                         "/usr/lib/x86_64-linux-gnu/OpenNI2/Drivers)");
+    }
+  }
+  ~OpenNiRuntime() { openni::OpenNI::shutdown(); }
+  OpenNiRuntime(const OpenNiRuntime&) = delete;
+  OpenNiRuntime& operator=(const OpenNiRuntime&) = delete;
+};
+
+class OniSource final : public FrameSource {
+ public:
+  OniSource(const std::string& path, const FrameSourceOptions& options)
+      : path_(path), runtime_(path) {
+    if (device_.open(path.c_str()) != openni::STATUS_OK) {
+      throw RuntimeError(path + ": OpenNI2 cannot open the recording (" + openNiError() +
+                         "); is it a whole .oni file?");
+    }
+    for (const auto& [sensor, name] :
+         {std::pair{openni::SENSOR_DEPTH, "depth"}, std::pair{openni::SENSOR_COLOR, "colour"}}) {
+      if (!device_.hasSensor(sensor)) {
+        throw InvalidArgument(path + ": the recording has no " + std::string(name) + " stream");
+      }
+    }
+    if (depth_.create(device_, openni::SENSOR_DEPTH) != openni::STATUS_OK ||
+        color_.create(device_, openni::SENSOR_COLOR) != openni::STATUS_OK) {
+      throw RuntimeError(path +
+                         ": OpenNI2 cannot create the recording's streams: " + openNiError());
+    }
+    setUpRegistration(options);
+
+    playback_ = device_.getPlaybackControl();
+    if (playback_ == nullptr) throw RuntimeError(path + ": OpenNI2 gives no playback control");
+    // Manual speed: every readFrame() returns the next recorded frame, none is dropped.
+    if (playback_->setRepeatEnabled(false) != openni::STATUS_OK ||
+        playback_->setSpeed(-1.0F) != openni::STATUS_OK) {
+      throw RuntimeError(path +
+                         ": OpenNI2 cannot set up frame-by-frame playback: " + openNiError());
+    }
+    const int depth_frames = playback_->getNumberOfFrames(depth_);
+    const int color_frames = playback_->getNumberOfFrames(color_);
+    frames_ = std::min(depth_frames, color_frames);
+    if (frames_ <= 0) {
+      throw InvalidArgument(path + ": the recording holds no frames (" +
+                            std::to_string(depth_frames) + " depth, " +
+                            std::to_string(color_frames) + " colour)");
+    }
+
+    const std::optional<CameraIntrinsics> given = overrideCamera(options);
+    camera_ = given ? *given : cameraFromFieldOfView();
+    if (depth_.start() != openni::STATUS_OK || color_.start() != openni::STATUS_OK) {
+      throw RuntimeError(path + ": OpenNI2 cannot start the streams: " + openNiError());
+    }
+    std::ostringstream details;
+    details << depth_frames << " depth and " << color_frames << " colour frames; depth "
+            << (registered_ ? "registered to colour" : "NOT registered to colour")
+            << "; intrinsics " << describeCamera(camera_) << " from "
+            << (given ? "the options" : "the colour stream's fields of view");
+    details_ = details.str();
+  }
+
+  ~OniSource() override {
+    depth_.stop();
+    color_.stop();
+  }
+
+  bool next(RgbdFrame& frame) override {
+    if (next_ >= frames_) return false;
+    const std::int64_t index = next_++;
+    const std::string context = frameContext("OpenNI2 recording " + path_, index);
+    openni::VideoFrameRef depth_frame;
+    openni::VideoFrameRef color_frame;
+    if (depth_.readFrame(&depth_frame) != openni::STATUS_OK ||
+        color_.readFrame(&color_frame) != openni::STATUS_OK) {
+      throw RuntimeError(context + ": OpenNI2 cannot read the frame: " + openNiError());
+    }
+    cv::Mat depth = convertDepth(depth_frame, context);
+    cv::Mat color = convertColor(color_frame, context);
+    checkGeometry(color, depth, camera_, "(colour stream)", "(depth stream)", context);
+    frame.index = index;
+    frame.timestamp_s = static_cast<double>(depth_frame.getTimestamp()) * 1e-6;
+    frame.color = std::move(color);
+    frame.depth = std::move(depth);
+    frame.camera = camera_;
+    frame.color_path.clear();
+    frame.depth_path.clear();
+    return true;
+  }
+
+  std::string description() const override {
+    return "OpenNI2 recording " + path_ + " (" + std::to_string(frames_) + " frames; " + details_ +
+           ")";
+  }
+
+  std::optional<std::int64_t> size() const override { return frames_; }
+
+  FrameFormat format() const override { return FrameFormat::kOni; }
+
+ private:
+  void setUpRegistration(const FrameSourceOptions& options) {
+    constexpr auto kMode = openni::IMAGE_REGISTRATION_DEPTH_TO_COLOR;
+    if (device_.getImageRegistrationMode() == kMode) {
+      registered_ = true;
+    } else if (device_.isImageRegistrationModeSupported(kMode)) {
+      if (device_.setImageRegistrationMode(kMode) != openni::STATUS_OK) {
+        throw RuntimeError(path_ + ": OpenNI2 cannot register depth to colour: " + openNiError());
+      }
+      registered_ = true;
+    } else if (!options.oni_allow_unregistered) {
+      throw InvalidArgument(path_ +
+                            ": the recording's depth is not registered to colour and OpenNI2 "
+                            "cannot register it on playback; record with registration on, or set "
+                            "FrameSourceOptions::oni_allow_unregistered to read it unregistered");
+    }
+  }
+
+  CameraIntrinsics cameraFromFieldOfView() const {
+    const openni::VideoMode mode = color_.getVideoMode();
+    const double hfov = static_cast<double>(color_.getHorizontalFieldOfView());
+    const double vfov = static_cast<double>(color_.getVerticalFieldOfView());
+    if (!(hfov > 0.0 && hfov < kPi) || !(vfov > 0.0 && vfov < kPi)) {
+      std::ostringstream msg;
+      msg << path_ << ": the colour stream's fields of view (" << hfov << ", " << vfov
+          << " rad) give no intrinsics; pass them in FrameSourceOptions (camera or "
+             "intrinsics_path)";
+      throw InvalidArgument(msg.str());
+    }
+    CameraIntrinsics camera;
+    camera.width = mode.getResolutionX();
+    camera.height = mode.getResolutionY();
+    camera.fx = camera.width / (2.0 * std::tan(hfov / 2.0));
+    camera.fy = camera.height / (2.0 * std::tan(vfov / 2.0));
+    camera.cx = (camera.width - 1) / 2.0;
+    camera.cy = (camera.height - 1) / 2.0;
+    try {
+      camera.validate();
+    } catch (const InvalidArgument& e) {
+      throw InvalidArgument(path_ + ": intrinsics from the colour stream: " + e.what());
+    }
+    return camera;
+  }
+
+  static cv::Mat convertDepth(const openni::VideoFrameRef& frame, const std::string& context) {
+    double mm_per_unit = 0.0;
+    switch (frame.getVideoMode().getPixelFormat()) {
+      case openni::PIXEL_FORMAT_DEPTH_1_MM:
+        mm_per_unit = 1.0;
+        break;
+      case openni::PIXEL_FORMAT_DEPTH_100_UM:
+        mm_per_unit = 0.1;
+        break;
+      default:
+        throw InvalidArgument(context + ": depth pixel format " +
+                              std::to_string(frame.getVideoMode().getPixelFormat()) +
+                              " is not DEPTH_1_MM or DEPTH_100_UM");
+    }
+    const cv::Mat raw(frame.getHeight(), frame.getWidth(), CV_16UC1,
+                      const_cast<void*>(frame.getData()),
+                      static_cast<std::size_t>(frame.getStrideInBytes()));
+    return depthFromUnits(raw, mm_per_unit, "(depth stream)", context);
+  }
+
+  static cv::Mat convertColor(const openni::VideoFrameRef& frame, const std::string& context) {
+    if (frame.getVideoMode().getPixelFormat() != openni::PIXEL_FORMAT_RGB888) {
+      throw InvalidArgument(context + ": colour pixel format " +
+                            std::to_string(frame.getVideoMode().getPixelFormat()) +
+                            " is not RGB888");
+    }
+    const cv::Mat rgb(frame.getHeight(), frame.getWidth(), CV_8UC3,
+                      const_cast<void*>(frame.getData()),
+                      static_cast<std::size_t>(frame.getStrideInBytes()));
+    cv::Mat bgr;
+    cv::cvtColor(rgb, bgr, cv::COLOR_RGB2BGR);
+    return bgr;
+  }
+
+  std::string path_;
+  OpenNiRuntime runtime_;  // declared before the device and streams: destroyed after them
+  openni::Device device_;
+  openni::VideoStream depth_;
+  openni::VideoStream color_;
+  openni::PlaybackControl* playback_ = nullptr;
+  bool registered_ = false;
+  int frames_ = 0;
+  std::int64_t next_ = 0;
+  CameraIntrinsics camera_;
+  std::string details_;
+};
+
+}  // namespace
+
+std::unique_ptr<FrameSource> openOniSource(const std::string& file,
+                                           const FrameSourceOptions& options) {
+  return std::make_unique<OniSource>(file, options);
+}
+
+}  // namespace handtrack::io::detail

@@ -1,0 +1,776 @@
+// Tests of the RGB-D frame sources and writers (handtrack/io/frame_source.hpp): each reader on a
+// small dataset written into a temporary folder, the writers' round trip, and every bad-input
+// case giving its exception, with a message that names the file.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include <unistd.h>
+
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+
+#include <handtrack/errors.hpp>
+#include <handtrack/io/frame_source.hpp>
+
+namespace handtrack::io {
+namespace {
+
+namespace fs = std::filesystem;
+
+constexpr int kWidth = 32;
+constexpr int kHeight = 24;
+
+CameraIntrinsics smallCamera() {
+  CameraIntrinsics c;
+  c.fx = 40.0;
+  c.fy = 41.0;
+  c.cx = 15.5;
+  c.cy = 11.5;
+  c.width = kWidth;
+  c.height = kHeight;
+  return c;
+}
+
+// A colour image whose pixels encode `seed`, so a test can tell which file a frame came from.
+cv::Mat colorImage(int seed, int width = kWidth, int height = kHeight) {
+  cv::Mat image(height, width, CV_8UC3);
+  for (int r = 0; r < height; ++r) {
+    for (int c = 0; c < width; ++c) {
+      image.at<cv::Vec3b>(r, c) = cv::Vec3b(static_cast<uchar>(seed), static_cast<uchar>(r * 7 + c),
+                                            static_cast<uchar>((seed * 31 + r + 3 * c) % 256));
+    }
+  }
+  return image;
+}
+
+// 16-bit depth units with a hole (0) and values that depend on `seed`.
+cv::Mat depthUnits(int seed, int width = kWidth, int height = kHeight) {
+  cv::Mat image(height, width, CV_16UC1);
+  for (int r = 0; r < height; ++r) {
+    for (int c = 0; c < width; ++c) {
+      image.at<std::uint16_t>(r, c) = static_cast<std::uint16_t>(2000 + seed * 100 + r * 37 + c);
+    }
+  }
+  image.at<std::uint16_t>(0, 0) = 0;
+  return image;
+}
+
+cv::Mat scaled(const cv::Mat& units, double mm_per_unit) {
+  cv::Mat mm(units.size(), CV_32FC1);
+  for (int r = 0; r < units.rows; ++r) {
+    for (int c = 0; c < units.cols; ++c) {
+      mm.at<float>(r, c) =
+          static_cast<float>(static_cast<double>(units.at<std::uint16_t>(r, c)) * mm_per_unit);
+    }
+  }
+  return mm;
+}
+
+bool equal(const cv::Mat& a, const cv::Mat& b) {
+  return a.size() == b.size() && a.type() == b.type() && cv::norm(a, b, cv::NORM_INF) == 0.0;
+}
+
+void writePng(const fs::path& path, const cv::Mat& image) {
+  fs::create_directories(path.parent_path());
+  ASSERT_TRUE(cv::imwrite(path.string(), image)) << path;
+}
+
+void writeText(const fs::path& path, const std::string& text) { std::ofstream(path) << text; }
+
+std::string readAll(const fs::path& path) {
+  std::string bytes(fs::file_size(path), '\0');
+  std::ifstream(path, std::ios::binary)
+      .read(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+  return bytes;
+}
+
+void writeBytes(const fs::path& path, const std::string& bytes) {
+  std::ofstream(path, std::ios::binary)
+      .write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+}
+
+// Runs `f`, expecting an exception of type E whose message contains every one of `parts`.
+template <typename E, typename F>
+void expectError(F f, const std::vector<std::string>& parts) {
+  try {
+    f();
+    ADD_FAILURE() << "no exception thrown";
+  } catch (const E& e) {
+    const std::string what = e.what();
+    for (const std::string& part : parts) {
+      EXPECT_NE(what.find(part), std::string::npos) << "'" << part << "' not in: " << what;
+    }
+  } catch (const std::exception& e) {
+    ADD_FAILURE() << "wrong exception type: " << e.what();
+  }
+}
+
+// Reads every frame of a source.
+std::vector<RgbdFrame> readAllFrames(FrameSource& source) {
+  std::vector<RgbdFrame> frames;
+  for (RgbdFrame frame; source.next(frame);) frames.push_back(frame);
+  return frames;
+}
+
+class IoTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    root_ = fs::temp_directory_path() /
+            ("handtrack_io_" + std::string(info->name()) + "_" + std::to_string(::getpid()));
+    fs::remove_all(root_);
+    fs::create_directories(root_);
+  }
+  void TearDown() override { fs::remove_all(root_); }
+
+  // A pairs folder with `n` frames (16-bit depth in mm) and intrinsics of smallCamera().
+  fs::path makePairs(int n, const std::string& name = "pairs") {
+    const fs::path dir = root_ / name;
+    fs::create_directories(dir);
+    writeIntrinsicsJson((dir / "intrinsics.json").string(), smallCamera(), 1.0);
+    for (int i = 0; i < n; ++i) {
+      char digits[16];
+      std::snprintf(digits, sizeof digits, "%06d", i);
+      writePng(dir / ("color_" + std::string(digits) + ".png"), colorImage(i));
+      writePng(dir / ("depth_" + std::string(digits) + ".png"), depthUnits(i));
+    }
+    return dir;
+  }
+
+  // A TUM folder of `n` frames at 30 Hz, colour and depth at the same times.
+  fs::path makeTum(int n, const std::string& name = "tum") {
+    const fs::path dir = root_ / name;
+    std::string rgb = "# color images\n# timestamp filename\n";
+    std::string depth = "# depth maps\n# timestamp filename\n";
+    for (int i = 0; i < n; ++i) {
+      const std::string t = std::to_string(100 + i) + ".5";
+      writePng(dir / "rgb" / (t + ".png"), colorImage(i));
+      writePng(dir / "depth" / (t + ".png"), depthUnits(i));
+      rgb += t + " rgb/" + t + ".png\n";
+      depth += t + " depth/" + t + ".png\n";
+    }
+    writeText(dir / "rgb.txt", rgb);
+    writeText(dir / "depth.txt", depth);
+    return dir;
+  }
+
+  FrameSourceOptions smallOptions() const {
+    FrameSourceOptions options;
+    options.camera = smallCamera();
+    return options;
+  }
+
+  fs::path root_;
+};
+
+// ---- names, detection, options ------------------------------------------------------------
+
+TEST_F(IoTest, FormatNamesRoundTripAndUnknownNamesListTheValidOnes) {
+  for (const FrameFormat f :
+       {FrameFormat::kTum, FrameFormat::kPairs, FrameFormat::kNyu, FrameFormat::kOni}) {
+    EXPECT_EQ(parseFrameFormat(formatName(f)), f);
+  }
+  expectError<InvalidArgument>([] { parseFrameFormat("kinect"); },
+                               {"'kinect'", "tum", "pairs", "nyu", "oni"});
+  EXPECT_TRUE(formatAvailable(FrameFormat::kTum));
+  EXPECT_TRUE(formatAvailable(FrameFormat::kPairs));
+  EXPECT_TRUE(formatAvailable(FrameFormat::kNyu));
+}
+
+TEST_F(IoTest, OptionsValidateNamesTheBadField) {
+  FrameSourceOptions o;
+  EXPECT_NO_THROW(o.validate());
+  o.fps = 0.0;
+  expectError<InvalidArgument>([&] { o.validate(); }, {"fps"});
+  o = {};
+  o.tum_depth_per_metre = -1.0;
+  expectError<InvalidArgument>([&] { o.validate(); }, {"tum_depth_per_metre"});
+  o = {};
+  o.tum_max_time_difference_s = std::numeric_limits<double>::quiet_NaN();
+  expectError<InvalidArgument>([&] { o.validate(); }, {"tum_max_time_difference_s"});
+  o = {};
+  o.nyu_kinect = 4;
+  expectError<InvalidArgument>([&] { o.validate(); }, {"nyu_kinect"});
+  o = {};
+  o.camera = smallCamera();
+  o.intrinsics_path = "x.json";
+  expectError<InvalidArgument>([&] { o.validate(); }, {"camera", "intrinsics_path"});
+  o = {};
+  o.camera = CameraIntrinsics{};
+  expectError<InvalidArgument>([&] { o.validate(); }, {"fx"});
+}
+
+TEST_F(IoTest, DetectsEachLayout) {
+  EXPECT_EQ(detectFrameFormat(makeTum(1).string()), FrameFormat::kTum);
+  EXPECT_EQ(detectFrameFormat(makePairs(1).string()), FrameFormat::kPairs);
+  const fs::path nyu = root_ / "nyu";
+  writePng(nyu / "rgb_1_0000001.png", colorImage(0));
+  EXPECT_EQ(detectFrameFormat(nyu.string()), FrameFormat::kNyu);
+  const fs::path oni = root_ / "take.ONI";
+  writeText(oni, "x");
+  EXPECT_EQ(detectFrameFormat(oni.string()), FrameFormat::kOni);
+
+  const fs::path empty = root_ / "empty";
+  fs::create_directories(empty);
+  expectError<InvalidArgument>([&] { detectFrameFormat(empty.string()); },
+                               {empty.string(), "rgb.txt", "intrinsics.json", "rgb_1_"});
+  expectError<RuntimeError>([&] { detectFrameFormat((root_ / "nowhere").string()); },
+                            {(root_ / "nowhere").string(), "does not exist"});
+}
+
+// ---- readers --------------------------------------------------------------------------------
+
+// Colour and depth clocks jitter by a few ms: each depth image must get its nearest colour image,
+// greedily as TUM's associate.py, with unmatched images on either side left out.
+TEST_F(IoTest, TumPairsDepthWithNearestColourDespiteJitter) {
+  const fs::path dir = root_ / "tum";
+  const double jitter_color[] = {0.004, -0.006, 0.007, -0.003, 0.005, -0.007};
+  const double jitter_depth[] = {-0.003, 0.005, -0.002, 0.006, -0.004, 0.001};
+  std::string rgb = "# color images\n# file: 'test'\n# timestamp filename\n";
+  std::string depth = "# depth maps\n# timestamp filename\n";
+  struct Expected {
+    double t;
+    int color_seed;
+    int depth_seed;
+  };
+  std::vector<Expected> expected;
+  char name[64];
+  for (int i = 0; i < 6; ++i) {
+    const double base = 1305031102.0 + i / 30.0;
+    const double tc = base + jitter_color[i];
+    const double td = base + jitter_depth[i];
+    std::snprintf(name, sizeof name, "%.6f", tc);
+    const std::string tc_text = name;
+    std::snprintf(name, sizeof name, "%.6f", td);
+    const std::string td_text = name;
+    writePng(dir / "rgb" / (tc_text + ".png"), colorImage(10 + i));
+    rgb += tc_text + " rgb/" + tc_text + ".png\n";
+    if (i == 3) continue;  // a colour image without depth
+    writePng(dir / "depth" / (td_text + ".png"), depthUnits(i));
+    depth += td_text + " depth/" + td_text + ".png\n";
+    expected.push_back({std::stod(td_text), 10 + i, i});
+  }
+  // A depth image 0.1 s after the last colour image: nothing within 0.02 s, left out.
+  writePng(dir / "depth" / "1305031102.300000.png", depthUnits(9));
+  depth += "1305031102.300000 depth/1305031102.300000.png\n";
+  writeText(dir / "rgb.txt", rgb);
+  writeText(dir / "depth.txt", depth);
+
+  auto source = openFrameSource(dir.string(), FrameFormat::kTum, smallOptions());
+  ASSERT_TRUE(source->size().has_value());
+  EXPECT_EQ(*source->size(), 5);
+  EXPECT_EQ(source->format(), FrameFormat::kTum);
+  EXPECT_NE(source->description().find(dir.string()), std::string::npos);
+  const std::vector<RgbdFrame> frames = readAllFrames(*source);
+  ASSERT_EQ(frames.size(), expected.size());
+  for (std::size_t k = 0; k < frames.size(); ++k) {
+    SCOPED_TRACE(k);
+    EXPECT_EQ(frames[k].index, static_cast<std::int64_t>(k));
+    EXPECT_EQ(frames[k].timestamp_s, expected[k].t);
+    EXPECT_TRUE(equal(frames[k].color, colorImage(expected[k].color_seed)));
+    EXPECT_TRUE(equal(frames[k].depth, scaled(depthUnits(expected[k].depth_seed), 0.2)));
+    EXPECT_EQ(frames[k].camera, smallCamera());
+    EXPECT_NE(frames[k].depth_path.find("depth/"), std::string::npos);
+  }
+  RgbdFrame untouched;
+  untouched.index = 77;
+  EXPECT_FALSE(source->next(untouched));
+  EXPECT_EQ(untouched.index, 77);
+}
+
+// Greedy by difference: colour c is nearer to the second depth image, which takes it; the first
+// then has no partner (a per-depth nearest search would have given c to both).
+TEST_F(IoTest, TumPairingIsGreedyByTimeDifference) {
+  const fs::path dir = root_ / "tum";
+  writePng(dir / "rgb" / "c.png", colorImage(1));
+  writePng(dir / "depth" / "a.png", depthUnits(1));
+  writePng(dir / "depth" / "b.png", depthUnits(2));
+  writeText(dir / "rgb.txt", "10.006 rgb/c.png\n");
+  writeText(dir / "depth.txt", "10.000 depth/a.png\n10.010 depth/b.png\n");
+  auto source = openFrameSource(dir.string(), FrameFormat::kTum, smallOptions());
+  const std::vector<RgbdFrame> frames = readAllFrames(*source);
+  ASSERT_EQ(frames.size(), 1U);
+  EXPECT_EQ(frames[0].timestamp_s, 10.010);
+  EXPECT_TRUE(equal(frames[0].depth, scaled(depthUnits(2), 0.2)));
+}
+
+TEST_F(IoTest, TumDepthScaleIsSettable) {
+  const fs::path dir = makeTum(1);
+  FrameSourceOptions options = smallOptions();
+  options.tum_depth_per_metre = 1000.0;
+  auto source = openFrameSource(dir.string(), FrameFormat::kTum, options);
+  RgbdFrame frame;
+  ASSERT_TRUE(source->next(frame));
+  EXPECT_TRUE(equal(frame.depth, scaled(depthUnits(0), 1.0)));
+}
+
+TEST_F(IoTest, TumDefaultsToTheRosCameraAndReadsAnIntrinsicsFileInTheFolder) {
+  const fs::path dir = root_ / "tum";
+  writePng(dir / "rgb" / "1.png", colorImage(0, 640, 480));
+  writePng(dir / "depth" / "1.png", depthUnits(0, 640, 480));
+  writeText(dir / "rgb.txt", "1.0 rgb/1.png\n");
+  writeText(dir / "depth.txt", "1.0 depth/1.png\n");
+  RgbdFrame frame;
+  ASSERT_TRUE(openFrameSource(dir.string(), FrameFormat::kTum)->next(frame));
+  EXPECT_EQ(frame.camera.fx, 525.0);
+  EXPECT_EQ(frame.camera.fy, 525.0);
+  EXPECT_EQ(frame.camera.cx, 319.5);
+  EXPECT_EQ(frame.camera.cy, 239.5);
+  EXPECT_EQ(frame.camera.width, 640);
+
+  CameraIntrinsics mine = CameraIntrinsics::kinectV1();
+  writeIntrinsicsJson((dir / "intrinsics.json").string(), mine, 0.2);
+  ASSERT_TRUE(openFrameSource(dir.string(), FrameFormat::kTum)->next(frame));
+  EXPECT_EQ(frame.camera, mine);
+
+  // Its depth unit must agree with the TUM scale in use.
+  writeIntrinsicsJson((dir / "intrinsics.json").string(), mine, 1.0);
+  expectError<InvalidArgument>(
+      [&] { openFrameSource(dir.string(), FrameFormat::kTum); },
+      {(dir / "intrinsics.json").string(), "depth_unit_mm", "tum_depth_per_metre"});
+}
+
+TEST_F(IoTest, PairsReadsDepthUnitTimestampsAndNumberGaps) {
+  const fs::path dir = root_ / "pairs";
+  fs::create_directories(dir);
+  writeIntrinsicsJson((dir / "intrinsics.json").string(), smallCamera(), 0.5);
+  writePng(dir / "color_000000.png", colorImage(0));
+  writePng(dir / "depth_000000.png", depthUnits(0));
+  writePng(dir / "color_000002.png", colorImage(2));  // a gap in the numbering
+  writePng(dir / "depth_000002.png", depthUnits(2));
+  writeText(dir / "frames.txt", "# frame_number timestamp_s\n000002 7.25\n000000 7.125\n");
+
+  auto source = openFrameSource(dir.string(), FrameFormat::kPairs);
+  EXPECT_EQ(source->size(), std::optional<std::int64_t>(2));
+  const std::vector<RgbdFrame> frames = readAllFrames(*source);
+  ASSERT_EQ(frames.size(), 2U);
+  EXPECT_EQ(frames[0].index, 0);
+  EXPECT_EQ(frames[1].index, 1);
+  EXPECT_EQ(frames[0].timestamp_s, 7.125);
+  EXPECT_EQ(frames[1].timestamp_s, 7.25);
+  EXPECT_TRUE(equal(frames[1].color, colorImage(2)));
+  EXPECT_TRUE(equal(frames[1].depth, scaled(depthUnits(2), 0.5)));
+  EXPECT_EQ(frames[1].camera, smallCamera());
+  EXPECT_EQ(frames[1].color_path, (dir / "color_000002.png").string());
+}
+
+TEST_F(IoTest, PairsWithoutFramesFileTimesFramesByFps) {
+  const fs::path dir = makePairs(3);
+  FrameSourceOptions options;
+  options.fps = 10.0;
+  const std::vector<RgbdFrame> frames =
+      readAllFrames(*openFrameSource(dir.string(), FrameFormat::kPairs, options));
+  ASSERT_EQ(frames.size(), 3U);
+  EXPECT_EQ(frames[2].timestamp_s, 0.2);
+  EXPECT_TRUE(equal(frames[2].depth, scaled(depthUnits(2), 1.0)));
+}
+
+TEST_F(IoTest, PairsReadsFloatTiffDepth) {
+  const fs::path dir = makePairs(1);
+  fs::remove(dir / "depth_000000.png");
+  cv::Mat depth = scaled(depthUnits(0), 0.25);
+  ASSERT_TRUE(cv::imwrite((dir / "depth_000000.tiff").string(), depth));
+  RgbdFrame frame;
+  ASSERT_TRUE(openFrameSource(dir.string(), FrameFormat::kPairs)->next(frame));
+  EXPECT_TRUE(equal(frame.depth, depth));
+  EXPECT_EQ(frame.depth_path, (dir / "depth_000000.tiff").string());
+}
+
+TEST_F(IoTest, ReadsOwnAndOpen3dIntrinsicsJson) {
+  const fs::path own = root_ / "own.json";
+  writeIntrinsicsJson(own.string(), smallCamera(), 0.125);
+  double unit = 0.0;
+  EXPECT_EQ(readIntrinsicsJson(own.string(), &unit), smallCamera());
+  EXPECT_EQ(unit, 0.125);
+
+  const fs::path open3d = root_ / "open3d.json";
+  writeText(
+      open3d,
+      R"({"width": 32, "height": 24, "intrinsic_matrix": [40.0, 0, 0, 0, 41.0, 0, 15.5, 11.5, 1]})");
+  EXPECT_EQ(readIntrinsicsJson(open3d.string(), &unit), smallCamera());
+  EXPECT_EQ(unit, 1.0);
+
+  // An intrinsics file given in the options overrides the folder's own.
+  const fs::path dir = makePairs(1);
+  writeIntrinsicsJson((dir / "intrinsics.json").string(), CameraIntrinsics::kinectV1(), 1.0);
+  FrameSourceOptions options;
+  options.intrinsics_path = open3d.string();
+  RgbdFrame frame;
+  ASSERT_TRUE(openFrameSource(dir.string(), FrameFormat::kPairs, options)->next(frame));
+  EXPECT_EQ(frame.camera, smallCamera());
+}
+
+// Depth values spanning both bytes, the hole and the maximum decode exactly from (G << 8) | B.
+TEST_F(IoTest, NyuDecodesPackedDepthExactly) {
+  const fs::path dir = root_ / "nyu";
+  cv::Mat packed(480, 640, CV_8UC3);
+  cv::Mat expected(480, 640, CV_32FC1);
+  for (int r = 0; r < 480; ++r) {
+    for (int c = 0; c < 640; ++c) {
+      const int mm = (r * 640 + c) * 211 % 65536;
+      packed.at<cv::Vec3b>(r, c) = cv::Vec3b(static_cast<uchar>(mm & 0xFF),
+                                             static_cast<uchar>(mm >> 8), static_cast<uchar>(c));
+      expected.at<float>(r, c) = static_cast<float>(mm);
+    }
+  }
+  packed.at<cv::Vec3b>(1, 1) = cv::Vec3b(255, 255, 9);
+  expected.at<float>(1, 1) = 65535.0F;
+  writePng(dir / "rgb_1_0000001.png", colorImage(1, 640, 480));
+  writePng(dir / "depth_1_0000001.png", packed);
+  writePng(dir / "rgb_1_0000002.png", colorImage(2, 640, 480));
+  writePng(dir / "depth_1_0000002.png", packed);
+  writePng(dir / "rgb_2_0000001.png", colorImage(9, 640, 480));  // another Kinect: not read
+
+  auto source = openFrameSource(dir.string(), FrameFormat::kNyu);
+  EXPECT_EQ(source->size(), std::optional<std::int64_t>(2));
+  const std::vector<RgbdFrame> frames = readAllFrames(*source);
+  ASSERT_EQ(frames.size(), 2U);
+  EXPECT_TRUE(equal(frames[0].depth, expected));
+  EXPECT_TRUE(equal(frames[1].color, colorImage(2, 640, 480)));
+  EXPECT_EQ(frames[1].timestamp_s, 1.0 / 30.0);
+  EXPECT_EQ(frames[0].camera.fx, 588.03);
+  EXPECT_EQ(frames[0].camera.fy, 587.07);
+  EXPECT_EQ(frames[0].camera.cx, 320.0);
+  EXPECT_EQ(frames[0].camera.cy, 240.0);
+  EXPECT_EQ(frames[0].camera.width, 640);
+  EXPECT_EQ(frames[0].camera.height, 480);
+}
+
+// ---- writers --------------------------------------------------------------------------------
+
+std::vector<RgbdFrame> sampleFrames(double mm_per_unit) {
+  std::vector<RgbdFrame> frames;
+  const double times[] = {1305031102.175304, 1305031102.2086, 1305031103.0 + 1.0 / 3.0};
+  for (int i = 0; i < 3; ++i) {
+    RgbdFrame f;
+    f.index = i;
+    f.timestamp_s = times[i];
+    f.color = colorImage(i);
+    f.depth = scaled(depthUnits(i), mm_per_unit);
+    f.camera = smallCamera();
+    frames.push_back(f);
+  }
+  return frames;
+}
+
+void expectRoundTrip(const fs::path& dir, FrameFormat format, const std::vector<RgbdFrame>& in) {
+  EXPECT_EQ(detectFrameFormat(dir.string()), format);
+  auto source = openFrameSource(dir.string(), format);
+  const std::vector<RgbdFrame> out = readAllFrames(*source);
+  ASSERT_EQ(out.size(), in.size());
+  for (std::size_t i = 0; i < in.size(); ++i) {
+    SCOPED_TRACE(i);
+    EXPECT_EQ(out[i].timestamp_s, in[i].timestamp_s);
+    EXPECT_TRUE(equal(out[i].color, in[i].color));
+    EXPECT_TRUE(equal(out[i].depth, in[i].depth));
+    EXPECT_EQ(out[i].camera, in[i].camera);
+  }
+}
+
+TEST_F(IoTest, TumWriterRoundTrips) {
+  const std::vector<RgbdFrame> frames = sampleFrames(0.2);  // TUM's 0.2 mm steps
+  const fs::path dir = root_ / "out_tum";
+  {
+    auto writer = openFrameWriter(dir.string(), FrameFormat::kTum, smallCamera());
+    for (const RgbdFrame& f : frames) writer->write(f);
+    writer->close();
+    expectError<InvalidArgument>([&] { writer->write(frames[0]); }, {dir.string(), "close"});
+  }
+  expectRoundTrip(dir, FrameFormat::kTum, frames);
+}
+
+TEST_F(IoTest, PairsWriterRoundTripsWithItsDepthUnit) {
+  const std::vector<RgbdFrame> frames = sampleFrames(0.5);
+  const fs::path dir = root_ / "out_pairs";
+  FrameWriterOptions options;
+  options.depth_unit_mm = 0.5;
+  {
+    auto writer = openFrameWriter(dir.string(), FrameFormat::kPairs, smallCamera(), options);
+    for (const RgbdFrame& f : frames) writer->write(f);
+  }  // closed by the destructor
+  expectRoundTrip(dir, FrameFormat::kPairs, frames);
+}
+
+// Any source can be recorded: a pairs folder replayed through the TUM writer.
+TEST_F(IoTest, ASourceRecordedAsTumReplaysTheSameFrames) {
+  const fs::path pairs = makePairs(3);
+  const std::vector<RgbdFrame> original =
+      readAllFrames(*openFrameSource(pairs.string(), FrameFormat::kPairs));
+  const fs::path dir = root_ / "recorded";
+  auto writer = openFrameWriter(dir.string(), FrameFormat::kTum, original[0].camera);
+  for (const RgbdFrame& f : original) writer->write(f);
+  writer->close();
+  expectRoundTrip(dir, FrameFormat::kTum, original);
+}
+
+TEST_F(IoTest, WriterRejectsBadFramesAndDirectories) {
+  const fs::path busy = makePairs(1, "busy");
+  expectError<InvalidArgument>(
+      [&] { openFrameWriter(busy.string(), FrameFormat::kPairs, smallCamera()); },
+      {busy.string(), "not empty"});
+  expectError<InvalidArgument>(
+      [&] { openFrameWriter((root_ / "n").string(), FrameFormat::kNyu, smallCamera()); },
+      {"tum or pairs"});
+
+  const fs::path dir = root_ / "w";
+  auto writer = openFrameWriter(dir.string(), FrameFormat::kTum, smallCamera());
+  RgbdFrame frame = sampleFrames(1.0)[0];
+  frame.index = 4;
+  RgbdFrame wrong = frame;
+  wrong.color = colorImage(0, 16, 12);
+  expectError<InvalidArgument>([&] { writer->write(wrong); },
+                               {dir.string(), "frame 4", "16x12", "32x24"});
+  wrong = frame;
+  wrong.depth = frame.depth.clone();  // RgbdFrame copies share pixels
+  wrong.depth.at<float>(2, 3) = std::numeric_limits<float>::quiet_NaN();
+  expectError<InvalidArgument>([&] { writer->write(wrong); }, {"frame 4", "(3, 2)"});
+  wrong.depth.at<float>(2, 3) = 20000.0F;  // > 65535 / 5 mm
+  expectError<InvalidArgument>([&] { writer->write(wrong); }, {"frame 4", "16-bit range"});
+  writer->write(frame);
+  expectError<InvalidArgument>([&] { writer->write(frame); }, {"frame 4", "timestamp"});
+}
+
+// ---- bad input ------------------------------------------------------------------------------
+
+TEST_F(IoTest, MismatchedColourAndDepthSizes) {
+  const fs::path dir = makePairs(2);
+  writePng(dir / "depth_000001.png", depthUnits(1, 16, 12));
+  auto source = openFrameSource(dir.string(), FrameFormat::kPairs);
+  RgbdFrame frame;
+  ASSERT_TRUE(source->next(frame));
+  expectError<InvalidArgument>([&] { source->next(frame); },
+                               {"frame 1", (dir / "color_000001.png").string(),
+                                (dir / "depth_000001.png").string(), "32x24", "16x12"});
+  EXPECT_FALSE(source->next(frame));  // the bad frame was passed over
+}
+
+TEST_F(IoTest, EightBitDepthPng) {
+  const fs::path dir = makeTum(1);
+  const fs::path depth = dir / "depth" / "100.5.png";
+  writePng(depth, cv::Mat(kHeight, kWidth, CV_8UC1, cv::Scalar(9)));
+  auto source = openFrameSource(dir.string(), FrameFormat::kTum, smallOptions());
+  RgbdFrame frame;
+  expectError<InvalidArgument>([&] { source->next(frame); },
+                               {"frame 0", depth.string(), "8-bit 1-channel", "16-bit"});
+}
+
+TEST_F(IoTest, ColourImageOfTheWrongType) {
+  const fs::path dir = makePairs(1);
+  writePng(dir / "color_000000.png", cv::Mat(kHeight, kWidth, CV_8UC1, cv::Scalar(3)));
+  RgbdFrame frame;
+  expectError<InvalidArgument>(
+      [&] { openFrameSource(dir.string(), FrameFormat::kPairs)->next(frame); },
+      {(dir / "color_000000.png").string(), "8-bit 3-channel"});
+}
+
+TEST_F(IoTest, MissingImage) {
+  const fs::path dir = makeTum(2);
+  fs::remove(dir / "rgb" / "101.5.png");
+  auto source = openFrameSource(dir.string(), FrameFormat::kTum, smallOptions());
+  RgbdFrame frame;
+  ASSERT_TRUE(source->next(frame));
+  expectError<RuntimeError>([&] { source->next(frame); },
+                            {"frame 1", (dir / "rgb" / "101.5.png").string(), "does not exist"});
+
+  const fs::path pairs = makePairs(1);
+  fs::remove(pairs / "depth_000000.png");
+  expectError<RuntimeError>(
+      [&] { openFrameSource(pairs.string(), FrameFormat::kPairs)->next(frame); },
+      {(pairs / "depth_000000.png").string(), "does not exist"});
+}
+
+TEST_F(IoTest, EmptyImageFile) {
+  const fs::path dir = makePairs(1);
+  writeText(dir / "depth_000000.png", "");
+  RgbdFrame frame;
+  expectError<InvalidArgument>(
+      [&] { openFrameSource(dir.string(), FrameFormat::kPairs)->next(frame); },
+      {"frame 0", (dir / "depth_000000.png").string(), "empty"});
+}
+
+TEST_F(IoTest, TruncatedPng) {
+  const fs::path dir = makePairs(1);
+  const fs::path color = dir / "color_000000.png";
+  const std::string bytes = readAll(color);
+  for (const std::size_t keep :
+       {std::size_t{8}, std::size_t{30}, bytes.size() / 2, bytes.size() - 6}) {
+    SCOPED_TRACE(keep);
+    writeBytes(color, bytes.substr(0, keep));
+    RgbdFrame frame;
+    expectError<InvalidArgument>(
+        [&] { openFrameSource(dir.string(), FrameFormat::kPairs)->next(frame); },
+        {"frame 0", color.string(), "truncated PNG"});
+  }
+}
+
+TEST_F(IoTest, CorruptPng) {
+  const fs::path dir = makePairs(1);
+  const fs::path depth = dir / "depth_000000.png";
+  std::string bytes = readAll(depth);
+  const std::size_t idat = bytes.find("IDAT");
+  ASSERT_NE(idat, std::string::npos);
+  bytes[idat + 10] = static_cast<char>(bytes[idat + 10] ^ 0x5A);
+  writeBytes(depth, bytes);
+  RgbdFrame frame;
+  expectError<InvalidArgument>(
+      [&] { openFrameSource(dir.string(), FrameFormat::kPairs)->next(frame); },
+      {"frame 0", depth.string(), "CRC mismatch", "IDAT"});
+
+  writeBytes(depth, std::string(500, '\x07'));  // not an image at all
+  expectError<InvalidArgument>(
+      [&] { openFrameSource(dir.string(), FrameFormat::kPairs)->next(frame); },
+      {"frame 0", depth.string(), "cannot be decoded"});
+}
+
+TEST_F(IoTest, NanOrNegativeFloatDepth) {
+  const fs::path dir = makePairs(1);
+  fs::remove(dir / "depth_000000.png");
+  const fs::path tiff = dir / "depth_000000.tiff";
+  for (const float bad :
+       {std::numeric_limits<float>::quiet_NaN(), -5.0F, std::numeric_limits<float>::infinity()}) {
+    SCOPED_TRACE(bad);
+    cv::Mat depth = scaled(depthUnits(0), 1.0);
+    depth.at<float>(4, 6) = bad;
+    ASSERT_TRUE(cv::imwrite(tiff.string(), depth));
+    RgbdFrame frame;
+    expectError<InvalidArgument>(
+        [&] { openFrameSource(dir.string(), FrameFormat::kPairs)->next(frame); },
+        {"frame 0", tiff.string(), "finite and >= 0", "(6, 4)"});
+  }
+  ASSERT_TRUE(cv::imwrite(tiff.string(), cv::Mat(kHeight, kWidth, CV_16UC1, cv::Scalar(3))));
+  RgbdFrame frame;
+  expectError<InvalidArgument>(
+      [&] { openFrameSource(dir.string(), FrameFormat::kPairs)->next(frame); },
+      {tiff.string(), "32-bit float"});
+  writePng(dir / "depth_000000.png", depthUnits(0));  // both a PNG and a TIFF
+  expectError<InvalidArgument>([&] { openFrameSource(dir.string(), FrameFormat::kPairs); },
+                               {tiff.string(), "both"});
+}
+
+TEST_F(IoTest, MissingIndexFile) {
+  const fs::path dir = makeTum(1);
+  fs::remove(dir / "depth.txt");
+  expectError<RuntimeError>([&] { openFrameSource(dir.string(), FrameFormat::kTum); },
+                            {(dir / "depth.txt").string(), "does not exist"});
+  const fs::path pairs = makePairs(1);
+  fs::remove(pairs / "intrinsics.json");
+  expectError<RuntimeError>([&] { openFrameSource(pairs.string(), FrameFormat::kPairs); },
+                            {(pairs / "intrinsics.json").string(), "does not exist"});
+}
+
+TEST_F(IoTest, OutOfOrderOrDuplicateTimestamps) {
+  const fs::path dir = makeTum(1);
+  const std::string rgb = (dir / "rgb.txt").string();
+  writeText(rgb, "# c\n2.0 rgb/a.png\n1.5 rgb/b.png\n");
+  expectError<InvalidArgument>([&] { openFrameSource(dir.string(), FrameFormat::kTum); },
+                               {rgb + ":3", "out of order", "line 2"});
+  writeText(rgb, "2.0 rgb/a.png\n2.0 rgb/b.png\n");
+  expectError<InvalidArgument>([&] { openFrameSource(dir.string(), FrameFormat::kTum); },
+                               {rgb + ":2", "duplicate", "line 1"});
+  writeText(rgb, "2.0 rgb/a.png extra\n");
+  expectError<InvalidArgument>([&] { openFrameSource(dir.string(), FrameFormat::kTum); },
+                               {rgb + ":1", "3 fields"});
+  writeText(rgb, "two rgb/a.png\n");
+  expectError<InvalidArgument>([&] { openFrameSource(dir.string(), FrameFormat::kTum); },
+                               {rgb + ":1", "'two'"});
+
+  const fs::path pairs = makePairs(2);
+  const std::string frames = (pairs / "frames.txt").string();
+  writeText(frames, "000000 1.0\n000001 1.0\n");
+  expectError<InvalidArgument>([&] { openFrameSource(pairs.string(), FrameFormat::kPairs); },
+                               {frames, "increase strictly"});
+  writeText(frames, "000000 1.0\n000000 2.0\n");
+  expectError<InvalidArgument>([&] { openFrameSource(pairs.string(), FrameFormat::kPairs); },
+                               {frames + ":2", "listed twice"});
+  writeText(frames, "000000 1.0\n");
+  expectError<InvalidArgument>([&] { openFrameSource(pairs.string(), FrameFormat::kPairs); },
+                               {frames, "no timestamp for frame 000001"});
+}
+
+TEST_F(IoTest, TumWithNoPairWithinTolerance) {
+  const fs::path dir = makeTum(1);
+  writeText(dir / "depth.txt", "100.6 depth/100.5.png\n");
+  expectError<InvalidArgument>([&] { openFrameSource(dir.string(), FrameFormat::kTum); },
+                               {dir.string(), "within 0.02 s"});
+}
+
+TEST_F(IoTest, BadIntrinsics) {
+  const fs::path dir = makePairs(1);
+  const std::string json = (dir / "intrinsics.json").string();
+  writeText(json, R"({"width": 32, "height": 24, "fx": 0, "fy": 41, "cx": 15.5, "cy": 11.5})");
+  expectError<InvalidArgument>([&] { openFrameSource(dir.string(), FrameFormat::kPairs); },
+                               {json, "fx"});
+  writeText(json, R"({"width": 32, "height": -24, "fx": 40, "fy": 41, "cx": 15.5, "cy": 11.5})");
+  expectError<InvalidArgument>([&] { openFrameSource(dir.string(), FrameFormat::kPairs); },
+                               {json, "height"});
+  writeText(json, R"({"width": 32, "height": 24, "fx": 40, "fy": 41, "cx": 15.5})");
+  expectError<InvalidArgument>([&] { openFrameSource(dir.string(), FrameFormat::kPairs); },
+                               {json, "'cy' is missing"});
+  writeText(json,
+            R"({"width": 32, "height": 24, "intrinsic_matrix": [40, 1, 0, 0, 41, 0, 15, 11, 1]})");
+  expectError<InvalidArgument>([&] { openFrameSource(dir.string(), FrameFormat::kPairs); },
+                               {json, "intrinsic_matrix"});
+  writeText(json, R"({"width": 32, "height": 24, "fx": 40, "fy": 41, "cx": 15.5, "cy": 11.5,)");
+  expectError<InvalidArgument>([&] { openFrameSource(dir.string(), FrameFormat::kPairs); },
+                               {json, "not valid JSON"});
+  writeText(
+      json,
+      R"({"width": 32, "height": 24, "fx": 40, "fy": 41, "cx": 15.5, "cy": 11.5, "depth_unit_mm": 0})");
+  expectError<InvalidArgument>([&] { openFrameSource(dir.string(), FrameFormat::kPairs); },
+                               {json, "depth_unit_mm"});
+}
+
+TEST_F(IoTest, IntrinsicsThatDoNotMatchTheImages) {
+  const fs::path dir = makePairs(1);
+  writeIntrinsicsJson((dir / "intrinsics.json").string(), CameraIntrinsics::kinectV1(), 1.0);
+  RgbdFrame frame;
+  expectError<InvalidArgument>(
+      [&] { openFrameSource(dir.string(), FrameFormat::kPairs)->next(frame); },
+      {"frame 0", (dir / "color_000000.png").string(), "32x24", "intrinsics are for 640x480"});
+  const fs::path tum = makeTum(1);  // 32 x 24 images, ROS default camera 640 x 480
+  expectError<InvalidArgument>(
+      [&] { openFrameSource(tum.string(), FrameFormat::kTum)->next(frame); },
+      {"frame 0", tum.string(), "intrinsics are for 640x480"});
+}
+
+TEST_F(IoTest, WrongKindOfPath) {
+  const fs::path file = root_ / "file.txt";
+  writeText(file, "x");
+  expectError<InvalidArgument>([&] { openFrameSource(file.string(), FrameFormat::kTum); },
+                               {file.string(), "directory"});
+  expectError<RuntimeError>([&] { openFrameSource((root_ / "none").string(), FrameFormat::kNyu); },
+                            {(root_ / "none").string(), "does not exist"});
+  const fs::path nyu = root_ / "nyu";
+  writePng(nyu / "rgb_1_0000001.png", colorImage(0, 640, 480));
+  writePng(nyu / "depth_1_0000001.png", depthUnits(0, 640, 480));  // 16-bit, not NYU's packing
+  RgbdFrame frame;
+  expectError<InvalidArgument>(
+      [&] { openFrameSource(nyu.string(), FrameFormat::kNyu)->next(frame); },
+      {(nyu / "depth_1_0000001.png").string(), "8-bit 3-channel"});
+}
+
+// A valid .oni needs a sensor to record; here only the failures are checked: a missing and a
+// corrupt recording give a RuntimeError naming the file (or, without OpenNI2, saying so).
+TEST_F(IoTest, OniMissingOrCorruptRecording) {
+  const fs::path missing = root_ / "missing.oni";
+  expectError<RuntimeError>([&] { openFrameSource(missing.string(), FrameFormat::kOni); },
+                            {missing.string(), "does not exist"});
+  const fs::path corrupt = root_ / "corrupt.oni";
+  writeBytes(corrupt, std::string(4096, '\x13'));
+  if (formatAvailable(FrameFormat::kOni)) {
+    expectError<RuntimeError>([&] { openFrameSource(corrupt.string(), FrameFormat::kOni); },
+                              {corrupt.string(), "cannot open the recording"});
+  } else {
+    expectError<RuntimeError>([&] { openFrameSource(corrupt.string(), FrameFormat::kOni); },
+                              {corrupt.string(), "without OpenNI2"});
+  }
+}
+
+}  // namespace
+}  // namespace handtrack::io
