@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <cstdlib>
+
 #include <cmath>
 #include <limits>
 #include <random>
@@ -178,18 +180,26 @@ Eigen::Matrix3d someRotation(double a, double b, double c) {
 }  // namespace
 
 TEST(Renderer, FactoryNamesBackendsAndRejectsBadOptions) {
-  EXPECT_EQ(createRenderer()->name(), "cpu");
-  EXPECT_NE(createRenderer()->info().find("thread"), std::string::npos);
+  // "auto" is the CPU backend unless a hardware GPU is there (then GL, and info() says so).
+  const auto chosen = createRenderer();
+  if (chosen->name() == "cpu") {
+    EXPECT_NE(chosen->info().find("thread"), std::string::npos);
+  } else {
+    EXPECT_EQ(chosen->name(), "gl");
+  }
   RendererOptions o;
   o.backend = "vulkan";
   EXPECT_THROW(createRenderer(o), InvalidArgument);
+  // Without EGL (simulated) "gl" is a clear RuntimeError.
+  ::setenv("HANDTRACK_DISABLE_EGL", "1", 1);
   o.backend = "gl";
   try {
     createRenderer(o);
-    FAIL();
+    ADD_FAILURE() << "expected RuntimeError";
   } catch (const RuntimeError& e) {
     EXPECT_NE(std::string(e.what()).find("gl"), std::string::npos);
   }
+  ::unsetenv("HANDTRACK_DISABLE_EGL");
   o.backend = "cpu";
   o.threads = -1;
   EXPECT_THROW(createRenderer(o), InvalidArgument);

@@ -7,7 +7,9 @@
 // camera, for tests, overlays and synthetic data.
 //
 // Backends are created by createRenderer(): "cpu" (multi-threaded analytic ray casting of the
-// quadrics, always built), "auto" (the best one available, see RendererOptions::backend).
+// quadrics, always built), "gl" (headless EGL + OpenGL 4.3: all hypotheses of a pass drawn as
+// instanced ray-cast impostors into a grid of tiles, compare and reduction on the GPU; built
+// when HANDTRACK_WITH_GL is ON), "auto" (the best one available, see RendererOptions::backend).
 // A Renderer is move-only in spirit (held through unique_ptr), owns threads and buffers, and
 // must not be used from two threads at once.
 #pragma once
@@ -69,14 +71,20 @@ struct RendererStats {
 };
 
 struct HANDTRACK_EXPORT RendererOptions {
-  /// "cpu", "auto" ("gl" once that backend exists). "auto" picks the GL backend on a hardware
-  /// GPU and the CPU backend otherwise; see Renderer::info() for what was chosen and why.
+  /// "cpu", "gl", "reference" or "auto". "auto" picks the GL backend on a hardware GPU and the
+  /// CPU backend otherwise (llvmpipe is slower than the CPU backend); Renderer::info() says
+  /// what was chosen and why. The GL backend honours HANDTRACK_DISABLE_EGL=1 (for tests): it
+  /// then behaves as if the machine had no EGL.
   std::string backend = "auto";
   /// Worker threads of the CPU backend; 0 = the hardware's concurrency.
   int threads = 0;
   /// Instruction set of the CPU backend's pixel kernels: "auto" (the widest this CPU runs),
   /// "avx512", "avx2" or "sse2". Naming one this CPU lacks is an error.
   std::string cpu_isa = "auto";
+  /// Hypotheses the GL backend renders per pass, one tile each, in [1, 4096]; larger batches
+  /// take several passes. Fewer when the grid of tiles would exceed the GPU's largest render
+  /// target. Results do not depend on it.
+  int gl_hypotheses_per_pass = 64;
 
   /// Throws InvalidArgument naming the bad option.
   void validate() const;
@@ -125,12 +133,12 @@ class HANDTRACK_EXPORT Renderer {
   std::vector<PrimitiveInstance> produced_;  // buffer of the default score(InstanceSource)
 };
 
-/// Creates a renderer ("cpu", "auto", or "reference": a deliberately naive scalar backend
+/// Creates a renderer ("cpu", "gl", "auto", or "reference": a deliberately naive scalar backend
 /// without culling, for tests and benchmark ratios); throws InvalidArgument for unknown names or
 /// bad options, RuntimeError when a named backend is not available here (with the reason).
 HANDTRACK_EXPORT std::unique_ptr<Renderer> createRenderer(const RendererOptions& options = {});
 
-/// Backends compiled into this build ("cpu", ...).
+/// Backends compiled into this build ("cpu, gl, reference" or "cpu, reference").
 HANDTRACK_EXPORT std::string availableRenderers();
 
 }  // namespace handtrack

@@ -4,8 +4,9 @@
 // P seeded perturbations of it, as a PSO generation near convergence would.
 //
 // Prints a table (one row per variant) and, last, one line of JSON with the figures of the
-// main variant. The deliberately naive reference backend is timed in the same run on a few
-// generations so the speed-up is a ratio measured on the same machine at the same moment.
+// main variant, the same for every backend (--backend cpu, gl, reference or auto). The
+// deliberately naive reference backend is timed in the same run on a few generations so the
+// speed-up is a ratio measured on the same machine at the same moment.
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -179,7 +180,8 @@ int main(int argc, char** argv) {
                  "whole tracking loop on the default synthetic sequence")
       ->check(CLI::IsMember({"objective", "track"}))
       ->capture_default_str();
-  app.add_option("--backend", backend, "Renderer backend: cpu, auto, reference")
+  app.add_option("--backend", backend, "Renderer backend: cpu, gl, reference, auto")
+      ->check(CLI::IsMember({"cpu", "gl", "reference", "auto"}))
       ->capture_default_str();
   app.add_option("--cpu-isa", isa, "CPU kernels: auto, avx512, avx2, sse2")->capture_default_str();
   app.add_option("--tile", tile, "Tile size (pixels per side)")
@@ -232,9 +234,13 @@ int main(int argc, char** argv) {
     const RendererStats stats = renderer->stats();
 
     // The exact-footprint limit: pixels each primitive really covers, from rendering every
-    // primitive of the first generation of the first frame alone.
+    // primitive of the first generation of the first frame alone (with the CPU backend: it is a
+    // property of the poses, and thousands of tiny renders are what a GPU backend is worst at).
     double footprint = 0.0;
     {
+      RendererOptions cpu_options;
+      cpu_options.backend = "cpu";
+      auto counter = createRenderer(cpu_options);
       const Frame& f = data.front();
       std::vector<PrimitiveInstance> prims(static_cast<std::size_t>(particles) *
                                            HandModel::kNumPrimitives);
@@ -242,7 +248,7 @@ int main(int argc, char** argv) {
                               prims.data());
       std::vector<float> depth(f.tile.depth.size());
       for (const PrimitiveInstance& p : prims) {
-        renderer->renderDepth(f.tile.camera, &p, 1, depth.data());
+        counter->renderDepth(f.tile.camera, &p, 1, depth.data());
         for (float d : depth) footprint += d > 0.0F ? 1.0 : 0.0;
       }
       footprint /= particles;
@@ -288,7 +294,7 @@ int main(int argc, char** argv) {
     const double compared_per_hyp = static_cast<double>(stats.compared_pixels) / hyps;
     const double culled = static_cast<double>(stats.primitives_culled) /
                           static_cast<double>(std::max<std::int64_t>(stats.primitives, 1));
-    if (stats.hypotheses > 0) {
+    if (stats.hypotheses > 0 && stats.pixel_tests > 0) {
       const int used_threads =
           threads > 0 ? threads : static_cast<int>(std::thread::hardware_concurrency());
       std::printf(
@@ -312,12 +318,14 @@ int main(int argc, char** argv) {
     j["fps"] = main.fps;
     j["p10_ms_per_frame"] = main.p10_ms_frame;
     j["p90_ms_per_frame"] = main.p90_ms_frame;
-    if (stats.hypotheses > 0) {
+    // Backends that do not count pixel tests (the GL backend: that work is on the GPU) leave
+    // those two figures out.
+    if (stats.hypotheses > 0 && stats.pixel_tests > 0) {
       j["pixel_tests_per_hypothesis"] = tests_per_hyp;
       j["rectangle_pixels_per_hypothesis"] = rect_per_hyp;
-      j["footprint_pixels_per_hypothesis"] = footprint;
-      j["compared_pixels_per_hypothesis"] = compared_per_hyp;
     }
+    j["footprint_pixels_per_hypothesis"] = footprint;
+    if (stats.hypotheses > 0) j["compared_pixels_per_hypothesis"] = compared_per_hyp;
     if (reference_generations > 0) {
       j["reference_ms_per_generation"] = reference_ms_per_generation;
       j["speedup_vs_reference"] = reference_ms_per_generation / main.ms_per_generation;

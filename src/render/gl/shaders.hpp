@@ -1,0 +1,12 @@
+// The GL backend's GLSL sources, embedded at build time from shaders/*.glsl by
+// cmake/HandtrackShaders.cmake (the generated definitions live in the build tree), so an
+// installed library never reads shader files.
+#pragma once
+
+namespace handtrack::gl::shaders {
+
+extern const char primitive_vert[];  // shaders/primitive.vert.glsl: impostor quads
+extern const char primitive_frag[];  // shaders/primitive.frag.glsl: exact ray casting
+extern const char compare_comp[];    // shaders/compare.comp.glsl: Eq. 2 compare + reduction
+
+}  // namespace handtrack::gl::shaders

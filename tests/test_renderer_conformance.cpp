@@ -1,0 +1,540 @@
+// The renderer conformance suite: one set of tests that every backend built must pass ("cpu"
+// always, "reference", and "gl" when the library has the GL backend), with the CPU backend as
+// the yardstick where no closed form exists.
+//
+//  - depths at covered pixels within 0.5 mm of double-precision analytic ray casting (spheres,
+//    ellipsoids, cylinders, cones, caps, occlusion), tile and full 640×480 frames;
+//  - coverage agreeing with the CPU backend on >= 99.5 % of tile pixels;
+//  - the three sums of Eq. 2 within 1 % of the CPU backend's on seeded random poses (tile
+//    sizes 32, 64, 128), and the same ranking of hypotheses whose energies differ clearly;
+//  - batches larger than one GL pass, empty batches, hypotheses partly outside the tile or
+//    behind the camera, several renderers in one process, use from another thread;
+//  - HANDTRACK_DISABLE_EGL=1: "gl" fails clearly and "auto" gives a working CPU renderer.
+//
+// Kept small enough to run in well under a minute on llvmpipe with 2 cores (it runs in CI on
+// every commit); renderers are created once per backend and shared by the tests.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <limits>
+#include <map>
+#include <memory>
+#include <random>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <Eigen/Geometry>
+
+#include <handtrack/errors.hpp>
+#include <handtrack/hand_model.hpp>
+#include <handtrack/renderer.hpp>
+
+#include "test_support.hpp"
+
+namespace handtrack {
+namespace {
+
+using Eigen::Vector3d;
+
+constexpr double kDepthTolerance = 0.5;       // mm, against the analytic depth
+constexpr double kCoverageAgreement = 0.995;  // fraction of tile pixels
+constexpr double kSumTolerance = 0.01;        // relative, against the CPU backend
+
+std::vector<std::string> backendsBuilt() {
+  std::vector<std::string> out{"cpu", "reference"};
+  if (availableRenderers().find("gl") != std::string::npos) out.emplace_back("gl");
+  return out;
+}
+
+std::unique_ptr<Renderer> make(const std::string& backend, int per_pass = 64) {
+  RendererOptions o;
+  o.backend = backend;
+  o.gl_hypotheses_per_pass = per_pass;
+  return createRenderer(o);
+}
+
+// One renderer per backend for the whole suite (a GL context and its shaders are not free on
+// llvmpipe).
+Renderer& shared(const std::string& backend) {
+  static std::map<std::string, std::unique_ptr<Renderer>> renderers;
+  auto& r = renderers[backend];
+  if (!r) r = make(backend);
+  return *r;
+}
+
+Renderer& cpu() { return shared("cpu"); }
+
+PrimitiveInstance makeInstance(PrimitiveType type, const Eigen::Matrix3d& r, const Vector3d& t,
+                               float d0, float d1, float d2, float d3) {
+  PrimitiveInstance p{};
+  Eigen::Map<Eigen::Matrix3f>(p.rotation) = r.cast<float>();
+  for (int i = 0; i < 3; ++i) p.translation[i] = static_cast<float>(t[i]);
+  p.dims[0] = d0;
+  p.dims[1] = d1;
+  p.dims[2] = d2;
+  p.dims[3] = d3;
+  p.type = type;
+  return p;
+}
+
+Eigen::Matrix3d someRotation(double a, double b, double c) {
+  return (Eigen::AngleAxisd(a, Vector3d::UnitZ()) * Eigen::AngleAxisd(b, Vector3d::UnitX()) *
+          Eigen::AngleAxisd(c, Vector3d::UnitY()))
+      .toRotationMatrix();
+}
+
+// Independent double-precision ray casting of one instance: the nearest positive depth at
+// pixel centre (x, y), NaN if the ray misses (the same closed forms as tests/test_renderer.cpp).
+double analyticDepth(const PrimitiveInstance& p, const CameraIntrinsics& cam, int x, int y) {
+  const Eigen::Matrix3d r = Eigen::Map<const Eigen::Matrix3f>(p.rotation).cast<double>();
+  const Vector3d t =
+      Eigen::Vector3f(p.translation[0], p.translation[1], p.translation[2]).cast<double>();
+  const Vector3d d((x - cam.cx) / cam.fx, (y - cam.cy) / cam.fy, 1.0);
+  const Vector3d o = r.transpose() * (-t);  // local ray o + z·v
+  const Vector3d v = r.transpose() * d;
+  double best = std::numeric_limits<double>::quiet_NaN();
+  auto consider = [&](double z, bool ok) {
+    if (ok && z > 0 && (std::isnan(best) || z < best)) best = z;
+  };
+  if (p.type == PrimitiveType::kEllipsoid) {
+    const Vector3d s = Eigen::Vector3f(p.dims[0], p.dims[1], p.dims[2]).cast<double>();
+    const Vector3d os = o.cwiseQuotient(s), vs = v.cwiseQuotient(s);
+    const double a = vs.squaredNorm(), b = os.dot(vs), c = os.squaredNorm() - 1;
+    const double disc = b * b - a * c;
+    if (disc >= 0) consider((-b - std::sqrt(disc)) / a, true);
+    return best;
+  }
+  const double rx = p.dims[0], ry = p.dims[1], len = p.dims[2], taper = p.dims[3];
+  const double k = (taper - 1) / len;
+  const double oxs = o.x() / rx, vxs = v.x() / rx, oys = o.y() / ry, vys = v.y() / ry;
+  const double g = 1 + k * o.z(), h = k * v.z();
+  const double a = vxs * vxs + vys * vys - h * h;
+  const double b = oxs * vxs + oys * vys - g * h;
+  const double c = oxs * oxs + oys * oys - g * g;
+  if (b * b - a * c >= 0 && std::fabs(a) > 1e-14) {
+    for (double z : {(-b - std::sqrt(b * b - a * c)) / a, (-b + std::sqrt(b * b - a * c)) / a}) {
+      const double lz = o.z() + z * v.z();
+      consider(z, lz >= 0 && lz <= len);
+    }
+  }
+  if ((p.flags & kPrimitiveCapsInside) == 0) {
+    for (int cap = 0; cap < 2; ++cap) {
+      const double plane = cap == 0 ? 0.0 : len;
+      const double z = (plane - o.z()) / v.z();
+      const Vector3d q = o + z * v;
+      const double rr = cap == 0 ? 1.0 : taper;
+      consider(z, (q.x() / rx) * (q.x() / rx) + (q.y() / ry) * (q.y() / ry) <= rr * rr);
+    }
+  }
+  return best;
+}
+
+CameraIntrinsics smallCamera() {
+  CameraIntrinsics c;
+  c.fx = 300.0;
+  c.fy = 310.0;
+  c.cx = 79.3;
+  c.cy = 61.7;
+  c.width = 160;
+  c.height = 120;
+  return c;
+}
+
+std::vector<float> depthOf(Renderer& r, const CameraIntrinsics& cam,
+                           const std::vector<PrimitiveInstance>& prims) {
+  std::vector<float> depth(static_cast<std::size_t>(cam.width) *
+                           static_cast<std::size_t>(cam.height));
+  r.renderDepth(cam, prims.data(), prims.size(), depth.data());
+  return depth;
+}
+
+// Depth at covered pixels within kDepthTolerance of the analytic value; coverage differs only
+// on a handful of silhouette pixels.
+void expectAnalytic(Renderer& r, const std::vector<PrimitiveInstance>& prims) {
+  const CameraIntrinsics cam = smallCamera();
+  const std::vector<float> depth = depthOf(r, cam, prims);
+  int covered = 0, disagree = 0;
+  double worst = 0.0;
+  for (int y = 0; y < cam.height; ++y) {
+    for (int x = 0; x < cam.width; ++x) {
+      double truth = std::numeric_limits<double>::quiet_NaN();
+      for (const auto& p : prims) {
+        const double z = analyticDepth(p, cam, x, y);
+        if (!std::isnan(z) && (std::isnan(truth) || z < truth)) truth = z;
+      }
+      const float got = depth[static_cast<std::size_t>(y * cam.width + x)];
+      if (std::isnan(truth) || got == 0.0F) {
+        disagree += (std::isnan(truth) != (got == 0.0F)) ? 1 : 0;
+        continue;
+      }
+      ++covered;
+      worst = std::max(worst, std::fabs(static_cast<double>(got) - truth));
+      ASSERT_NEAR(got, truth, kDepthTolerance) << r.info() << " pixel " << x << "," << y;
+    }
+  }
+  EXPECT_GT(covered, 100) << r.info();
+  EXPECT_LE(disagree, 2 + covered / 1000) << r.info();
+  EXPECT_LT(worst, 0.05) << r.info() << ": far inside the tolerance on these simple scenes";
+}
+
+class Conformance : public ::testing::TestWithParam<std::string> {
+ protected:
+  Renderer& renderer() { return shared(GetParam()); }
+  bool slow() const { return GetParam() == "reference"; }  // naive: keep its batches small
+};
+
+TEST_P(Conformance, SphereAndEllipsoidDepthsAreAnalytic) {
+  expectAnalytic(renderer(), {makeInstance(PrimitiveType::kEllipsoid, Eigen::Matrix3d::Identity(),
+                                           Vector3d(12, -7, 480), 25, 25, 25, 0)});
+  expectAnalytic(renderer(), {makeInstance(PrimitiveType::kEllipsoid, someRotation(0.3, 0.9, -0.4),
+                                           Vector3d(-15, 10, 520), 40, 15, 25, 0)});
+}
+
+TEST_P(Conformance, CylinderAndConeDepthsAreAnalytic) {
+  // Side view, oblique view and looking down the axis (a cap visible); with and without caps.
+  for (const auto& rot : {someRotation(0.0, 1.5708, 0.0), someRotation(0.4, 0.7, 0.2),
+                          someRotation(0.1, 0.15, 0.0)}) {
+    for (float taper : {1.0F, 0.6F}) {
+      auto c = makeInstance(PrimitiveType::kCylinder, rot, Vector3d(5, 3, 450), 18, 12, 60, taper);
+      expectAnalytic(renderer(), {c});
+    }
+  }
+  // Caps inside other primitives (as in the hand model): a cone capped by its end spheres.
+  auto cone = makeInstance(PrimitiveType::kCylinder, someRotation(0.4, 0.7, 0.2),
+                           Vector3d(5, 3, 450), 12, 12, 50, 0.7F);
+  cone.flags = kPrimitiveCapsInside;
+  const Eigen::Matrix3d r = someRotation(0.4, 0.7, 0.2);
+  const Vector3d end = Vector3d(5, 3, 450) + 50.0 * r.col(2);
+  expectAnalytic(renderer(), {cone,
+                              makeInstance(PrimitiveType::kEllipsoid, Eigen::Matrix3d::Identity(),
+                                           Vector3d(5, 3, 450), 12, 12, 12, 0),
+                              makeInstance(PrimitiveType::kEllipsoid, Eigen::Matrix3d::Identity(),
+                                           end, 8.4F, 8.4F, 8.4F, 0)});
+}
+
+TEST_P(Conformance, CapAndOcclusionAreExact) {
+  // Axis pointing away from the camera: the near cap is a flat disc at 400 mm.
+  const auto c = makeInstance(PrimitiveType::kCylinder, Eigen::Matrix3d::Identity(),
+                              Vector3d(0, 0, 400), 20, 20, 50, 0.5F);
+  const CameraIntrinsics cam = smallCamera();
+  const std::vector<float> depth = depthOf(renderer(), cam, {c});
+  const int x = static_cast<int>(std::round(cam.cx)), y = static_cast<int>(std::round(cam.cy));
+  EXPECT_NEAR(depth[static_cast<std::size_t>(y * cam.width + x)], 400.0F, 1e-3F);
+  const auto far = makeInstance(PrimitiveType::kEllipsoid, Eigen::Matrix3d::Identity(),
+                                Vector3d(0, 0, 600), 60, 60, 60, 0);
+  const auto near = makeInstance(PrimitiveType::kEllipsoid, Eigen::Matrix3d::Identity(),
+                                 Vector3d(10, 5, 450), 20, 20, 20, 0);
+  expectAnalytic(renderer(), {far, near});
+  expectAnalytic(renderer(), {near, far});
+}
+
+TEST_P(Conformance, HandDepthIsAnalyticOnAFullVgaFrame) {
+  const HandModel model;
+  std::mt19937 rng(11);
+  const CameraIntrinsics cam = test::vgaCamera();
+  for (int trial = 0; trial < 2; ++trial) {
+    const auto prims = model.primitives(test::randomPose(model, rng, 450.0));
+    const std::vector<float> got = depthOf(renderer(), cam, prims);
+    const std::vector<float> ref = depthOf(cpu(), cam, prims);
+    std::int64_t covered = 0, disagree = 0;
+    for (int y = 0; y < cam.height; ++y) {
+      for (int x = 0; x < cam.width; ++x) {
+        const std::size_t i = static_cast<std::size_t>(y * cam.width + x);
+        if ((got[i] > 0.0F) != (ref[i] > 0.0F)) ++disagree;
+        if (got[i] == 0.0F || ref[i] == 0.0F) continue;
+        ++covered;
+        if (covered % 7 != 0) continue;  // the analytic check is slow; sample the pixels
+        double truth = std::numeric_limits<double>::quiet_NaN();
+        for (const auto& p : prims) {
+          const double z = analyticDepth(p, cam, x, y);
+          if (!std::isnan(z) && (std::isnan(truth) || z < truth)) truth = z;
+        }
+        ASSERT_FALSE(std::isnan(truth)) << x << "," << y;
+        ASSERT_NEAR(got[i], truth, kDepthTolerance) << renderer().info() << " " << x << "," << y;
+      }
+    }
+    EXPECT_GT(covered, 2000);
+    EXPECT_LE(static_cast<double>(disagree),
+              (1.0 - kCoverageAgreement) * static_cast<double>(covered));
+  }
+}
+
+// Σ-sums of every hypothesis against the CPU backend: within 1 % (at least one pixel or mm).
+void expectSumsNear(const std::vector<HypothesisSums>& got, const std::vector<HypothesisSums>& ref,
+                    const std::string& what) {
+  ASSERT_EQ(got.size(), ref.size());
+  for (std::size_t h = 0; h < got.size(); ++h) {
+    const auto near = [](double a, double b) {
+      return std::fabs(a - b) <= std::max(kSumTolerance * std::fabs(b), 1.0);
+    };
+    EXPECT_TRUE(near(got[h].depth_difference, ref[h].depth_difference))
+        << what << " hypothesis " << h << ": " << got[h].depth_difference << " vs "
+        << ref[h].depth_difference;
+    EXPECT_TRUE(near(static_cast<double>(got[h].skin_and_match),
+                     static_cast<double>(ref[h].skin_and_match)))
+        << what << " hypothesis " << h << ": " << got[h].skin_and_match << " vs "
+        << ref[h].skin_and_match;
+    EXPECT_TRUE(
+        near(static_cast<double>(got[h].skin_or_match), static_cast<double>(ref[h].skin_or_match)))
+        << what << " hypothesis " << h << ": " << got[h].skin_or_match << " vs "
+        << ref[h].skin_or_match;
+  }
+}
+
+std::vector<HypothesisSums> scoreWith(Renderer& r, const ObservationTile& tile,
+                                      const std::vector<PrimitiveInstance>& prims,
+                                      std::size_t count) {
+  r.setObservation(tile, {});
+  std::vector<HypothesisSums> sums(count);
+  r.score(prims.data(), HandModel::kNumPrimitives, count, sums.data());
+  return sums;
+}
+
+std::vector<PrimitiveInstance> posed(const HandModel& model, const std::vector<HandPose>& poses) {
+  std::vector<PrimitiveInstance> prims(poses.size() * HandModel::kNumPrimitives);
+  model.computePrimitives(poses.data(), poses.size(), prims.data());
+  return prims;
+}
+
+TEST_P(Conformance, TileCoverageAndSumsAgreeWithTheCpuBackend) {
+  const HandModel model;
+  const CameraIntrinsics cam = test::vgaCamera();
+  std::mt19937 rng(2024);
+  const int frames = slow() ? 2 : 6, hypotheses = slow() ? 4 : 12;
+  std::int64_t pixels = 0, disagree = 0;
+  for (int frame = 0; frame < frames; ++frame) {
+    const HandPose gt = test::randomPose(model, rng, 450.0 + 100.0 * frame);
+    for (int size : {32, 64, 128}) {
+      ObservationTile tile = test::renderedTile(cpu(), model, gt, cam, size);
+      // Holes in the depth and flipped skin labels so every branch of the compare runs.
+      for (std::size_t i = 0; i < tile.depth.size(); i += 7) tile.depth[i] = 0.0F;
+      for (std::size_t i = 3; i < tile.skin.size(); i += 11) tile.skin[i] ^= 1;
+      std::vector<HandPose> hyps;
+      for (int h = 0; h < hypotheses; ++h) {
+        hyps.push_back(test::perturb(model, gt, rng, 15.0, 0.1, 0.3));
+      }
+      const auto prims = posed(model, hyps);
+      expectSumsNear(scoreWith(renderer(), tile, prims, hyps.size()),
+                     scoreWith(cpu(), tile, prims, hyps.size()),
+                     renderer().name() + " tile " + std::to_string(size));
+      // Coverage of the first hypothesis' tile render.
+      const std::vector<PrimitiveInstance> first(prims.begin(),
+                                                 prims.begin() + HandModel::kNumPrimitives);
+      const auto got = depthOf(renderer(), tile.camera, first);
+      const auto ref = depthOf(cpu(), tile.camera, first);
+      for (std::size_t i = 0; i < got.size(); ++i) disagree += (got[i] > 0) != (ref[i] > 0);
+      pixels += static_cast<std::int64_t>(got.size());
+    }
+  }
+  EXPECT_GE(1.0 - static_cast<double>(disagree) / static_cast<double>(pixels), kCoverageAgreement)
+      << disagree << " of " << pixels << " pixels";
+}
+
+// E = D of Eq. 2 from the sums (λ = 20, ε = 1e-6), for ranking.
+double energy(const HypothesisSums& s) {
+  const auto both = static_cast<double>(s.skin_and_match);
+  const auto either = static_cast<double>(s.skin_or_match);
+  return s.depth_difference / (either + 1e-6) + 20.0 * (1.0 - 2.0 * both / (both + either + 1e-6));
+}
+
+TEST_P(Conformance, HypothesesRankAsOnTheCpuBackend) {
+  const HandModel model;
+  const CameraIntrinsics cam = test::vgaCamera();
+  std::mt19937 rng(5);
+  for (int frame = 0; frame < 3; ++frame) {
+    const HandPose gt = test::randomPose(model, rng);
+    const ObservationTile tile = test::renderedTile(cpu(), model, gt, cam, 64);
+    std::vector<HandPose> hyps{gt};
+    for (double sigma : {2.0, 5.0, 10.0, 20.0, 40.0}) {
+      hyps.push_back(test::perturb(model, gt, rng, sigma, 0.01 * sigma, 0.02 * sigma));
+    }
+    const auto prims = posed(model, hyps);
+    const auto got = scoreWith(renderer(), tile, prims, hyps.size());
+    const auto ref = scoreWith(cpu(), tile, prims, hyps.size());
+    for (std::size_t a = 0; a < hyps.size(); ++a) {
+      for (std::size_t b = 0; b < hyps.size(); ++b) {
+        const double ea = energy(ref[a]), eb = energy(ref[b]);
+        if (ea < eb - 0.05 * std::max(std::fabs(ea), std::fabs(eb)) - 0.1) {
+          EXPECT_LT(energy(got[a]), energy(got[b]))
+              << renderer().name() << " frame " << frame << ": " << a << " vs " << b;
+        }
+      }
+    }
+  }
+}
+
+TEST_P(Conformance, BatchesLargerThanOnePassMatchSingleHypotheses) {
+  // The GL backend with 8 hypotheses per pass: 21 hypotheses take 3 passes, the last partial.
+  const auto r = make(GetParam(), 8);
+  const HandModel model;
+  std::mt19937 rng(9);
+  const HandPose gt = test::randomPose(model, rng);
+  const ObservationTile tile = test::renderedTile(cpu(), model, gt, test::vgaCamera(), 32);
+  std::vector<HandPose> hyps;
+  for (int h = 0; h < (slow() ? 9 : 21); ++h) {
+    hyps.push_back(test::perturb(model, gt, rng, 10.0, 0.1, 0.2));
+  }
+  const auto prims = posed(model, hyps);
+  const auto batch = scoreWith(*r, tile, prims, hyps.size());
+  for (std::size_t h = 0; h < hyps.size(); ++h) {
+    HypothesisSums one;
+    r->score(prims.data() + h * HandModel::kNumPrimitives, HandModel::kNumPrimitives, 1, &one);
+    EXPECT_EQ(one.depth_difference, batch[h].depth_difference) << h;
+    EXPECT_EQ(one.skin_and_match, batch[h].skin_and_match) << h;
+    EXPECT_EQ(one.skin_or_match, batch[h].skin_or_match) << h;
+  }
+  expectSumsNear(batch, scoreWith(cpu(), tile, prims, hyps.size()), "multi-pass batch");
+}
+
+TEST_P(Conformance, EmptyBatchesAndHypothesesPartlyOutsideTheTile) {
+  const HandModel model;
+  const CameraIntrinsics cam = test::vgaCamera();
+  Renderer& r = renderer();
+  std::vector<float> depth(static_cast<std::size_t>(cam.width * cam.height), 7.0F);
+  r.renderDepth(cam, nullptr, 0, depth.data());
+  for (float d : depth) ASSERT_EQ(d, 0.0F);
+
+  const HandPose gt = model.defaultPose();
+  const ObservationTile tile = test::renderedTile(cpu(), model, gt, cam, 64);
+  r.setObservation(tile, {});
+  r.score(nullptr, HandModel::kNumPrimitives, 0, nullptr);  // empty batch: nothing to do
+
+  // Shifted across the tile's edges, beside the view, behind and straddling the camera plane.
+  std::vector<HandPose> poses;
+  for (const Vector3d& shift :
+       {Vector3d(60, 0, 0), Vector3d(-70, 20, 0), Vector3d(0, 80, 0), Vector3d(-50, -60, 0),
+        Vector3d(3000, 0, 0), Vector3d(0, 0, -1000)}) {
+    HandPose p = gt;
+    p.setPosition(gt.position() + shift);
+    poses.push_back(p);
+  }
+  HandPose straddling = gt;
+  straddling.setPosition(Vector3d(0, 0, 20));
+  poses.push_back(straddling);
+  const auto prims = posed(model, poses);
+  const auto got = scoreWith(r, tile, prims, poses.size());
+  expectSumsNear(got, scoreWith(cpu(), tile, prims, poses.size()), r.name() + " outside");
+  std::int64_t skin = 0;
+  for (auto s : tile.skin) skin += s;
+  for (std::size_t i : {4U, 5U}) {  // nothing of the hand in the tile
+    EXPECT_EQ(got[i].skin_and_match, 0);
+    EXPECT_EQ(got[i].skin_or_match, skin);
+  }
+}
+
+TEST_P(Conformance, RenderersMayMoveBetweenThreadsAndCoexist) {
+  const HandModel model;
+  std::mt19937 rng(3);
+  const HandPose gt = test::randomPose(model, rng);
+  const ObservationTile tile = test::renderedTile(cpu(), model, gt, test::vgaCamera(), 32);
+  std::vector<HandPose> hyps;
+  for (int h = 0; h < 4; ++h) hyps.push_back(test::perturb(model, gt, rng, 10.0, 0.1, 0.2));
+  const auto prims = posed(model, hyps);
+  const auto expected = scoreWith(renderer(), tile, prims, hyps.size());
+  // A second renderer of the same backend, created and used on another thread, then the first
+  // one used there too.
+  std::vector<HypothesisSums> other, moved;
+  std::thread worker([&] {
+    const auto second = make(GetParam());
+    other = scoreWith(*second, tile, prims, hyps.size());
+    moved = scoreWith(renderer(), tile, prims, hyps.size());
+  });
+  worker.join();
+  for (std::size_t h = 0; h < hyps.size(); ++h) {
+    EXPECT_EQ(other[h].depth_difference, expected[h].depth_difference);
+    EXPECT_EQ(other[h].skin_or_match, expected[h].skin_or_match);
+    EXPECT_EQ(moved[h].depth_difference, expected[h].depth_difference);
+    EXPECT_EQ(moved[h].skin_and_match, expected[h].skin_and_match);
+  }
+}
+
+TEST_P(Conformance, InvalidInputsThrowClearErrors) {
+  const auto r = make(GetParam());
+  const HandModel model;
+  auto prims = model.primitives(model.defaultPose());
+  HypothesisSums sums;
+  EXPECT_THROW(r->score(prims.data(), prims.size(), 1, &sums), InvalidArgument);
+  r->setObservation(test::renderedTile(cpu(), model, model.defaultPose(), test::vgaCamera(), 32),
+                    {});
+  prims[3].translation[2] = std::numeric_limits<float>::infinity();
+  try {
+    r->score(prims.data(), prims.size(), 1, &sums);
+    FAIL();
+  } catch (const InvalidArgument& e) {
+    EXPECT_NE(std::string(e.what()).find("instance 3"), std::string::npos) << e.what();
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Backends, Conformance, ::testing::ValuesIn(backendsBuilt()),
+                         [](const ::testing::TestParamInfo<std::string>& p) { return p.param; });
+
+// Sets an environment variable for the scope.
+class ScopedEnv {
+ public:
+  ScopedEnv(const char* name, const char* value) : name_(name) {
+    const char* old = std::getenv(name);
+    if (old != nullptr) old_ = old;
+    had_ = old != nullptr;
+    setenv(name, value, 1);
+  }
+  ~ScopedEnv() {
+    if (had_) {
+      setenv(name_, old_.c_str(), 1);
+    } else {
+      unsetenv(name_);
+    }
+  }
+  ScopedEnv(const ScopedEnv&) = delete;
+  ScopedEnv& operator=(const ScopedEnv&) = delete;
+
+ private:
+  const char* name_;
+  std::string old_;
+  bool had_ = false;
+};
+
+TEST(ConformanceFactory, WithoutEglGlFailsClearlyAndAutoFallsBackToCpu) {
+  const ScopedEnv no_egl("HANDTRACK_DISABLE_EGL", "1");
+  try {
+    make("gl");
+    FAIL() << "the gl backend was created with HANDTRACK_DISABLE_EGL=1";
+  } catch (const RuntimeError& e) {
+    const std::string what = e.what();
+    // A build without the GL backend says so instead.
+    const bool built = availableRenderers().find("gl") != std::string::npos;
+    EXPECT_NE(what.find(built ? "HANDTRACK_DISABLE_EGL" : "HANDTRACK_WITH_GL"), std::string::npos)
+        << what;
+  }
+  const auto r = make("auto");
+  EXPECT_EQ(r->name(), "cpu");
+  EXPECT_NE(r->info().find("auto: cpu backend because"), std::string::npos) << r->info();
+  const HandModel model;
+  const ObservationTile tile =
+      test::renderedTile(*r, model, model.defaultPose(), test::vgaCamera(), 32);
+  const auto prims = model.primitives(model.defaultPose());
+  const auto sums = scoreWith(*r, tile, prims, 1);
+  EXPECT_GT(sums[0].skin_and_match, 100);  // the ground truth explains its own tile
+  EXPECT_EQ(sums[0].skin_and_match, sums[0].skin_or_match);
+}
+
+TEST(ConformanceFactory, AutoSaysWhatItChoseAndWhy) {
+  const auto r = make("auto");
+  EXPECT_NE(r->info().find("[auto: " + r->name() + " backend because "), std::string::npos)
+      << r->info();
+  if (r->name() == "gl") {
+    EXPECT_NE(r->info().find("hardware GPU"), std::string::npos) << r->info();
+  }
+  if (availableRenderers().find("gl") != std::string::npos) {
+    const auto gl = make("gl");
+    EXPECT_NE(gl->info().find("OpenGL"), std::string::npos) << gl->info();
+    // On a machine whose only GL is a software rasterizer, auto must not pick it.
+    if (gl->info().find("software rasterizer") != std::string::npos) {
+      EXPECT_EQ(r->name(), "cpu");
+    }
+  }
+}
+
+}  // namespace
+}  // namespace handtrack
