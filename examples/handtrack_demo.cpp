@@ -1,8 +1,12 @@
 // handtrack_demo: the README's first Quick start command. Tracks the built-in synthetic
-// sequence (360 frames of everyday hand motion, rendered with ground truth) from its first
-// pose and writes
-//   out/track.jsonl        one JSON object per frame: pose (27 named parameters), 21 named
-//                          keypoints (mm, camera frame), energy, delta to the ground truth
+// sequence (360 frames of everyday hand motion, rendered with ground truth) the way a camera's
+// frames are tracked: each colour + depth frame goes through the ObservationBuilder (skin
+// detection, largest blob, depth window around the previous hand), and the tracker starts by
+// itself (single-frame initialisation on the first frame; --init truth starts it from the
+// ground truth instead). Writes
+//   out/track.jsonl        one JSON object per frame: state, confidence, pose (27 named
+//                          parameters), 21 named keypoints (mm, camera frame), energy, delta to
+//                          the ground truth
 //   out/overlay_NNNN.ppm   a few colour frames with the fitted model drawn over them
 //   out/hand.json          the model's 21 keypoints and 37 primitives in its default pose
 //   out/hand_parts.ppm     the default hand rendered by the CPU backend, one colour per part
@@ -16,6 +20,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <optional>
 #include <vector>
 
 #include <unistd.h>
@@ -162,6 +167,7 @@ int main(int argc, char** argv) {
   CLI::App app{"Track libhandtrack's built-in synthetic sequence and write the results"};
   std::string output = "out";
   int frames = 360, particles = 64, generations = 25, threads = 0, overlay_every = 60;
+  std::string init = "auto";
   app.add_option("-o,--output", output, "Folder for the outputs")->capture_default_str();
   app.add_option("--frames", frames, "Frames of the synthetic sequence")
       ->check(CLI::Range(1, 100000))
@@ -171,6 +177,11 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--generations", generations, "PSO generations")
       ->check(CLI::Range(1, 1000))
+      ->capture_default_str();
+  app.add_option("--init", init,
+                 "auto: estimate the first pose from the first frame alone; truth: start from "
+                 "the ground truth")
+      ->check(CLI::IsMember({"auto", "truth"}))
       ->capture_default_str();
   app.add_option("--threads", threads, "Renderer threads (0 = all cores)")
       ->check(CLI::Range(0, 1024))
@@ -221,24 +232,45 @@ int main(int argc, char** argv) {
     to.generations = generations;
     to.renderer.threads = threads;
     handtrack::Tracker tracker(model, to);
-    tracker.reset(sequence.groundTruth(0));
+    if (init == "truth") tracker.reset(sequence.groundTruth(0));
+    handtrack::ObservationBuilder builder;
+    handtrack::Observation observation;
+    std::optional<Eigen::Vector3d> previous_hand;
+    double init_seconds = 0.0;
     std::ofstream jsonl(out("track.jsonl"));
     if (!jsonl)
       throw handtrack::RuntimeError("cannot write " + out("track.jsonl") + ": " +
                                     std::strerror(errno));
     const bool progress = isatty(STDERR_FILENO) != 0;
     std::vector<double> errors;
+    std::vector<handtrack::TrackerState> states;
     double track_seconds = 0.0;
     handtrack::synth::SyntheticFrame frame;
     for (int i = 0; i < sequence.size(); ++i) {
       sequence.frame(i, frame);
-      const handtrack::TrackResult r = tracker.track(frame.observation);
-      track_seconds += r.seconds;
+      // The frame as a camera gives it: colour and depth images, segmented by the builder.
+      const handtrack::CameraIntrinsics& cam = frame.observation.camera;
+      const cv::Mat color(cam.height, cam.width, CV_8UC3, frame.color_bgr.data());
+      const cv::Mat depth(cam.height, cam.width, CV_32FC1, frame.observation.depth.data());
+      handtrack::BuildReport report;
+      builder.build(color, depth, cam, observation, previous_hand, &report);
+      const handtrack::TrackResult r = tracker.track(observation);
+      if (r.state == handtrack::TrackerState::kInitialising) {
+        init_seconds += r.seconds;
+      } else {
+        track_seconds += r.seconds;
+      }
+      previous_hand = r.state == handtrack::TrackerState::kNoHand
+                          ? std::nullopt
+                          : std::optional<Eigen::Vector3d>(r.pose.position());
       const double delta = handtrack::eval::phalanxEndpointError(model, r.pose, frame.truth);
       errors.push_back(delta);
+      states.push_back(r.state);
       nlohmann::json j;
       j["frame"] = i;
       j["timestamp_s"] = frame.timestamp_s;
+      j["state"] = handtrack::toString(r.state);
+      j["confidence"] = r.confidence;
       j["energy"] = r.energy;
       j["evaluations"] = r.evaluations;
       j["delta_mm"] = delta;
@@ -254,8 +286,11 @@ int main(int argc, char** argv) {
         }
       }
       if (progress) {
-        std::fprintf(stderr, "\rframe %d/%d  %.0f frames/s  energy %.3f  delta %.1f mm   ", i + 1,
-                     sequence.size(), (i + 1) / std::max(track_seconds, 1e-9), r.energy, delta);
+        std::fprintf(
+            stderr,
+            "\rframe %d/%d  %.0f frames/s  %s  confidence %.2f  energy %.3f  delta %.1f mm   ",
+            i + 1, sequence.size(), (i + 1) / std::max(track_seconds + init_seconds, 1e-9),
+            handtrack::toString(r.state), r.confidence, r.energy, delta);
       }
     }
     jsonl.close();
@@ -266,7 +301,12 @@ int main(int argc, char** argv) {
                 sequence.size(), particles, generations, tracker.renderer().info().c_str());
     std::printf("delta (mean phalanx end point error): mean %.2f mm, median %.2f mm, max %.2f mm\n",
                 e.mean, e.median, e.max);
-    std::printf("speed: %.1f frames/s (tracking only)\n", sequence.size() / track_seconds);
+    const long tracked = std::count_if(states.begin(), states.end(), [](handtrack::TrackerState t) {
+      return t != handtrack::TrackerState::kInitialising;
+    });
+    std::printf("speed: %.1f frames/s (tracking only; %.3f s for %ld initialisation(s))\n",
+                static_cast<double>(tracked) / std::max(track_seconds, 1e-9), init_seconds,
+                static_cast<long>(states.size()) - tracked);
     std::printf("wrote %s, %s, %s and overlay images\n", out("track.jsonl").c_str(),
                 out("hand.json").c_str(), out("hand_parts.ppm").c_str());
   } catch (const std::exception& e) {

@@ -8,6 +8,12 @@
 //              (Fig. 2c), 64 × 25, 500 mm: a depth sweep (no skin noise), a skin sweep (no depth
 //              noise) and one cell with both at their largest values
 //   viewpoint  Δ for the 8 camera placements of SequenceOptions::paperViewpoints() (Fig. 2d)
+// and the single-frame experiment of Fig. 4:
+//   init       45 frames at regular intervals of the sequence, each estimated from no prior
+//              by PoseInitializer --repetitions times (seed base + repetition); the error of an
+//              estimate is the mean distance of its 21 keypoints to the ground truth's. Writes
+//              DIR/init.csv (one row per estimate), DIR/init_histogram.csv (5 mm bins) and
+//              DIR/init.png, and prints the share within 40 mm as "within_40mm" (paper: 0.74).
 //
 // A run tracks the whole sequence once, started at its first ground truth (automatic
 // initialisation is not part of this evaluation), with tracker seed base + repetition; the
@@ -250,6 +256,145 @@ void writeOrThrow(std::ofstream& out, const std::string& path) {
   if (!out) throw std::runtime_error("writing " + path + " failed: " + std::strerror(errno));
 }
 
+// Runs the plot script on a summary CSV; returns "" or why there is no plot.
+std::string plot(const std::string& plot_script, const std::string& csv, const std::string& png,
+                 const std::string& experiment) {
+  const std::string python = "/usr/bin/python3";
+  std::string script = plot_script;
+  if (script.empty() && kSourceDir[0] != '\0') {
+    script =
+        (std::filesystem::path(kSourceDir) / "docs" / "figures" / "plot_reproduce.py").string();
+  }
+  if (script.empty()) return "no plot script known (give --plot-script)";
+  if (!std::filesystem::exists(script)) return "plot script " + script + " not found";
+  if (access(python.c_str(), X_OK) != 0) return python + " not available";
+  return runProcess({python, script, csv, png, experiment});
+}
+
+// Fig. 4: single-frame pose estimation on frames spread over the sequence.
+int runInitExperiment(int repetitions, int frames, int threads, long long seed,
+                      const std::string& output, const std::string& plot_script, bool no_plot) {
+  if (repetitions <= 0 || frames <= 0 || threads < 0 || threads > 1024 || seed < 0 ||
+      output.empty()) {
+    std::cerr << kProgram << ": --repetitions and --frames must be positive, --threads in "
+              << "[0, 1024], --seed >= 0 and --output not empty\n";
+    return 2;
+  }
+  try {
+    const auto start = std::chrono::steady_clock::now();
+    const std::filesystem::path dir(output);
+    std::filesystem::create_directories(dir);
+    const std::string runs_path = (dir / "init.csv").string();
+    const std::string hist_path = (dir / "init_histogram.csv").string();
+    const std::string png_path = (dir / "init.png").string();
+    std::ofstream runs_csv(runs_path);
+    if (!runs_csv)
+      throw std::runtime_error("cannot write " + runs_path + ": " + std::strerror(errno));
+    runs_csv << "frame,repetition,seed,error_mm,energy,confidence,mirrored,seconds\n";
+
+    const handtrack::HandModel model;
+    handtrack::RendererOptions ro;
+    ro.backend = "cpu";
+    ro.threads = threads;
+    auto renderer = handtrack::createRenderer(ro);
+    handtrack::synth::SequenceOptions so;  // the default sequence: 360 frames at 0.5 m
+    handtrack::synth::SyntheticSequence sequence(model, *renderer, so);
+    const handtrack::InitializerOptions io;
+    handtrack::PoseInitializer initializer(model, *renderer, io);
+    const int count = std::min(frames, sequence.size());
+    std::cerr << kProgram << ": init, " << count << " frames x " << repetitions << " repetitions, "
+              << io.starts() << " starts, " << io.evaluations()
+              << " hypotheses per estimate; renderer: " << renderer->info() << "\n";
+
+    std::vector<double> errors, seconds;
+    handtrack::synth::SyntheticFrame frame;
+    for (int k = 0; k < count; ++k) {
+      // Frames at regular intervals: 45 of 360 are frames 0, 8, ..., 352.
+      const int index = static_cast<int>(static_cast<long long>(k) * sequence.size() / count);
+      sequence.frame(index, frame);
+      for (int r = 0; r < repetitions; ++r) {
+        const std::uint64_t s = static_cast<std::uint64_t>(seed) + static_cast<std::uint64_t>(r);
+        const handtrack::InitializerResult res = initializer.estimate(frame.observation, s);
+        const double e = handtrack::eval::keypointError(model, res.pose, frame.truth);
+        errors.push_back(e);
+        seconds.push_back(res.seconds);
+        runs_csv << index << "," << r << "," << s << "," << fixed(e, 3) << ","
+                 << fixed(res.energy, 4) << "," << fixed(res.confidence, 4) << ","
+                 << (res.mirrored ? 1 : 0) << "," << fixed(res.seconds, 4) << "\n";
+        writeOrThrow(runs_csv, runs_path);
+      }
+      std::cerr << "init frame " << index << " (" << k + 1 << "/" << count << "): median error "
+                << fixed(handtrack::eval::percentile(
+                             std::vector<double>(errors.end() - repetitions, errors.end()), 0.5),
+                         1)
+                << " mm\n";
+    }
+    runs_csv.close();
+
+    // Histogram in 5 mm bins up to 200 mm, the last bin holding everything beyond.
+    constexpr double kBin = 5.0;
+    constexpr int kBins = 41;
+    std::vector<int> hist(kBins, 0);
+    for (double e : errors)
+      hist[static_cast<std::size_t>(std::min(kBins - 1, static_cast<int>(e / kBin)))]++;
+    {
+      std::ofstream out(hist_path);
+      if (!out) throw std::runtime_error("cannot write " + hist_path + ": " + std::strerror(errno));
+      out << "bin_start_mm,bin_end_mm,count,fraction\n";
+      for (int b = 0; b < kBins; ++b) {
+        out << fixed(b * kBin, 1) << ","
+            << (b == kBins - 1 ? std::string("inf") : fixed((b + 1) * kBin, 1)) << ","
+            << hist[static_cast<std::size_t>(b)] << ","
+            << fixed(static_cast<double>(hist[static_cast<std::size_t>(b)]) /
+                         static_cast<double>(errors.size()),
+                     5)
+            << "\n";
+      }
+      writeOrThrow(out, hist_path);
+    }
+    const auto within = static_cast<double>(std::count_if(errors.begin(), errors.end(),
+                                                          [](double e) { return e <= 40.0; })) /
+                        static_cast<double>(errors.size());
+    std::cerr << kProgram << ": wrote " << runs_path << " and " << hist_path << "\n";
+    nlohmann::ordered_json png = nullptr;
+    if (!no_plot) {
+      const std::string why = plot(plot_script, hist_path, png_path, "init");
+      if (why.empty()) {
+        std::cerr << kProgram << ": wrote " << png_path << "\n";
+        png = png_path;
+      } else {
+        std::cerr << kProgram << ": no plot: " << why << "; the CSVs are complete\n";
+      }
+    }
+    nlohmann::ordered_json j;
+    j["experiment"] = "init";
+    j["within_40mm"] = std::round(within * 1e4) / 1e4;
+    j["median_error_mm"] = std::round(handtrack::eval::percentile(errors, 0.5) * 100.0) / 100.0;
+    j["p90_error_mm"] = std::round(handtrack::eval::percentile(errors, 0.9) * 100.0) / 100.0;
+    j["median_seconds_per_estimate"] =
+        std::round(handtrack::eval::percentile(seconds, 0.5) * 1e4) / 1e4;
+    j["frames"] = count;
+    j["repetitions"] = repetitions;
+    j["estimates"] = errors.size();
+    j["starts"] = io.starts();
+    j["hypotheses_per_estimate"] = io.evaluations();
+    j["seed"] = seed;
+    j["renderer"] = renderer->info();
+    j["csv"] = runs_path;
+    j["histogram_csv"] = hist_path;
+    j["plot"] = png;
+    j["seconds"] =
+        std::round(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() *
+                   10.0) /
+        10.0;
+    std::cout << j.dump() << std::endl;
+  } catch (const std::exception& e) {
+    std::cerr << kProgram << ": " << e.what() << "\n";
+    return 1;
+  }
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -273,7 +418,7 @@ int main(int argc, char** argv) {
 
   app.add_option("-e,--experiment", experiment,
                  "budget (Fig. 2a: error vs particles x generations), distance (Fig. 2b), noise "
-                 "(Fig. 2c), viewpoint (Fig. 2d)")
+                 "(Fig. 2c), viewpoint (Fig. 2d), init (Fig. 4: single-frame estimation)")
       ->required();
   app.add_option("-r,--repetitions", repetitions,
                  "Runs per cell, each the whole sequence with another tracker seed (paper: 20)")
@@ -292,8 +437,11 @@ int main(int argc, char** argv) {
   app.add_option("--skin-flip", flip_text,
                  "noise: comma-separated fractions of pixels whose skin label flips")
       ->capture_default_str();
-  app.add_option("-f,--frames", frames, "Sequence length (the key-pose schedule stretches to it)")
-      ->capture_default_str();
+  CLI::Option* frames_opt =
+      app.add_option("-f,--frames", frames,
+                     "Sequence length (the key-pose schedule stretches to it); init: frames "
+                     "sampled from the 360-frame sequence (default 45)")
+          ->capture_default_str();
   app.add_option("-o,--output", output, "Folder for the CSVs and the plot")->capture_default_str();
   app.add_option("-t,--threads", threads, "Renderer worker threads (0 = all cores)")
       ->capture_default_str();
@@ -311,6 +459,11 @@ int main(int argc, char** argv) {
     return 2;
   }
 
+  if (experiment == "init") {
+    return runInitExperiment(repetitions, frames_opt->count() == 0 ? 45 : frames, threads, seed,
+                             output, plot_script, no_plot);
+  }
+
   using handtrack::synth::SequenceOptions;
   std::vector<Cell> cells;
   std::vector<int> particles, generations;
@@ -318,7 +471,7 @@ int main(int argc, char** argv) {
     if (experiment != "budget" && experiment != "distance" && experiment != "noise" &&
         experiment != "viewpoint") {
       throw UsageError("--experiment: unknown experiment '" + experiment +
-                       "' (budget, distance, noise or viewpoint)");
+                       "' (budget, distance, noise, viewpoint or init)");
     }
     if (repetitions <= 0)
       throw UsageError("--repetitions must be positive, got " + std::to_string(repetitions));

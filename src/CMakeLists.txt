@@ -9,6 +9,7 @@ add_library(handtrack
   core/objective.cpp
   core/tracker.cpp
   core/pso_optimizer.cpp
+  core/pose_initializer.cpp
   synth/sequence.cpp
   eval/metrics.cpp
   observation/skin_detector.cpp

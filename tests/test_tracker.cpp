@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <cstdlib>
+
 #include <cmath>
 #include <cstdio>
 #include <random>
@@ -32,8 +34,20 @@ TEST(Tracker, OptionsValidation) {
   o.sigma_angle = -1;
   EXPECT_THROW(Tracker(HandModel(), o), InvalidArgument);
   o = {};
+  o.lost_frames = 0;
+  EXPECT_THROW(o.validate(), InvalidArgument);
+  o = {};
+  o.lost_confidence = 1.5;
+  EXPECT_THROW(o.validate(), InvalidArgument);
+  o = {};
+  o.initializer.particles = 1;
+  EXPECT_THROW(o.validate(), InvalidArgument);
+  // A backend that is not available here (no EGL, simulated) is a RuntimeError.
+  ::setenv("HANDTRACK_DISABLE_EGL", "1", 1);
+  o = {};
   o.renderer.backend = "gl";
   EXPECT_THROW(Tracker(HandModel(), o), RuntimeError);
+  ::unsetenv("HANDTRACK_DISABLE_EGL");
   EXPECT_EQ(TrackerOptions{}.particles, 64);
   EXPECT_EQ(TrackerOptions{}.generations, 25);
   EXPECT_EQ(TrackerOptions{}.tile_size, 64);
@@ -113,7 +127,8 @@ TEST(Tracker, TracksAClipWithinTheStatedBound) {
   EXPECT_LT(error, kBound);
 
   // The bound is not loose: without optimisation (best of the initial swarm only) or with a
-  // blind objective the error is far above it.
+  // blind objective the error is far above it (without re-initialisation, which would search).
+  reduced.auto_initialize = false;
   TrackerOptions no_search = reduced;
   no_search.generations = 1;
   no_search.particles = 1;

@@ -3,7 +3,7 @@
 
     /usr/bin/python3 docs/figures/plot_reproduce.py SUMMARY_CSV OUTPUT_PNG EXPERIMENT
 
-EXPERIMENT is budget, distance, noise or viewpoint; SUMMARY_CSV is the
+EXPERIMENT is budget, distance, noise, viewpoint or init; SUMMARY_CSV is the
 DIR/<experiment>_summary.csv that handtrack_reproduce writes (one row per cell, with the
 median, mean, min and max over the repetitions of the per-sequence error Delta). handtrack_reproduce
 calls this script itself; run it by hand to redraw a plot. Needs Debian's python3-matplotlib
@@ -14,6 +14,8 @@ calls this script itself; run it by hand to redraw a plot. Needs Debian's python
   noise      two panels: median Delta vs depth noise sigma, and vs the fraction of flipped
              skin labels; the cell with both noises at their largest is marked (Fig. 2c)
   viewpoint  one bar per camera placement (Fig. 2d)
+  init       the histogram of single-frame estimation errors (Fig. 4); SUMMARY_CSV is then
+             DIR/init_histogram.csv
 Error bars span the min..max over the repetitions.
 """
 import csv
@@ -24,7 +26,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
-EXPERIMENTS = ("budget", "distance", "noise", "viewpoint")
+EXPERIMENTS = ("budget", "distance", "noise", "viewpoint", "init")
 
 
 def read_rows(path):
@@ -132,10 +134,36 @@ def plot_viewpoint(rows, ax):
     ax.legend(loc="upper center")
 
 
+def plot_init(histogram_csv, png):
+    """Fig. 4: the histogram of single-frame estimation errors (DIR/init_histogram.csv)."""
+    with open(histogram_csv, newline="") as f:
+        rows = list(csv.DictReader(f))
+    if not rows:
+        raise SystemExit(f"{histogram_csv}: no rows")
+    starts = [float(r["bin_start_mm"]) for r in rows]
+    fractions = [float(r["fraction"]) for r in rows]
+    width = starts[1] - starts[0]
+    within = sum(f for s, f in zip(starts, fractions) if s + width <= 40.0 + 1e-9)
+    fig, ax = plt.subplots(figsize=(7, 4.5))
+    ax.bar([s + width / 2 for s in starts], fractions, width=0.9 * width, color="C0",
+           label=f"libhandtrack: {100 * within:.1f} % within 40 mm")
+    ax.axvline(40.0, color="C3", linestyle="--", label="40 mm (paper: 74 % within)")
+    ax.set_xlabel("mean keypoint error of the estimate (mm; last bar: 200 mm and beyond)")
+    ax.set_ylabel("fraction of estimates")
+    ax.set_title("Single-frame pose estimation from no prior (cf. paper Fig. 4)", fontsize=10)
+    ax.grid(True, alpha=0.3)
+    ax.legend()
+    fig.tight_layout()
+    fig.savefig(png, dpi=110)
+
+
 def main():
     if len(sys.argv) != 4 or sys.argv[3] not in EXPERIMENTS:
         raise SystemExit(__doc__)
     summary, png, experiment = sys.argv[1:]
+    if experiment == "init":
+        plot_init(summary, png)
+        return
     rows = read_rows(summary)
     if experiment == "noise":
         fig, axes = plt.subplots(1, 2, figsize=(11, 4.5), sharey=True)

@@ -8,9 +8,11 @@
 #include <handtrack/hand_description.hpp>
 #include <handtrack/hand_model.hpp>
 #include <handtrack/hand_pose.hpp>
+#include <handtrack/io/frame_source.hpp>
 #include <handtrack/objective.hpp>
 #include <handtrack/observation.hpp>
 #include <handtrack/observation_builder.hpp>
+#include <handtrack/pose_initializer.hpp>
 #include <handtrack/primitive.hpp>
 #include <handtrack/pso_optimizer.hpp>
 #include <handtrack/renderer.hpp>

@@ -60,6 +60,13 @@ class HANDTRACK_EXPORT Objective {
   /// E from the three sums of one hypothesis and its pose (no rendering).
   EnergyTerms energyFromSums(const HypothesisSums& sums, const HandPose& pose) const;
 
+  /// How well a fit explains the observation, in [0, 1] (1 = perfectly): the product of the
+  /// skin agreement 2·Σ(o_s ∧ r_m) / (Σ(o_s ∧ r_m) + Σ(o_s ∨ r_m)) = 1 − terms.skin / λ and the
+  /// depth agreement 1 − terms.depth / d_M (terms.depth is the mean clamped depth difference
+  /// over the union of observed skin and matched model pixels). The Tracker declares tracking
+  /// lost when it stays low; docs/method.md gives the figures.
+  double confidence(const EnergyTerms& terms) const;
+
   /// k_c(h) of the paper (radians, ≥ 0), without λ_k.
   static double collisionPenalty(const HandPose& pose);
 

@@ -4,9 +4,17 @@
 // others Gaussian perturbations of it), and minimises the Objective over the 27 parameters
 // within anatomical bounds and a position window around the previous solution.
 //
-// A Tracker owns its HandModel, Renderer, Objective and PSOOptimizer. It is move-only in
-// practice (it owns a renderer with threads) and must be used from one thread at a time.
-// Everything random flows from TrackerOptions::seed: the same observations in the same order
+// It starts and recovers by itself (docs/method.md, "Tracker states"): on the first frame that
+// shows a hand, and again after the hand was lost or left the view, it estimates the pose from
+// that frame alone (PoseInitializer) and tracks from there. Every result carries a state
+// (no_hand, initialising, tracking, lost) and a confidence in [0, 1] (Objective::confidence).
+// Tracking is declared lost when the confidence stays below lost_confidence for lost_frames
+// frames in a row; the next frame with a hand re-initialises. A frame without a hand (too few
+// skin or depth pixels in the tile, or an empty ROI) gives state no_hand and never throws.
+//
+// A Tracker owns its HandModel, Renderer, Objective, PSOOptimizer and PoseInitializer. It is
+// move-only in practice (it owns a renderer with threads) and must be used from one thread at a
+// time. Everything random flows from TrackerOptions::seed: the same observations in the same order
 // give the same results.
 #pragma once
 
@@ -21,6 +29,7 @@
 #include <handtrack/hand_model.hpp>
 #include <handtrack/objective.hpp>
 #include <handtrack/observation.hpp>
+#include <handtrack/pose_initializer.hpp>
 #include <handtrack/pso_optimizer.hpp>
 #include <handtrack/renderer.hpp>
 
@@ -50,26 +59,54 @@ struct HANDTRACK_EXPORT TrackerOptions {
   bool randomize_fingers = true;
   std::uint64_t seed = 1;
 
+  /// Estimate the pose from the frame alone on the first frame with a hand (unless reset(pose)
+  /// gave one) and after a loss. Off: track from reset()'s pose or the model's default pose,
+  /// report lost without re-initialising.
+  bool auto_initialize = true;
+  /// The single-frame estimator's options; its seed is mixed with the frame count.
+  InitializerOptions initializer;
+  /// Below this confidence a frame counts as a poor fit (in [0, 1]).
+  double lost_confidence = 0.4;
+  /// This many poor fits in a row declare tracking lost (>= 1).
+  int lost_frames = 5;
+  /// A tile with fewer skin pixels and fewer depth readings than this shows no hand (>= 1).
+  int min_hand_pixels = 20;
+
   /// Throws InvalidArgument naming the bad field.
   void validate() const;
 };
 
+/// What a frame's result is.
+enum class TrackerState {
+  kNoHand,        ///< no hand in the observation; pose is the last one, confidence 0
+  kInitialising,  ///< the pose was estimated from this frame alone
+  kTracking,      ///< tracked from the previous frame
+  kLost,          ///< tracked, but the fit stayed poor: the next frame re-initialises
+};
+
+/// "no_hand", "initialising", "tracking", "lost".
+HANDTRACK_EXPORT const char* toString(TrackerState state);
+
 struct HANDTRACK_EXPORT TrackResult {
   std::int64_t frame = 0;  ///< 0-based count of track() calls since construction or reset()
-  HandPose pose;           ///< the solution (unit quaternion)
+  TrackerState state = TrackerState::kNoHand;
+  double confidence = 0.0;  ///< Objective::confidence of the solution, 0 without a hand
+  HandPose pose;            ///< the solution (unit quaternion)
   std::vector<Eigen::Vector3f> keypoints;  ///< 21 MediaPipe keypoints, mm, camera frame
-  double energy = 0.0;                     ///< E(h, O) of the solution
-  std::int64_t evaluations = 0;            ///< hypotheses scored for this frame
-  double seconds = 0.0;                    ///< wall time of track()
+  double energy = 0.0;                     ///< E(h, O) of the solution (0 without a hand)
+  /// Hypotheses the PSO (or the initialiser) scored for this frame.
+  std::int64_t evaluations = 0;
+  double seconds = 0.0;  ///< wall time of track()
 
-  /// One line: frame, energy, evaluations, time.
+  /// One line: frame, state, confidence, energy, evaluations, time.
   std::string briefReport() const;
 };
 
 class HANDTRACK_EXPORT Tracker {
  public:
   /// Creates the renderer (throws RuntimeError if the backend is unavailable) and validates
-  /// the options. Tracking starts from model.defaultPose() until reset() says otherwise.
+  /// the options. The first frame with a hand initialises (auto_initialize), unless reset(pose)
+  /// gives the pose to start from.
   explicit Tracker(const HandModel& model, const TrackerOptions& options = {});
   ~Tracker();
   Tracker(Tracker&&) noexcept;
@@ -83,10 +120,14 @@ class HANDTRACK_EXPORT Tracker {
 
   /// Sets the pose to track from (clamped into the model's bounds) and restarts the frame count.
   void reset(const HandPose& pose);
+  /// Starts over: the next frame with a hand initialises (auto_initialize) or tracking restarts
+  /// from the model's default pose; the frame count restarts.
+  void reset();
   /// The pose the next frame starts from (the last solution).
   const HandPose& current() const;
 
-  /// Solves one frame. Throws InvalidArgument for an invalid observation.
+  /// Solves one frame. Throws InvalidArgument for an invalid observation (images that do not
+  /// match the camera); an observation without a hand is valid and gives state no_hand.
   TrackResult track(const Observation& observation);
 
  private:

@@ -94,4 +94,10 @@ void Objective::evaluate(const HandPose* poses, std::size_t count, double* energ
   for (std::size_t i = 0; i < count; ++i) energies[i] = terms_[i].total();
 }
 
+double Objective::confidence(const EnergyTerms& terms) const {
+  const double skin = params_.lambda > 0.0 ? 1.0 - terms.skin / params_.lambda : 1.0;
+  const double depth = 1.0 - terms.depth / static_cast<double>(params_.d_M);
+  return std::clamp(skin, 0.0, 1.0) * std::clamp(depth, 0.0, 1.0);
+}
+
 }  // namespace handtrack

@@ -1,6 +1,8 @@
 #include <handtrack/errors.hpp>
 #include <handtrack/tracker.hpp>
 
+#include "core/swarm.hpp"
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -28,51 +30,39 @@ void TrackerOptions::validate() const {
   if (!std::isfinite(position_window_mm) || position_window_mm <= 0.0) {
     fail("position_window_mm", std::to_string(position_window_mm), "finite and > 0");
   }
+  if (!(lost_confidence >= 0.0 && lost_confidence <= 1.0)) {
+    fail("lost_confidence", std::to_string(lost_confidence), "in [0, 1]");
+  }
+  if (lost_frames < 1) fail("lost_frames", std::to_string(lost_frames), ">= 1");
+  if (min_hand_pixels < 1) fail("min_hand_pixels", std::to_string(min_hand_pixels), ">= 1");
   renderer.validate();
   objective.validate();
+  initializer.validate();
+}
+
+const char* toString(TrackerState state) {
+  switch (state) {
+    case TrackerState::kNoHand:
+      return "no_hand";
+    case TrackerState::kInitialising:
+      return "initialising";
+    case TrackerState::kTracking:
+      return "tracking";
+    case TrackerState::kLost:
+      return "lost";
+  }
+  return "unknown";
 }
 
 std::string TrackResult::briefReport() const {
   std::ostringstream s;
-  s << "frame " << frame << ": energy " << energy << ", " << evaluations << " evaluations, "
-    << seconds * 1e3 << " ms";
+  s << "frame " << frame << ": " << toString(state) << ", confidence " << confidence << ", energy "
+    << energy << ", " << evaluations << " evaluations, " << seconds * 1e3 << " ms";
   return s.str();
 }
 
-namespace {
-
-// Standard normal draws from raw 64-bit output (Box–Muller), so the swarm does not depend on
-// the standard library's distribution implementation.
-class Normal {
- public:
-  explicit Normal(std::uint64_t seed) : rng_(seed) {}
-  double operator()() {
-    if (has_spare_) {
-      has_spare_ = false;
-      return spare_;
-    }
-    const double u1 = (static_cast<double>(rng_() >> 11) + 0.5) * 0x1.0p-53;
-    const double u2 = static_cast<double>(rng_() >> 11) * 0x1.0p-53;
-    const double r = std::sqrt(-2.0 * std::log(u1));
-    const double a = 6.283185307179586 * u2;
-    spare_ = r * std::sin(a);
-    has_spare_ = true;
-    return r * std::cos(a);
-  }
-
- private:
-  std::mt19937_64 rng_;
-  double spare_ = 0.0;
-  bool has_spare_ = false;
-};
-
-HandPose normalised(const HandPose& pose) {
-  HandPose p = pose;
-  p.setOrientation(pose.orientation());
-  return p;
-}
-
-}  // namespace
+using detail::Normal;
+using detail::normalised;
 
 struct Tracker::Impl {
   HandModel model;
@@ -80,10 +70,12 @@ struct Tracker::Impl {
   std::unique_ptr<Renderer> renderer;
   Objective objective;
   PSOOptimizer pso;
+  detail::PoseScorer scorer;
+  PoseInitializer initializer;
   HandPose previous;
   std::int64_t frame = 0;
-  std::vector<HandPose> poses;  // one generation, reused
-  std::vector<char> degenerate;
+  bool need_init = true;  // the next frame with a hand initialises
+  int poor_fits = 0;      // consecutive frames below lost_confidence
   Eigen::MatrixXd population;
 
   Impl(const HandModel& m, const TrackerOptions& o)
@@ -92,7 +84,10 @@ struct Tracker::Impl {
         renderer(createRenderer(options.renderer)),
         objective(model, *renderer, options.objective),
         pso(psoOptions(options)),
-        previous(model.defaultPose()) {}
+        scorer(objective),
+        initializer(model, *renderer, options.initializer, options.objective),
+        previous(model.defaultPose()),
+        need_init(options.auto_initialize) {}
 
   static PSOOptions psoOptions(const TrackerOptions& o) {
     PSOOptions p;
@@ -106,7 +101,51 @@ struct Tracker::Impl {
     }
     return p;
   }
+
+  // One frame tracked from the previous solution (paper Sec. 2.4–2.5).
+  void trackFromPrevious(const ObservationTile& tile, TrackResult& r) {
+    objective.setObservation(tile);
+    // Search box: anatomical bounds, and a window around the previous position.
+    const PoseBounds& b = model.bounds();
+    Eigen::VectorXd lower = b.lower, upper = b.upper;
+    for (int i = 0; i < 3; ++i) {
+      lower[i] = std::max(lower[i], previous[i] - options.position_window_mm);
+      upper[i] = std::min(upper[i], previous[i] + options.position_window_mm);
+      if (lower[i] > upper[i])
+        lower[i] = upper[i] = std::min(std::max(previous[i], b.lower[i]), b.upper[i]);
+    }
+    // Initial swarm: the previous solution, then Gaussian perturbations of it (seeded per frame).
+    const std::uint64_t frame_seed =
+        options.seed + 0x9E3779B97F4A7C15ULL * static_cast<std::uint64_t>(frame + 1);
+    Normal normal(frame_seed);
+    detail::seedPopulation(previous, options.particles, options.sigma_position_mm,
+                           options.sigma_quaternion, options.sigma_angle, normal, lower, upper,
+                           population);
+    const PSOSummary summary =
+        pso.minimize(scorer.function(), lower, upper, &population, frame_seed);
+    r.pose = normalised(HandPose::fromData(summary.best_position.data(),
+                                           static_cast<std::size_t>(summary.best_position.size())));
+    EnergyTerms terms;
+    objective.evaluateTerms(&r.pose, 1, &terms);
+    r.energy = terms.total();
+    r.confidence = objective.confidence(terms);
+    r.evaluations = summary.evaluations;
+  }
 };
+
+namespace {
+
+// Pixels of a tile that show skin, and that hold a depth reading.
+void countHandPixels(const ObservationTile& tile, int& skin, int& depth) {
+  skin = 0;
+  depth = 0;
+  for (std::size_t p = 0; p < tile.skin.size(); ++p) {
+    skin += tile.skin[p] != 0;
+    depth += tile.depth[p] > 0.0F;
+  }
+}
+
+}  // namespace
 
 Tracker::Tracker(const HandModel& model, const TrackerOptions& options)
     : impl_(std::make_unique<Impl>(model, options)) {}
@@ -123,69 +162,69 @@ void Tracker::reset(const HandPose& pose) {
   pose.validate();
   impl_->previous = impl_->model.clamp(normalised(pose));
   impl_->frame = 0;
+  impl_->need_init = false;
+  impl_->poor_fits = 0;
+}
+
+void Tracker::reset() {
+  impl_->previous = impl_->model.defaultPose();
+  impl_->frame = 0;
+  impl_->need_init = impl_->options.auto_initialize;
+  impl_->poor_fits = 0;
 }
 
 TrackResult Tracker::track(const Observation& observation) {
   const auto t0 = std::chrono::steady_clock::now();
   Impl& s = *impl_;
-  const int T = s.options.tile_size;
-  s.objective.setObservation(makeTile(observation, T, T));
-
-  // Search box: anatomical bounds, and a window around the previous position.
-  const PoseBounds& b = s.model.bounds();
-  Eigen::VectorXd lower = b.lower, upper = b.upper;
-  for (int i = 0; i < 3; ++i) {
-    lower[i] = std::max(lower[i], s.previous[i] - s.options.position_window_mm);
-    upper[i] = std::min(upper[i], s.previous[i] + s.options.position_window_mm);
-    if (lower[i] > upper[i])
-      lower[i] = upper[i] = std::min(std::max(s.previous[i], b.lower[i]), b.upper[i]);
-  }
-
-  // Initial swarm: the previous solution, then Gaussian perturbations of it (seeded per frame).
-  const int n = s.options.particles;
-  const std::uint64_t frame_seed =
-      s.options.seed + 0x9E3779B97F4A7C15ULL * static_cast<std::uint64_t>(s.frame + 1);
-  Normal normal(frame_seed);
-  s.population.resize(HandPose::kNumParameters, n);
-  for (int j = 0; j < n; ++j) {
-    for (int i = 0; i < HandPose::kNumParameters; ++i) {
-      double v = s.previous[i];
-      if (j > 0) {
-        const double sigma = i < 3   ? s.options.sigma_position_mm
-                             : i < 7 ? s.options.sigma_quaternion
-                                     : s.options.sigma_angle;
-        v += sigma * normal();
-      }
-      s.population(i, j) = std::min(std::max(v, lower[i]), upper[i]);
-    }
-  }
-
-  // The batch objective of one generation. A swarm member can reach a (near-)zero quaternion
-  // only at the box's centre; it is scored +inf instead of failing the frame.
-  const BatchObjective f = [&s](const double* x, std::size_t count, std::size_t dim,
-                                double* costs) {
-    if (s.poses.size() < count) s.poses.resize(count);
-    if (s.degenerate.size() < count) s.degenerate.resize(count);
-    for (std::size_t p = 0; p < count; ++p) {
-      s.poses[p] = HandPose::fromData(x + p * dim, dim);
-      s.degenerate[p] = !(s.poses[p].quaternion().norm() > 1e-9);
-      if (s.degenerate[p]) s.poses[p].setOrientation(Eigen::Quaterniond::Identity());
-    }
-    s.objective.evaluate(s.poses.data(), count, costs);
-    for (std::size_t p = 0; p < count; ++p) {
-      if (s.degenerate[p]) costs[p] = std::numeric_limits<double>::infinity();
-    }
-  };
-  const PSOSummary summary = s.pso.minimize(f, lower, upper, &s.population, frame_seed);
-
   TrackResult r;
   r.frame = s.frame;
-  r.pose = normalised(HandPose::fromData(summary.best_position.data(),
-                                         static_cast<std::size_t>(summary.best_position.size())));
+
+  // A frame without a hand: an empty ROI, or too few skin and depth pixels in the tile.
+  bool hand = observation.roi.width > 0 && observation.roi.height > 0;
+  ObservationTile tile;
+  if (hand) {
+    const int T = s.options.tile_size;
+    tile = makeTile(observation, T, T);  // validates the observation
+    int skin = 0, depth = 0;
+    countHandPixels(tile, skin, depth);
+    hand = skin >= s.options.min_hand_pixels || depth >= s.options.min_hand_pixels;
+  } else {
+    Observation whole = observation;  // validate the images, whatever the ROI
+    whole.roi = {0, 0, observation.camera.width, observation.camera.height};
+    whole.validate();
+  }
+
+  if (!hand) {
+    r.state = TrackerState::kNoHand;
+    r.pose = s.previous;
+    // The hand left the view: when it comes back, it may be anywhere.
+    if (s.options.auto_initialize) s.need_init = true;
+    s.poor_fits = 0;
+  } else if (s.need_init) {
+    const InitializerResult init = s.initializer.estimate(
+        observation, detail::mixSeed(s.options.seed, static_cast<std::uint64_t>(s.frame)));
+    r.state = TrackerState::kInitialising;
+    r.pose = init.pose;
+    r.energy = init.energy;
+    r.confidence = init.confidence;
+    r.evaluations = init.evaluations;
+    s.previous = init.pose;
+    // A poor estimate is retried on the next frame.
+    s.need_init = init.confidence < s.options.lost_confidence;
+    s.poor_fits = 0;
+  } else {
+    s.trackFromPrevious(tile, r);
+    s.previous = r.pose;
+    s.poor_fits = r.confidence < s.options.lost_confidence ? s.poor_fits + 1 : 0;
+    if (s.poor_fits >= s.options.lost_frames) {
+      r.state = TrackerState::kLost;
+      s.poor_fits = 0;
+      if (s.options.auto_initialize) s.need_init = true;
+    } else {
+      r.state = TrackerState::kTracking;
+    }
+  }
   r.keypoints = s.model.keypoints(r.pose);
-  r.energy = summary.best_cost;
-  r.evaluations = summary.evaluations;
-  s.previous = r.pose;
   ++s.frame;
   r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return r;
