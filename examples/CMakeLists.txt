@@ -4,8 +4,68 @@ add_executable(handtrack_demo handtrack_demo.cpp)
 target_link_libraries(handtrack_demo PRIVATE handtrack::handtrack CLI11::CLI11
   nlohmann_json::nlohmann_json handtrack_warnings)
 
+# Tracking and segmenting recordings (frame sources of include/handtrack/io).
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs videoio)
+add_executable(handtrack_track handtrack_track.cpp)
+target_link_libraries(handtrack_track PRIVATE handtrack::handtrack CLI11::CLI11
+  nlohmann_json::nlohmann_json opencv_imgcodecs opencv_videoio handtrack_warnings)
+add_executable(handtrack_segment handtrack_segment.cpp)
+target_link_libraries(handtrack_segment PRIVATE handtrack::handtrack CLI11::CLI11
+  nlohmann_json::nlohmann_json opencv_imgcodecs opencv_imgproc handtrack_warnings)
+
 # The paper's quantitative evaluation (Fig. 2); see docs/results.md.
 add_executable(handtrack_reproduce handtrack_reproduce.cpp)
 target_link_libraries(handtrack_reproduce PRIVATE handtrack::handtrack CLI11::CLI11
   nlohmann_json::nlohmann_json handtrack_warnings)
 target_compile_definitions(handtrack_reproduce PRIVATE HANDTRACK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# --- live sensors ---
+# handtrack_live_freenect (Kinect v1 through libfreenect, Debian's libfreenect-dev) and
+# handtrack_live_openni2 (OpenNI2 sensors, libopenni2-dev), each built only when its library is
+# found. Both share live_common.hpp; the on-screen window needs OpenCV's highgui (headless
+# without it).
+find_package(PkgConfig QUIET)
+if(PKG_CONFIG_FOUND)
+  pkg_check_modules(HANDTRACK_PC_FREENECT QUIET libfreenect)
+  pkg_check_modules(HANDTRACK_PC_LIVE_OPENNI2 QUIET libopenni2)
+endif()
+find_path(HANDTRACK_FREENECT_INCLUDE_DIR libfreenect.h
+  HINTS ${HANDTRACK_PC_FREENECT_INCLUDE_DIRS} PATH_SUFFIXES libfreenect)
+find_library(HANDTRACK_FREENECT_LIBRARY NAMES freenect HINTS ${HANDTRACK_PC_FREENECT_LIBRARY_DIRS})
+find_path(HANDTRACK_LIVE_OPENNI2_INCLUDE_DIR OpenNI.h
+  HINTS ${HANDTRACK_PC_LIVE_OPENNI2_INCLUDE_DIRS} PATH_SUFFIXES openni2)
+find_library(HANDTRACK_LIVE_OPENNI2_LIBRARY NAMES OpenNI2
+  HINTS ${HANDTRACK_PC_LIVE_OPENNI2_LIBRARY_DIRS})
+mark_as_advanced(HANDTRACK_FREENECT_INCLUDE_DIR HANDTRACK_FREENECT_LIBRARY
+  HANDTRACK_LIVE_OPENNI2_INCLUDE_DIR HANDTRACK_LIVE_OPENNI2_LIBRARY)
+find_package(OpenCV 4 QUIET COMPONENTS highgui)
+
+function(handtrack_live_example target source include_dir library)
+  add_executable(${target} ${source})
+  # The sensor headers are not warning-clean: include them as system headers.
+  target_include_directories(${target} SYSTEM PRIVATE ${include_dir})
+  target_link_libraries(${target} PRIVATE handtrack::handtrack CLI11::CLI11 ${library}
+    Threads::Threads opencv_imgproc opencv_imgcodecs handtrack_warnings)
+  if(TARGET opencv_highgui)
+    target_link_libraries(${target} PRIVATE opencv_highgui)
+    target_compile_definitions(${target} PRIVATE HANDTRACK_LIVE_HAVE_HIGHGUI)
+  endif()
+endfunction()
+
+if(HANDTRACK_FREENECT_INCLUDE_DIR AND HANDTRACK_FREENECT_LIBRARY)
+  handtrack_live_example(handtrack_live_freenect handtrack_live_freenect.cpp
+    ${HANDTRACK_FREENECT_INCLUDE_DIR} ${HANDTRACK_FREENECT_LIBRARY})
+  message(STATUS "handtrack: handtrack_live_freenect built (${HANDTRACK_FREENECT_LIBRARY})")
+else()
+  message(STATUS "handtrack: handtrack_live_freenect skipped: libfreenect not found "
+    "(libfreenect.h: ${HANDTRACK_FREENECT_INCLUDE_DIR}; install libfreenect-dev)")
+endif()
+if(HANDTRACK_LIVE_OPENNI2_INCLUDE_DIR AND HANDTRACK_LIVE_OPENNI2_LIBRARY)
+  handtrack_live_example(handtrack_live_openni2 handtrack_live_openni2.cpp
+    ${HANDTRACK_LIVE_OPENNI2_INCLUDE_DIR} ${HANDTRACK_LIVE_OPENNI2_LIBRARY})
+  message(STATUS "handtrack: handtrack_live_openni2 built (${HANDTRACK_LIVE_OPENNI2_LIBRARY})")
+else()
+  message(STATUS "handtrack: handtrack_live_openni2 skipped: OpenNI2 not found "
+    "(OpenNI.h: ${HANDTRACK_LIVE_OPENNI2_INCLUDE_DIR}; install libopenni2-dev)")
+endif()
+# --- end of live sensors ---

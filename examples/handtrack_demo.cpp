@@ -20,6 +20,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <memory>
 #include <optional>
 #include <vector>
 
@@ -168,6 +169,7 @@ int main(int argc, char** argv) {
   std::string output = "out";
   int frames = 360, particles = 64, generations = 25, threads = 0, overlay_every = 60;
   std::string init = "auto";
+  std::string save_frames;
   app.add_option("-o,--output", output, "Folder for the outputs")->capture_default_str();
   app.add_option("--frames", frames, "Frames of the synthetic sequence")
       ->check(CLI::Range(1, 100000))
@@ -183,6 +185,9 @@ int main(int argc, char** argv) {
                  "the ground truth")
       ->check(CLI::IsMember({"auto", "truth"}))
       ->capture_default_str();
+  app.add_option("--save-frames", save_frames,
+                 "Also write the sequence's colour + depth frames to this folder (image-pair "
+                 "format) for handtrack_track and handtrack_segment");
   app.add_option("--threads", threads, "Renderer threads (0 = all cores)")
       ->check(CLI::Range(0, 1024))
       ->capture_default_str();
@@ -234,6 +239,11 @@ int main(int argc, char** argv) {
     handtrack::Tracker tracker(model, to);
     if (init == "truth") tracker.reset(sequence.groundTruth(0));
     handtrack::ObservationBuilder builder;
+    std::unique_ptr<handtrack::io::FrameWriter> recorder;
+    if (!save_frames.empty()) {
+      recorder = handtrack::io::openFrameWriter(save_frames, handtrack::io::FrameFormat::kPairs,
+                                                so.camera);
+    }
     handtrack::Observation observation;
     std::optional<Eigen::Vector3d> previous_hand;
     double init_seconds = 0.0;
@@ -254,6 +264,15 @@ int main(int argc, char** argv) {
       const cv::Mat depth(cam.height, cam.width, CV_32FC1, frame.observation.depth.data());
       handtrack::BuildReport report;
       builder.build(color, depth, cam, observation, previous_hand, &report);
+      if (recorder) {
+        handtrack::io::RgbdFrame rgbd;
+        rgbd.index = i;
+        rgbd.timestamp_s = frame.timestamp_s;
+        rgbd.color = color;
+        rgbd.depth = depth;
+        rgbd.camera = cam;
+        recorder->write(rgbd);
+      }
       const handtrack::TrackResult r = tracker.track(observation);
       if (r.state == handtrack::TrackerState::kInitialising) {
         init_seconds += r.seconds;
@@ -293,6 +312,7 @@ int main(int argc, char** argv) {
             handtrack::toString(r.state), r.confidence, r.energy, delta);
       }
     }
+    if (recorder) recorder->close();
     jsonl.close();
     if (!jsonl) throw handtrack::RuntimeError("writing " + out("track.jsonl") + " failed");
     if (progress) std::fprintf(stderr, "\n");

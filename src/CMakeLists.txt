@@ -10,6 +10,8 @@ add_library(handtrack
   core/tracker.cpp
   core/pso_optimizer.cpp
   core/pose_initializer.cpp
+  core/overlay.cpp
+  io/result_writer.cpp
   synth/sequence.cpp
   eval/metrics.cpp
   observation/skin_detector.cpp

@@ -59,3 +59,40 @@ if(HANDTRACK_BUILD_TESTS)
     GTest::gtest_main handtrack_warnings opencv_imgcodecs)
   gtest_discover_tests(handtrack_io_tests DISCOVERY_TIMEOUT 60)
 endif()
+
+# --- example programs ---
+# handtrack_track and handtrack_segment end to end on a recording the test writes.
+if(HANDTRACK_BUILD_TESTS AND TARGET handtrack_track AND TARGET handtrack_segment)
+  add_executable(handtrack_example_tests test_examples.cpp)
+  target_link_libraries(handtrack_example_tests PRIVATE handtrack::handtrack GTest::gtest
+    GTest::gtest_main nlohmann_json::nlohmann_json handtrack_warnings)
+  target_compile_definitions(handtrack_example_tests PRIVATE
+    HANDTRACK_TRACK_EXE="$<TARGET_FILE:handtrack_track>"
+    HANDTRACK_SEGMENT_EXE="$<TARGET_FILE:handtrack_segment>")
+  add_dependencies(handtrack_example_tests handtrack_track handtrack_segment)
+  gtest_discover_tests(handtrack_example_tests DISCOVERY_TIMEOUT 60 PROPERTIES RUN_SERIAL TRUE)
+endif()
+
+# --- live sensors ---
+# handtrack_live_freenect under libfreenect's own replay (fakenect, from libfreenect-bin) on a
+# recording that make_fakenect_recording writes in fakenect's format from the synthetic
+# sequence. Skipped, with the reason, when fakenect or the program is missing.
+if(HANDTRACK_BUILD_TESTS)
+  find_program(HANDTRACK_FAKENECT fakenect)
+  mark_as_advanced(HANDTRACK_FAKENECT)
+  if(TARGET handtrack_live_freenect)
+    add_executable(make_fakenect_recording make_fakenect_recording.cpp)
+    target_link_libraries(make_fakenect_recording PRIVATE handtrack::handtrack handtrack_warnings)
+    add_test(NAME handtrack_live_freenect_fakenect
+      COMMAND ${CMAKE_COMMAND} -DFAKENECT=${HANDTRACK_FAKENECT}
+        -DPROGRAM=$<TARGET_FILE:handtrack_live_freenect>
+        -DMAKE_RECORDING=$<TARGET_FILE:make_fakenect_recording>
+        -DOUT=${CMAKE_CURRENT_BINARY_DIR}/live_freenect -P ${CMAKE_CURRENT_SOURCE_DIR}/LiveFreenectTest.cmake)
+  else()
+    add_test(NAME handtrack_live_freenect_fakenect COMMAND ${CMAKE_COMMAND} -E echo
+      "SKIPPED: handtrack_live_freenect was not built (libfreenect-dev not found)")
+  endif()
+  set_tests_properties(handtrack_live_freenect_fakenect PROPERTIES
+    SKIP_REGULAR_EXPRESSION "SKIPPED:" TIMEOUT 120 RUN_SERIAL TRUE)
+endif()
+# --- end of live sensors ---

@@ -9,9 +9,11 @@
 #include <handtrack/hand_model.hpp>
 #include <handtrack/hand_pose.hpp>
 #include <handtrack/io/frame_source.hpp>
+#include <handtrack/io/result_writer.hpp>
 #include <handtrack/objective.hpp>
 #include <handtrack/observation.hpp>
 #include <handtrack/observation_builder.hpp>
+#include <handtrack/overlay.hpp>
 #include <handtrack/pose_initializer.hpp>
 #include <handtrack/primitive.hpp>
 #include <handtrack/pso_optimizer.hpp>

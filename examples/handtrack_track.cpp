@@ -1,0 +1,206 @@
+// handtrack_track: tracks the hand in a recording and writes what it found.
+//
+//   handtrack_track --input DIR [--format auto|tum|pairs|nyu|oni] [--output out/track]
+//                   [--overlay] [--video] [--csv] [--particles 64 --generations 25] ...
+//
+// Every frame goes frame source → ObservationBuilder (skin, largest blob, depth window around
+// the previous hand) → Tracker (which initialises by itself on the first frame with a hand and
+// after a loss; --init POSE.json starts from a pose instead) → DIR/track.jsonl (and track.csv
+// with --csv; schema in docs/output.md), overlay PNGs with --overlay, DIR/overlay.avi (MJPEG)
+// with --video. A progress line goes to stderr when it is a terminal. Errors: one line on
+// stderr and exit code 1 (bad input data) or 2 (bad command line).
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/videoio.hpp>
+
+#include <handtrack/handtrack.hpp>
+
+namespace {
+
+namespace ht = handtrack;
+
+// A pose file: a JSON object of the 27 named parameters, or a track.jsonl record (its "pose").
+ht::HandPose readPose(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw ht::RuntimeError("--init: cannot read '" + path + "'");
+  nlohmann::json j;
+  try {
+    in >> j;
+  } catch (const nlohmann::json::exception& e) {
+    throw ht::InvalidArgument("--init: '" + path + "' is not JSON: " + e.what());
+  }
+  if (j.contains("pose")) j = j["pose"];
+  ht::HandPose pose;
+  for (int i = 0; i < ht::HandPose::kNumParameters; ++i) {
+    const std::string& name = ht::HandPose::parameterName(i);
+    if (!j.contains(name) || !j[name].is_number()) {
+      throw ht::InvalidArgument("--init: '" + path + "' has no number \"" + name + "\"");
+    }
+    pose[i] = j[name].get<double>();
+  }
+  pose.validate();
+  return pose;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{
+      "Track the hand in an RGB-D recording (TUM, image pairs, NYU, OpenNI2 .oni) and "
+      "write its pose and keypoints per frame"};
+  std::string input, format = "auto", intrinsics, output = "out/track", backend = "cpu";
+  std::string hand = "right", init = "auto", skin_model, hand_model;
+  int threads = 0, particles = 64, generations = 25, overlay_every = 1;
+  long long max_frames = 0;
+  bool overlay = false, video = false, csv = false;
+  double depth_scale = 5000.0;
+  app.add_option("-i,--input", input, "Recording: a folder, or an .oni file")->required();
+  app.add_option("-f,--format", format, "auto (detect), tum, pairs, nyu or oni")
+      ->capture_default_str();
+  app.add_option("--intrinsics", intrinsics,
+                 "Camera intrinsics JSON (own format or Open3D's) overriding the recording's");
+  app.add_option("--tum-depth-scale", depth_scale, "TUM depth PNG units per metre")
+      ->capture_default_str();
+  app.add_option("-o,--output", output, "Folder for the results")->capture_default_str();
+  app.add_option("--backend", backend, "Renderer: cpu, gl or auto")
+      ->check(CLI::IsMember({"cpu", "gl", "auto"}))
+      ->capture_default_str();
+  app.add_option("--threads", threads, "Renderer threads (0 = all cores)")->capture_default_str();
+  app.add_option("--particles", particles, "PSO particles")->capture_default_str();
+  app.add_option("--generations", generations, "PSO generations")->capture_default_str();
+  app.add_option("--hand", hand, "Which hand: right or left")
+      ->check(CLI::IsMember({"right", "left"}))
+      ->capture_default_str();
+  app.add_option("--hand-model", hand_model, "A HandDescription JSON (your hand's dimensions)");
+  app.add_option("--init", init,
+                 "auto (estimate from the first frame) or a pose JSON file to start from")
+      ->capture_default_str();
+  app.add_option("--skin-model", skin_model, "A skin model JSON (SkinDetector::save)");
+  app.add_option("--frames", max_frames, "Stop after this many frames (0 = all)")
+      ->capture_default_str();
+  app.add_flag("--csv", csv, "Also write track.csv");
+  app.add_flag("--overlay", overlay, "Write overlay_NNNNNN.png images of the fit");
+  app.add_option("--overlay-every", overlay_every, "With --overlay: every N-th frame")
+      ->capture_default_str();
+  app.add_flag("--video", video, "Write overlay.avi (MJPEG) of the overlays");
+  try {
+    app.parse(argc, argv);
+    if (particles < 1 || generations < 1 || threads < 0 || overlay_every < 1 || max_frames < 0) {
+      throw CLI::ValidationError(
+          "--particles, --generations, --overlay-every must be >= 1, "
+          "--threads and --frames >= 0");
+    }
+  } catch (const CLI::ParseError& e) {
+    if (e.get_exit_code() == 0) return app.exit(e);
+    std::cerr << "handtrack_track: " << e.what() << " (see --help)\n";
+    return 2;
+  }
+
+  try {
+    namespace fs = std::filesystem;
+    // The recording.
+    ht::io::FrameSourceOptions so;
+    so.intrinsics_path = intrinsics;
+    so.tum_depth_per_metre = depth_scale;
+    const ht::io::FrameFormat fmt =
+        format == "auto" ? ht::io::detectFrameFormat(input) : ht::io::parseFrameFormat(format);
+    std::unique_ptr<ht::io::FrameSource> source = ht::io::openFrameSource(input, fmt, so);
+
+    // The hand, the segmentation and the tracker.
+    const ht::HandModel model(!hand_model.empty() ? ht::HandDescription::load(hand_model)
+                              : hand == "left"    ? ht::HandDescription::defaultLeft()
+                                                  : ht::HandDescription::defaultRight());
+    ht::ObservationBuilder builder(
+        {}, skin_model.empty() ? ht::SkinDetector() : ht::SkinDetector::load(skin_model));
+    ht::TrackerOptions to;
+    to.particles = particles;
+    to.generations = generations;
+    to.renderer.backend = backend;
+    to.renderer.threads = threads;
+    ht::Tracker tracker(model, to);
+    if (init != "auto") tracker.reset(readPose(init));
+
+    fs::create_directories(output);
+    ht::io::ResultWriter jsonl((fs::path(output) / "track.jsonl").string(),
+                               ht::io::ResultFormat::kJsonLines);
+    std::unique_ptr<ht::io::ResultWriter> table;
+    if (csv) {
+      table = std::make_unique<ht::io::ResultWriter>((fs::path(output) / "track.csv").string(),
+                                                     ht::io::ResultFormat::kCsv);
+    }
+    cv::VideoWriter movie;
+    std::cerr << "handtrack_track: " << source->description() << "; renderer "
+              << tracker.renderer().info() << "\n";
+
+    const bool progress = isatty(STDERR_FILENO) != 0;
+    ht::io::RgbdFrame frame;
+    ht::Observation observation;
+    std::optional<Eigen::Vector3d> previous_hand;
+    long long frames = 0;
+    const auto t0 = std::chrono::steady_clock::now();
+    while ((max_frames == 0 || frames < max_frames) && source->next(frame)) {
+      builder.build(frame.color, frame.depth, frame.camera, observation, previous_hand);
+      const ht::TrackResult r = tracker.track(observation);
+      previous_hand = r.state == ht::TrackerState::kNoHand
+                          ? std::nullopt
+                          : std::optional<Eigen::Vector3d>(r.pose.position());
+      jsonl.write(r, frame.timestamp_s, {{"source_index", static_cast<double>(frame.index)}});
+      if (table) table->write(r, frame.timestamp_s);
+      if ((overlay && frames % overlay_every == 0) || video) {
+        char caption[96];
+        std::snprintf(caption, sizeof caption, "frame %lld  %s  confidence %.2f", frames,
+                      ht::toString(r.state), r.confidence);
+        const cv::Mat picture = ht::drawOverlay(tracker.renderer(), model, r.pose, frame.camera,
+                                                frame.color, frame.depth, caption);
+        if (overlay && frames % overlay_every == 0) {
+          char name[32];
+          std::snprintf(name, sizeof name, "overlay_%06lld.png", frames);
+          const std::string path = (fs::path(output) / name).string();
+          if (!cv::imwrite(path, picture)) throw ht::RuntimeError("cannot write " + path);
+        }
+        if (video) {
+          if (!movie.isOpened()) {
+            const std::string path = (fs::path(output) / "overlay.avi").string();
+            if (!movie.open(path, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), 30.0,
+                            picture.size())) {
+              throw ht::RuntimeError("cannot write " + path +
+                                     " (OpenCV's video writer has no MJPEG/AVI support here)");
+            }
+          }
+          movie.write(picture);
+        }
+      }
+      ++frames;
+      if (progress) {
+        const double s =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        std::fprintf(stderr, "\rframe %lld  %.1f frames/s  %-12s confidence %.2f  energy %.3f   ",
+                     frames, static_cast<double>(frames) / s, ht::toString(r.state), r.confidence,
+                     r.energy);
+      }
+    }
+    if (progress) std::fprintf(stderr, "\n");
+    jsonl.close();
+    if (table) table->close();
+    movie.release();
+    const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    std::printf("tracked %lld frames in %.2f s (%.1f frames/s); wrote %s\n", frames, s,
+                static_cast<double>(frames) / std::max(s, 1e-9), jsonl.path().c_str());
+  } catch (const std::exception& e) {
+    std::cerr << "handtrack_track: " << e.what() << "\n";
+    return 1;
+  }
+  return 0;
+}

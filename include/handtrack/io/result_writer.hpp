@@ -1,0 +1,65 @@
+// ResultWriter: tracking results to files people can use, one record per frame, in JSON Lines
+// or CSV (the schema with a reader snippet: docs/output.md).
+//
+// JSON Lines: one object per line,
+//   {"frame": 12, "timestamp_s": 0.4, "state": "tracking", "confidence": 0.83, "energy": 5.1,
+//    "pose": {"position_x": ..., ..., "pinky_distal_flexion": ...},
+//    "keypoints": [{"name": "wrist", "xyz_mm": [x, y, z]}, ... 21 in MediaPipe order],
+//    "units": {"length": "mm", "angle": "rad", "frame": "camera (x right, y down, z forward)"}}
+// plus any extra fields the caller adds (e.g. "delta_mm" in the demo).
+// CSV: a header row, then one row per frame: frame, timestamp_s, state, confidence, energy, the
+// 27 parameters by name, then <keypoint>_x_mm, <keypoint>_y_mm, <keypoint>_z_mm for the 21
+// keypoints.
+#pragma once
+
+#include <cstdint>
+#include <fstream>
+#include <map>
+#include <string>
+
+#include <handtrack/export.hpp>
+#include <handtrack/tracker.hpp>
+
+namespace handtrack::io {
+
+enum class ResultFormat { kJsonLines, kCsv };
+
+/// "jsonl" / "csv" ↔ ResultFormat; InvalidArgument naming the valid names otherwise.
+HANDTRACK_EXPORT ResultFormat parseResultFormat(const std::string& name);
+
+class HANDTRACK_EXPORT ResultWriter {
+ public:
+  /// Opens (truncates) `path`; RuntimeError when it cannot be written.
+  ResultWriter(const std::string& path, ResultFormat format);
+  ~ResultWriter();
+  ResultWriter(const ResultWriter&) = delete;
+  ResultWriter& operator=(const ResultWriter&) = delete;
+
+  /// Appends one frame's record and flushes it (a crash loses no written frame). `extra` adds
+  /// numeric fields (JSON Lines only; CSV rows keep the fixed columns). RuntimeError on a write
+  /// failure.
+  void write(const TrackResult& result, double timestamp_s,
+             const std::map<std::string, double>& extra = {});
+  /// Closes the file; RuntimeError if anything failed. Called by the destructor (which cannot
+  /// report).
+  void close();
+
+  const std::string& path() const { return path_; }
+  std::int64_t records() const { return records_; }
+
+  /// The JSON object of one result, as written (one line, no newline).
+  static std::string jsonLine(const TrackResult& result, double timestamp_s,
+                              const std::map<std::string, double>& extra = {});
+  /// The CSV header row and one result's row (no newline).
+  static std::string csvHeader();
+  static std::string csvRow(const TrackResult& result, double timestamp_s);
+
+ private:
+  std::string path_;
+  ResultFormat format_;
+  std::ofstream out_;
+  std::int64_t records_ = 0;
+  bool closed_ = false;
+};
+
+}  // namespace handtrack::io

@@ -1,0 +1,43 @@
+// Pictures of a fit: the model's silhouette (one colour per hand part, shaded by depth) and its
+// keypoint skeleton drawn over the colour frame, optionally beside a false-colour view of the
+// depth image with the model's outline. What the examples write with --overlay and what the
+// docs show.
+#pragma once
+
+#include <string>
+
+#include <opencv2/core.hpp>
+
+#include <handtrack/camera.hpp>
+#include <handtrack/export.hpp>
+#include <handtrack/hand_model.hpp>
+#include <handtrack/hand_pose.hpp>
+#include <handtrack/renderer.hpp>
+
+namespace handtrack {
+
+struct HANDTRACK_EXPORT OverlayOptions {
+  double alpha = 0.5;        ///< opacity of the silhouette over the colour image, [0, 1]
+  bool silhouette = true;    ///< draw the rendered model, one colour per part
+  bool skeleton = true;      ///< draw the 21 keypoints and the bones between them
+  bool depth_view = true;    ///< put a false-colour depth image (with the outline) on the right
+  double depth_near_mm = 0;  ///< depth colour range; 0 / 0 = from the hand's depth ± 300 mm
+  double depth_far_mm = 0;
+};
+
+/// The overlay image (8UC3 BGR): color_bgr (8UC3, camera's size) with the model in `pose`
+/// drawn over it, and when options.depth_view and depth_mm (32FC1 mm, camera's size) is not
+/// empty, the depth view beside it (the image is then twice as wide). `caption` (e.g. "frame
+/// 12  tracking  0.83") is printed in the top-left corner when not empty. The model is
+/// rendered with `renderer` (renderDepth, once per hand part). Throws InvalidArgument for
+/// images of the wrong type or size.
+HANDTRACK_EXPORT cv::Mat drawOverlay(Renderer& renderer, const HandModel& model,
+                                     const HandPose& pose, const CameraIntrinsics& camera,
+                                     const cv::Mat& color_bgr, const cv::Mat& depth_mm = {},
+                                     const std::string& caption = {},
+                                     const OverlayOptions& options = {});
+
+/// The hand part colours of the overlays (BGR), index = HandPart.
+HANDTRACK_EXPORT cv::Scalar partColor(HandPart part);
+
+}  // namespace handtrack

@@ -1,0 +1,152 @@
+// drawOverlay: the model's parts and skeleton over the colour frame, with a depth view beside
+// it (include/handtrack/overlay.hpp).
+#include <handtrack/errors.hpp>
+#include <handtrack/overlay.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+#include <opencv2/imgproc.hpp>
+
+namespace handtrack {
+
+namespace {
+
+constexpr int kParts = 6;
+
+void checkImage(const cv::Mat& image, int type, const char* what, const CameraIntrinsics& camera) {
+  if (image.type() != type || image.cols != camera.width || image.rows != camera.height) {
+    throw InvalidArgument(std::string("drawOverlay: the ") + what + " must be " +
+                          (type == CV_8UC3 ? "8UC3 (BGR)" : "32FC1 (mm)") + " of the camera's " +
+                          std::to_string(camera.width) + "x" + std::to_string(camera.height) +
+                          ", got " + std::to_string(image.cols) + "x" + std::to_string(image.rows) +
+                          " of OpenCV type " + std::to_string(image.type()));
+  }
+}
+
+}  // namespace
+
+cv::Scalar partColor(HandPart part) {
+  static const cv::Scalar colours[kParts] = {{80, 190, 230}, {60, 80, 220},   {230, 170, 80},
+                                             {110, 200, 90}, {210, 110, 200}, {60, 150, 240}};
+  return colours[std::min(static_cast<int>(part), kParts - 1)];
+}
+
+cv::Mat drawOverlay(Renderer& renderer, const HandModel& model, const HandPose& pose,
+                    const CameraIntrinsics& camera, const cv::Mat& color_bgr,
+                    const cv::Mat& depth_mm, const std::string& caption,
+                    const OverlayOptions& options) {
+  camera.validate();
+  checkImage(color_bgr, CV_8UC3, "colour image", camera);
+  const bool with_depth = options.depth_view && !depth_mm.empty();
+  if (with_depth) checkImage(depth_mm, CV_32FC1, "depth image", camera);
+  if (!(options.alpha >= 0.0 && options.alpha <= 1.0)) {
+    throw InvalidArgument("OverlayOptions::alpha must be in [0, 1], got " +
+                          std::to_string(options.alpha));
+  }
+  pose.validate();
+
+  // The nearest part at every pixel: each part rendered on its own, nearest depth wins.
+  const int w = camera.width, h = camera.height;
+  const std::size_t n = static_cast<std::size_t>(w) * static_cast<std::size_t>(h);
+  const std::vector<PrimitiveInstance> prims = model.primitives(pose);
+  cv::Mat nearest(h, w, CV_32FC1, cv::Scalar(0)), part(h, w, CV_8SC1, cv::Scalar(-1));
+  cv::Mat depth(h, w, CV_32FC1);
+  std::vector<PrimitiveInstance> mine;
+  if (options.silhouette || with_depth) {
+    for (int p = 0; p < kParts; ++p) {
+      mine.clear();
+      for (const PrimitiveInstance& q : prims) {
+        if (static_cast<int>(q.part) == p) mine.push_back(q);
+      }
+      renderer.renderDepth(camera, mine.data(), mine.size(), depth.ptr<float>());
+      const float* d = depth.ptr<float>();
+      float* z = nearest.ptr<float>();
+      auto* k = part.ptr<std::int8_t>();
+      for (std::size_t i = 0; i < n; ++i) {
+        if (d[i] > 0.0F && (z[i] == 0.0F || d[i] < z[i])) {
+          z[i] = d[i];
+          k[i] = static_cast<std::int8_t>(p);
+        }
+      }
+    }
+  }
+
+  cv::Mat left = color_bgr.clone();
+  if (options.silhouette) {
+    float zmin = 1e9F, zmax = 0.0F;
+    for (std::size_t i = 0; i < n; ++i) {
+      const float z = nearest.ptr<float>()[i];
+      if (z > 0.0F) {
+        zmin = std::min(zmin, z);
+        zmax = std::max(zmax, z);
+      }
+    }
+    const auto a = static_cast<float>(options.alpha);
+    for (int y = 0; y < h; ++y) {
+      const auto* k = part.ptr<std::int8_t>(y);
+      const float* z = nearest.ptr<float>(y);
+      auto* px = left.ptr<cv::Vec3b>(y);
+      for (int x = 0; x < w; ++x) {
+        if (k[x] < 0) continue;
+        const cv::Scalar c = partColor(static_cast<HandPart>(k[x]));
+        const float shade = 1.0F - 0.5F * (z[x] - zmin) / std::max(zmax - zmin, 1.0F);
+        for (int ch = 0; ch < 3; ++ch) {
+          const float v =
+              (1.0F - a) * static_cast<float>(px[x][ch]) + a * shade * static_cast<float>(c[ch]);
+          px[x][ch] = cv::saturate_cast<std::uint8_t>(v);
+        }
+      }
+    }
+  }
+  if (options.skeleton) {
+    const std::vector<Eigen::Vector3f> kp = model.keypoints(pose);
+    std::vector<cv::Point> uv(kp.size());
+    std::vector<bool> visible(kp.size());
+    for (std::size_t i = 0; i < kp.size(); ++i) {
+      visible[i] = kp[i].z() > 1.0F;
+      const Eigen::Vector2d p = camera.project(kp[i].cast<double>());
+      uv[i] = cv::Point(static_cast<int>(std::lround(p.x() * 16)),
+                        static_cast<int>(std::lround(p.y() * 16)));
+    }
+    for (const auto& e : HandModel::skeletonEdges()) {
+      const auto a = static_cast<std::size_t>(e[0]), b = static_cast<std::size_t>(e[1]);
+      if (visible[a] && visible[b])
+        cv::line(left, uv[a], uv[b], cv::Scalar(255, 255, 255), 2, cv::LINE_AA, 4);
+    }
+    for (std::size_t i = 0; i < kp.size(); ++i) {
+      if (visible[i])
+        cv::circle(left, uv[i], 3 * 16, cv::Scalar(40, 40, 230), cv::FILLED, cv::LINE_AA, 4);
+    }
+  }
+  if (!caption.empty()) {
+    cv::putText(left, caption, {8, 22}, cv::FONT_HERSHEY_SIMPLEX, 0.6, cv::Scalar(0, 0, 0), 3,
+                cv::LINE_AA);
+    cv::putText(left, caption, {8, 22}, cv::FONT_HERSHEY_SIMPLEX, 0.6, cv::Scalar(255, 255, 255), 1,
+                cv::LINE_AA);
+  }
+  if (!with_depth) return left;
+
+  // Depth view: the observed depth in false colour around the hand's depth, black where there
+  // is no reading, with the model's outline in white.
+  double near = options.depth_near_mm, far = options.depth_far_mm;
+  if (!(far > near)) {
+    const double z = pose.position().z();
+    near = z - 300.0;
+    far = z + 300.0;
+  }
+  cv::Mat scaled(h, w, CV_8UC1), valid = depth_mm > 0.0F;
+  depth_mm.convertTo(scaled, CV_8UC1, -255.0 / (far - near), 255.0 * far / (far - near));
+  cv::Mat right;
+  cv::applyColorMap(scaled, right, cv::COLORMAP_TURBO);
+  right.setTo(cv::Scalar(0, 0, 0), ~valid);
+  cv::Mat silhouette = nearest > 0.0F, outline;
+  cv::morphologyEx(silhouette, outline, cv::MORPH_GRADIENT, cv::Mat::ones(3, 3, CV_8UC1));
+  right.setTo(cv::Scalar(255, 255, 255), outline);
+  cv::Mat both;
+  cv::hconcat(left, right, both);
+  return both;
+}
+
+}  // namespace handtrack

@@ -1,0 +1,128 @@
+// ResultWriter: tracking results as JSON Lines or CSV (include/handtrack/io/result_writer.hpp,
+// docs/output.md).
+#include <handtrack/errors.hpp>
+#include <handtrack/hand_model.hpp>
+#include <handtrack/io/result_writer.hpp>
+
+#include <cerrno>
+#include <cmath>
+#include <cstring>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+namespace handtrack::io {
+
+namespace {
+
+using OrderedJson = nlohmann::ordered_json;
+
+// Shortest text that reads back as the same double.
+std::string number(double v) {
+  if (!std::isfinite(v)) return "";
+  std::ostringstream s;
+  s.precision(17);
+  s << v;
+  // Prefer the short form when it round-trips.
+  for (int digits = 6; digits < 17; ++digits) {
+    std::ostringstream t;
+    t.precision(digits);
+    t << v;
+    if (std::stod(t.str()) == v) return t.str();
+  }
+  return s.str();
+}
+
+}  // namespace
+
+ResultFormat parseResultFormat(const std::string& name) {
+  if (name == "jsonl") return ResultFormat::kJsonLines;
+  if (name == "csv") return ResultFormat::kCsv;
+  throw InvalidArgument("unknown result format '" + name + "' (jsonl or csv)");
+}
+
+std::string ResultWriter::jsonLine(const TrackResult& r, double timestamp_s,
+                                   const std::map<std::string, double>& extra) {
+  OrderedJson j;
+  j["frame"] = r.frame;
+  j["timestamp_s"] = timestamp_s;
+  j["state"] = toString(r.state);
+  j["confidence"] = r.confidence;
+  j["energy"] = r.energy;
+  OrderedJson pose = OrderedJson::object();
+  for (int i = 0; i < HandPose::kNumParameters; ++i) pose[HandPose::parameterName(i)] = r.pose[i];
+  j["pose"] = pose;
+  OrderedJson kp = OrderedJson::array();
+  for (std::size_t i = 0; i < r.keypoints.size(); ++i) {
+    const Eigen::Vector3f& k = r.keypoints[i];
+    kp.push_back({{"name", HandModel::keypointName(static_cast<int>(i))},
+                  {"xyz_mm", {k.x(), k.y(), k.z()}}});
+  }
+  j["keypoints"] = kp;
+  for (const auto& [key, value] : extra) j[key] = value;
+  j["units"] = {
+      {"length", "mm"}, {"angle", "rad"}, {"frame", "camera (x right, y down, z forward)"}};
+  return j.dump();
+}
+
+std::string ResultWriter::csvHeader() {
+  std::string h = "frame,timestamp_s,state,confidence,energy";
+  for (int i = 0; i < HandPose::kNumParameters; ++i) h += "," + HandPose::parameterName(i);
+  for (int i = 0; i < HandModel::kNumKeypoints; ++i) {
+    const std::string& k = HandModel::keypointName(i);
+    h += "," + k + "_x_mm," + k + "_y_mm," + k + "_z_mm";
+  }
+  return h;
+}
+
+std::string ResultWriter::csvRow(const TrackResult& r, double timestamp_s) {
+  std::string row = std::to_string(r.frame) + "," + number(timestamp_s) + "," + toString(r.state) +
+                    "," + number(r.confidence) + "," + number(r.energy);
+  for (int i = 0; i < HandPose::kNumParameters; ++i) row += "," + number(r.pose[i]);
+  for (int i = 0; i < HandModel::kNumKeypoints; ++i) {
+    const bool have = static_cast<std::size_t>(i) < r.keypoints.size();
+    for (int c = 0; c < 3; ++c) {
+      row += ",";
+      if (have) row += number(static_cast<double>(r.keypoints[static_cast<std::size_t>(i)][c]));
+    }
+  }
+  return row;
+}
+
+ResultWriter::ResultWriter(const std::string& path, ResultFormat format)
+    : path_(path), format_(format), out_(path, std::ios::trunc) {
+  if (!out_) {
+    throw RuntimeError("ResultWriter: cannot write '" + path + "': " + std::strerror(errno));
+  }
+  if (format_ == ResultFormat::kCsv) {
+    out_ << csvHeader() << '\n';
+    out_.flush();
+  }
+}
+
+ResultWriter::~ResultWriter() {
+  try {
+    close();
+  } catch (...) {  // NOLINT(bugprone-empty-catch): a destructor cannot report; close() can
+  }
+}
+
+void ResultWriter::write(const TrackResult& result, double timestamp_s,
+                         const std::map<std::string, double>& extra) {
+  if (closed_) throw RuntimeError("ResultWriter: '" + path_ + "' is already closed");
+  out_ << (format_ == ResultFormat::kCsv ? csvRow(result, timestamp_s)
+                                         : jsonLine(result, timestamp_s, extra))
+       << '\n';
+  out_.flush();
+  if (!out_) throw RuntimeError("ResultWriter: writing '" + path_ + "' failed");
+  ++records_;
+}
+
+void ResultWriter::close() {
+  if (closed_) return;
+  closed_ = true;
+  out_.close();
+  if (out_.fail()) throw RuntimeError("ResultWriter: closing '" + path_ + "' failed");
+}
+
+}  // namespace handtrack::io
