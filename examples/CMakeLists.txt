@@ -2,7 +2,7 @@ find_package(CLI11 REQUIRED)
 
 add_executable(handtrack_demo handtrack_demo.cpp)
 target_link_libraries(handtrack_demo PRIVATE handtrack::handtrack CLI11::CLI11
-  nlohmann_json::nlohmann_json handtrack_warnings)
+  nlohmann_json::nlohmann_json opencv_imgcodecs handtrack_warnings)
 
 # Tracking and segmenting recordings (frame sources of include/handtrack/io).
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs videoio)

@@ -7,9 +7,10 @@
 //   out/track.jsonl        one JSON object per frame: state, confidence, pose (27 named
 //                          parameters), 21 named keypoints (mm, camera frame), energy, delta to
 //                          the ground truth
-//   out/overlay_NNNN.ppm   a few colour frames with the fitted model drawn over them
+//   out/overlay_NNNN.png   every 60th frame: the fitted model over the colour frame, beside
+//                          the depth (drawOverlay)
 //   out/hand.json          the model's 21 keypoints and 37 primitives in its default pose
-//   out/hand_parts.ppm     the default hand rendered by the CPU backend, one colour per part
+//   out/hand_parts.png     the default hand rendered by the CPU backend, one colour per part
 // and prints the mean/median delta (the paper's error metric, mm) and frames per second.
 #include <algorithm>
 #include <cerrno>
@@ -28,6 +29,8 @@
 
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
+
+#include <opencv2/imgcodecs.hpp>
 
 #include <handtrack/handtrack.hpp>
 
@@ -61,105 +64,6 @@ nlohmann::json keypointsJson(const std::vector<Eigen::Vector3f>& kp) {
     j.push_back({{"name", HandModel::keypointName(i)}, {"xyz_mm", {k.x(), k.y(), k.z()}}});
   }
   return j;
-}
-
-bool writePpm(const std::string& path, int w, int h, const std::vector<unsigned char>& rgb) {
-  std::ofstream out(path, std::ios::binary);
-  if (!out) return false;
-  out << "P6\n" << w << " " << h << "\n255\n";
-  out.write(reinterpret_cast<const char*>(rgb.data()), static_cast<std::streamsize>(rgb.size()));
-  return static_cast<bool>(out);
-}
-
-// The default hand, every part in its own colour, shaded by depth.
-bool writePartsImage(handtrack::Renderer& renderer, const HandModel& model, const HandPose& pose,
-                     const std::string& path) {
-  const auto cam = handtrack::CameraIntrinsics::kinectV1();
-  const auto prims = model.primitives(pose);
-  const std::size_t n = static_cast<std::size_t>(cam.width * cam.height);
-  std::vector<float> nearest(n, 0.0F), depth(n);
-  std::vector<int> part(n, -1);
-  for (int p = 0; p < 6; ++p) {
-    std::vector<handtrack::PrimitiveInstance> mine;
-    for (const auto& q : prims) {
-      if (static_cast<int>(q.part) == p) mine.push_back(q);
-    }
-    renderer.renderDepth(cam, mine.data(), mine.size(), depth.data());
-    for (std::size_t i = 0; i < n; ++i) {
-      if (depth[i] > 0.0F && (nearest[i] == 0.0F || depth[i] < nearest[i])) {
-        nearest[i] = depth[i];
-        part[i] = p;
-      }
-    }
-  }
-  float zmin = 1e9F, zmax = 0.0F;
-  for (float z : nearest) {
-    if (z > 0.0F) {
-      zmin = std::min(zmin, z);
-      zmax = std::max(zmax, z);
-    }
-  }
-  static const unsigned char colours[6][3] = {{230, 190, 80}, {220, 80, 60},   {80, 170, 230},
-                                              {90, 200, 110}, {200, 110, 210}, {240, 150, 60}};
-  std::vector<unsigned char> rgb(n * 3);
-  for (std::size_t i = 0; i < n; ++i) {
-    unsigned char c[3] = {24, 26, 32};
-    if (part[i] >= 0) {
-      const float shade = 1.0F - 0.6F * (nearest[i] - zmin) / std::max(zmax - zmin, 1.0F);
-      for (int k = 0; k < 3; ++k)
-        c[k] = static_cast<unsigned char>(static_cast<float>(colours[part[i]][k]) * shade);
-    }
-    std::memcpy(&rgb[3 * i], c, 3);
-  }
-  return writePpm(path, cam.width, cam.height, rgb);
-}
-
-// The colour frame with the fitted model's silhouette tinted and its skeleton drawn.
-bool writeOverlay(handtrack::Renderer& renderer, const HandModel& model, const HandPose& pose,
-                  const handtrack::synth::SyntheticFrame& frame, const std::string& path) {
-  const auto& cam = frame.observation.camera;
-  const std::size_t n = static_cast<std::size_t>(cam.width * cam.height);
-  std::vector<float> depth(n);
-  const auto prims = model.primitives(pose);
-  renderer.renderDepth(cam, prims.data(), prims.size(), depth.data());
-  std::vector<unsigned char> rgb(n * 3);
-  for (std::size_t i = 0; i < n; ++i) {
-    // BGR → RGB, model silhouette tinted green.
-    int r = frame.color_bgr[3 * i + 2], g = frame.color_bgr[3 * i + 1], b = frame.color_bgr[3 * i];
-    if (depth[i] > 0.0F) {
-      r = r / 2;
-      g = (g + 255) / 2;
-      b = b / 2;
-    }
-    rgb[3 * i] = static_cast<unsigned char>(r);
-    rgb[3 * i + 1] = static_cast<unsigned char>(g);
-    rgb[3 * i + 2] = static_cast<unsigned char>(b);
-  }
-  const auto kp = model.keypoints(pose);
-  auto plot = [&](double x, double y, unsigned char r, unsigned char g, unsigned char b) {
-    const int xi = static_cast<int>(std::lround(x)), yi = static_cast<int>(std::lround(y));
-    if (xi < 0 || yi < 0 || xi >= cam.width || yi >= cam.height) return;
-    const std::size_t i = 3 * static_cast<std::size_t>(yi * cam.width + xi);
-    rgb[i] = r;
-    rgb[i + 1] = g;
-    rgb[i + 2] = b;
-  };
-  for (const auto& e : HandModel::skeletonEdges()) {
-    const Eigen::Vector2d a = cam.project(kp[static_cast<std::size_t>(e[0])].cast<double>());
-    const Eigen::Vector2d b = cam.project(kp[static_cast<std::size_t>(e[1])].cast<double>());
-    const int steps = static_cast<int>((b - a).norm()) + 1;
-    for (int s = 0; s <= steps; ++s) {
-      const Eigen::Vector2d p = a + (b - a) * (static_cast<double>(s) / steps);
-      plot(p.x(), p.y(), 255, 255, 255);
-    }
-  }
-  for (const auto& k : kp) {
-    const Eigen::Vector2d p = cam.project(k.cast<double>());
-    for (int dy = -1; dy <= 1; ++dy) {
-      for (int dx = -1; dx <= 1; ++dx) plot(p.x() + dx, p.y() + dy, 220, 30, 30);
-    }
-  }
-  return writePpm(path, cam.width, cam.height, rgb);
 }
 
 }  // namespace
@@ -223,8 +127,15 @@ int main(int argc, char** argv) {
       if (!f)
         throw handtrack::RuntimeError("cannot write " + out("hand.json") + ": " +
                                       std::strerror(errno));
-      if (!writePartsImage(*renderer, model, pose, out("hand_parts.ppm"))) {
-        throw handtrack::RuntimeError("cannot write " + out("hand_parts.ppm"));
+      // The default hand alone, one colour per part, over a dark background.
+      const handtrack::CameraIntrinsics cam = handtrack::CameraIntrinsics::kinectV1();
+      handtrack::OverlayOptions parts;
+      parts.alpha = 1.0;
+      parts.skeleton = false;
+      const cv::Mat dark(cam.height, cam.width, CV_8UC3, cv::Scalar(32, 26, 24));
+      if (!cv::imwrite(out("hand_parts.png"),
+                       handtrack::drawOverlay(*renderer, model, pose, cam, dark, {}, {}, parts))) {
+        throw handtrack::RuntimeError("cannot write " + out("hand_parts.png"));
       }
     }
 
@@ -247,10 +158,7 @@ int main(int argc, char** argv) {
     handtrack::Observation observation;
     std::optional<Eigen::Vector3d> previous_hand;
     double init_seconds = 0.0;
-    std::ofstream jsonl(out("track.jsonl"));
-    if (!jsonl)
-      throw handtrack::RuntimeError("cannot write " + out("track.jsonl") + ": " +
-                                    std::strerror(errno));
+    handtrack::io::ResultWriter jsonl(out("track.jsonl"), handtrack::io::ResultFormat::kJsonLines);
     const bool progress = isatty(STDERR_FILENO) != 0;
     std::vector<double> errors;
     std::vector<handtrack::TrackerState> states;
@@ -285,22 +193,16 @@ int main(int argc, char** argv) {
       const double delta = handtrack::eval::phalanxEndpointError(model, r.pose, frame.truth);
       errors.push_back(delta);
       states.push_back(r.state);
-      nlohmann::json j;
-      j["frame"] = i;
-      j["timestamp_s"] = frame.timestamp_s;
-      j["state"] = handtrack::toString(r.state);
-      j["confidence"] = r.confidence;
-      j["energy"] = r.energy;
-      j["evaluations"] = r.evaluations;
-      j["delta_mm"] = delta;
-      j["pose"] = poseJson(r.pose);
-      j["keypoints"] = keypointsJson(r.keypoints);
-      j["units"] = {{"length", "mm"}, {"angle", "rad"}};
-      jsonl << j.dump() << "\n";
+      jsonl.write(r, frame.timestamp_s,
+                  {{"delta_mm", delta}, {"evaluations", static_cast<double>(r.evaluations)}});
       if (overlay_every > 0 && i % overlay_every == 0) {
         char name[32];
-        std::snprintf(name, sizeof name, "overlay_%04d.ppm", i);
-        if (!writeOverlay(*renderer, model, r.pose, frame, out(name))) {
+        std::snprintf(name, sizeof name, "overlay_%04d.png", i);
+        char caption[96];
+        std::snprintf(caption, sizeof caption, "frame %d  %s  confidence %.2f  delta %.1f mm", i,
+                      handtrack::toString(r.state), r.confidence, delta);
+        if (!cv::imwrite(out(name), handtrack::drawOverlay(*renderer, model, r.pose, cam, color,
+                                                           depth, caption))) {
           throw handtrack::RuntimeError("cannot write " + out(name));
         }
       }
@@ -314,7 +216,6 @@ int main(int argc, char** argv) {
     }
     if (recorder) recorder->close();
     jsonl.close();
-    if (!jsonl) throw handtrack::RuntimeError("writing " + out("track.jsonl") + " failed");
     if (progress) std::fprintf(stderr, "\n");
     const auto e = handtrack::eval::summarize(errors);
     std::printf("tracked %d frames of the synthetic sequence (%dx%d, CPU renderer: %s)\n",
@@ -328,7 +229,7 @@ int main(int argc, char** argv) {
                 static_cast<double>(tracked) / std::max(track_seconds, 1e-9), init_seconds,
                 static_cast<long>(states.size()) - tracked);
     std::printf("wrote %s, %s, %s and overlay images\n", out("track.jsonl").c_str(),
-                out("hand.json").c_str(), out("hand_parts.ppm").c_str());
+                out("hand.json").c_str(), out("hand_parts.png").c_str());
   } catch (const std::exception& e) {
     std::cerr << "handtrack_demo: " << e.what() << "\n";
     return 1;

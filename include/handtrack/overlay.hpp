@@ -21,7 +21,7 @@ struct HANDTRACK_EXPORT OverlayOptions {
   bool silhouette = true;    ///< draw the rendered model, one colour per part
   bool skeleton = true;      ///< draw the 21 keypoints and the bones between them
   bool depth_view = true;    ///< put a false-colour depth image (with the outline) on the right
-  double depth_near_mm = 0;  ///< depth colour range; 0 / 0 = from the hand's depth ± 300 mm
+  double depth_near_mm = 0;  ///< depth colour range; 0 / 0 = the hand's depth ± 150 mm
   double depth_far_mm = 0;
 };
 

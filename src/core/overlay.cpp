@@ -133,8 +133,8 @@ cv::Mat drawOverlay(Renderer& renderer, const HandModel& model, const HandPose& 
   double near = options.depth_near_mm, far = options.depth_far_mm;
   if (!(far > near)) {
     const double z = pose.position().z();
-    near = z - 300.0;
-    far = z + 300.0;
+    near = z - 150.0;
+    far = z + 150.0;
   }
   cv::Mat scaled(h, w, CV_8UC1), valid = depth_mm > 0.0F;
   depth_mm.convertTo(scaled, CV_8UC1, -255.0 / (far - near), 255.0 * far / (far - near));
