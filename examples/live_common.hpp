@@ -1,0 +1,243 @@
+// live_common.hpp: what handtrack_live_freenect and handtrack_live_openni2 share, so that each
+// of them shows only its sensor: the command line, Ctrl-C handling and the work done on every
+// registered colour + depth frame (segment, track, record, write, draw, show).
+//
+// A sensor program opens its device, then for every frame calls LiveTracker::process() with
+// the colour image (8UC3 BGR) and the depth registered to it (32FC1, mm, 0 = no reading), and
+// stops when process() returns false, stopRequested() is set (Ctrl-C) or --frames is reached.
+#pragma once
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <iostream>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include <CLI/CLI.hpp>
+#include <opencv2/imgcodecs.hpp>
+#ifdef HANDTRACK_LIVE_HAVE_HIGHGUI
+#include <opencv2/highgui.hpp>
+#endif
+
+#include <handtrack/handtrack.hpp>
+
+namespace live {
+
+struct Options {
+  bool list = false;       // --list: print the devices and exit
+  std::string device;      // --device: index or URI/serial; "" = the first device
+  std::string record;      // --record DIR: save the frames as an image-pair folder
+  std::string output;      // --output DIR: track.jsonl (and overlays)
+  std::string intrinsics;  // --intrinsics FILE: calibrated colour camera instead of the default
+  bool overlay = false;    // --overlay: DIR/overlay_NNNNNN.png
+  int overlay_every = 1;
+  long long frames = 0;  // 0 = until Ctrl-C
+  int particles = 64, generations = 25, threads = 0;
+  std::string backend = "cpu";
+  bool headless = false;
+};
+
+// Parses the command line shared by the live programs. Returns the exit code to leave with
+// (0 after --help, 2 after a bad command line), or -1 to go on.
+inline int parseOptions(CLI::App& app, Options& o, int argc, char** argv, const char* program) {
+  app.add_flag("--list", o.list, "List the connected devices and exit (exit code 1 if none)");
+  app.add_option("--device", o.device, "Device to open: its index in --list, or its URI/serial");
+  app.add_option("--frames", o.frames, "Stop after this many frames (0 = until Ctrl-C)")
+      ->check(CLI::Range(0LL, 1000000000LL))
+      ->capture_default_str();
+  app.add_option("-o,--output", o.output, "Folder for track.jsonl (and the overlays)");
+  app.add_flag("--overlay", o.overlay, "Write overlay_NNNNNN.png images of the fit (needs -o)")
+      ->needs("--output");
+  app.add_option("--overlay-every", o.overlay_every, "With --overlay: every N-th frame")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  app.add_option("--record", o.record,
+                 "Save the frames as an image-pair folder (handtrack_track --input replays it)");
+  app.add_option("--intrinsics", o.intrinsics, "Colour camera intrinsics JSON (calibrated)");
+  app.add_option("--particles", o.particles, "PSO particles")
+      ->check(CLI::Range(1, 4096))
+      ->capture_default_str();
+  app.add_option("--generations", o.generations, "PSO generations")
+      ->check(CLI::Range(1, 1000))
+      ->capture_default_str();
+  app.add_option("--threads", o.threads, "Renderer threads (0 = all cores)")
+      ->check(CLI::Range(0, 1024))
+      ->capture_default_str();
+  app.add_option("--backend", o.backend, "Renderer: cpu, gl or auto")
+      ->check(CLI::IsMember({"cpu", "gl", "auto"}))
+      ->capture_default_str();
+  app.add_flag("--headless", o.headless, "No window, even when a display exists");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    if (e.get_exit_code() == 0) return app.exit(e);
+    std::cerr << program << ": " << e.what() << " (see --help)\n";
+    return 2;
+  }
+  return -1;
+}
+
+// Ctrl-C (SIGINT) and SIGTERM end the loop after the current frame, so that every file is
+// flushed and closed. The flag is read by other threads too (a sensor's event thread), hence a
+// lock-free atomic, which a signal handler may set.
+inline std::atomic<bool> stop_flag{false};
+static_assert(std::atomic<bool>::is_always_lock_free);
+inline void requestStop() { stop_flag = true; }
+inline bool stopRequested() { return stop_flag; }
+inline void installStopHandler() {
+  std::signal(SIGINT, [](int) { requestStop(); });
+  std::signal(SIGTERM, [](int) { requestStop(); });
+}
+
+// The per-frame work, from a registered frame to the outputs.
+class LiveTracker {
+ public:
+  // camera: the colour camera; replaced by --intrinsics when given.
+  LiveTracker(const Options& o, const handtrack::CameraIntrinsics& camera, std::string program)
+      : options_(o),
+        program_(std::move(program)),
+        camera_(o.intrinsics.empty() ? camera : handtrack::io::readIntrinsicsJson(o.intrinsics)),
+        tracker_(model_, trackerOptions(o)),
+        progress_(isatty(STDERR_FILENO) != 0) {
+    namespace fs = std::filesystem;
+    if (!o.output.empty()) {
+      fs::create_directories(o.output);
+      jsonl_ = std::make_unique<handtrack::io::ResultWriter>(
+          (fs::path(o.output) / "track.jsonl").string(), handtrack::io::ResultFormat::kJsonLines);
+    }
+    if (!o.record.empty()) {
+      recorder_ =
+          handtrack::io::openFrameWriter(o.record, handtrack::io::FrameFormat::kPairs, camera_);
+    }
+#ifdef HANDTRACK_LIVE_HAVE_HIGHGUI
+    const bool display =
+        std::getenv("DISPLAY") != nullptr || std::getenv("WAYLAND_DISPLAY") != nullptr;
+    window_ = display && !o.headless;
+    // OpenCV's Qt backend aborts the process when DISPLAY names a display it cannot open; let
+    // it fall back to drawing off screen instead (unless the user chose a Qt platform).
+    if (window_) setenv("QT_QPA_PLATFORM", "xcb;wayland;offscreen", 0);
+#endif
+    std::cerr << program_ << ": renderer " << tracker_.renderer().info() << "\n";
+  }
+
+  const handtrack::CameraIntrinsics& camera() const { return camera_; }
+  long long frames() const { return frames_; }
+
+  // Tracks one frame (color 8UC3 BGR, depth 32FC1 mm registered to it, both of camera()'s
+  // size) taken at timestamp_s. Returns false when the user closed the window (q or Esc).
+  bool process(const cv::Mat& color, const cv::Mat& depth, double timestamp_s) {
+    // Files want strictly increasing timestamps; a sensor's clock may repeat one.
+    if (last_timestamp_ && timestamp_s <= *last_timestamp_) timestamp_s = *last_timestamp_ + 1e-6;
+    last_timestamp_ = timestamp_s;
+    if (recorder_) {
+      handtrack::io::RgbdFrame frame;
+      frame.index = frames_;
+      frame.timestamp_s = timestamp_s;
+      frame.color = color;
+      frame.depth = depth;
+      frame.camera = camera_;
+      recorder_->write(frame);
+    }
+
+    builder_.build(color, depth, camera_, observation_, previous_hand_);
+    const handtrack::TrackResult r = tracker_.track(observation_);
+    previous_hand_ = r.state == handtrack::TrackerState::kNoHand
+                         ? std::nullopt
+                         : std::optional<Eigen::Vector3d>(r.pose.position());
+    if (jsonl_) jsonl_->write(r, timestamp_s);
+
+    bool keep_going = true;
+    const bool write_overlay = options_.overlay && frames_ % options_.overlay_every == 0;
+    if (write_overlay || window_) {
+      char caption[96];
+      std::snprintf(caption, sizeof caption, "frame %lld  %s  %.2f", frames_,
+                    handtrack::toString(r.state), r.confidence);
+      const cv::Mat picture = handtrack::drawOverlay(tracker_.renderer(), model_, r.pose, camera_,
+                                                     color, depth, caption);
+      if (write_overlay) {
+        char name[32];
+        std::snprintf(name, sizeof name, "overlay_%06lld.png", frames_);
+        const std::string path = (std::filesystem::path(options_.output) / name).string();
+        if (!cv::imwrite(path, picture)) throw handtrack::RuntimeError("cannot write " + path);
+      }
+      if (window_) keep_going = show(picture);
+    }
+
+    ++frames_;
+    if (progress_) {
+      const double s = std::chrono::duration<double>(Clock::now() - start_).count();
+      std::fprintf(stderr, "\rframe %lld  %.1f frames/s  %-12s confidence %.2f   ", frames_,
+                   static_cast<double>(frames_) / std::max(s, 1e-9), handtrack::toString(r.state),
+                   r.confidence);
+    }
+    return keep_going;
+  }
+
+  // Flushes and closes the files (throws if that fails) and prints a one-line summary.
+  void finish() {
+    if (progress_ && frames_ > 0) std::fprintf(stderr, "\n");
+    if (jsonl_) jsonl_->close();
+    if (recorder_) recorder_->close();
+    const double s = std::chrono::duration<double>(Clock::now() - start_).count();
+    std::printf("tracked %lld frames in %.1f s (%.1f frames/s)%s%s\n", frames_, s,
+                static_cast<double>(frames_) / std::max(s, 1e-9),
+                jsonl_ ? ("; wrote " + jsonl_->path()).c_str() : "",
+                recorder_ ? ("; recorded " + options_.record).c_str() : "");
+  }
+
+ private:
+  using Clock = std::chrono::steady_clock;
+
+  static handtrack::TrackerOptions trackerOptions(const Options& o) {
+    handtrack::TrackerOptions to;
+    to.particles = o.particles;
+    to.generations = o.generations;
+    to.renderer.backend = o.backend;
+    to.renderer.threads = o.threads;
+    return to;
+  }
+
+  // Shows the overlay; false when q or Esc was pressed. A display that cannot be opened turns
+  // the window off for good (one line on stderr) instead of failing.
+  bool show(const cv::Mat& picture) {
+#ifdef HANDTRACK_LIVE_HAVE_HIGHGUI
+    try {
+      cv::imshow(program_, picture);
+      const int key = cv::waitKey(1);
+      return key != 'q' && key != 27;
+    } catch (const cv::Exception& e) {
+      std::cerr << program_ << ": no window (" << e.err << "), going on headless\n";
+      window_ = false;
+    }
+#else
+    (void)picture;
+#endif
+    return true;
+  }
+
+  Options options_;
+  std::string program_;
+  handtrack::CameraIntrinsics camera_;
+  handtrack::HandModel model_;
+  handtrack::Tracker tracker_;
+  handtrack::ObservationBuilder builder_;
+  handtrack::Observation observation_;
+  std::optional<Eigen::Vector3d> previous_hand_;
+  std::unique_ptr<handtrack::io::ResultWriter> jsonl_;
+  std::unique_ptr<handtrack::io::FrameWriter> recorder_;
+  std::optional<double> last_timestamp_;
+  bool window_ = false;
+  bool progress_ = false;
+  long long frames_ = 0;
+  Clock::time_point start_ = Clock::now();
+};
+
+}  // namespace live
