@@ -181,6 +181,13 @@ if(HANDTRACK_BUILD_EXAMPLES AND EXISTS ${PROJECT_SOURCE_DIR}/examples/CMakeLists
   endif()
 endif()
 
+# The examples' sources too, so users can copy and build them against the installed package
+# (tests/package builds handtrack_track and handtrack_segment from this copy).
+install(DIRECTORY ${PROJECT_SOURCE_DIR}/examples/
+  DESTINATION ${CMAKE_INSTALL_DOCDIR}/examples
+  COMPONENT handtrack_documentation
+  FILES_MATCHING PATTERN "*.cpp" PATTERN "*.hpp" PATTERN "CMakeLists.txt" EXCLUDE)
+
 # --- Documentation --------------------------------------------------------------------------------
 
 install(FILES ${PROJECT_SOURCE_DIR}/LICENSE ${PROJECT_SOURCE_DIR}/README.md

@@ -18,3 +18,16 @@ message(STATUS "Using handtrack ${handtrack_VERSION} from ${handtrack_DIR}")
 
 add_executable(app main.cpp)
 target_link_libraries(app PRIVATE handtrack::handtrack)
+
+# The example programs, built from their sources against this package as a user would: from the
+# installed copy (<prefix>/share/doc/handtrack/examples) or the source tree's examples/.
+if(DEFINED HANDTRACK_EXAMPLES_DIR)
+  find_package(CLI11 REQUIRED)
+  find_package(nlohmann_json 3.9 REQUIRED)
+  find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs videoio)
+  foreach(example handtrack_track handtrack_segment)
+    add_executable(${example} ${HANDTRACK_EXAMPLES_DIR}/${example}.cpp)
+    target_link_libraries(${example} PRIVATE handtrack::handtrack CLI11::CLI11
+      nlohmann_json::nlohmann_json opencv_imgcodecs opencv_imgproc opencv_videoio)
+  endforeach()
+endif()

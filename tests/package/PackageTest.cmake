@@ -93,11 +93,13 @@ endfunction()
 
 _handtrack_package_steps(package ${_handtrack_pkg_build} handtrack_package_installed
   -DCMAKE_PREFIX_PATH=${_handtrack_pkg_prefix}
-  -DHANDTRACK_EXPECTED_DIR=${_handtrack_pkg_prefix})
+  -DHANDTRACK_EXPECTED_DIR=${_handtrack_pkg_prefix}
+  -DHANDTRACK_EXAMPLES_DIR=${_handtrack_pkg_prefix}/${CMAKE_INSTALL_DOCDIR}/examples)
 
 # The build-tree package needs no install, but package.install wipes its build dir too, so it is
 # required here to order the two (a clean build dir for every ctest run).
 _handtrack_package_steps(package.buildtree ${_handtrack_pkg_buildtree_build}
   handtrack_package_installed
   -Dhandtrack_DIR=${PROJECT_BINARY_DIR}
-  -DHANDTRACK_EXPECTED_DIR=${PROJECT_BINARY_DIR})
+  -DHANDTRACK_EXPECTED_DIR=${PROJECT_BINARY_DIR}
+  -DHANDTRACK_EXAMPLES_DIR=${PROJECT_SOURCE_DIR}/examples)
