@@ -14,87 +14,17 @@
 #include <handtrack/hand_model.hpp>
 #include <handtrack/renderer.hpp>
 
+#include "analytic.hpp"
 #include "test_support.hpp"
 
 namespace handtrack {
 namespace {
 
 using Eigen::Vector3d;
-
-PrimitiveInstance makeInstance(PrimitiveType type, const Eigen::Matrix3d& r, const Vector3d& t,
-                               float d0, float d1, float d2, float d3) {
-  PrimitiveInstance p{};
-  Eigen::Map<Eigen::Matrix3f>(p.rotation) = r.cast<float>();
-  for (int i = 0; i < 3; ++i) p.translation[i] = static_cast<float>(t[i]);
-  p.dims[0] = d0;
-  p.dims[1] = d1;
-  p.dims[2] = d2;
-  p.dims[3] = d3;
-  p.type = type;
-  return p;
-}
-
-// Independent double-precision ray casting of one instance (nearest positive hit or NaN).
-double analyticDepth(const PrimitiveInstance& p, const CameraIntrinsics& cam, int x, int y) {
-  const Eigen::Matrix3d r = Eigen::Map<const Eigen::Matrix3f>(p.rotation).cast<double>();
-  const Vector3d t =
-      Eigen::Vector3f(p.translation[0], p.translation[1], p.translation[2]).cast<double>();
-  const Vector3d d((x - cam.cx) / cam.fx, (y - cam.cy) / cam.fy, 1.0);
-  // Local ray: o + z·v.
-  const Vector3d o = r.transpose() * (-t);
-  const Vector3d v = r.transpose() * d;
-  double best = std::numeric_limits<double>::quiet_NaN();
-  auto consider = [&](double z, bool ok) {
-    if (ok && z > 0 && (std::isnan(best) || z < best)) best = z;
-  };
-  if (p.type == PrimitiveType::kEllipsoid) {
-    const Vector3d s = Eigen::Vector3f(p.dims[0], p.dims[1], p.dims[2]).cast<double>();
-    const Vector3d os = o.cwiseQuotient(s), vs = v.cwiseQuotient(s);
-    const double a = vs.squaredNorm(), b = os.dot(vs), c = os.squaredNorm() - 1;
-    const double disc = b * b - a * c;
-    if (disc >= 0) consider((-b - std::sqrt(disc)) / a, true);
-    return best;
-  }
-  const double rx = static_cast<double>(p.dims[0]), ry = static_cast<double>(p.dims[1]),
-               len = static_cast<double>(p.dims[2]), taper = static_cast<double>(p.dims[3]);
-  const double k = (taper - 1) / len;
-  // (ox + z vx)²/rx² + (oy + z vy)²/ry² = (1 + k (oz + z vz))², 0 <= oz + z vz <= len
-  const double oxs = o.x() / rx, vxs = v.x() / rx, oys = o.y() / ry, vys = v.y() / ry;
-  const double g = 1 + k * o.z(), h = k * v.z();
-  const double a = vxs * vxs + vys * vys - h * h;
-  const double b = oxs * vxs + oys * vys - g * h;
-  const double c = oxs * oxs + oys * oys - g * g;
-  std::vector<double> roots;
-  if (std::fabs(a) < 1e-14) {
-    if (b != 0) roots.push_back(-c / (2 * b));
-  } else if (b * b - a * c >= 0) {
-    roots.push_back((-b - std::sqrt(b * b - a * c)) / a);
-    roots.push_back((-b + std::sqrt(b * b - a * c)) / a);
-  }
-  for (double z : roots) {
-    const double lz = o.z() + z * v.z();
-    consider(z, lz >= 0 && lz <= len);
-  }
-  for (int cap = 0; cap < 2; ++cap) {
-    const double plane = cap == 0 ? 0.0 : len;
-    const double z = (plane - o.z()) / v.z();
-    const Vector3d q = o + z * v;
-    const double rr = cap == 0 ? 1.0 : taper;
-    consider(z, (q.x() / rx) * (q.x() / rx) + (q.y() / ry) * (q.y() / ry) <= rr * rr);
-  }
-  return best;
-}
-
-CameraIntrinsics smallCamera() {
-  CameraIntrinsics c;
-  c.fx = 300.0;
-  c.fy = 310.0;
-  c.cx = 79.3;
-  c.cy = 61.7;
-  c.width = 160;
-  c.height = 120;
-  return c;
-}
+using test::analyticDepth;
+using test::makeInstance;
+using test::smallCamera;
+using test::someRotation;
 
 std::vector<std::string> isas() {
   std::vector<std::string> out;
@@ -169,12 +99,6 @@ std::vector<std::unique_ptr<Renderer>> allRenderers() {
   for (const auto& isa : isas()) out.push_back(cpuRenderer(isa));
   out.push_back(referenceRenderer());
   return out;
-}
-
-Eigen::Matrix3d someRotation(double a, double b, double c) {
-  return (Eigen::AngleAxisd(a, Vector3d::UnitZ()) * Eigen::AngleAxisd(b, Vector3d::UnitX()) *
-          Eigen::AngleAxisd(c, Vector3d::UnitY()))
-      .toRotationMatrix();
 }
 
 }  // namespace

@@ -40,16 +40,7 @@ class NyuSource final : public ListedSource {
 };
 
 // The dataset's own camera (its convert_uvd_to_xyz: 588.03, 587.07, 320, 240), 640 × 480.
-CameraIntrinsics nyuCamera() {
-  CameraIntrinsics camera;
-  camera.fx = 588.03;
-  camera.fy = 587.07;
-  camera.cx = 320.0;
-  camera.cy = 240.0;
-  camera.width = 640;
-  camera.height = 480;
-  return camera;
-}
+CameraIntrinsics nyuCamera() { return CameraIntrinsics{588.03, 587.07, 320.0, 240.0, 640, 480}; }
 
 }  // namespace
 

@@ -110,14 +110,7 @@ class TumSource final : public ListedSource {
 // The ROS default the TUM site gives for its data ("we recommend to use the ROS default
 // parameter set ... fx = 525.0, fy = 525.0, cx = 319.5, cy = 239.5").
 CameraIntrinsics rosDefaultCamera() {
-  CameraIntrinsics camera;
-  camera.fx = 525.0;
-  camera.fy = 525.0;
-  camera.cx = 319.5;
-  camera.cy = 239.5;
-  camera.width = 640;
-  camera.height = 480;
-  return camera;
+  return CameraIntrinsics{525.0, 525.0, 319.5, 239.5, 640, 480};
 }
 
 }  // namespace

@@ -8,6 +8,17 @@ namespace handtrack::render {
 
 #include "render/prepare_impl.inl"
 
+void validateRenderDepth(const CameraIntrinsics& camera, const PrimitiveInstance* prims,
+                         std::size_t count, const float* depth_out) {
+  camera.validate();
+  if (depth_out == nullptr) throw InvalidArgument("Renderer::renderDepth: depth_out is null");
+  if (count > 0 && prims == nullptr) {
+    throw InvalidArgument("Renderer::renderDepth: primitives is null for count " +
+                          std::to_string(count));
+  }
+  for (std::size_t i = 0; i < count; ++i) validateInstance(prims[i], i);
+}
+
 void validateInstance(const PrimitiveInstance& p, std::size_t index) {
   // Fast path first: this runs for every instance of every hypothesis.
   float poison = 0.0F;

@@ -22,4 +22,9 @@ cpu::KernelCamera kernelCamera(const CameraIntrinsics& camera);
 /// Validates one instance (type, finite transform, positive dimensions, taper > 0).
 void validateInstance(const PrimitiveInstance& instance, std::size_t index);
 
+/// The argument checks every backend's renderDepth() makes: a valid camera, non-null buffers,
+/// valid instances. Throws InvalidArgument naming the problem.
+void validateRenderDepth(const CameraIntrinsics& camera, const PrimitiveInstance* primitives,
+                         std::size_t count, const float* depth_out);
+
 }  // namespace handtrack::render

@@ -125,13 +125,7 @@ class CpuRenderer final : public Renderer {
 
   void renderDepth(const CameraIntrinsics& camera, const PrimitiveInstance* prims,
                    std::size_t count, float* depth_out) override {
-    camera.validate();
-    if (depth_out == nullptr) throw InvalidArgument("Renderer::renderDepth: depth_out is null");
-    if (count > 0 && prims == nullptr) {
-      throw InvalidArgument("Renderer::renderDepth: primitives is null for count " +
-                            std::to_string(count));
-    }
-    for (std::size_t i = 0; i < count; ++i) render::validateInstance(prims[i], i);
+    render::validateRenderDepth(camera, prims, count, depth_out);
     const int w = camera.width, h = camera.height, stride = w + kPad;
     prepared_.resize(count);
     if (count > 0) {

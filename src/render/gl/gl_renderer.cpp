@@ -193,18 +193,12 @@ class GlRenderer final : public Renderer {
 
   void renderDepth(const CameraIntrinsics& camera, const PrimitiveInstance* prims,
                    std::size_t count, float* depth_out) override {
-    camera.validate();
-    if (depth_out == nullptr) throw InvalidArgument("Renderer::renderDepth: depth_out is null");
-    if (count > 0 && prims == nullptr) {
-      throw InvalidArgument("Renderer::renderDepth: primitives is null for count " +
-                            std::to_string(count));
-    }
+    render::validateRenderDepth(camera, prims, count, depth_out);
     if (count > kMaxInstancesPerDraw) {
       throw InvalidArgument("Renderer::renderDepth: count " + std::to_string(count) +
                             " exceeds the GL backend's " + std::to_string(kMaxInstancesPerDraw) +
                             " instances per draw");
     }
-    for (std::size_t i = 0; i < count; ++i) render::validateInstance(prims[i], i);
     if (camera.width > max_target_size_ || camera.height > max_target_size_) {
       throw RuntimeError("GL renderer: renderDepth at " + std::to_string(camera.width) + "x" +
                          std::to_string(camera.height) + " exceeds this GPU's largest render " +

@@ -135,7 +135,7 @@ class ReferenceRenderer final : public Renderer {
 
   void renderDepth(const CameraIntrinsics& camera, const PrimitiveInstance* prims,
                    std::size_t count, float* depth_out) override {
-    camera.validate();
+    render::validateRenderDepth(camera, prims, count, depth_out);
     prepare(prims, count, camera);
     for (int y = 0; y < camera.height; ++y) {
       for (int x = 0; x < camera.width; ++x) {
