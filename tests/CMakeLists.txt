@@ -72,6 +72,28 @@ if(HANDTRACK_BUILD_TESTS AND TARGET handtrack_track AND TARGET handtrack_segment
   add_dependencies(handtrack_example_tests handtrack_track handtrack_segment)
   gtest_discover_tests(handtrack_example_tests DISCOVERY_TIMEOUT 60 PROPERTIES RUN_SERIAL TRUE)
 endif()
+# Every example answers --help; the live programs without a sensor say so in one line (exit 1).
+if(HANDTRACK_BUILD_TESTS)
+  foreach(example handtrack_demo handtrack_reproduce handtrack_track handtrack_segment
+                  handtrack_live_freenect handtrack_live_openni2)
+    if(TARGET ${example})
+      add_test(NAME ${example}.help COMMAND ${example} --help)
+      set_tests_properties(${example}.help PROPERTIES PASS_REGULAR_EXPRESSION "Usage:")
+    endif()
+  endforeach()
+  if(TARGET handtrack_live_openni2)
+    add_test(NAME handtrack_live_openni2.no_device COMMAND ${CMAKE_COMMAND}
+      "-DCOMMAND=$<TARGET_FILE:handtrack_live_openni2>;--list" -DEXIT_CODE=1
+      "-DMESSAGE=handtrack_live_openni2: no OpenNI2 device found"
+      -P ${CMAKE_CURRENT_SOURCE_DIR}/ExpectFailure.cmake)
+  endif()
+  if(TARGET handtrack_live_freenect)
+    add_test(NAME handtrack_live_freenect.no_device COMMAND ${CMAKE_COMMAND}
+      "-DCOMMAND=$<TARGET_FILE:handtrack_live_freenect>;--list" -DEXIT_CODE=1
+      "-DMESSAGE=handtrack_live_freenect: no Kinect found"
+      -P ${CMAKE_CURRENT_SOURCE_DIR}/ExpectFailure.cmake)
+  endif()
+endif()
 
 # --- live sensors ---
 # handtrack_live_freenect under libfreenect's own replay (fakenect, from libfreenect-bin) on a
