@@ -118,3 +118,17 @@ if(HANDTRACK_BUILD_TESTS)
     SKIP_REGULAR_EXPRESSION "SKIPPED:" TIMEOUT 120 RUN_SERIAL TRUE)
 endif()
 # --- end of live sensors ---
+
+# --- OpenNI2 recording ---
+# The .oni reader through OpenNI2's own file player, on a recording make_oni_recording.hpp writes
+# (skipped when libhandtrack is built without OpenNI2).
+if(HANDTRACK_BUILD_TESTS)
+  add_executable(handtrack_oni_tests test_io_oni.cpp)
+  target_link_libraries(handtrack_oni_tests PRIVATE handtrack::handtrack GTest::gtest
+    GTest::gtest_main handtrack_warnings opencv_imgcodecs)
+  if(HANDTRACK_WITH_OPENNI2)
+    target_compile_definitions(handtrack_oni_tests PRIVATE HANDTRACK_HAVE_OPENNI2)
+  endif()
+  gtest_discover_tests(handtrack_oni_tests DISCOVERY_TIMEOUT 60)
+endif()
+# --- end of OpenNI2 recording ---

@@ -63,7 +63,7 @@ class OniSource final : public FrameSource {
       throw RuntimeError(path +
                          ": OpenNI2 cannot create the recording's streams: " + openNiError());
     }
-    setUpRegistration(options);
+    setUpRegistration();
 
     playback_ = device_.getPlaybackControl();
     if (playback_ == nullptr) throw RuntimeError(path + ": OpenNI2 gives no playback control");
@@ -89,7 +89,8 @@ class OniSource final : public FrameSource {
     }
     std::ostringstream details;
     details << depth_frames << " depth and " << color_frames << " colour frames; depth "
-            << (registered_ ? "registered to colour" : "NOT registered to colour")
+            << (registered_ ? "registered to colour"
+                            : "registration as recorded (OpenNI2's file player cannot tell)")
             << "; intrinsics " << describeCamera(camera_) << " from "
             << (given ? "the options" : "the colour stream's fields of view");
     details_ = details.str();
@@ -133,7 +134,12 @@ class OniSource final : public FrameSource {
   FrameFormat format() const override { return FrameFormat::kOni; }
 
  private:
-  void setUpRegistration(const FrameSourceOptions& options) {
+  // A recording holds depth frames as the device delivered them: registered to colour when
+  // registration was on while recording (handtrack_live_openni2 records that way). OpenNI2's
+  // file player (OniFile's PlayerDevice) stores no device properties and supports only
+  // IMAGE_REGISTRATION_OFF, so it cannot say which; the frames are then read as recorded and
+  // description() says so. A player that can register is asked to.
+  void setUpRegistration() {
     constexpr auto kMode = openni::IMAGE_REGISTRATION_DEPTH_TO_COLOR;
     if (device_.getImageRegistrationMode() == kMode) {
       registered_ = true;
@@ -142,11 +148,6 @@ class OniSource final : public FrameSource {
         throw RuntimeError(path_ + ": OpenNI2 cannot register depth to colour: " + openNiError());
       }
       registered_ = true;
-    } else if (!options.oni_allow_unregistered) {
-      throw InvalidArgument(path_ +
-                            ": the recording's depth is not registered to colour and OpenNI2 "
-                            "cannot register it on playback; record with registration on, or set "
-                            "FrameSourceOptions::oni_allow_unregistered to read it unregistered");
     }
   }
 

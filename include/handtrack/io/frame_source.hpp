@@ -43,10 +43,12 @@
 //
 //  kOni    An OpenNI2 recording (.oni file of a Kinect v1, Xtion or PrimeSense camera), read
 //          frame by frame through OpenNI2's playback control; available only when libhandtrack
-//          was built with OpenNI2 (formatAvailable). Depth must be registered to colour: the
-//          recording's registration mode must be depth-to-colour, or the player must be able to
-//          switch it on; otherwise opening fails. Intrinsics from the colour stream's fields of
-//          view (fx = width / (2 tan(hfov / 2))), timestamps from the depth stream's clock.
+//          was built with OpenNI2 (formatAvailable). Depth frames are read as recorded: registered
+//          to colour when registration was on while recording (OpenNI2's file player cannot tell,
+//          and says so in description(); a player that can register is asked to). Record with
+//          registration on (handtrack_live_openni2 --record does). Intrinsics from the colour
+//          stream's fields of view (fx = width / (2 tan(hfov / 2))), timestamps from the depth
+//          stream's clock.
 //
 // Intrinsics: FrameSourceOptions::camera, else FrameSourceOptions::intrinsics_path, else the
 // format's own as above. They must match every frame's image size.
@@ -113,9 +115,6 @@ struct HANDTRACK_EXPORT FrameSourceOptions {
   double fps = 30.0;
   /// NYU: which of the dataset's three Kinects to read (1 = frontal, 2, 3).
   int nyu_kinect = 1;
-  /// OpenNI2: accept a recording whose depth is not registered to colour (and cannot be
-  /// registered by the player) instead of failing; frames then carry unregistered depth.
-  bool oni_allow_unregistered = false;
 
   /// InvalidArgument naming the field unless camera is valid, camera and intrinsics_path are
   /// not both set, tum_depth_per_metre and fps are finite and > 0, tum_max_time_difference_s is
