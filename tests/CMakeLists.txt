@@ -1,6 +1,13 @@
 if(HANDTRACK_BUILD_TESTS)
   find_package(GTest REQUIRED)
   include(GoogleTest)
+  # Mesa's GL driver and OpenNI2's device drivers are dlopen()ed and leak a little on their own
+  # (LeakSanitizer cannot even name them once unloaded): sanitizer builds run the tests that
+  # load them without leak checking, everything else with it.
+  set(HANDTRACK_DRIVER_TEST_ENV "")
+  if(HANDTRACK_SANITIZE)
+    set(HANDTRACK_DRIVER_TEST_ENV ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0")
+  endif()
 
   add_executable(handtrack_tests
     test_hand_pose.cpp
@@ -32,7 +39,8 @@ if(HANDTRACK_BUILD_TESTS)
   add_executable(handtrack_conformance_tests test_renderer_conformance.cpp)
   target_link_libraries(handtrack_conformance_tests PRIVATE handtrack::handtrack GTest::gtest
     GTest::gtest_main Threads::Threads handtrack_warnings)
-  gtest_discover_tests(handtrack_conformance_tests DISCOVERY_TIMEOUT 60)
+  gtest_discover_tests(handtrack_conformance_tests DISCOVERY_TIMEOUT 60
+    PROPERTIES ${HANDTRACK_DRIVER_TEST_ENV})
   # --- end of renderer conformance suite ---
 
   include(${PROJECT_SOURCE_DIR}/tests/package/PackageTest.cmake)
@@ -57,7 +65,8 @@ if(HANDTRACK_BUILD_TESTS)
   add_executable(handtrack_io_tests test_io.cpp)
   target_link_libraries(handtrack_io_tests PRIVATE handtrack::handtrack GTest::gtest
     GTest::gtest_main handtrack_warnings opencv_imgcodecs)
-  gtest_discover_tests(handtrack_io_tests DISCOVERY_TIMEOUT 60)
+  gtest_discover_tests(handtrack_io_tests DISCOVERY_TIMEOUT 60
+    PROPERTIES ${HANDTRACK_DRIVER_TEST_ENV})
 endif()
 
 # --- example programs ---
@@ -129,6 +138,7 @@ if(HANDTRACK_BUILD_TESTS)
   if(HANDTRACK_WITH_OPENNI2)
     target_compile_definitions(handtrack_oni_tests PRIVATE HANDTRACK_HAVE_OPENNI2)
   endif()
-  gtest_discover_tests(handtrack_oni_tests DISCOVERY_TIMEOUT 60)
+  gtest_discover_tests(handtrack_oni_tests DISCOVERY_TIMEOUT 60
+    PROPERTIES ${HANDTRACK_DRIVER_TEST_ENV})
 endif()
 # --- end of OpenNI2 recording ---

@@ -7,7 +7,7 @@ set(frames 8)
 # More frames than tracked, 0.3 s apart (fakenect plays them at the recorded pace): the program
 # tracks the newest frame and drops those that arrive while it works (the first frame's
 # initialisation takes longest), so some slack keeps the test independent of the machine's speed.
-set(recorded 16)
+set(recorded 64)
 set(interval 0.3)
 
 if(NOT FAKENECT OR NOT EXISTS "${FAKENECT}")
