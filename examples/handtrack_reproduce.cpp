@@ -200,6 +200,8 @@ RunResult runOnce(const handtrack::HandModel& model, handtrack::Renderer& frame_
   to.generations = cell.generations;
   to.renderer.threads = threads;
   to.seed = seed;
+  // The paper's tracking protocol: started at the ground truth, never re-initialised.
+  to.auto_initialize = false;
   handtrack::Tracker tracker(model, to);
   tracker.reset(sequence.groundTruth(0));
 

@@ -65,8 +65,10 @@ struct HANDTRACK_EXPORT TrackerOptions {
   bool auto_initialize = true;
   /// The single-frame estimator's options; its seed is mixed with the frame count.
   InitializerOptions initializer;
-  /// Below this confidence a frame counts as a poor fit (in [0, 1]).
-  double lost_confidence = 0.4;
+  /// Below this confidence a frame counts as a poor fit (in [0, 1]). Good fits score 0.75–0.85
+  /// on clean data and 0.33–0.49 (10th percentile – median) under the paper's heaviest noise
+  /// (σ = 30 mm, 20 % of the skin flipped); a hand tracked 15 cm off scores about 0.
+  double lost_confidence = 0.25;
   /// This many poor fits in a row declare tracking lost (>= 1).
   int lost_frames = 5;
   /// A tile with fewer skin pixels and fewer depth readings than this shows no hand (>= 1).

@@ -121,6 +121,7 @@ int runTrack(const std::string& backend, const std::string& isa, int tile, int p
   opts.renderer.cpu_isa = isa;
   opts.renderer.threads = threads;
   opts.seed = seed;
+  opts.auto_initialize = false;  // the tracking loop alone, started at the ground truth
   Tracker tracker(model, opts);
   std::cerr << "renderer: " << tracker.renderer().info() << "\n";
   auto frame_renderer = createRenderer();
