@@ -143,6 +143,8 @@ TEST(TrackerStates, FramesWithoutAHandNeverThrow) {
   Observation bad = emptyObservation(cam);
   bad.depth.pop_back();
   EXPECT_THROW(tracker.track(bad), InvalidArgument);
+  bad.roi = {};  // with an empty ROI too
+  EXPECT_THROW(tracker.track(bad), InvalidArgument);
 }
 
 TEST(TrackerStates, StartsByItselfLosesTheHandAndRecoversElsewhere) {

@@ -135,6 +135,19 @@ struct Tracker::Impl {
 
 namespace {
 
+// Observation::validate() without the ROI check: the camera and the image sizes.
+void validateImages(const Observation& o) {
+  o.camera.validate();
+  const std::size_t n =
+      static_cast<std::size_t>(o.camera.width) * static_cast<std::size_t>(o.camera.height);
+  if (o.depth.size() != n || o.skin.size() != n) {
+    throw InvalidArgument("Observation: depth has " + std::to_string(o.depth.size()) +
+                          " and skin " + std::to_string(o.skin.size()) + " pixels, the camera's " +
+                          std::to_string(o.camera.width) + "x" + std::to_string(o.camera.height) +
+                          " image needs " + std::to_string(n));
+  }
+}
+
 // Pixels of a tile that show skin, and that hold a depth reading.
 void countHandPixels(const ObservationTile& tile, int& skin, int& depth) {
   skin = 0;
@@ -189,9 +202,7 @@ TrackResult Tracker::track(const Observation& observation) {
     countHandPixels(tile, skin, depth);
     hand = skin >= s.options.min_hand_pixels || depth >= s.options.min_hand_pixels;
   } else {
-    Observation whole = observation;  // validate the images, whatever the ROI
-    whole.roi = {0, 0, observation.camera.width, observation.camera.height};
-    whole.validate();
+    validateImages(observation);  // an empty ROI is no hand, but the images must still fit
   }
 
   if (!hand) {
