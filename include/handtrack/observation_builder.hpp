@@ -99,13 +99,14 @@ class HANDTRACK_EXPORT ObservationBuilder {
 
  private:
   void convertDepth(const cv::Mat& depth);
-  void segment(const cv::Mat& candidates, const cv::Mat* classes, const cv::Mat& depth,
+  // candidates: non-zero = candidate; with hysteresis, components holding a 2 are kept.
+  void segment(const cv::Mat& candidates, bool hysteresis, const cv::Mat& depth,
                const CameraIntrinsics& camera, Observation& out,
                const std::optional<Eigen::Vector3d>& previous_hand_mm, BuildReport* report);
 
   ObservationBuilderOptions options_;
   SkinDetector detector_;
-  cv::Mat classes_, candidates_, labels_, stats_, centroids_;
+  cv::Mat classes_, labels_, stats_, centroids_;
   cv::Mat skin_, blob_, dilated_, kernel_, depth_mm_;
   std::vector<std::uint8_t> seeded_;
   std::vector<float> depths_;

@@ -82,16 +82,10 @@ void ObservationBuilder::build(const cv::Mat& color, const cv::Mat& depth,
                           typeName(color));
   }
   checkSize(depth, "depth image", camera, "ObservationBuilder::build");
-  // Classes 0 / 1 / 2 (below low, between, above high): candidates are 1 and 2, and the seeded
-  // components of the candidates are the skin regions (hysteresis).
+  // Classes 0 / 1 / 2 (below low, between, above high): the candidates are the non-zero
+  // pixels, and the components holding a 2 are the skin regions (hysteresis).
   detector_.classify(color, options_.skin, classes_);
-  candidates_.create(classes_.size(), CV_8UC1);
-  for (int y = 0; y < classes_.rows; ++y) {
-    const std::uint8_t* c = classes_.ptr<std::uint8_t>(y);
-    std::uint8_t* m = candidates_.ptr<std::uint8_t>(y);
-    for (int x = 0; x < classes_.cols; ++x) m[x] = c[x] != 0 ? 1 : 0;
-  }
-  segment(candidates_, &classes_, depth, camera, out, previous_hand_mm, report);
+  segment(classes_, /*hysteresis=*/true, depth, camera, out, previous_hand_mm, report);
 }
 
 Observation ObservationBuilder::build(const cv::Mat& color, const cv::Mat& depth,
@@ -114,13 +108,7 @@ void ObservationBuilder::buildFromMask(const cv::Mat& hand_mask, const cv::Mat& 
                           typeName(hand_mask));
   }
   checkSize(depth, "depth image", camera, "ObservationBuilder::buildFromMask");
-  candidates_.create(hand_mask.size(), CV_8UC1);
-  for (int y = 0; y < hand_mask.rows; ++y) {
-    const std::uint8_t* s = hand_mask.ptr<std::uint8_t>(y);
-    std::uint8_t* m = candidates_.ptr<std::uint8_t>(y);
-    for (int x = 0; x < hand_mask.cols; ++x) m[x] = s[x] != 0 ? 1 : 0;
-  }
-  segment(candidates_, nullptr, depth, camera, out, previous_hand_mm, report);
+  segment(hand_mask, /*hysteresis=*/false, depth, camera, out, previous_hand_mm, report);
 }
 
 void ObservationBuilder::convertDepth(const cv::Mat& depth) {
@@ -159,9 +147,8 @@ void ObservationBuilder::convertDepth(const cv::Mat& depth) {
       typeName(depth) + (depth.depth() == CV_8U ? " (8-bit depth cannot hold millimetres)" : ""));
 }
 
-void ObservationBuilder::segment(const cv::Mat& candidates, const cv::Mat* classes,
-                                 const cv::Mat& depth, const CameraIntrinsics& camera,
-                                 Observation& out,
+void ObservationBuilder::segment(const cv::Mat& candidates, bool hysteresis, const cv::Mat& depth,
+                                 const CameraIntrinsics& camera, Observation& out,
                                  const std::optional<Eigen::Vector3d>& previous_hand_mm,
                                  BuildReport* report) {
   if (previous_hand_mm && (!previous_hand_mm->allFinite() || !(previous_hand_mm->z() > 0.0))) {
@@ -181,14 +168,14 @@ void ObservationBuilder::segment(const cv::Mat& candidates, const cv::Mat* class
   out.skin.assign(n, 0);
   out.roi = {0, 0, w, h};
 
-  // Blobs: 8-connected components of the candidates; with hysteresis only those holding a seed
-  // pixel (class 2) are skin.
+  // Blobs: 8-connected components of the candidates (non-zero pixels); with hysteresis only
+  // those holding a seed pixel (class 2) are skin.
   const int count =
       cv::connectedComponentsWithStats(candidates, labels_, stats_, centroids_, 8, CV_32S);
-  seeded_.assign(static_cast<std::size_t>(count), classes == nullptr ? 1 : 0);
-  if (classes != nullptr) {
+  seeded_.assign(static_cast<std::size_t>(count), hysteresis ? 0 : 1);
+  if (hysteresis) {
     for (int y = 0; y < h; ++y) {
-      const std::uint8_t* c = classes->ptr<std::uint8_t>(y);
+      const std::uint8_t* c = candidates.ptr<std::uint8_t>(y);
       const int* l = labels_.ptr<int>(y);
       for (int x = 0; x < w; ++x) {
         if (c[x] == 2) seeded_[static_cast<std::size_t>(l[x])] = 1;

@@ -288,10 +288,10 @@ void SkinDetector::probabilityMap(const cv::Mat& bgr, cv::Mat& probability_out) 
 
 void SkinDetector::detect(const cv::Mat& bgr, cv::Mat& mask_out,
                           const SkinThresholds& thresholds) const {
-  cv::Mat classes, candidates, labels;
+  cv::Mat classes, labels;
   classify(bgr, thresholds, classes);
-  candidates = classes > 0;
-  const int count = cv::connectedComponents(candidates, labels, 8, CV_32S);
+  // Candidates are the non-zero classes; the components holding a seed (2) are skin.
+  const int count = cv::connectedComponents(classes, labels, 8, CV_32S);
   std::vector<std::uint8_t> seeded(static_cast<std::size_t>(count), 0);
   for (int y = 0; y < classes.rows; ++y) {
     const std::uint8_t* c = classes.ptr<std::uint8_t>(y);
