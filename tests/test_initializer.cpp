@@ -17,12 +17,6 @@
 namespace handtrack {
 namespace {
 
-std::unique_ptr<Renderer> cpuRenderer() {
-  RendererOptions o;
-  o.backend = "cpu";
-  return createRenderer(o);
-}
-
 // Share of `frames` frames of the default sequence (spread over it) whose estimate from no
 // prior lies within 40 mm (mean keypoint distance) of the ground truth.
 double shareWithin40mm(const HandModel& model, Renderer& renderer, const InitializerOptions& o,
@@ -42,7 +36,7 @@ double shareWithin40mm(const HandModel& model, Renderer& renderer, const Initial
 
 TEST(PoseInitializer, EstimatesSeededSyntheticFramesFromNoPrior) {
   const HandModel model;
-  auto renderer = cpuRenderer();
+  auto renderer = test::cpuRenderer();
   // Measured 12/12 with the defaults (handtrack_reproduce --experiment init: 96-97 % of all
   // estimates over 45 frames); the bound leaves room for one or two hard frames.
   const double share = shareWithin40mm(model, *renderer, InitializerOptions{}, 12);
@@ -65,7 +59,7 @@ TEST(PoseInitializer, EstimatesSeededSyntheticFramesFromNoPrior) {
 
 TEST(PoseInitializer, FollowsTheObservedBlobAndIsDeterministic) {
   const HandModel model;
-  auto renderer = cpuRenderer();
+  auto renderer = test::cpuRenderer();
   HandPose truth = model.defaultPose();
   truth.setPosition(Eigen::Vector3d(-120.0, 60.0, 700.0));  // far from the default pose
   const Observation obs = test::renderedObservation(*renderer, model, truth, test::vgaCamera());
@@ -131,7 +125,7 @@ TEST(TrackerStates, FramesWithoutAHandNeverThrow) {
   // A hand cut by the image border initialises without an exception.
   HandPose edge = model.defaultPose();
   edge.setPosition(Eigen::Vector3d(-290.0, 0.0, 600.0));
-  auto renderer = cpuRenderer();
+  auto renderer = test::cpuRenderer();
   Observation border = test::renderedObservation(*renderer, model, edge, cam);
   border.roi.width += border.roi.x;  // clip the ROI to the image, as the builder does
   border.roi.x = 0;
@@ -149,7 +143,7 @@ TEST(TrackerStates, FramesWithoutAHandNeverThrow) {
 
 TEST(TrackerStates, StartsByItselfLosesTheHandAndRecoversElsewhere) {
   const HandModel model;
-  auto renderer = cpuRenderer();
+  auto renderer = test::cpuRenderer();
   synth::SequenceOptions near_options;
   near_options.frames = 360;
   synth::SyntheticSequence near(model, *renderer, near_options);
@@ -191,7 +185,7 @@ TEST(TrackerStates, StartsByItselfLosesTheHandAndRecoversElsewhere) {
 
 TEST(TrackerStates, APoorFitIsDeclaredLostAndReinitialised) {
   const HandModel model;
-  auto renderer = cpuRenderer();
+  auto renderer = test::cpuRenderer();
   synth::SyntheticSequence sequence(model, *renderer);
   TrackerOptions o;
   o.lost_frames = 3;

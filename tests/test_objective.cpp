@@ -12,12 +12,6 @@
 namespace handtrack {
 namespace {
 
-std::unique_ptr<Renderer> cpu() {
-  RendererOptions o;
-  o.backend = "cpu";
-  return createRenderer(o);
-}
-
 TEST(Objective, ParamsValidation) {
   EXPECT_NO_THROW(ObjectiveParams{}.validate());
   ObjectiveParams p;
@@ -68,7 +62,7 @@ TEST(Objective, CollisionPenaltyIsZeroApartAndLinearWhenCrossing) {
 
 TEST(Objective, EnergyFromSumsIsEquation2) {
   const HandModel model;
-  auto r = cpu();
+  auto r = test::cpuRenderer();
   Objective objective(model, *r);
   HypothesisSums s;
   s.depth_difference = 1200.0;
@@ -87,7 +81,7 @@ class ObjectiveAtGroundTruth : public ::testing::TestWithParam<int> {};
 
 TEST_P(ObjectiveAtGroundTruth, IsMinimalAgainstPerturbations) {
   const HandModel model;
-  auto r = cpu();
+  auto r = test::cpuRenderer();
   std::mt19937 rng(static_cast<unsigned>(GetParam()));
   HandPose gt = test::randomPose(model, rng, 550.0);
   // Make k_c(gt) > 0 in some cases: E(gt) must then be exactly λ_k·k_c(gt).
@@ -123,7 +117,7 @@ INSTANTIATE_TEST_SUITE_P(Seeds, ObjectiveAtGroundTruth, ::testing::Values(1, 2, 
 
 TEST(Objective, EnergyGrowsWithDisplacement) {
   const HandModel model;
-  auto r = cpu();
+  auto r = test::cpuRenderer();
   const HandPose gt = model.defaultPose();
   Objective objective(model, *r);
   objective.setObservation(test::renderedTile(*r, model, gt, test::vgaCamera(), 64));
@@ -140,7 +134,7 @@ TEST(Objective, EnergyGrowsWithDisplacement) {
 
 TEST(Objective, TermsAddUpAndBadInputsThrow) {
   const HandModel model;
-  auto r = cpu();
+  auto r = test::cpuRenderer();
   Objective objective(model, *r);
   HandPose p = model.defaultPose();
   double e = 0;

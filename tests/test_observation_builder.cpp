@@ -11,6 +11,8 @@
 #include <handtrack/skin_detector.hpp>
 #include <handtrack/synth/sequence.hpp>
 
+#include "test_support.hpp"
+
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -376,9 +378,7 @@ TEST(ObservationBuilder, SyntheticFrameGivesTheGroundTruthEnergy) {
   // The synthetic sequence's colour image through skin detection, blob and depth window must
   // give the observation the generator rendered: same o_s, o_d, ROI, hence the same energy.
   const HandModel model;
-  RendererOptions ro;
-  ro.backend = "cpu";
-  auto renderer = createRenderer(ro);
+  auto renderer = test::cpuRenderer();
   synth::SequenceOptions so;
   so.frames = 40;
   synth::SyntheticSequence sequence(model, *renderer, so);

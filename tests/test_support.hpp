@@ -3,6 +3,7 @@
 #pragma once
 
 #include <algorithm>
+#include <memory>
 #include <random>
 #include <vector>
 
@@ -14,6 +15,13 @@
 namespace handtrack::test {
 
 /// A Kinect-v1-like VGA camera.
+/// The CPU backend with all cores (tests that need a renderer but test something else).
+inline std::unique_ptr<Renderer> cpuRenderer() {
+  RendererOptions o;
+  o.backend = "cpu";
+  return createRenderer(o);
+}
+
 inline CameraIntrinsics vgaCamera() { return CameraIntrinsics::kinectV1(); }
 
 /// A pose in front of the camera with random articulation and orientation (seeded).

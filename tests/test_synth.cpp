@@ -12,6 +12,8 @@
 #include <string>
 #include <vector>
 
+#include "test_support.hpp"
+
 #include <handtrack/errors.hpp>
 #include <handtrack/hand_model.hpp>
 #include <handtrack/renderer.hpp>
@@ -25,12 +27,6 @@ using synth::SyntheticFrame;
 using synth::SyntheticSequence;
 
 constexpr double kPi = 3.14159265358979323846;
-
-std::unique_ptr<Renderer> cpu() {
-  RendererOptions o;
-  o.backend = "cpu";
-  return createRenderer(o);
-}
 
 // Total flexion (base + middle + distal) of a finger, radians.
 double totalFlexion(const HandPose& p, Finger f) {
@@ -109,7 +105,7 @@ TEST(SynthOptions, DefaultsAndValidation) {
 
   // The constructor validates too.
   const HandModel model;
-  auto renderer = cpu();
+  auto renderer = test::cpuRenderer();
   o = {};
   o.frames = 0;
   EXPECT_THROW(SyntheticSequence(model, *renderer, o), InvalidArgument);
@@ -130,7 +126,7 @@ TEST(SynthOptions, PaperViewpoints) {
 
 TEST(SynthSequence, FrameFieldsAndIndexChecks) {
   const HandModel model;
-  auto renderer = cpu();
+  auto renderer = test::cpuRenderer();
   SyntheticSequence seq(model, *renderer);
   EXPECT_EQ(seq.size(), 360);
   const SyntheticFrame f = seq.frame(45);
@@ -172,7 +168,7 @@ TEST(SynthSequence, FrameFieldsAndIndexChecks) {
 
 TEST(SynthSequence, GroundTruthDeterministicInBoundsAndSeedFree) {
   const HandModel model;
-  auto renderer = cpu();
+  auto renderer = test::cpuRenderer();
   SequenceOptions other;
   other.seed = 77;
   other.depth_noise_mm = 3.0;
@@ -195,7 +191,7 @@ TEST(SynthSequence, GroundTruthDeterministicInBoundsAndSeedFree) {
 // turned thumb may hide it).
 TEST(SynthSequence, GroundTruthMatchesRenderedImages) {
   const HandModel model;
-  auto renderer = cpu();
+  auto renderer = test::cpuRenderer();
   SyntheticSequence seq(model, *renderer);
   const HandDescription& hand = model.description();
   const double max_radius = hand.fingers[0].radii[0] * hand.scale;  // the thumb's metacarpal
@@ -236,7 +232,7 @@ TEST(SynthSequence, GroundTruthMatchesRenderedImages) {
 // onto the rendered hand.
 TEST(SynthSequence, KeypointsProjectOntoTheHandFromEveryViewpoint) {
   const HandModel model;
-  auto renderer = cpu();
+  auto renderer = test::cpuRenderer();
   SyntheticFrame f;
   for (const auto& [azimuth, elevation] : SequenceOptions::paperViewpoints()) {
     SequenceOptions o;
@@ -259,7 +255,7 @@ TEST(SynthSequence, KeypointsProjectOntoTheHandFromEveryViewpoint) {
 // A left hand follows the same schedule; rotations still pivot at its wrist.
 TEST(SynthSequence, LeftHand) {
   const HandModel left(HandDescription::defaultLeft());
-  auto renderer = cpu();
+  auto renderer = test::cpuRenderer();
   SyntheticSequence seq(left, *renderer);
   SyntheticFrame f;
   for (int i : {0, 25, 85, 290, 340}) {
@@ -279,7 +275,7 @@ TEST(SynthSequence, LeftHand) {
 
 TEST(SynthNoise, DepthNoiseHasTheStatedSigma) {
   const HandModel model;
-  auto renderer = cpu();
+  auto renderer = test::cpuRenderer();
   SequenceOptions clean_options;
   SequenceOptions noisy_options;
   noisy_options.depth_noise_mm = 6.0;
@@ -317,7 +313,7 @@ TEST(SynthNoise, DepthNoiseHasTheStatedSigma) {
 
 TEST(SynthNoise, SkinFlipsTheStatedFraction) {
   const HandModel model;
-  auto renderer = cpu();
+  auto renderer = test::cpuRenderer();
   SyntheticSequence clean(model, *renderer);
   const SyntheticFrame c = clean.frame(100);
   for (double fraction : {0.02, 0.25, 1.0}) {
@@ -340,7 +336,7 @@ TEST(SynthNoise, SkinFlipsTheStatedFraction) {
 
 TEST(SynthNoise, SameSeedSameFramesInAnyOrder) {
   const HandModel model;
-  auto renderer = cpu();
+  auto renderer = test::cpuRenderer();
   SequenceOptions o;
   o.depth_noise_mm = 4.0;
   o.skin_flip_fraction = 0.05;
@@ -378,7 +374,7 @@ TEST(SynthNoise, SameSeedSameFramesInAnyOrder) {
 // a camera at c + D·(sin a cos e, −sin e, −cos a cos e) looking at c = (0, 0, D).
 TEST(SynthViewpoint, MovesTheCameraNotTheArticulation) {
   const HandModel model;
-  auto renderer = cpu();
+  auto renderer = test::cpuRenderer();
   SyntheticSequence front(model, *renderer);
   const double distance = front.options().distance_mm;
   const Eigen::Vector3d c(0.0, 0.0, distance);
@@ -423,7 +419,7 @@ TEST(SynthViewpoint, MovesTheCameraNotTheArticulation) {
 
 TEST(SynthMotion, SmoothAndCoversTheEverydayMotions) {
   const HandModel model;
-  auto renderer = cpu();
+  auto renderer = test::cpuRenderer();
   const SyntheticSequence seq(model, *renderer);
   // Measured maximum: 20.0 mm (index finger flexing, frame 177).
   constexpr double kMaxStepMm = 25.0;
@@ -486,7 +482,7 @@ TEST(SynthMotion, SmoothAndCoversTheEverydayMotions) {
 
 TEST(SynthMotion, ScheduleStretchesToTheFrameCount) {
   const HandModel model;
-  auto renderer = cpu();
+  auto renderer = test::cpuRenderer();
   const SyntheticSequence full(model, *renderer);
   SequenceOptions o;
   o.frames = 90;
@@ -506,7 +502,7 @@ TEST(SynthMotion, ScheduleStretchesToTheFrameCount) {
 
 TEST(SynthDistance, MeanDepthFollowsTheOption) {
   const HandModel model;
-  auto renderer = cpu();
+  auto renderer = test::cpuRenderer();
   for (double distance : {500.0, 1500.0, 2500.0}) {
     SequenceOptions o;
     o.distance_mm = distance;
@@ -532,7 +528,7 @@ TEST(SynthDistance, MeanDepthFollowsTheOption) {
 
 TEST(SynthColour, SkinColouredHandOverNonSkinBackground) {
   const HandModel model;
-  auto renderer = cpu();
+  auto renderer = test::cpuRenderer();
   SyntheticSequence seq(model, *renderer);
   // OpenCV's YCrCb conversion and a common skin box.
   const auto isSkin = [](const std::uint8_t* bgr) {
