@@ -8,7 +8,8 @@
 //  - the three sums of Eq. 2 within 1 % of the CPU backend's on seeded random poses (tile
 //    sizes 32, 64, 128), and the same ranking of hypotheses whose energies differ clearly;
 //  - batches larger than one GL pass, empty batches, hypotheses partly outside the tile or
-//    behind the camera, several renderers in one process, use from another thread;
+//    behind the camera, several renderers in one process, use from another thread, thread
+//    bindings (Renderer::bindThread);
 //  - HANDTRACK_DISABLE_EGL=1: "gl" fails clearly and "auto" gives a working CPU renderer.
 //
 // Kept small enough to run in well under a minute on llvmpipe with 2 cores (it runs in CI on
@@ -30,6 +31,7 @@
 #include <handtrack/errors.hpp>
 #include <handtrack/hand_model.hpp>
 #include <handtrack/renderer.hpp>
+#include <handtrack/tracker.hpp>
 
 #include "analytic.hpp"
 #include "test_support.hpp"
@@ -379,6 +381,60 @@ TEST_P(Conformance, RenderersMayMoveBetweenThreadsAndCoexist) {
   }
 }
 
+// Renderer::bindThread(): results are the same with a binding, bindings nest, a bound GL
+// renderer refuses another thread with a clear error, and once released it moves again.
+TEST_P(Conformance, ThreadBindingsKeepResultsNestAndOwnTheRenderer) {
+  const HandModel model;
+  std::mt19937 rng(5);
+  const HandPose gt = test::randomPose(model, rng);
+  const ObservationTile tile = test::renderedTile(cpu(), model, gt, test::vgaCamera(), 32);
+  std::vector<HandPose> hyps;
+  for (int h = 0; h < 3; ++h) hyps.push_back(test::perturb(model, gt, rng, 10.0, 0.1, 0.2));
+  const auto prims = posed(model, hyps);
+  const std::size_t n = hyps.size();
+  Renderer& r = renderer();
+  const auto unbound = scoreWith(r, tile, prims, n);
+  std::vector<HypothesisSums> bound, nested, moved;
+  {
+    RendererBinding outer = r.bindThread();
+    EXPECT_EQ(outer.active(), GetParam() == "gl") << r.info();
+    bound = scoreWith(r, tile, prims, n);
+    {
+      const RendererBinding inner = r.bindThread();
+      nested = scoreWith(r, tile, prims, n);
+    }
+    bool threw = false;
+    std::string error;
+    std::thread other([&] {
+      try {
+        static_cast<void>(scoreWith(r, tile, prims, n));
+      } catch (const RuntimeError& e) {
+        threw = true;
+        error = e.what();
+      }
+    });
+    other.join();
+    if (outer.active()) {
+      EXPECT_TRUE(threw) << "a GL renderer bound to this thread was used from another one";
+      EXPECT_NE(error.find("another thread"), std::string::npos) << error;
+    } else {
+      EXPECT_FALSE(threw) << error;
+    }
+    outer.reset();
+    EXPECT_FALSE(outer.active());
+  }
+  std::thread worker([&] { moved = scoreWith(r, tile, prims, n); });
+  worker.join();
+  ASSERT_EQ(moved.size(), n);
+  for (std::size_t h = 0; h < n; ++h) {
+    for (const auto* got : {&bound, &nested, &moved}) {
+      EXPECT_EQ((*got)[h].depth_difference, unbound[h].depth_difference) << r.info();
+      EXPECT_EQ((*got)[h].skin_and_match, unbound[h].skin_and_match) << r.info();
+      EXPECT_EQ((*got)[h].skin_or_match, unbound[h].skin_or_match) << r.info();
+    }
+  }
+}
+
 TEST_P(Conformance, InvalidInputsThrowClearErrors) {
   const auto r = make(GetParam());
   const HandModel model;
@@ -398,6 +454,39 @@ TEST_P(Conformance, InvalidInputsThrowClearErrors) {
 
 INSTANTIATE_TEST_SUITE_P(Backends, Conformance, ::testing::ValuesIn(backendsBuilt()),
                          [](const ::testing::TestParamInfo<std::string>& p) { return p.param; });
+
+// Tracker::track() holds one binding per frame and releases it on return: the next frame may
+// come from another thread, also with the GL backend.
+TEST(ConformanceTracker, FramesLeaveTheRendererFreeForAnotherThread) {
+  if (availableRenderers().find("gl") == std::string::npos) GTEST_SKIP() << "no GL backend";
+  const HandModel model;
+  TrackerOptions o;
+  o.renderer.backend = "gl";
+  o.tile_size = 32;
+  o.particles = 8;
+  o.generations = 3;
+  o.auto_initialize = false;
+  Tracker tracker(model, o);
+  std::mt19937 rng(9);
+  const HandPose gt = test::randomPose(model, rng);
+  tracker.reset(gt);
+  const Observation obs = test::renderedObservation(cpu(), model, gt, test::vgaCamera());
+  const TrackResult first = tracker.track(obs);
+  TrackResult second;
+  std::string error;
+  std::thread worker([&] {
+    try {
+      second = tracker.track(obs);
+    } catch (const std::exception& e) {
+      error = e.what();
+    }
+  });
+  worker.join();
+  EXPECT_EQ(error, "");
+  EXPECT_EQ(first.state, TrackerState::kTracking);
+  EXPECT_EQ(second.state, TrackerState::kTracking);
+  EXPECT_EQ(second.frame, 1);
+}
 
 // Sets an environment variable for the scope.
 class ScopedEnv {

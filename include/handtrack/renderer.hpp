@@ -90,6 +90,35 @@ struct HANDTRACK_EXPORT RendererOptions {
   void validate() const;
 };
 
+/// Keeps a renderer's per-thread state (the GL backend's context) bound to the thread that
+/// called Renderer::bindThread() until it is destroyed or reset(), on that same thread.
+/// Move-only; a default-constructed binding holds nothing. Bindings nest; release them in the
+/// reverse order of their making.
+class HANDTRACK_EXPORT RendererBinding {
+ public:
+  /// What a backend keeps bound; its destructor releases it.
+  class HANDTRACK_EXPORT State {
+   public:
+    virtual ~State();
+  };
+
+  RendererBinding() noexcept;
+  explicit RendererBinding(std::unique_ptr<State> state) noexcept;
+  RendererBinding(RendererBinding&&) noexcept;
+  RendererBinding& operator=(RendererBinding&&) noexcept;
+  RendererBinding(const RendererBinding&) = delete;
+  RendererBinding& operator=(const RendererBinding&) = delete;
+  ~RendererBinding();
+
+  /// Releases the binding now (nothing if it holds none).
+  void reset() noexcept;
+  /// Whether it holds anything (backends without per-thread state return empty bindings).
+  bool active() const noexcept { return state_ != nullptr; }
+
+ private:
+  std::unique_ptr<State> state_;
+};
+
 class HANDTRACK_EXPORT Renderer {
  public:
   virtual ~Renderer();
@@ -120,6 +149,16 @@ class HANDTRACK_EXPORT Renderer {
   /// Counters of the work done (see RendererStats); not to be called during score().
   virtual RendererStats stats() const { return {}; }
   virtual void resetStats() {}
+
+  /// Binds what the backend needs on the calling thread until the returned binding is released,
+  /// so that the calls made meanwhile on this thread skip binding and releasing it each time.
+  /// Every call works without one: the GL backend then makes its context current and releases
+  /// it again in each call (two eglMakeCurrent per PSO generation, ~50 per tracked frame).
+  /// Tracker::track() and PoseInitializer::estimate() hold one for their whole call; hold one
+  /// across your own loop of setObservation() / score() calls. While a binding is held the
+  /// renderer belongs to that thread: a call from another thread throws RuntimeError (GL).
+  /// The CPU and reference backends have nothing to bind and return an empty binding.
+  virtual RendererBinding bindThread();
 
   /// Depth (mm, 0 = no surface; nearest surface wins) of `count` instances seen by `camera`,
   /// written row-major to depth_out[0 .. width × height).

@@ -55,6 +55,7 @@ cv::Mat drawOverlay(Renderer& renderer, const HandModel& model, const HandPose& 
   cv::Mat depth(h, w, CV_32FC1);
   std::vector<PrimitiveInstance> mine;
   if (options.silhouette || with_depth) {
+    const RendererBinding binding = renderer.bindThread();  // one per part render follows
     for (int p = 0; p < kParts; ++p) {
       mine.clear();
       for (const PrimitiveInstance& q : prims) {

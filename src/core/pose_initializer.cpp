@@ -73,6 +73,7 @@ struct Candidate {
 struct PoseInitializer::Impl {
   const HandModel& model;
   InitializerOptions options;
+  Renderer& renderer;
   Objective objective;
   detail::PoseScorer scorer;
   PSOOptimizer screening, refinement, mirror;
@@ -81,6 +82,7 @@ struct PoseInitializer::Impl {
   Impl(const HandModel& m, Renderer& r, const InitializerOptions& o, const ObjectiveParams& p)
       : model(m),
         options((o.validate(), o)),
+        renderer(r),
         objective(m, r, p),
         scorer(objective),
         screening(psoOptions(o.particles, o.screening_generations)),
@@ -132,6 +134,7 @@ InitializerResult PoseInitializer::estimate(const Observation& observation, std:
   observation.validate();
   Impl& s = *impl_;
   const InitializerOptions& o = s.options;
+  const RendererBinding binding = s.renderer.bindThread();  // ~530 score() calls follow
   InitializerResult result;
   result.pose = s.model.defaultPose();
 

@@ -191,6 +191,8 @@ TrackResult Tracker::track(const Observation& observation) {
   Impl& s = *impl_;
   TrackResult r;
   r.frame = s.frame;
+  // One binding of the renderer for the frame's G score() calls (the GL context stays current).
+  const RendererBinding binding = s.renderer->bindThread();
 
   // A frame without a hand: an empty ROI, or too few skin and depth pixels in the tile.
   bool hand = observation.roi.width > 0 && observation.roi.height > 0;

@@ -18,6 +18,17 @@
 namespace handtrack {
 
 Renderer::~Renderer() = default;
+
+RendererBinding::State::~State() = default;
+RendererBinding::RendererBinding() noexcept = default;
+RendererBinding::RendererBinding(std::unique_ptr<State> state) noexcept
+    : state_(std::move(state)) {}
+RendererBinding::RendererBinding(RendererBinding&&) noexcept = default;
+RendererBinding& RendererBinding::operator=(RendererBinding&&) noexcept = default;
+RendererBinding::~RendererBinding() = default;
+void RendererBinding::reset() noexcept { state_.reset(); }
+
+RendererBinding Renderer::bindThread() { return {}; }
 InstanceSource::~InstanceSource() = default;
 
 void Renderer::score(const InstanceSource& source, std::size_t per, std::size_t count,

@@ -81,15 +81,24 @@ struct Result {
   std::size_t frames;
 };
 
-// Times whole frames: set the observation, then G evaluations of P poses each.
+// Times whole frames: set the observation, then G evaluations of P poses each. Each frame holds
+// one Renderer::bindThread() binding, as Tracker::track() does, unless bind_per_frame is false
+// (then every call binds and releases the backend's thread state itself).
 Result timeFrames(const std::string& variant, const HandModel& model, Renderer& renderer,
-                  const std::vector<Frame>& frames, int particles, int generations, int repeats) {
+                  const std::vector<Frame>& frames, int particles, int generations, int repeats,
+                  bool bind_per_frame = true) {
   Objective objective(model, renderer);
   std::vector<double> energies(static_cast<std::size_t>(particles));
   std::vector<double> frame_ms;
+  // One untimed frame first: shaders compile and buffers grow on first use, not per variant.
+  objective.setObservation(frames.front().tile);
+  objective.evaluate(frames.front().hypotheses.data(), static_cast<std::size_t>(particles),
+                     energies.data());
   for (int rep = 0; rep < repeats; ++rep) {
     for (const Frame& f : frames) {
       const auto t0 = Clock::now();
+      RendererBinding binding;
+      if (bind_per_frame) binding = renderer.bindThread();
       objective.setObservation(f.tile);
       for (int g = 0; g < generations; ++g) {
         objective.evaluate(f.hypotheses.data() + static_cast<std::size_t>(g * particles),
@@ -254,6 +263,14 @@ int main(int argc, char** argv) {
       }
       footprint /= particles;
     }
+    // The GL backend binds its context to the thread: once per frame (the main variant, as the
+    // Tracker does) or twice per call, ~50 eglMakeCurrent per frame (Renderer::bindThread()).
+    double fps_binding_per_call = 0.0;
+    if (renderer->name() == "gl") {
+      results.push_back(timeFrames(renderer->info() + " [binding per call]", model, *renderer, data,
+                                   particles, generations, repeats, false));
+      fps_binding_per_call = results.back().fps;
+    }
     if (compare_isas && renderer->name() == "cpu" && isa == "auto") {
       for (const char* other : {"avx2", "sse2"}) {
         RendererOptions o = opts;
@@ -326,6 +343,7 @@ int main(int argc, char** argv) {
       j["rectangle_pixels_per_hypothesis"] = rect_per_hyp;
     }
     j["footprint_pixels_per_hypothesis"] = footprint;
+    if (fps_binding_per_call > 0.0) j["fps_binding_per_call"] = fps_binding_per_call;
     if (stats.hypotheses > 0) j["compared_pixels_per_hypothesis"] = compared_per_hyp;
     if (reference_generations > 0) {
       j["reference_ms_per_generation"] = reference_ms_per_generation;

@@ -22,7 +22,9 @@
 //
 // Threads: every public call makes the renderer's context current on the calling thread and
 // restores the previous binding on return, so a renderer may move between threads (one at a
-// time) and several renderers may share a process.
+// time) and several renderers may share a process. bindThread() keeps the context current
+// across calls (ScopedCurrent then finds it current and does nothing), which saves two
+// eglMakeCurrent per call: the Tracker holds such a binding for each frame.
 #include "render/gl/gl_renderer.hpp"
 
 #include <handtrack/errors.hpp>
@@ -116,8 +118,8 @@ class GlRenderer final : public Renderer {
   bool hardware() const { return hardware_; }
 
   void setObservation(const ObservationTile& tile, const CompareThresholds& thresholds) override {
+    ScopedCurrent current(context_);  // first: a refused binding must leave the state as it was
     obs_.assign(tile, thresholds, 0);
-    ScopedCurrent current(context_);
     const Api& gl = api();
     const glm::ivec2 size(obs_.camera.width, obs_.camera.height);
     if (size != observation_size_) {
@@ -188,6 +190,10 @@ class GlRenderer final : public Renderer {
                               static_cast<std::int64_t>(layout_.tile.y);
   }
 
+  RendererBinding bindThread() override {
+    return RendererBinding(std::make_unique<Binding>(context_));
+  }
+
   RendererStats stats() const override { return stats_; }
   void resetStats() override { stats_ = {}; }
 
@@ -220,6 +226,12 @@ class GlRenderer final : public Renderer {
   }
 
  private:
+  // The context current on the binding thread; ScopedCurrent restores what was current before.
+  struct Binding final : RendererBinding::State {
+    explicit Binding(const Context& context) : current(context) {}
+    ScopedCurrent current;
+  };
+
   // More instances than this in one draw would overflow the shader's 32-bit word indices.
   static constexpr std::size_t kMaxInstancesPerDraw = (std::size_t{1} << 31) / 17 - 1;
 
