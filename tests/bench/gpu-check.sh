@@ -1,24 +1,48 @@
 #!/usr/bin/env bash
 # gpu-check.sh: the GL backend on a machine with an NVIDIA (or other hardware) GPU, in one go.
 #
-#   tests/bench/gpu-check.sh [build-dir]     # default build dir: build-gpu-check
+#   tests/bench/gpu-check.sh [--kit DIR | --build-dir DIR] [--json FILE] [--allow-software]
 #
-# Configures and builds libhandtrack (Release, GL backend required) in a build directory of its
-# own, checks that the GL renderer runs on a hardware GPU (fails loudly on llvmpipe or any other
-# software rasterizer), runs the renderer conformance suite, then the benchmark with the GL
-# backend at 64 particles x 25 generations with 64x64 and 128x128 tiles, and prints their JSON
-# lines (the figures docs/performance.md records). Exits non-zero on the first failure.
+#   --kit DIR         run the binaries of a kit made by tests/bench/make-gpu-kit.sh (for GPU
+#                     machines without the build dependencies: the lent NVIDIA machines);
+#   --build-dir DIR   otherwise configure and build here (Release, GL backend required) in DIR
+#                     (default: build-gpu-check in the source tree);
+#   --json FILE       also write the JSON lines to FILE;
+#   --allow-software  run on a software rasterizer too, with few frames: checks the script and
+#                     the kit on llvmpipe; its figures are not GPU figures and say so.
+#
+# Checks that the GL renderer runs on a hardware GPU (fails loudly on llvmpipe or any other
+# software rasterizer unless --allow-software), that backend auto chooses it, runs the renderer
+# conformance suite, then the benchmark with the GL backend at 64 particles x 25 generations with
+# 64x64 and 128x128 tiles (each also timed with a context binding per call), the fixed cost of a
+# generation (1 hypothesis, 8x8 tile), the whole tracking loop on the GL backend, and the CPU
+# backend on the same machine, and prints their JSON lines
+# (the figures docs/performance.md records). Exits non-zero on the first failure.
 set -euo pipefail
 
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 source_dir="$(cd "${here}/../.." && pwd)"
-build_dir="${1:-${source_dir}/build-gpu-check}"
-jobs="$(nproc 2>/dev/null || echo 4)"
+kit=""
+build_dir="${source_dir}/build-gpu-check"
+json_file=""
+allow_software=0
+while [[ $# -gt 0 ]]; do
+  case "$1" in
+    --kit) kit="${2:?--kit needs a directory}"; shift 2 ;;
+    --build-dir) build_dir="${2:?--build-dir needs a directory}"; shift 2 ;;
+    --json) json_file="${2:?--json needs a file}"; shift 2 ;;
+    --allow-software) allow_software=1; shift ;;
+    -h|--help) sed -n '2,20p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    *) echo "gpu-check: unknown argument '$1' (see --help)" >&2; exit 2 ;;
+  esac
+done
 
 fail() {
   echo "gpu-check: FAILED: $*" >&2
   exit 1
 }
+start=$(date +%s)
+step() { echo "gpu-check: [$(( $(date +%s) - start )) s] $*"; }
 
 if command -v nvidia-smi >/dev/null 2>&1; then
   nvidia-smi --query-gpu=name,driver_version,memory.total --format=csv,noheader || true
@@ -26,46 +50,119 @@ else
   echo "gpu-check: nvidia-smi not found (not an NVIDIA machine?); continuing, the renderer check decides"
 fi
 
-echo "gpu-check: configuring ${build_dir}"
-cmake -S "${source_dir}" -B "${build_dir}" -DCMAKE_BUILD_TYPE=Release -DHANDTRACK_WITH_GL=ON \
-  -DHANDTRACK_BUILD_TESTS=ON -DHANDTRACK_BUILD_BENCHMARKS=ON -DHANDTRACK_BUILD_EXAMPLES=OFF \
-  || fail "cmake configure (is libegl-dev / libgl-dev / libglm-dev installed?)"
-cmake --build "${build_dir}" -j "${jobs}" --target handtrack_conformance_tests handtrack_bench \
-  || fail "build"
+# The NVIDIA driver's EGL: glvnd finds vendor libraries through JSON files. Images that mount the
+# driver under /usr/local/nvidia (containers, the lent machines) keep the file and the libraries
+# there, outside the default search paths.
+nvidia_root=/usr/local/nvidia
+if [[ -z "${__EGL_VENDOR_LIBRARY_FILENAMES:-}" && -z "${__EGL_VENDOR_LIBRARY_DIRS:-}" ]] &&
+   ! ls /usr/share/glvnd/egl_vendor.d/*nvidia*.json /etc/glvnd/egl_vendor.d/*nvidia*.json >/dev/null 2>&1 &&
+   [[ -f "${nvidia_root}/share/glvnd/egl_vendor.d/10_nvidia.json" ]]; then
+  export __EGL_VENDOR_LIBRARY_FILENAMES="${nvidia_root}/share/glvnd/egl_vendor.d/10_nvidia.json"
+  echo "gpu-check: EGL vendor file: ${__EGL_VENDOR_LIBRARY_FILENAMES}"
+fi
+for d in "${nvidia_root}/lib64" "${nvidia_root}/lib"; do
+  if [[ -d "${d}" ]] && ! ldconfig -p | grep -q "${d}/libEGL_nvidia"; then
+    export LD_LIBRARY_PATH="${d}${LD_LIBRARY_PATH:+:${LD_LIBRARY_PATH}}"
+  fi
+done
 
-bench="${build_dir}/tests/bench/handtrack_bench"
-tests="${build_dir}/tests/handtrack_conformance_tests"
+if [[ -n "${kit}" ]]; then
+  kit="$(cd "${kit}" && pwd)" || fail "no kit at ${kit} (make it with tests/bench/make-gpu-kit.sh)"
+  [[ -f "${kit}/MANIFEST.txt" ]] || fail "${kit} is not a kit (no MANIFEST.txt)"
+  sed 's/^/gpu-check: kit: /' "${kit}/MANIFEST.txt"
+  bench="${kit}/bin/handtrack_bench"
+  tests="${kit}/bin/handtrack_conformance_tests"
+  needed="$(sed -n 's/^needs: GLIBC_\([0-9.]*\).*/\1/p' "${kit}/MANIFEST.txt")"
+  have="$(getconf GNU_LIBC_VERSION 2>/dev/null | awk '{print $2}')"
+  if [[ -n "${needed}" && -n "${have}" ]] &&
+     [[ "$(printf '%s\n%s\n' "${needed}" "${have}" | sort -V | head -n 1)" != "${needed}" ]]; then
+    fail "the kit needs glibc ${needed}, this machine has ${have}: build here instead (--build-dir) or make the kit on an older system"
+  fi
+  if ldconfig -p | grep -q 'libEGL\.so\.1 '; then
+    echo "gpu-check: libEGL.so.1: this machine's"
+  else
+    export LD_LIBRARY_PATH="${LD_LIBRARY_PATH:+${LD_LIBRARY_PATH}:}${kit}/lib"
+    echo "gpu-check: libEGL.so.1: the kit's (this machine has none)"
+  fi
+else
+  step "configuring ${build_dir}"
+  jobs="$(nproc 2>/dev/null || echo 4)"
+  cmake -S "${source_dir}" -B "${build_dir}" -DCMAKE_BUILD_TYPE=Release -DHANDTRACK_WITH_GL=ON \
+    -DHANDTRACK_BUILD_TESTS=ON -DHANDTRACK_BUILD_BENCHMARKS=ON -DHANDTRACK_BUILD_EXAMPLES=OFF \
+    || fail "cmake configure (the build needs cmake/install-deps.sh's packages; on a machine without them, make a kit elsewhere: tests/bench/make-gpu-kit.sh, then --kit)"
+  cmake --build "${build_dir}" -j "${jobs}" --target handtrack_conformance_tests handtrack_bench \
+    || fail "build"
+  bench="${build_dir}/tests/bench/handtrack_bench"
+  tests="${build_dir}/tests/handtrack_conformance_tests"
+fi
+[[ -x "${bench}" && -x "${tests}" ]] || fail "missing ${bench} or ${tests}"
+
+# Software rasterizers take minutes for the full benchmark: the script check uses few frames.
+if [[ ${allow_software} -eq 1 ]]; then
+  frames=(--frames 2 --repeats 1)
+  track_frames=(--frames 4)
+else
+  frames=()
+  track_frames=(--frames 360)
+fi
 
 # The GL renderer must be a hardware GPU: a tiny run prints the renderer's info() on stderr.
 unset HANDTRACK_DISABLE_EGL
-info="$("${bench}" --backend gl --frames 1 --generations 1 --repeats 1 \
-  --reference-generations 0 2>&1 >/dev/null | sed -n 's/^renderer: //p')" \
-  || fail "the GL backend could not be created"
+step "creating the GL renderer"
+probe="$("${bench}" --backend gl --frames 1 --generations 1 --repeats 1 \
+  --reference-generations 0 2>&1 >/dev/null)" \
+  || fail "the GL backend could not be created: ${probe}"
+info="$(sed -n 's/^renderer: //p' <<<"${probe}")"
 echo "gpu-check: GL renderer: ${info}"
 case "${info}" in
   *"hardware GPU"*) ;;
-  *) fail "the GL renderer is not a hardware GPU (${info:-no info}); check the NVIDIA driver's EGL (libnvidia-egl / 10_nvidia.json under /usr/share/glvnd/egl_vendor.d) and that the GPU is visible (nvidia-smi)" ;;
+  *)
+    if [[ ${allow_software} -eq 1 ]]; then
+      echo "gpu-check: NOT A GPU: --allow-software given, the figures below are a software rasterizer's"
+    else
+      fail "the GL renderer is not a hardware GPU (${info:-no info}); check the NVIDIA driver's EGL (libEGL_nvidia.so.0, its 10_nvidia.json under /usr/share/glvnd/egl_vendor.d or __EGL_VENDOR_LIBRARY_FILENAMES) and that the GPU is visible (nvidia-smi)"
+    fi
+    ;;
 esac
 auto_info="$("${bench}" --backend auto --frames 1 --generations 1 --repeats 1 \
   --reference-generations 0 2>&1 >/dev/null | sed -n 's/^renderer: //p')"
 case "${auto_info}" in
   gl:*) ;;
-  *) fail "backend auto did not choose the GL backend on this GPU: ${auto_info}" ;;
+  *) [[ ${allow_software} -eq 1 ]] || fail "backend auto did not choose the GL backend on this GPU: ${auto_info}" ;;
 esac
+echo "gpu-check: backend auto: ${auto_info}"
 
-echo "gpu-check: conformance suite"
-"${tests}" || fail "conformance tests"
+step "conformance suite"
+"${tests}" --gtest_brief=1 || fail "conformance tests"
 
+# Runs the benchmark with the given arguments, shows its table and keeps its JSON line.
 results=()
-for tile in 64 128; do
-  echo "gpu-check: benchmark, GL backend, 64 x 25, tile ${tile}"
-  line="$("${bench}" --backend gl --tile "${tile}" --particles 64 --generations 25 | tail -n 1)" \
-    || fail "benchmark with tile ${tile}"
-  results+=("${line}")
-done
-echo "gpu-check: benchmark, CPU backend, 64 x 25, tile 64 (same machine, for the ratio)"
-line="$("${bench}" --backend cpu --tile 64 --no-isa-comparison | tail -n 1)" || fail "CPU benchmark"
-results+=("${line}")
+scratch="$(mktemp)"
+trap 'rm -f "${scratch}"' EXIT
+bench_run() {
+  "${bench}" "$@" >"${scratch}" || return 1
+  cat "${scratch}"
+  results+=("$(tail -n 1 "${scratch}")")
+}
 
-echo "gpu-check: OK. JSON lines (gl tile 64, gl tile 128, cpu tile 64):"
+for tile in 64 128; do
+  step "benchmark, GL backend, 64 x 25, tile ${tile}"
+  bench_run --backend gl --tile "${tile}" --particles 64 --generations 25 \
+    --reference-generations 0 "${frames[@]}" || fail "benchmark with tile ${tile}"
+done
+# What a generation costs the GL path beyond its pixels: one hypothesis of an 8x8 tile per
+# generation is the fixed cost of a score() call (upload, draw, dispatch, read-back round trip).
+step "benchmark, GL backend, 1 x 25 at tile 8 (the fixed cost of a generation)"
+bench_run --backend gl --tile 8 --particles 1 --generations 25 --reference-generations 0 \
+  "${frames[@]}" || fail "benchmark of the fixed cost"
+step "tracking loop, GL backend, 64 x 25, tile 64"
+bench_run --mode track --backend gl "${track_frames[@]}" || fail "tracking loop on the GL backend"
+step "benchmark, CPU backend, 64 x 25, tile 64 (same machine, for the ratio)"
+bench_run --backend cpu --tile 64 --no-isa-comparison "${frames[@]}" || fail "CPU benchmark"
+
+step "OK. JSON lines (gl tile 64, gl tile 128, gl 1 hypothesis at tile 8, gl track, cpu tile 64):"
 printf '%s\n' "${results[@]}"
+if [[ -n "${json_file}" ]]; then printf '%s\n' "${results[@]}" >"${json_file}"; fi
+if [[ ${allow_software} -eq 1 && "${info}" != *"hardware GPU"* ]]; then
+  echo "gpu-check: (software rasterizer: these are not GPU figures)"
+fi
