@@ -544,6 +544,8 @@ TEST(ConformanceFactory, AutoSaysWhatItChoseAndWhy) {
   if (r->name() == "gl") {
     EXPECT_NE(r->info().find("hardware GPU"), std::string::npos) << r->info();
   }
+  // The wrapper forwards the binding: a GL renderer chosen by auto binds its context too.
+  EXPECT_EQ(r->bindThread().active(), r->name() == "gl") << r->info();
   if (availableRenderers().find("gl") != std::string::npos) {
     const auto gl = make("gl");
     EXPECT_NE(gl->info().find("OpenGL"), std::string::npos) << gl->info();

@@ -84,6 +84,7 @@ class AutoChosen final : public Renderer {
   }
   RendererStats stats() const override { return inner_->stats(); }
   void resetStats() override { inner_->resetStats(); }
+  RendererBinding bindThread() override { return inner_->bindThread(); }
   void renderDepth(const CameraIntrinsics& camera, const PrimitiveInstance* primitives,
                    std::size_t count, float* depth_out) override {
     inner_->renderDepth(camera, primitives, count, depth_out);
