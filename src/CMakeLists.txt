@@ -119,7 +119,9 @@ if(HANDTRACK_WITH_GL)
     SHADERS
       ${PROJECT_SOURCE_DIR}/shaders/primitive.vert.glsl
       ${PROJECT_SOURCE_DIR}/shaders/primitive.frag.glsl
-      ${PROJECT_SOURCE_DIR}/shaders/compare.comp.glsl)
+      ${PROJECT_SOURCE_DIR}/shaders/compare.comp.glsl
+      ${PROJECT_SOURCE_DIR}/shaders/mesh.vert.glsl
+      ${PROJECT_SOURCE_DIR}/shaders/mesh.frag.glsl)
   target_include_directories(handtrack SYSTEM PRIVATE ${HANDTRACK_GLCOREARB_INCLUDE_DIR})
   target_link_libraries(handtrack PRIVATE OpenGL::EGL $<BUILD_INTERFACE:glm::glm>)
   target_compile_definitions(handtrack PRIVATE HANDTRACK_HAVE_GL)

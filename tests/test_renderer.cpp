@@ -130,6 +130,21 @@ TEST(Renderer, FactoryNamesBackendsAndRejectsBadOptions) {
   o.threads = 0;
   o.cpu_isa = "neon";
   EXPECT_THROW(createRenderer(o), InvalidArgument);
+  o.cpu_isa = "auto";
+  // The GL options are checked whatever the backend, each error naming its option.
+  for (auto bad : {+[](RendererOptions& x) { x.gl_geometry = "voxels"; },
+                   +[](RendererOptions& x) { x.gl_mesh_segments = 3; },
+                   +[](RendererOptions& x) { x.gl_mesh_segments = 257; },
+                   +[](RendererOptions& x) { x.gl_hypotheses_per_pass = 0; }}) {
+    RendererOptions b = o;
+    bad(b);
+    try {
+      createRenderer(b);
+      ADD_FAILURE() << "expected InvalidArgument";
+    } catch (const InvalidArgument& e) {
+      EXPECT_NE(std::string(e.what()).find("RendererOptions::gl_"), std::string::npos) << e.what();
+    }
+  }
   EXPECT_FALSE(isas().empty());
   EXPECT_EQ(isas().back(), "sse2");
 }

@@ -16,6 +16,7 @@
 // every commit); renderers are created once per backend and shared by the tests.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <limits>
@@ -486,6 +487,131 @@ TEST(ConformanceTracker, FramesLeaveTheRendererFreeForAnotherThread) {
   EXPECT_EQ(first.state, TrackerState::kTracking);
   EXPECT_EQ(second.state, TrackerState::kTracking);
   EXPECT_EQ(second.frame, 1);
+}
+
+// gl_geometry = "meshes" (the paper's instanced unit meshes, kept for measurement): the polygons
+// are inscribed in the convex primitives, so they lie inside the true surfaces: every covered
+// pixel is covered by the exact solid too and lies at or behind its depth, by at most the
+// tessellation's sagitta where the surface faces the camera; hypotheses rank as on the CPU.
+TEST(ConformanceGlMeshes, InscribedPolygonsLieInsideTheSurfacesAndRankAsTheCpu) {
+  if (availableRenderers().find("gl") == std::string::npos) GTEST_SKIP() << "no GL backend";
+  RendererOptions o;
+  o.backend = "gl";
+  o.gl_geometry = "meshes";
+  o.gl_mesh_segments = 32;
+  const auto r = createRenderer(o);
+  EXPECT_NE(r->info().find("instanced meshes (32 segments)"), std::string::npos) << r->info();
+  const CameraIntrinsics cam = smallCamera();
+  const Eigen::Matrix3d tilt = someRotation(0.4, 0.7, 0.2);
+  const std::vector<std::vector<PrimitiveInstance>> scenes = {
+      {makeInstance(PrimitiveType::kEllipsoid, someRotation(0.3, 0.9, -0.4), Vector3d(-15, 10, 520),
+                    40, 15, 25, 0)},
+      {makeInstance(PrimitiveType::kCylinder, tilt, Vector3d(5, 3, 450), 18, 12, 60, 0.6F)},
+      {makeInstance(PrimitiveType::kEllipsoid, Eigen::Matrix3d::Identity(), Vector3d(0, 0, 600), 60,
+                    60, 60, 0),
+       makeInstance(PrimitiveType::kEllipsoid, Eigen::Matrix3d::Identity(), Vector3d(10, 5, 450),
+                    20, 20, 20, 0)}};
+  for (std::size_t k = 0; k < scenes.size(); ++k) {
+    const std::vector<float> depth = depthOf(*r, cam, scenes[k]);
+    int covered = 0, outside = 0, in_front = 0, missed = 0, truth_covered = 0;
+    std::vector<double> errors;
+    for (int y = 0; y < cam.height; ++y) {
+      for (int x = 0; x < cam.width; ++x) {
+        double truth = std::numeric_limits<double>::quiet_NaN();
+        for (const auto& p : scenes[k]) {
+          const double z = analyticDepth(p, cam, x, y);
+          if (!std::isnan(z) && (std::isnan(truth) || z < truth)) truth = z;
+        }
+        const float got = depth[static_cast<std::size_t>(y * cam.width + x)];
+        truth_covered += std::isnan(truth) ? 0 : 1;
+        if (got == 0.0F) {
+          missed += std::isnan(truth) ? 0 : 1;
+          continue;
+        }
+        ++covered;
+        if (std::isnan(truth)) {
+          ++outside;
+          continue;
+        }
+        if (static_cast<double>(got) < truth - 0.01) ++in_front;
+        errors.push_back(static_cast<double>(got) - truth);
+      }
+    }
+    ASSERT_GT(covered, 200) << "scene " << k;
+    // Rasterization snaps vertices to 1/256 pixel: a silhouette pixel may flip.
+    EXPECT_LE(outside, 2) << "scene " << k << ": mesh pixels outside the exact silhouette";
+    EXPECT_LE(in_front, 2) << "scene " << k << ": mesh pixels in front of the exact surface";
+    EXPECT_LE(missed, truth_covered / 20) << "scene " << k << ": a sliver along the silhouette";
+    std::sort(errors.begin(), errors.end());
+    // A facet of the UV sphere spans π/16 in both angles: its centre lies r·(1 − cos²(π/32))
+    // inside, ~1 % of the largest semi-axis r (0.58 mm at 60 mm); the median must be below.
+    float largest = 0.0F;
+    for (const auto& p : scenes[k]) largest = std::max({largest, p.dims[0], p.dims[1], p.dims[2]});
+    const double sagitta =
+        static_cast<double>(largest) * (1.0 - std::pow(std::cos(3.14159265358979 / 32), 2));
+    EXPECT_LT(errors[errors.size() / 2], sagitta) << "scene " << k << ": median depth error";
+  }
+
+  const HandModel model;
+  std::mt19937 rng(5);
+  const HandPose gt = test::randomPose(model, rng);
+  const ObservationTile tile = test::renderedTile(cpu(), model, gt, test::vgaCamera(), 64);
+  std::vector<HandPose> hyps{gt};
+  for (double sigma : {5.0, 20.0, 40.0}) {
+    hyps.push_back(test::perturb(model, gt, rng, sigma, 0.01 * sigma, 0.02 * sigma));
+  }
+  const auto prims = posed(model, hyps);
+  const auto got = scoreWith(*r, tile, prims, hyps.size());
+  const auto ref = scoreWith(cpu(), tile, prims, hyps.size());
+  for (std::size_t a = 0; a < hyps.size(); ++a) {
+    for (std::size_t b = 0; b < hyps.size(); ++b) {
+      const double ea = energy(ref[a]), eb = energy(ref[b]);
+      if (ea < eb - 0.2 * std::max(std::fabs(ea), std::fabs(eb)) - 0.1) {
+        EXPECT_LT(energy(got[a]), energy(got[b])) << a << " vs " << b;
+      }
+    }
+  }
+
+  // Several passes (8 hypotheses each) agree with one hypothesis at a time; hands beside the tile,
+  // behind the camera and straddling its plane are clipped, not drawn elsewhere.
+  o.gl_hypotheses_per_pass = 8;
+  const auto small = createRenderer(o);
+  std::vector<HandPose> batch;
+  for (int h = 0; h < 17; ++h) batch.push_back(test::perturb(model, gt, rng, 10.0, 0.1, 0.2));
+  for (const Vector3d& shift : {Vector3d(3000, 0, 0), Vector3d(0, 0, -1000)}) {
+    HandPose p = gt;
+    p.setPosition(gt.position() + shift);
+    batch.push_back(p);
+  }
+  HandPose straddling = gt;
+  straddling.setPosition(Vector3d(0, 0, 20));
+  batch.push_back(straddling);
+  const auto batch_prims = posed(model, batch);
+  const auto sums = scoreWith(*small, tile, batch_prims, batch.size());
+  std::int64_t skin = 0;
+  for (auto v : tile.skin) skin += v;
+  for (std::size_t h = 0; h < batch.size(); ++h) {
+    const std::vector<PrimitiveInstance> one(
+        batch_prims.begin() + static_cast<std::ptrdiff_t>(h * HandModel::kNumPrimitives),
+        batch_prims.begin() + static_cast<std::ptrdiff_t>((h + 1) * HandModel::kNumPrimitives));
+    // Not bit for bit: a vertex's window position depends on its tile's place in the grid,
+    // which differs between the two renderers' grids, and so does its float rounding.
+    const HypothesisSums alone = scoreWith(*r, tile, one, 1).front();
+    EXPECT_NEAR(alone.depth_difference, sums[h].depth_difference,
+                1e-5 * alone.depth_difference + 1e-3)
+        << h;
+    EXPECT_NEAR(static_cast<double>(alone.skin_and_match),
+                static_cast<double>(sums[h].skin_and_match), 2.0)
+        << h;
+    EXPECT_NEAR(static_cast<double>(alone.skin_or_match),
+                static_cast<double>(sums[h].skin_or_match), 2.0)
+        << h;
+    EXPECT_TRUE(std::isfinite(sums[h].depth_difference)) << h;
+  }
+  for (std::size_t h : {17U, 18U}) {  // nothing of the hand in the tile
+    EXPECT_EQ(sums[h].skin_and_match, 0) << h;
+    EXPECT_EQ(sums[h].skin_or_match, skin) << h;
+  }
 }
 
 // Sets an environment variable for the scope.

@@ -85,6 +85,14 @@ struct HANDTRACK_EXPORT RendererOptions {
   /// take several passes. Fewer when the grid of tiles would exceed the GPU's largest render
   /// target. Results do not depend on it.
   int gl_hypotheses_per_pass = 64;
+  /// How the GL backend draws primitives: "impostors" (screen quads ray-casting the exact
+  /// quadrics, the default: the CPU backend's depths to 0.0002 mm) or "meshes" (the paper's
+  /// instanced unit sphere and cylinder, tessellated with gl_mesh_segments segments around;
+  /// depths and silhouettes are then those of the polygons, which the conformance bounds do not
+  /// promise). docs/performance.md compares the two.
+  std::string gl_geometry = "impostors";
+  /// Segments around each mesh primitive (the sphere has half as many rings), in [4, 256].
+  int gl_mesh_segments = 16;
 
   /// Throws InvalidArgument naming the bad option.
   void validate() const;

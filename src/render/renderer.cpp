@@ -55,6 +55,14 @@ void RendererOptions::validate() const {
     throw InvalidArgument("RendererOptions::gl_hypotheses_per_pass must be in [1, 4096], got " +
                           std::to_string(gl_hypotheses_per_pass));
   }
+  if (gl_geometry != "impostors" && gl_geometry != "meshes") {
+    throw InvalidArgument("RendererOptions::gl_geometry must be impostors or meshes, got '" +
+                          gl_geometry + "'");
+  }
+  if (gl_mesh_segments < 4 || gl_mesh_segments > 256) {
+    throw InvalidArgument("RendererOptions::gl_mesh_segments must be in [4, 256], got " +
+                          std::to_string(gl_mesh_segments));
+  }
 }
 
 namespace {

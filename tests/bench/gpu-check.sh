@@ -15,8 +15,9 @@
 # software rasterizer unless --allow-software), that backend auto chooses it, runs the renderer
 # conformance suite, then the benchmark with the GL backend at 64 particles x 25 generations with
 # 64x64 and 128x128 tiles (each also timed with a context binding per call), the fixed cost of a
-# generation (1 hypothesis, 8x8 tile), the whole tracking loop on the GL backend, and the CPU
-# backend on the same machine, and prints their JSON lines
+# generation (1 hypothesis, 8x8 tile), instanced meshes of 16 and 32 segments instead of the
+# impostors, the whole tracking loop on the GL backend, and the CPU backend on the same machine,
+# and prints their JSON lines
 # (the figures docs/performance.md records). Exits non-zero on the first failure.
 set -euo pipefail
 
@@ -101,9 +102,11 @@ fi
 if [[ ${allow_software} -eq 1 ]]; then
   frames=(--frames 2 --repeats 1)
   track_frames=(--frames 4)
+  mesh_segments=(8)
 else
   frames=()
   track_frames=(--frames 360)
+  mesh_segments=(16 32)
 fi
 
 # The GL renderer must be a hardware GPU: a tiny run prints the renderer's info() on stderr.
@@ -155,12 +158,20 @@ done
 step "benchmark, GL backend, 1 x 25 at tile 8 (the fixed cost of a generation)"
 bench_run --backend gl --tile 8 --particles 1 --generations 25 --reference-generations 0 \
   "${frames[@]}" || fail "benchmark of the fixed cost"
+# The paper's instanced meshes against the impostors, on the same GPU (docs/performance.md has
+# llvmpipe's comparison): speed, and the depth error against the CPU backend in the JSON line.
+for segments in "${mesh_segments[@]}"; do
+  step "benchmark, GL backend with meshes of ${segments} segments, 64 x 25, tile 64"
+  bench_run --backend gl --gl-geometry meshes --gl-mesh-segments "${segments}" --tile 64 \
+    --particles 64 --generations 25 --reference-generations 0 "${frames[@]}" \
+    || fail "benchmark with meshes of ${segments} segments"
+done
 step "tracking loop, GL backend, 64 x 25, tile 64"
 bench_run --mode track --backend gl "${track_frames[@]}" || fail "tracking loop on the GL backend"
 step "benchmark, CPU backend, 64 x 25, tile 64 (same machine, for the ratio)"
 bench_run --backend cpu --tile 64 --no-isa-comparison "${frames[@]}" || fail "CPU benchmark"
 
-step "OK. JSON lines (gl tile 64, gl tile 128, gl 1 hypothesis at tile 8, gl track, cpu tile 64):"
+step "OK. JSON lines (gl tile 64, gl tile 128, gl 1 hypothesis at tile 8, gl meshes of ${mesh_segments[*]} segments, gl track, cpu tile 64):"
 printf '%s\n' "${results[@]}"
 if [[ -n "${json_file}" ]]; then printf '%s\n' "${results[@]}" >"${json_file}"; fi
 if [[ ${allow_software} -eq 1 && "${info}" != *"hardware GPU"* ]]; then

@@ -9,6 +9,7 @@
 // speed-up is a ratio measured on the same machine at the same moment.
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <iostream>
 #include <random>
@@ -29,7 +30,8 @@ using Clock = std::chrono::steady_clock;
 using namespace handtrack;
 
 struct Frame {
-  ObservationTile tile;
+  HandPose truth;
+  ObservationTile tile;              // rendered from truth by the CPU backend (exact)
   std::vector<HandPose> hypotheses;  // G × P
 };
 
@@ -53,6 +55,7 @@ std::vector<Frame> makeFrames(const HandModel& model, Renderer& renderer, int fr
     gt.setOrientation(q);
     gt.setPosition(Eigen::Vector3d(30 * g(rng), 30 * g(rng), 500 + 50 * g(rng)));
     Frame fr;
+    fr.truth = gt;
     fr.tile.camera = CameraIntrinsics::kinectV1().tileCamera(
         test::roiAround(model, gt, CameraIntrinsics::kinectV1(), 20.0), tile, tile);
     fr.tile.depth.resize(static_cast<std::size_t>(tile * tile));
@@ -119,16 +122,15 @@ Result timeFrames(const std::string& variant, const HandModel& model, Renderer& 
 // --mode track: the whole tracking loop (tile resampling, P×G hypotheses, result) on the
 // default synthetic sequence, started at its first ground truth; frames are rendered outside
 // the timed region.
-int runTrack(const std::string& backend, const std::string& isa, int tile, int particles,
-             int generations, int threads, int frames, unsigned seed) {
+int runTrack(const RendererOptions& renderer, int tile, int particles, int generations, int frames,
+             unsigned seed) {
   const HandModel model;
   TrackerOptions opts;
   opts.particles = particles;
   opts.generations = generations;
   opts.tile_size = tile;
-  opts.renderer.backend = backend;
-  opts.renderer.cpu_isa = isa;
-  opts.renderer.threads = threads;
+  opts.renderer = renderer;
+  const int threads = renderer.threads;
   opts.seed = seed;
   opts.auto_initialize = false;  // the tracking loop alone, started at the ground truth
   Tracker tracker(model, opts);
@@ -180,6 +182,8 @@ int main(int argc, char** argv) {
   CLI::App app{"Benchmark the renderer + objective on tracker-sized batches"};
   std::string backend = "cpu";
   std::string isa = "auto";
+  std::string gl_geometry = "impostors";
+  int gl_mesh_segments = 16;
   int tile = 64, particles = 64, generations = 25, threads = 0, frames = 0, repeats = 3;
   int reference_generations = 2;
   unsigned seed = 1;
@@ -194,6 +198,13 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"cpu", "gl", "reference", "auto"}))
       ->capture_default_str();
   app.add_option("--cpu-isa", isa, "CPU kernels: auto, avx512, avx2, sse2")->capture_default_str();
+  app.add_option("--gl-geometry", gl_geometry, "GL backend primitives: impostors or meshes")
+      ->check(CLI::IsMember({"impostors", "meshes"}))
+      ->capture_default_str();
+  app.add_option("--gl-mesh-segments", gl_mesh_segments,
+                 "Segments around each mesh primitive (--gl-geometry meshes)")
+      ->check(CLI::Range(4, 256))
+      ->capture_default_str();
   app.add_option("--tile", tile, "Tile size (pixels per side)")
       ->check(CLI::Range(8, 1024))
       ->capture_default_str();
@@ -223,19 +234,23 @@ int main(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
 
   try {
-    if (mode == "track") {
-      return runTrack(backend, isa, tile, particles, generations, threads,
-                      frames > 0 ? frames : 360, seed);
-    }
-    if (frames == 0) frames = 20;
-    const HandModel model;
     RendererOptions opts;
     opts.backend = backend;
     opts.cpu_isa = isa;
     opts.threads = threads;
+    opts.gl_geometry = gl_geometry;
+    opts.gl_mesh_segments = gl_mesh_segments;
+    if (mode == "track") {
+      return runTrack(opts, tile, particles, generations, frames > 0 ? frames : 360, seed);
+    }
+    if (frames == 0) frames = 20;
+    const HandModel model;
     auto renderer = createRenderer(opts);
     std::cerr << "renderer: " << renderer->info() << "\n";
-    const auto data = makeFrames(model, *renderer, frames, tile, particles, generations, seed);
+    RendererOptions cpu_options;
+    cpu_options.backend = "cpu";
+    auto cpu_renderer = createRenderer(cpu_options);
+    const auto data = makeFrames(model, *cpu_renderer, frames, tile, particles, generations, seed);
 
     std::vector<Result> results;
     renderer->resetStats();
@@ -248,9 +263,7 @@ int main(int argc, char** argv) {
     // property of the poses, and thousands of tiny renders are what a GPU backend is worst at).
     double footprint = 0.0;
     {
-      RendererOptions cpu_options;
-      cpu_options.backend = "cpu";
-      auto counter = createRenderer(cpu_options);
+      Renderer& counter = *cpu_renderer;
       const Frame& f = data.front();
       std::vector<PrimitiveInstance> prims(static_cast<std::size_t>(particles) *
                                            HandModel::kNumPrimitives);
@@ -258,7 +271,7 @@ int main(int argc, char** argv) {
                               prims.data());
       std::vector<float> depth(f.tile.depth.size());
       for (const PrimitiveInstance& p : prims) {
-        counter->renderDepth(f.tile.camera, &p, 1, depth.data());
+        counter.renderDepth(f.tile.camera, &p, 1, depth.data());
         for (float d : depth) footprint += d > 0.0F ? 1.0 : 0.0;
       }
       footprint /= particles;
@@ -299,6 +312,27 @@ int main(int argc, char** argv) {
       results.push_back(scaled);
     }
 
+    // The backend's depth of each frame's true pose against the CPU backend's (the observation):
+    // zero for the CPU backend, float rounding for the impostors, the polygons' error for meshes.
+    std::vector<double> depth_errors;
+    std::int64_t tile_pixels = 0, coverage_disagreements = 0;
+    for (const Frame& f : data) {
+      const auto prims = model.primitives(f.truth);
+      std::vector<float> depth(f.tile.depth.size());
+      renderer->renderDepth(f.tile.camera, prims.data(), prims.size(), depth.data());
+      for (std::size_t p = 0; p < depth.size(); ++p) {
+        const bool mine = depth[p] > 0.0F, cpu = f.tile.depth[p] > 0.0F;
+        coverage_disagreements += mine != cpu;
+        if (mine && cpu) depth_errors.push_back(std::fabs(depth[p] - f.tile.depth[p]));
+      }
+      tile_pixels += static_cast<std::int64_t>(depth.size());
+    }
+    const double coverage_agreement =
+        1.0 - static_cast<double>(coverage_disagreements) / static_cast<double>(tile_pixels);
+    const double depth_p95 = depth_errors.empty() ? 0.0 : eval::percentile(depth_errors, 0.95);
+    const double depth_max =
+        depth_errors.empty() ? 0.0 : *std::max_element(depth_errors.begin(), depth_errors.end());
+
     std::printf("%-72s %12s %10s %12s %12s\n", "variant", "ms/gen(med)", "fps(med)", "p10 ms/frame",
                 "p90 ms/frame");
     for (const auto& r : results) {
@@ -323,10 +357,17 @@ int main(int argc, char** argv) {
           100.0 * culled,
           main.ms_per_generation * 1e6 * used_threads / (tests_per_hyp * particles));
     }
+    std::printf(
+        "\ndepth of the true poses against the CPU backend (%s): coverage agrees on %.4f%% of "
+        "tile pixels, depth differs by %.4f mm (p95) and %.4f mm (max) where both cover\n",
+        renderer->name().c_str(), 100.0 * coverage_agreement, depth_p95, depth_max);
     nlohmann::json j;
     j["backend"] = renderer->name();
     j["renderer"] = renderer->info();
     j["mode"] = "objective";
+    j["coverage_agreement_vs_cpu"] = coverage_agreement;
+    j["depth_vs_cpu_p95_mm"] = depth_p95;
+    j["depth_vs_cpu_max_mm"] = depth_max;
     j["tile"] = tile;
     j["particles"] = particles;
     j["generations"] = generations;

@@ -28,11 +28,12 @@ fail() {
 }
 
 echo "make-gpu-kit: configuring ${build_dir}"
+mkdir -p "${build_dir}"
 cmake -S "${source_dir}" -B "${build_dir}" -DCMAKE_BUILD_TYPE=Release -DHANDTRACK_WITH_GL=ON \
   -DHANDTRACK_BUILD_TESTS=ON -DHANDTRACK_BUILD_BENCHMARKS=ON -DHANDTRACK_BUILD_EXAMPLES=OFF \
   -DHANDTRACK_INSTALL=OFF "-DCMAKE_EXE_LINKER_FLAGS=-static-libstdc++ -static-libgcc" \
-  >"${build_dir}.configure.log" 2>&1 \
-  || { cat "${build_dir}.configure.log" >&2; fail "cmake configure (cmake/install-deps.sh installs what it needs)"; }
+  >"${build_dir}/configure.log" 2>&1 \
+  || { cat "${build_dir}/configure.log" >&2; fail "cmake configure (cmake/install-deps.sh installs what it needs)"; }
 echo "make-gpu-kit: building handtrack_conformance_tests and handtrack_bench (${jobs} jobs)"
 cmake --build "${build_dir}" -j "${jobs}" --target handtrack_conformance_tests handtrack_bench \
   || fail "build"

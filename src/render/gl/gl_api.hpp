@@ -67,8 +67,10 @@ namespace handtrack::gl {
   X(Uniform2i, PFNGLUNIFORM2IPROC, glUniform2i)                                        \
   X(Uniform1f, PFNGLUNIFORM1FPROC, glUniform1f)                                        \
   X(Uniform2f, PFNGLUNIFORM2FPROC, glUniform2f)                                        \
+  X(Uniform4f, PFNGLUNIFORM4FPROC, glUniform4f)                                        \
   X(Uniform4dv, PFNGLUNIFORM4DVPROC, glUniform4dv)                                     \
   X(DrawArraysInstanced, PFNGLDRAWARRAYSINSTANCEDPROC, glDrawArraysInstanced)          \
+  X(DrawElementsInstanced, PFNGLDRAWELEMENTSINSTANCEDPROC, glDrawElementsInstanced)    \
   X(DispatchCompute, PFNGLDISPATCHCOMPUTEPROC, glDispatchCompute)                      \
   X(MemoryBarrier, PFNGLMEMORYBARRIERPROC, glMemoryBarrier)                            \
   X(DebugMessageCallback, PFNGLDEBUGMESSAGECALLBACKPROC, glDebugMessageCallback)       \

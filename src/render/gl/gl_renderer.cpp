@@ -60,6 +60,70 @@ struct GpuSums {
 };
 static_assert(sizeof(GpuSums) == 16, "std430 layout of compare.comp.glsl's Sums");
 
+// The two unit meshes of RendererOptions::gl_geometry = "meshes", in one vertex array (vec4:
+// x, y, z, 0) and one index array: a UV sphere of radius 1 with `segments` segments and
+// segments / 2 rings (vertices on the sphere), then a cylinder of radius 1 from z = 0 to z = 1
+// with `segments` sides and both caps (the vertex shader scales x, y by the taper at z).
+struct UnitMeshes {
+  std::vector<float> vertices;
+  std::vector<std::uint32_t> indices;
+  std::size_t sphere_indices = 0, cylinder_indices = 0;  // cylinder indices follow the sphere's
+};
+
+UnitMeshes makeUnitMeshes(int segments) {
+  UnitMeshes m;
+  const double pi = 3.14159265358979323846;
+  auto vertex = [&m](double x, double y, double z) {
+    const auto i = static_cast<std::uint32_t>(m.vertices.size() / 4);
+    m.vertices.insert(m.vertices.end(),
+                      {static_cast<float>(x), static_cast<float>(y), static_cast<float>(z), 0.0F});
+    return i;
+  };
+  auto triangle = [&m](std::uint32_t a, std::uint32_t b, std::uint32_t c) {
+    m.indices.insert(m.indices.end(), {a, b, c});
+  };
+  const auto S = static_cast<std::uint32_t>(segments);
+  const std::uint32_t rings = std::max<std::uint32_t>(2, S / 2);
+  const std::uint32_t north = vertex(0, 0, 1);
+  for (std::uint32_t r = 1; r < rings; ++r) {
+    const double theta = pi * r / rings;
+    for (std::uint32_t k = 0; k < S; ++k) {
+      const double phi = 2 * pi * k / S;
+      vertex(std::sin(theta) * std::cos(phi), std::sin(theta) * std::sin(phi), std::cos(theta));
+    }
+  }
+  const std::uint32_t south = vertex(0, 0, -1);
+  auto ring = [&](std::uint32_t r, std::uint32_t k) { return north + 1 + (r - 1) * S + k % S; };
+  for (std::uint32_t k = 0; k < S; ++k) {
+    triangle(north, ring(1, k), ring(1, k + 1));
+    for (std::uint32_t r = 1; r + 1 < rings; ++r) {
+      triangle(ring(r, k), ring(r + 1, k), ring(r + 1, k + 1));
+      triangle(ring(r, k), ring(r + 1, k + 1), ring(r, k + 1));
+    }
+    triangle(south, ring(rings - 1, k + 1), ring(rings - 1, k));
+  }
+  m.sphere_indices = m.indices.size();
+  const std::uint32_t c0 = vertex(0, 0, 0), c1 = vertex(0, 0, 1);
+  const std::uint32_t first = c1 + 1;  // S vertices at z = 0, then S at z = 1
+  for (std::uint32_t k = 0; k < S; ++k) {
+    const double phi = 2 * pi * k / S;
+    vertex(std::cos(phi), std::sin(phi), 0);
+  }
+  for (std::uint32_t k = 0; k < S; ++k) {
+    const double phi = 2 * pi * k / S;
+    vertex(std::cos(phi), std::sin(phi), 1);
+  }
+  for (std::uint32_t k = 0; k < S; ++k) {
+    const std::uint32_t a = first + k, b = first + (k + 1) % S;
+    triangle(a, b, b + S);
+    triangle(a, b + S, a + S);
+    triangle(c0, b, a);
+    triangle(c1, a + S, b + S);
+  }
+  m.cylinder_indices = m.indices.size() - m.sphere_indices;
+  return m;
+}
+
 bool isSoftwareRenderer(const std::string& renderer) {
   for (const char* name : {"llvmpipe", "softpipe", "swrast", "SWR", "Software Rasterizer"}) {
     if (renderer.find(name) != std::string::npos) return true;
@@ -91,7 +155,9 @@ class GlRenderer final : public Renderer {
   using Renderer::score;
 
   explicit GlRenderer(const RendererOptions& options)
-      : per_pass_requested_(options.gl_hypotheses_per_pass) {
+      : per_pass_requested_(options.gl_hypotheses_per_pass),
+        meshes_(options.gl_geometry == "meshes"),
+        mesh_segments_(options.gl_mesh_segments) {
     ScopedCurrent current(context_);
     try {
       build();
@@ -168,8 +234,9 @@ class GlRenderer final : public Renderer {
     for (std::size_t first = 0; first < count; first += per_pass) {
       const std::size_t n = std::min(per_pass, count - first);
       const std::size_t instances = n * per_hypothesis;
-      if (instances > 0) upload(prims + first * per_hypothesis, instances);
-      draw(res_->atlas, obs_.camera, layout_, per_hypothesis, instances);
+      const PrimitiveInstance* pass = prims + first * per_hypothesis;
+      if (instances > 0) upload(pass, instances);
+      draw(res_->atlas, obs_.camera, layout_, per_hypothesis, pass, instances);
       compare(first, n);
     }
     gl.MemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT);
@@ -218,7 +285,7 @@ class GlRenderer final : public Renderer {
     PassLayout one;
     one.tile = size;
     one.columns = one.rows = one.hypotheses = 1;
-    draw(res_->image, camera, one, count, count);
+    draw(res_->image, camera, one, count, prims, count);
     gl.PixelStorei(GL_PACK_ALIGNMENT, 4);
     gl.ReadPixels(0, 0, size.x, size.y, GL_RED, GL_FLOAT, depth_out);
     gl.BindFramebuffer(GL_FRAMEBUFFER, 0);
@@ -237,6 +304,11 @@ class GlRenderer final : public Renderer {
 
   struct Resources {
     Object draw_program, compare_program, vao, instances, sums, observation;
+    // gl_geometry = "meshes": program, unit meshes, their index buffer (bound in mesh_vao) and
+    // the per-pass lists of instance indices by type.
+    Object mesh_program, mesh_vao, mesh_vertices, mesh_indices, lists;
+    std::size_t sphere_indices = 0, cylinder_indices = 0;
+    GLint m_camera = -1, m_tile = -1, m_per = -1, m_columns = -1, m_target = -1, m_base = -1;
     Target atlas, image;
     // Uniform locations of the draw program, then of the compare program.
     GLint d_camera = -1, d_tile = -1, d_per = -1, d_columns = -1, d_target = -1;
@@ -281,6 +353,7 @@ class GlRenderer final : public Renderer {
     r.c_first = uniformLocation(r.compare_program, "uFirstResult");
     r.c_dm = uniformLocation(r.compare_program, "uDm");
     r.c_dM = uniformLocation(r.compare_program, "uDM");
+    if (meshes_) buildMeshes(r);
     r.vao = Object(Kind::kVertexArray);  // core profile draws need one, even without attributes
     r.instances = Object(Kind::kBuffer);
     r.sums = Object(Kind::kBuffer);
@@ -288,10 +361,50 @@ class GlRenderer final : public Renderer {
 
     hardware_ = !context_.softwareDevice() && !isSoftwareRenderer(renderer);
     std::ostringstream s;
-    s << "gl: ray-cast impostors, " << renderer << " (" << vendor << ", OpenGL " << version << "), "
+    s << "gl: ";
+    if (meshes_) {
+      s << "instanced meshes (" << mesh_segments_ << " segments), ";
+    } else {
+      s << "ray-cast impostors, ";
+    }
+    s << renderer << " (" << vendor << ", OpenGL " << version << "), "
       << (hardware_ ? "hardware GPU" : "software rasterizer") << " via " << context_.source()
       << ", up to " << per_pass_requested_ << " hypotheses per pass";
     info_ = s.str();
+  }
+
+  // The mesh program and the unit meshes (gl_geometry = "meshes").
+  void buildMeshes(Resources& r) {
+    const Api& gl = api();
+    r.mesh_program = buildProgram({{GL_VERTEX_SHADER, shaders::mesh_vert, "mesh.vert.glsl"},
+                                   {GL_FRAGMENT_SHADER, shaders::mesh_frag, "mesh.frag.glsl"}},
+                                  "mesh");
+    r.m_camera = uniformLocation(r.mesh_program, "uCamera");
+    r.m_tile = uniformLocation(r.mesh_program, "uTileSize");
+    r.m_per = uniformLocation(r.mesh_program, "uPerHypothesis");
+    r.m_columns = uniformLocation(r.mesh_program, "uColumns");
+    r.m_target = uniformLocation(r.mesh_program, "uTargetSize");
+    r.m_base = uniformLocation(r.mesh_program, "uListBase");
+    const UnitMeshes m = makeUnitMeshes(mesh_segments_);
+    r.sphere_indices = m.sphere_indices;
+    r.cylinder_indices = m.cylinder_indices;
+    r.mesh_vertices = Object(Kind::kBuffer);
+    gl.BindBuffer(GL_SHADER_STORAGE_BUFFER, r.mesh_vertices.id());
+    gl.BufferData(GL_SHADER_STORAGE_BUFFER,
+                  static_cast<GLsizeiptr>(m.vertices.size() * sizeof(float)), m.vertices.data(),
+                  GL_STATIC_DRAW);
+    gl.BindBuffer(GL_SHADER_STORAGE_BUFFER, 0);
+    r.mesh_vao = Object(Kind::kVertexArray);
+    r.mesh_indices = Object(Kind::kBuffer);
+    gl.BindVertexArray(r.mesh_vao.id());
+    gl.BindBuffer(GL_ELEMENT_ARRAY_BUFFER, r.mesh_indices.id());
+    gl.BufferData(GL_ELEMENT_ARRAY_BUFFER,
+                  static_cast<GLsizeiptr>(m.indices.size() * sizeof(std::uint32_t)),
+                  m.indices.data(), GL_STATIC_DRAW);
+    gl.BindVertexArray(0);
+    gl.BindBuffer(GL_ELEMENT_ARRAY_BUFFER, 0);
+    r.lists = Object(Kind::kBuffer);
+    checkErrors("creating the unit meshes");
   }
 
   // Lays out the tiles of a pass for tiles of `tile` pixels: as square a grid as fits the
@@ -348,7 +461,7 @@ class GlRenderer final : public Renderer {
   // Clears `target` and draws `instances` uploaded instances, `per_hypothesis` consecutive ones
   // per tile of `layout`, with `camera` as every tile's camera.
   void draw(const Target& target, const CameraIntrinsics& camera, const PassLayout& layout,
-            std::size_t per_hypothesis, std::size_t instances) {
+            std::size_t per_hypothesis, const PrimitiveInstance* prims, std::size_t instances) {
     const Api& gl = api();
     const Resources& r = *res_;
     gl.BindFramebuffer(GL_FRAMEBUFFER, target.fbo.id());
@@ -356,7 +469,9 @@ class GlRenderer final : public Renderer {
     const float no_surface = 0.0F, far_depth = 1.0F;
     gl.ClearBufferfv(GL_COLOR, 0, &no_surface);
     gl.ClearBufferfv(GL_DEPTH, 0, &far_depth);
-    if (instances > 0) {
+    if (instances > 0 && meshes_) {
+      drawMeshes(camera, layout, target, per_hypothesis, prims, instances);
+    } else if (instances > 0) {
       gl.Enable(GL_DEPTH_TEST);
       gl.DepthFunc(GL_LESS);
       gl.UseProgram(r.draw_program.id());
@@ -375,6 +490,60 @@ class GlRenderer final : public Renderer {
       gl.Disable(GL_DEPTH_TEST);
     }
     checkErrors("drawing the primitives");
+  }
+
+  // The mesh path of draw(): one instanced draw of the unit sphere for the pass' ellipsoids and
+  // one of the unit cylinder for its cylinders, each instance clipped to its tile.
+  void drawMeshes(const CameraIntrinsics& camera, const PassLayout& layout, const Target& target,
+                  std::size_t per_hypothesis, const PrimitiveInstance* prims,
+                  std::size_t instances) {
+    const Api& gl = api();
+    const Resources& r = *res_;
+    lists_.clear();
+    for (std::size_t i = 0; i < instances; ++i) {
+      if (prims[i].type == PrimitiveType::kEllipsoid) lists_.push_back(static_cast<GLuint>(i));
+    }
+    const std::size_t ellipsoids = lists_.size();
+    for (std::size_t i = 0; i < instances; ++i) {
+      if (prims[i].type != PrimitiveType::kEllipsoid) lists_.push_back(static_cast<GLuint>(i));
+    }
+    const std::size_t cylinders = lists_.size() - ellipsoids;
+    const auto bytes = static_cast<GLsizeiptr>(lists_.size() * sizeof(GLuint));
+    gl.BindBuffer(GL_SHADER_STORAGE_BUFFER, r.lists.id());
+    gl.BufferData(GL_SHADER_STORAGE_BUFFER, bytes, nullptr, GL_STREAM_DRAW);  // orphan
+    gl.BufferSubData(GL_SHADER_STORAGE_BUFFER, 0, bytes, lists_.data());
+    gl.BindBuffer(GL_SHADER_STORAGE_BUFFER, 0);
+
+    gl.Enable(GL_DEPTH_TEST);
+    gl.DepthFunc(GL_LESS);
+    for (GLenum plane = 0; plane < 4; ++plane) gl.Enable(GL_CLIP_DISTANCE0 + plane);
+    gl.UseProgram(r.mesh_program.id());
+    gl.Uniform4f(r.m_camera, static_cast<float>(camera.fx), static_cast<float>(camera.fy),
+                 static_cast<float>(camera.cx), static_cast<float>(camera.cy));
+    gl.Uniform2i(r.m_tile, layout.tile.x, layout.tile.y);
+    gl.Uniform1i(r.m_per, static_cast<GLint>(std::max<std::size_t>(per_hypothesis, 1)));
+    gl.Uniform1i(r.m_columns, layout.columns);
+    gl.Uniform2f(r.m_target, static_cast<float>(target.size.x), static_cast<float>(target.size.y));
+    gl.BindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, r.instances.id());
+    gl.BindBufferBase(GL_SHADER_STORAGE_BUFFER, 2, r.lists.id());
+    gl.BindBufferBase(GL_SHADER_STORAGE_BUFFER, 3, r.mesh_vertices.id());
+    gl.BindVertexArray(r.mesh_vao.id());
+    if (ellipsoids > 0) {
+      gl.Uniform1i(r.m_base, 0);
+      gl.DrawElementsInstanced(GL_TRIANGLES, static_cast<GLsizei>(r.sphere_indices),
+                               GL_UNSIGNED_INT, nullptr, static_cast<GLsizei>(ellipsoids));
+    }
+    if (cylinders > 0) {
+      gl.Uniform1i(r.m_base, static_cast<GLint>(ellipsoids));
+      gl.DrawElementsInstanced(
+          GL_TRIANGLES, static_cast<GLsizei>(r.cylinder_indices), GL_UNSIGNED_INT,
+          reinterpret_cast<const void*>(r.sphere_indices * sizeof(std::uint32_t)),
+          static_cast<GLsizei>(cylinders));
+    }
+    gl.BindVertexArray(0);
+    gl.UseProgram(0);
+    for (GLenum plane = 0; plane < 4; ++plane) gl.Disable(GL_CLIP_DISTANCE0 + plane);
+    gl.Disable(GL_DEPTH_TEST);
   }
 
   // Compares the first `n` tiles of the grid with the observation into sums[first ..).
@@ -404,6 +573,8 @@ class GlRenderer final : public Renderer {
   Context context_;
   std::unique_ptr<Resources> res_;
   int per_pass_requested_;
+  bool meshes_;
+  int mesh_segments_;
   int max_target_size_ = 0;
   bool hardware_ = false;
   std::string info_;
@@ -412,6 +583,7 @@ class GlRenderer final : public Renderer {
   PassLayout layout_;
   std::vector<float> staging_;
   std::vector<GpuSums> readback_;
+  std::vector<GLuint> lists_;  // instance indices by type (mesh path)
   RendererStats stats_;
 };
 

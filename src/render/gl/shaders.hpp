@@ -8,5 +8,7 @@ namespace handtrack::gl::shaders {
 extern const char primitive_vert[];  // shaders/primitive.vert.glsl: impostor quads
 extern const char primitive_frag[];  // shaders/primitive.frag.glsl: exact ray casting
 extern const char compare_comp[];    // shaders/compare.comp.glsl: Eq. 2 compare + reduction
+extern const char mesh_vert[];       // shaders/mesh.vert.glsl: instanced unit meshes (option)
+extern const char mesh_frag[];       // shaders/mesh.frag.glsl: their interpolated depth
 
 }  // namespace handtrack::gl::shaders
