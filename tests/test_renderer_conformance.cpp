@@ -25,6 +25,8 @@
 #include <random>
 #include <string>
 #include <thread>
+#include <type_traits>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Geometry>
@@ -404,6 +406,16 @@ TEST_P(Conformance, ThreadBindingsKeepResultsNestAndOwnTheRenderer) {
       const RendererBinding inner = r.bindThread();
       nested = scoreWith(r, tile, prims, n);
     }
+    {
+      // Moving a binding keeps it bound; the moved-from one holds nothing.
+      RendererBinding first = r.bindThread();
+      const bool held = first.active();
+      const RendererBinding second(std::move(first));
+      EXPECT_FALSE(first.active());  // NOLINT(bugprone-use-after-move): defined as empty
+      EXPECT_EQ(second.active(), held);
+      static_assert(!std::is_move_assignable_v<RendererBinding>,
+                    "assigning over a held binding would release out of order");
+    }
     bool threw = false;
     std::string error;
     std::thread other([&] {
@@ -545,8 +557,11 @@ TEST(ConformanceGlMeshes, InscribedPolygonsLieInsideTheSurfacesAndRankAsTheCpu) 
     std::sort(errors.begin(), errors.end());
     // A facet of the UV sphere spans π/16 in both angles: its centre lies r·(1 − cos²(π/32))
     // inside, ~1 % of the largest semi-axis r (0.58 mm at 60 mm); the median must be below.
-    float largest = 0.0F;
-    for (const auto& p : scenes[k]) largest = std::max({largest, p.dims[0], p.dims[1], p.dims[2]});
+    float largest = 0.0F;  // of the radii (a cylinder's dims[2] is its length)
+    for (const auto& p : scenes[k]) {
+      largest = std::max(
+          {largest, p.dims[0], p.dims[1], p.type == PrimitiveType::kEllipsoid ? p.dims[2] : 0.0F});
+    }
     const double sagitta =
         static_cast<double>(largest) * (1.0 - std::pow(std::cos(3.14159265358979 / 32), 2));
     EXPECT_LT(errors[errors.size() / 2], sagitta) << "scene " << k << ": median depth error";

@@ -99,9 +99,11 @@ struct HANDTRACK_EXPORT RendererOptions {
 };
 
 /// Keeps a renderer's per-thread state (the GL backend's context) bound to the thread that
-/// called Renderer::bindThread() until it is destroyed or reset(), on that same thread.
-/// Move-only; a default-constructed binding holds nothing. Bindings nest; release them in the
-/// reverse order of their making.
+/// called Renderer::bindThread() until it is destroyed or reset(). Rules: release it on that
+/// same thread, before the renderer is destroyed, and in the reverse order of making when
+/// bindings nest (as scoped objects do). Move-constructible, not assignable (assigning a new
+/// binding over a held one would make the new one before releasing the old, out of order); a
+/// default-constructed or moved-from binding holds nothing.
 class HANDTRACK_EXPORT RendererBinding {
  public:
   /// What a backend keeps bound; its destructor releases it.
@@ -113,7 +115,7 @@ class HANDTRACK_EXPORT RendererBinding {
   RendererBinding() noexcept;
   explicit RendererBinding(std::unique_ptr<State> state) noexcept;
   RendererBinding(RendererBinding&&) noexcept;
-  RendererBinding& operator=(RendererBinding&&) noexcept;
+  RendererBinding& operator=(RendererBinding&&) = delete;
   RendererBinding(const RendererBinding&) = delete;
   RendererBinding& operator=(const RendererBinding&) = delete;
   ~RendererBinding();

@@ -24,7 +24,6 @@ RendererBinding::RendererBinding() noexcept = default;
 RendererBinding::RendererBinding(std::unique_ptr<State> state) noexcept
     : state_(std::move(state)) {}
 RendererBinding::RendererBinding(RendererBinding&&) noexcept = default;
-RendererBinding& RendererBinding::operator=(RendererBinding&&) noexcept = default;
 RendererBinding::~RendererBinding() = default;
 void RendererBinding::reset() noexcept { state_.reset(); }
 

@@ -100,8 +100,7 @@ Result timeFrames(const std::string& variant, const HandModel& model, Renderer& 
   for (int rep = 0; rep < repeats; ++rep) {
     for (const Frame& f : frames) {
       const auto t0 = Clock::now();
-      RendererBinding binding;
-      if (bind_per_frame) binding = renderer.bindThread();
+      const RendererBinding binding = bind_per_frame ? renderer.bindThread() : RendererBinding();
       objective.setObservation(f.tile);
       for (int g = 0; g < generations; ++g) {
         objective.evaluate(f.hypotheses.data() + static_cast<std::size_t>(g * particles),
