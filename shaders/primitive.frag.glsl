@@ -19,9 +19,8 @@ flat in ivec2 vTileOrigin;
 
 layout(location = 0) out float outDepth;
 
-const float kInf = uintBitsToFloat(0x7F800000u);
-
 void main() {
+  float kInf = uintBitsToFloat(0x7F800000u);  // not a global const: glslang rejects that form
   ivec2 pixel = ivec2(gl_FragCoord.xy) - vTileOrigin;
   precise float fu = float(pixel.x - vKind.z);
   precise float fv = float(pixel.y - vKind.w);

@@ -43,6 +43,24 @@ if(HANDTRACK_BUILD_TESTS)
     PROPERTIES ${HANDTRACK_DRIVER_TEST_ENV})
   # --- end of renderer conformance suite ---
 
+  # The GL backend's shaders through Khronos' reference front end, which is stricter than Mesa
+  # (and closer to what NVIDIA's compiler rejects): each must compile as desktop GLSL 4.30.
+  # glslang-tools comes with cmake/install-deps.sh.
+  if(HANDTRACK_WITH_GL)
+    find_program(HANDTRACK_GLSLANG glslangValidator)
+    if(HANDTRACK_GLSLANG)
+      file(GLOB _handtrack_shaders ${PROJECT_SOURCE_DIR}/shaders/*.glsl)
+      foreach(shader ${_handtrack_shaders})
+        get_filename_component(name ${shader} NAME)
+        string(REGEX REPLACE "^.*\\.(vert|frag|comp)\\.glsl$" "\\1" stage ${name})
+        add_test(NAME shader.${name} COMMAND ${HANDTRACK_GLSLANG} -S ${stage} ${shader})
+      endforeach()
+    else()
+      message(WARNING "glslangValidator not found: the shader validation tests are not built "
+                      "(apt-get install glslang-tools, or cmake/install-deps.sh)")
+    endif()
+  endif()
+
   include(${PROJECT_SOURCE_DIR}/tests/package/PackageTest.cmake)
   if(TARGET handtrack_demo)
     # The README's main job on a few frames: it must run and write its outputs.
