@@ -57,7 +57,8 @@ void main() {
   // origin + u + 0.5. pu, pv are u·Z and v·Z, linear in X, so the clip planes are exact.
   float pu = uCamera.x * X.x + uCamera.z * X.z;
   float pv = uCamera.y * X.y + uCamera.w * X.z;
-  const float n = 1.0, f = 1.0e5;  // mm: depth range of the depth test
+  // mm: depth range of the depth test (32-bit float depth: ~0.002 mm steps at 0.5 m)
+  const float n = 10.0, f = 1.0e5;
   gl_Position = vec4(2.0 * (pu + (origin.x + 0.5) * X.z) / uTargetSize.x - X.z,
                      2.0 * (pv + (origin.y + 0.5) * X.z) / uTargetSize.y - X.z,
                      (f + n) / (f - n) * X.z - 2.0 * f * n / (f - n), X.z);

@@ -401,8 +401,7 @@ class GlRenderer final : public Renderer {
     gl.BufferData(GL_ELEMENT_ARRAY_BUFFER,
                   static_cast<GLsizeiptr>(m.indices.size() * sizeof(std::uint32_t)),
                   m.indices.data(), GL_STATIC_DRAW);
-    gl.BindVertexArray(0);
-    gl.BindBuffer(GL_ELEMENT_ARRAY_BUFFER, 0);
+    gl.BindVertexArray(0);  // the vertex array keeps the index buffer bound
     r.lists = Object(Kind::kBuffer);
     checkErrors("creating the unit meshes");
   }
