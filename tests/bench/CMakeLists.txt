@@ -15,13 +15,16 @@ target_link_libraries(handtrack_bench_observation PRIVATE handtrack::handtrack
   benchmark::benchmark benchmark::benchmark_main handtrack_warnings)
 
 # gpu-check.sh itself, so it cannot rot between the rare runs on a GPU: the whole script on
-# llvmpipe (--allow-software, two frames per variant) with a kit made of this build's binaries.
+# llvmpipe (--allow-software, two frames per variant) with a kit made of this build's binaries,
+# through the paths the lent NVIDIA machines take (the kit's libEGL, a vendor file under the
+# driver's folder: a fake one that names Mesa's vendor library).
 if(HANDTRACK_BUILD_TESTS AND HANDTRACK_WITH_GL AND TARGET handtrack_conformance_tests)
   add_test(NAME gpu_check_script
     COMMAND ${CMAKE_COMMAND} -DBENCH=$<TARGET_FILE:handtrack_bench>
       -DCONFORMANCE=$<TARGET_FILE:handtrack_conformance_tests>
       -DSCRIPT=${CMAKE_CURRENT_SOURCE_DIR}/gpu-check.sh
       -DKIT=${CMAKE_CURRENT_BINARY_DIR}/gpu-check-kit
+      -DEGL_LIBRARY=${OPENGL_egl_LIBRARY}
       -P ${CMAKE_CURRENT_SOURCE_DIR}/GpuCheckSelfTest.cmake)
   set_tests_properties(gpu_check_script PROPERTIES TIMEOUT 300 ${HANDTRACK_DRIVER_TEST_ENV})
 endif()

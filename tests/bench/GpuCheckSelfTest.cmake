@@ -1,7 +1,7 @@
 # ctest gpu_check_script: runs tests/bench/gpu-check.sh --kit --allow-software on a kit made of
 # this build's binaries (-DBENCH, -DCONFORMANCE) in -DKIT, and checks that it printed the JSON
 # line of every variant, each naming its backend, and labelled the figures as not a GPU's.
-foreach(v BENCH CONFORMANCE SCRIPT KIT)
+foreach(v BENCH CONFORMANCE SCRIPT KIT EGL_LIBRARY)
   if(NOT DEFINED ${v})
     message(FATAL_ERROR "GpuCheckSelfTest.cmake needs -D${v}=...")
   endif()
@@ -11,8 +11,22 @@ file(MAKE_DIRECTORY "${KIT}/bin" "${KIT}/lib")
 file(COPY "${BENCH}" "${CONFORMANCE}" DESTINATION "${KIT}/bin")
 file(WRITE "${KIT}/MANIFEST.txt"
   "libhandtrack GPU kit (ctest gpu_check_script: this build's binaries)\nneeds: GLIBC_2.2.5 or newer\n")
+# glvnd's libraries in the kit, as make-gpu-kit.sh puts them there.
+file(REAL_PATH "${EGL_LIBRARY}" egl_real)
+get_filename_component(egl_dir "${egl_real}" DIRECTORY)
+file(REAL_PATH "${egl_dir}/libGLdispatch.so.0" dispatch_real)
+file(COPY_FILE "${egl_real}" "${KIT}/lib/libEGL.so.1")
+file(COPY_FILE "${dispatch_real}" "${KIT}/lib/libGLdispatch.so.0")
+# A driver folder like /usr/local/nvidia whose vendor file names Mesa's library, so that the
+# script's vendor-file branch runs and EGL still works here.
+set(driver "${KIT}/fake-driver")
+file(MAKE_DIRECTORY "${driver}/share/glvnd/egl_vendor.d")
+file(WRITE "${driver}/share/glvnd/egl_vendor.d/10_nvidia.json"
+  "{\"file_format_version\": \"1.0.0\", \"ICD\": {\"library_path\": \"libEGL_mesa.so.0\"}}\n")
 set(json "${KIT}/results.jsonl")
-execute_process(COMMAND bash "${SCRIPT}" --kit "${KIT}" --allow-software --json "${json}"
+execute_process(COMMAND ${CMAKE_COMMAND} -E env --unset=__EGL_VENDOR_LIBRARY_FILENAMES
+    --unset=__EGL_VENDOR_LIBRARY_DIRS HANDTRACK_NVIDIA_ROOT=${driver}
+    bash "${SCRIPT}" --kit "${KIT}" --kit-egl --allow-software --json "${json}"
   RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
 message(STATUS "${out}")
 if(NOT rc EQUAL 0)
@@ -20,6 +34,12 @@ if(NOT rc EQUAL 0)
 endif()
 if(NOT out MATCHES "NOT A GPU" OR NOT out MATCHES "these are not GPU figures")
   message(FATAL_ERROR "gpu-check.sh --allow-software did not label llvmpipe's figures")
+endif()
+if(NOT out MATCHES "EGL vendor file: ${driver}/share/glvnd/egl_vendor.d/10_nvidia.json")
+  message(FATAL_ERROR "gpu-check.sh did not take the driver folder's vendor file")
+endif()
+if(NOT out MATCHES "libEGL.so.1: the kit's \\(--kit-egl\\)")
+  message(FATAL_ERROR "gpu-check.sh did not use the kit's libEGL")
 endif()
 file(STRINGS "${json}" lines)
 list(LENGTH lines n)
