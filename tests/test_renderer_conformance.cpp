@@ -19,6 +19,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <initializer_list>
 #include <limits>
 #include <map>
 #include <memory>
@@ -322,6 +323,20 @@ TEST_P(Conformance, BatchesLargerThanOnePassMatchSingleHypotheses) {
   expectSumsNear(batch, scoreWith(cpu(), tile, prims, hyps.size()), "multi-pass batch");
 }
 
+// Appends `pose` shifted by each of `shifts`, then `pose` moved to straddle the camera plane
+// (centred 20 mm in front of the camera).
+void appendMovedHands(std::vector<HandPose>& poses, const HandPose& pose,
+                      std::initializer_list<Vector3d> shifts) {
+  for (const Vector3d& shift : shifts) {
+    HandPose p = pose;
+    p.setPosition(pose.position() + shift);
+    poses.push_back(p);
+  }
+  HandPose straddling = pose;
+  straddling.setPosition(Vector3d(0, 0, 20));
+  poses.push_back(straddling);
+}
+
 TEST_P(Conformance, EmptyBatchesAndHypothesesPartlyOutsideTheTile) {
   const HandModel model;
   const CameraIntrinsics cam = test::vgaCamera();
@@ -337,16 +352,9 @@ TEST_P(Conformance, EmptyBatchesAndHypothesesPartlyOutsideTheTile) {
 
   // Shifted across the tile's edges, beside the view, behind and straddling the camera plane.
   std::vector<HandPose> poses;
-  for (const Vector3d& shift :
-       {Vector3d(60, 0, 0), Vector3d(-70, 20, 0), Vector3d(0, 80, 0), Vector3d(-50, -60, 0),
-        Vector3d(3000, 0, 0), Vector3d(0, 0, -1000)}) {
-    HandPose p = gt;
-    p.setPosition(gt.position() + shift);
-    poses.push_back(p);
-  }
-  HandPose straddling = gt;
-  straddling.setPosition(Vector3d(0, 0, 20));
-  poses.push_back(straddling);
+  appendMovedHands(poses, gt,
+                   {Vector3d(60, 0, 0), Vector3d(-70, 20, 0), Vector3d(0, 80, 0),
+                    Vector3d(-50, -60, 0), Vector3d(3000, 0, 0), Vector3d(0, 0, -1000)});
   const auto prims = posed(model, poses);
   const auto got = scoreWith(r, tile, prims, poses.size());
   expectSumsNear(got, scoreWith(cpu(), tile, prims, poses.size()), r.name() + " outside");
@@ -358,25 +366,41 @@ TEST_P(Conformance, EmptyBatchesAndHypothesesPartlyOutsideTheTile) {
   }
 }
 
-TEST_P(Conformance, RenderersMayMoveBetweenThreadsAndCoexist) {
+// A 32×32 tile of a seeded random pose and `count` hypotheses around it, posed.
+struct SmallBatch {
+  ObservationTile tile;
+  std::vector<PrimitiveInstance> prims;
+  std::size_t count = 0;
+};
+SmallBatch smallBatch(unsigned seed, int count) {
   const HandModel model;
-  std::mt19937 rng(3);
+  std::mt19937 rng(seed);
   const HandPose gt = test::randomPose(model, rng);
-  const ObservationTile tile = test::renderedTile(cpu(), model, gt, test::vgaCamera(), 32);
+  SmallBatch b;
+  b.tile = test::renderedTile(cpu(), model, gt, test::vgaCamera(), 32);
   std::vector<HandPose> hyps;
-  for (int h = 0; h < 4; ++h) hyps.push_back(test::perturb(model, gt, rng, 10.0, 0.1, 0.2));
-  const auto prims = posed(model, hyps);
-  const auto expected = scoreWith(renderer(), tile, prims, hyps.size());
+  for (int h = 0; h < count; ++h) hyps.push_back(test::perturb(model, gt, rng, 10.0, 0.1, 0.2));
+  b.prims = posed(model, hyps);
+  b.count = hyps.size();
+  return b;
+}
+
+TEST_P(Conformance, RenderersMayMoveBetweenThreadsAndCoexist) {
+  const SmallBatch batch = smallBatch(3, 4);
+  const ObservationTile& tile = batch.tile;
+  const auto& prims = batch.prims;
+  const std::size_t n = batch.count;
+  const auto expected = scoreWith(renderer(), tile, prims, n);
   // A second renderer of the same backend, created and used on another thread, then the first
   // one used there too.
   std::vector<HypothesisSums> other, moved;
   std::thread worker([&] {
     const auto second = make(GetParam());
-    other = scoreWith(*second, tile, prims, hyps.size());
-    moved = scoreWith(renderer(), tile, prims, hyps.size());
+    other = scoreWith(*second, tile, prims, n);
+    moved = scoreWith(renderer(), tile, prims, n);
   });
   worker.join();
-  for (std::size_t h = 0; h < hyps.size(); ++h) {
+  for (std::size_t h = 0; h < n; ++h) {
     EXPECT_EQ(other[h].depth_difference, expected[h].depth_difference);
     EXPECT_EQ(other[h].skin_or_match, expected[h].skin_or_match);
     EXPECT_EQ(moved[h].depth_difference, expected[h].depth_difference);
@@ -387,14 +411,10 @@ TEST_P(Conformance, RenderersMayMoveBetweenThreadsAndCoexist) {
 // Renderer::bindThread(): results are the same with a binding, bindings nest, a bound GL
 // renderer refuses another thread with a clear error, and once released it moves again.
 TEST_P(Conformance, ThreadBindingsKeepResultsNestAndOwnTheRenderer) {
-  const HandModel model;
-  std::mt19937 rng(5);
-  const HandPose gt = test::randomPose(model, rng);
-  const ObservationTile tile = test::renderedTile(cpu(), model, gt, test::vgaCamera(), 32);
-  std::vector<HandPose> hyps;
-  for (int h = 0; h < 3; ++h) hyps.push_back(test::perturb(model, gt, rng, 10.0, 0.1, 0.2));
-  const auto prims = posed(model, hyps);
-  const std::size_t n = hyps.size();
+  const SmallBatch batch = smallBatch(5, 3);
+  const ObservationTile& tile = batch.tile;
+  const auto& prims = batch.prims;
+  const std::size_t n = batch.count;
   Renderer& r = renderer();
   const auto unbound = scoreWith(r, tile, prims, n);
   std::vector<HypothesisSums> bound, nested, moved;
@@ -593,14 +613,7 @@ TEST(ConformanceGlMeshes, InscribedPolygonsLieInsideTheSurfacesAndRankAsTheCpu) 
   const auto small = createRenderer(o);
   std::vector<HandPose> batch;
   for (int h = 0; h < 17; ++h) batch.push_back(test::perturb(model, gt, rng, 10.0, 0.1, 0.2));
-  for (const Vector3d& shift : {Vector3d(3000, 0, 0), Vector3d(0, 0, -1000)}) {
-    HandPose p = gt;
-    p.setPosition(gt.position() + shift);
-    batch.push_back(p);
-  }
-  HandPose straddling = gt;
-  straddling.setPosition(Vector3d(0, 0, 20));
-  batch.push_back(straddling);
+  appendMovedHands(batch, gt, {Vector3d(3000, 0, 0), Vector3d(0, 0, -1000)});
   const auto batch_prims = posed(model, batch);
   const auto sums = scoreWith(*small, tile, batch_prims, batch.size());
   std::int64_t skin = 0;

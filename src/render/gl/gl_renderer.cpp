@@ -150,6 +150,28 @@ struct PassLayout {
   glm::ivec2 target() const { return tile * glm::ivec2(columns, rows); }
 };
 
+// The uniforms the two draw programs share (the impostors' and the meshes'): where the pass'
+// tiles lie and how many instances each hypothesis has. uCamera's type differs (dvec4 for the
+// impostors' double-precision set-up, vec4 for the meshes), so each draw sets it itself.
+struct TileUniforms {
+  GLint camera = -1, tile = -1, per = -1, columns = -1, target = -1;
+  TileUniforms() = default;
+  explicit TileUniforms(const Object& program)
+      : camera(uniformLocation(program, "uCamera")),
+        tile(uniformLocation(program, "uTileSize")),
+        per(uniformLocation(program, "uPerHypothesis")),
+        columns(uniformLocation(program, "uColumns")),
+        target(uniformLocation(program, "uTargetSize")) {}
+  // Sets all but uCamera on the program in use.
+  void set(const PassLayout& layout, glm::ivec2 target_size, std::size_t per_hypothesis) const {
+    const Api& gl = api();
+    gl.Uniform2i(tile, layout.tile.x, layout.tile.y);
+    gl.Uniform1i(per, static_cast<GLint>(std::max<std::size_t>(per_hypothesis, 1)));
+    gl.Uniform1i(columns, layout.columns);
+    gl.Uniform2f(target, static_cast<float>(target_size.x), static_cast<float>(target_size.y));
+  }
+};
+
 class GlRenderer final : public Renderer {
  public:
   using Renderer::score;
@@ -308,10 +330,11 @@ class GlRenderer final : public Renderer {
     // the per-pass lists of instance indices by type.
     Object mesh_program, mesh_vao, mesh_vertices, mesh_indices, lists;
     std::size_t sphere_indices = 0, cylinder_indices = 0;
-    GLint m_camera = -1, m_tile = -1, m_per = -1, m_columns = -1, m_target = -1, m_base = -1;
+    TileUniforms mesh_tile;
+    GLint m_base = -1;
     Target atlas, image;
     // Uniform locations of the draw program, then of the compare program.
-    GLint d_camera = -1, d_tile = -1, d_per = -1, d_columns = -1, d_target = -1;
+    TileUniforms draw_tile;
     GLint c_tile = -1, c_columns = -1, c_first = -1, c_dm = -1, c_dM = -1;
     std::size_t sums_capacity = 0;  // hypotheses
   };
@@ -343,11 +366,7 @@ class GlRenderer final : public Renderer {
                      "impostor");
     r.compare_program =
         buildProgram({{GL_COMPUTE_SHADER, shaders::compare_comp, "compare.comp.glsl"}}, "compare");
-    r.d_camera = uniformLocation(r.draw_program, "uCamera");
-    r.d_tile = uniformLocation(r.draw_program, "uTileSize");
-    r.d_per = uniformLocation(r.draw_program, "uPerHypothesis");
-    r.d_columns = uniformLocation(r.draw_program, "uColumns");
-    r.d_target = uniformLocation(r.draw_program, "uTargetSize");
+    r.draw_tile = TileUniforms(r.draw_program);
     r.c_tile = uniformLocation(r.compare_program, "uTileSize");
     r.c_columns = uniformLocation(r.compare_program, "uColumns");
     r.c_first = uniformLocation(r.compare_program, "uFirstResult");
@@ -379,11 +398,7 @@ class GlRenderer final : public Renderer {
     r.mesh_program = buildProgram({{GL_VERTEX_SHADER, shaders::mesh_vert, "mesh.vert.glsl"},
                                    {GL_FRAGMENT_SHADER, shaders::mesh_frag, "mesh.frag.glsl"}},
                                   "mesh");
-    r.m_camera = uniformLocation(r.mesh_program, "uCamera");
-    r.m_tile = uniformLocation(r.mesh_program, "uTileSize");
-    r.m_per = uniformLocation(r.mesh_program, "uPerHypothesis");
-    r.m_columns = uniformLocation(r.mesh_program, "uColumns");
-    r.m_target = uniformLocation(r.mesh_program, "uTargetSize");
+    r.mesh_tile = TileUniforms(r.mesh_program);
     r.m_base = uniformLocation(r.mesh_program, "uListBase");
     const UnitMeshes m = makeUnitMeshes(mesh_segments_);
     r.sphere_indices = m.sphere_indices;
@@ -475,12 +490,8 @@ class GlRenderer final : public Renderer {
       gl.DepthFunc(GL_LESS);
       gl.UseProgram(r.draw_program.id());
       const glm::dvec4 cam(camera.fx, camera.fy, camera.cx, camera.cy);
-      gl.Uniform4dv(r.d_camera, 1, glm::value_ptr(cam));
-      gl.Uniform2i(r.d_tile, layout.tile.x, layout.tile.y);
-      gl.Uniform1i(r.d_per, static_cast<GLint>(std::max<std::size_t>(per_hypothesis, 1)));
-      gl.Uniform1i(r.d_columns, layout.columns);
-      gl.Uniform2f(r.d_target, static_cast<float>(target.size.x),
-                   static_cast<float>(target.size.y));
+      gl.Uniform4dv(r.draw_tile.camera, 1, glm::value_ptr(cam));
+      r.draw_tile.set(layout, target.size, per_hypothesis);
       gl.BindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, r.instances.id());
       gl.BindVertexArray(r.vao.id());
       gl.DrawArraysInstanced(GL_TRIANGLE_STRIP, 0, 4, static_cast<GLsizei>(instances));
@@ -517,12 +528,9 @@ class GlRenderer final : public Renderer {
     gl.DepthFunc(GL_LESS);
     for (GLenum plane = 0; plane < 4; ++plane) gl.Enable(GL_CLIP_DISTANCE0 + plane);
     gl.UseProgram(r.mesh_program.id());
-    gl.Uniform4f(r.m_camera, static_cast<float>(camera.fx), static_cast<float>(camera.fy),
+    gl.Uniform4f(r.mesh_tile.camera, static_cast<float>(camera.fx), static_cast<float>(camera.fy),
                  static_cast<float>(camera.cx), static_cast<float>(camera.cy));
-    gl.Uniform2i(r.m_tile, layout.tile.x, layout.tile.y);
-    gl.Uniform1i(r.m_per, static_cast<GLint>(std::max<std::size_t>(per_hypothesis, 1)));
-    gl.Uniform1i(r.m_columns, layout.columns);
-    gl.Uniform2f(r.m_target, static_cast<float>(target.size.x), static_cast<float>(target.size.y));
+    r.mesh_tile.set(layout, target.size, per_hypothesis);
     gl.BindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, r.instances.id());
     gl.BindBufferBase(GL_SHADER_STORAGE_BUFFER, 2, r.lists.id());
     gl.BindBufferBase(GL_SHADER_STORAGE_BUFFER, 3, r.mesh_vertices.id());
