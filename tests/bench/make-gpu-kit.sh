@@ -67,7 +67,7 @@ glibc_needed="$(objdump -T "${kit}"/bin/* | grep -o 'GLIBC_[0-9.]*' | sort -uV |
   for bin in "${kit}"/bin/*; do
     echo "$(basename "${bin}"): $(ldd "${bin}" | awk '{print $1}' | tr '\n' ' ')"
   done
-  echo "lib/: $(cd "${kit}/lib" && ls | tr '\n' ' ')(glvnd, used only when the machine has no libEGL.so.1)"
+  echo "lib/: $(cd "${kit}/lib" && ls | tr '\n' ' ')(glvnd, used only when the machine has no libEGL.so.1, or with --kit-egl)"
 } >"${kit}/MANIFEST.txt"
 cat "${kit}/MANIFEST.txt"
 echo "make-gpu-kit: OK: ${kit} ($(du -sh "${kit}" | cut -f1))"
