@@ -141,6 +141,7 @@ int main(int argc, char** argv) {
                                                      ht::io::ResultFormat::kCsv);
     }
     cv::VideoWriter movie;
+    cv::Mat picture;  // the overlay, drawn into the same image every frame
     std::cerr << "handtrack_track: " << source->description() << "; renderer "
               << tracker.renderer().info() << "\n";
 
@@ -162,8 +163,8 @@ int main(int argc, char** argv) {
         char caption[96];
         std::snprintf(caption, sizeof caption, "frame %lld  %s  confidence %.2f", frames,
                       ht::toString(r.state), r.confidence);
-        const cv::Mat picture = ht::drawOverlay(tracker.renderer(), model, r.pose, frame.camera,
-                                                frame.color, frame.depth, caption);
+        ht::drawOverlay(tracker.renderer(), model, r.pose, frame.camera, frame.color, frame.depth,
+                        caption, picture);  // one image, reused every frame
         if (overlay && frames % overlay_every == 0) {
           char name[32];
           std::snprintf(name, sizeof name, "overlay_%06lld.png", frames);

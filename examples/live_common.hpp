@@ -160,8 +160,9 @@ class LiveTracker {
       char caption[96];
       std::snprintf(caption, sizeof caption, "frame %lld  %s  %.2f", frames_,
                     handtrack::toString(r.state), r.confidence);
-      const cv::Mat picture = handtrack::drawOverlay(tracker_.renderer(), model_, r.pose, camera_,
-                                                     color, depth, caption);
+      handtrack::drawOverlay(tracker_.renderer(), model_, r.pose, camera_, color, depth, caption,
+                             picture_);  // one image, reused every frame
+      const cv::Mat& picture = picture_;
       if (write_overlay) {
         char name[32];
         std::snprintf(name, sizeof name, "overlay_%06lld.png", frames_);
@@ -228,6 +229,7 @@ class LiveTracker {
   handtrack::CameraIntrinsics camera_;
   handtrack::HandModel model_;
   handtrack::Tracker tracker_;
+  cv::Mat picture_;  // the overlay, drawn into the same image every frame
   handtrack::ObservationBuilder builder_;
   handtrack::Observation observation_;
   std::optional<Eigen::Vector3d> previous_hand_;

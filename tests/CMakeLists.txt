@@ -22,6 +22,7 @@ if(HANDTRACK_BUILD_TESTS)
     test_metrics.cpp
     test_observation_builder.cpp
     test_initializer.cpp
+    test_overlay.cpp
   )
   target_link_libraries(handtrack_tests PRIVATE handtrack::handtrack GTest::gtest GTest::gtest_main
     handtrack_warnings)

@@ -37,6 +37,16 @@ HANDTRACK_EXPORT cv::Mat drawOverlay(Renderer& renderer, const HandModel& model,
                                      const std::string& caption = {},
                                      const OverlayOptions& options = {});
 
+/// Same, into `out` (reallocated only when its size or type differs, so a caller drawing every
+/// frame reuses one image); `out` must not share memory with the input images (InvalidArgument).
+/// Both forms keep their full-frame work images per calling thread (~6 MB at 640x480) instead
+/// of allocating them per call: 2.9-3.1 ms per 640x480 overlay instead of 13.5-13.9 (page
+/// faults of memory glibc returned to the OS; docs/examples.md).
+HANDTRACK_EXPORT void drawOverlay(Renderer& renderer, const HandModel& model, const HandPose& pose,
+                                  const CameraIntrinsics& camera, const cv::Mat& color_bgr,
+                                  const cv::Mat& depth_mm, const std::string& caption, cv::Mat& out,
+                                  const OverlayOptions& options = {});
+
 /// The hand part colours of the overlays (BGR), index = HandPart.
 HANDTRACK_EXPORT cv::Scalar partColor(HandPart part);
 

@@ -1,4 +1,5 @@
-// Benchmarks of the observation stage on 640 × 480 frames (Google Benchmark; medians with
+// Benchmarks of the observation stage, and of the overlay the examples draw of each fit, on
+// 640 × 480 frames (Google Benchmark; medians with
 // --benchmark_repetitions=N --benchmark_report_aggregates_only=true). The frame is the
 // synthetic sequence's frame 0 (a hand at 0.5 m over a checkered background) with a 16-bit
 // depth image in mm, as a Kinect gives it. docs/performance.md quotes the figures.
@@ -6,6 +7,7 @@
 
 #include <handtrack/hand_model.hpp>
 #include <handtrack/observation_builder.hpp>
+#include <handtrack/overlay.hpp>
 #include <handtrack/renderer.hpp>
 #include <handtrack/skin_detector.hpp>
 #include <handtrack/synth/sequence.hpp>
@@ -78,5 +80,30 @@ void BM_BuildObservationFromMask(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_BuildObservationFromMask)->Unit(benchmark::kMillisecond);
+
+// drawOverlay with the depth view, as handtrack_track --overlay draws it: arg 0 returns a new
+// image per call, arg 1 draws into one image reused across calls.
+void BM_DrawOverlay(benchmark::State& state) {
+  const Frame& f = frame();
+  const handtrack::HandModel model;
+  handtrack::RendererOptions ro;
+  ro.backend = "cpu";
+  auto renderer = handtrack::createRenderer(ro);
+  handtrack::HandPose pose = model.defaultPose();
+  pose.setPosition(Eigen::Vector3d(0, 0, 500));
+  cv::Mat depth;
+  f.depth16.convertTo(depth, CV_32FC1);
+  cv::Mat out;
+  for (auto _ : state) {
+    if (state.range(0) == 0) {
+      benchmark::DoNotOptimize(
+          handtrack::drawOverlay(*renderer, model, pose, f.camera, f.color, depth, "frame 0"));
+    } else {
+      handtrack::drawOverlay(*renderer, model, pose, f.camera, f.color, depth, "frame 0", out);
+      benchmark::DoNotOptimize(out.data);
+    }
+  }
+}
+BENCHMARK(BM_DrawOverlay)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 
 }  // namespace

@@ -1,0 +1,157 @@
+// drawOverlay: the model's parts over the colour frame where the model is and nowhere else, the
+// depth view beside it, the output-image form equal to the returning one and reusing its
+// buffer, per-thread work images that do not mix between threads, and clear errors.
+#include <gtest/gtest.h>
+
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include <handtrack/errors.hpp>
+#include <handtrack/hand_model.hpp>
+#include <handtrack/overlay.hpp>
+#include <handtrack/renderer.hpp>
+
+#include "test_support.hpp"
+
+namespace handtrack {
+namespace {
+
+struct Scene {
+  HandModel model;
+  HandPose pose = model.defaultPose();
+  CameraIntrinsics camera = test::vgaCamera();
+  cv::Mat color, depth;
+  std::vector<float> model_depth;  // the whole model, rendered once
+};
+
+Scene makeScene(Renderer& renderer) {
+  Scene s;
+  s.pose.setPosition(Eigen::Vector3d(0, 0, 450));
+  const int w = s.camera.width, h = s.camera.height;
+  s.color = cv::Mat(h, w, CV_8UC3, cv::Scalar(0, 0, 0));
+  s.model_depth.assign(static_cast<std::size_t>(w * h), 0.0F);
+  const auto prims = s.model.primitives(s.pose);
+  renderer.renderDepth(s.camera, prims.data(), prims.size(), s.model_depth.data());
+  // The observed depth: the model's own, missing in the left half of the image.
+  s.depth = cv::Mat(h, w, CV_32FC1, s.model_depth.data()).clone();
+  s.depth(cv::Rect(0, 0, w / 2, h)).setTo(cv::Scalar(0));
+  return s;
+}
+
+TEST(Overlay, PartsAreDrawnExactlyWhereTheModelIsAndTheDepthViewBesideIt) {
+  const auto r = test::cpuRenderer();
+  const Scene s = makeScene(*r);
+  OverlayOptions o;
+  o.alpha = 1.0;
+  o.skeleton = false;
+  const cv::Mat image = drawOverlay(*r, s.model, s.pose, s.camera, s.color, s.depth, "", o);
+  const int w = s.camera.width, h = s.camera.height;
+  ASSERT_EQ(image.type(), CV_8UC3);
+  ASSERT_EQ(image.cols, 2 * w);
+  ASSERT_EQ(image.rows, h);
+  int drawn = 0, covered = 0;
+  for (int y = 0; y < h; ++y) {
+    for (int x = 0; x < w; ++x) {
+      const bool model = s.model_depth[static_cast<std::size_t>(y * w + x)] > 0.0F;
+      const bool coloured = image.at<cv::Vec3b>(y, x) != cv::Vec3b(0, 0, 0);
+      covered += model;
+      drawn += coloured;
+      ASSERT_EQ(coloured, model) << "pixel " << x << "," << y;
+    }
+  }
+  EXPECT_GT(covered, 2000);
+  // Depth view: black where there is no reading (the left half, and around the hand), colour
+  // where there is one, the model's outline in white.
+  EXPECT_EQ(image.at<cv::Vec3b>(h / 2, w + 10), cv::Vec3b(0, 0, 0));
+  int white = 0, readings = 0;
+  for (int y = 0; y < h; ++y) {
+    for (int x = w / 2; x < w; ++x) {
+      const cv::Vec3b v = image.at<cv::Vec3b>(y, w + x);
+      white += v == cv::Vec3b(255, 255, 255);
+      readings += s.depth.at<float>(y, x) > 0.0F && v != cv::Vec3b(0, 0, 0);
+    }
+  }
+  EXPECT_GT(white, 100);
+  EXPECT_GT(readings, covered / 4);
+  // Without the depth image there is no depth view.
+  EXPECT_EQ(drawOverlay(*r, s.model, s.pose, s.camera, s.color).cols, w);
+}
+
+TEST(Overlay, TheOutputFormEqualsTheReturningOneAndReusesItsImage) {
+  const auto r = test::cpuRenderer();
+  const Scene s = makeScene(*r);
+  const cv::Mat expected = drawOverlay(*r, s.model, s.pose, s.camera, s.color, s.depth, "frame 3");
+  cv::Mat out;
+  drawOverlay(*r, s.model, s.pose, s.camera, s.color, s.depth, "frame 3", out);
+  ASSERT_EQ(out.size(), expected.size());
+  EXPECT_EQ(cv::norm(out, expected, cv::NORM_INF), 0.0);
+  const uchar* buffer = out.data;
+  HandPose moved = s.pose;
+  moved.setPosition(Eigen::Vector3d(30, 0, 450));
+  drawOverlay(*r, s.model, moved, s.camera, s.color, s.depth, "frame 4", out);
+  EXPECT_EQ(out.data, buffer) << "the same size and type must reuse the image";
+  EXPECT_GT(cv::norm(out, expected, cv::NORM_INF), 0.0);
+  drawOverlay(*r, s.model, s.pose, s.camera, s.color, cv::Mat(), "", out);
+  EXPECT_EQ(out.cols, s.camera.width);  // no depth view: reallocated to the narrower size
+}
+
+TEST(Overlay, ThreadsDrawingAtOnceGetTheirOwnImages) {
+  const auto r = test::cpuRenderer();
+  const Scene s = makeScene(*r);
+  HandPose other = s.pose;
+  other.setPosition(Eigen::Vector3d(-40, 20, 500));
+  const cv::Mat a = drawOverlay(*r, s.model, s.pose, s.camera, s.color, s.depth);
+  const cv::Mat b = drawOverlay(*r, s.model, other, s.camera, s.color, s.depth);
+  std::vector<cv::Mat> got(2);
+  auto work = [&](int i) {
+    const auto mine = test::cpuRenderer();
+    for (int k = 0; k < 5; ++k) {
+      got[static_cast<std::size_t>(i)] =
+          drawOverlay(*mine, s.model, i == 0 ? s.pose : other, s.camera, s.color, s.depth);
+    }
+  };
+  std::thread t0(work, 0), t1(work, 1);
+  t0.join();
+  t1.join();
+  EXPECT_EQ(cv::norm(got[0], a, cv::NORM_INF), 0.0);
+  EXPECT_EQ(cv::norm(got[1], b, cv::NORM_INF), 0.0);
+}
+
+TEST(Overlay, BadInputsAreClearErrors) {
+  const auto r = test::cpuRenderer();
+  Scene s = makeScene(*r);
+  auto message = [&](auto&& call) {
+    try {
+      call();
+    } catch (const InvalidArgument& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  const cv::Mat gray(s.camera.height, s.camera.width, CV_8UC1, cv::Scalar(0));
+  EXPECT_NE(message([&] { drawOverlay(*r, s.model, s.pose, s.camera, gray); }).find("colour image"),
+            std::string::npos);
+  const cv::Mat small(10, 10, CV_32FC1, cv::Scalar(0));
+  EXPECT_NE(message([&] {
+              drawOverlay(*r, s.model, s.pose, s.camera, s.color, small);
+            }).find("depth image"),
+            std::string::npos);
+  OverlayOptions o;
+  o.alpha = 2.0;
+  EXPECT_NE(message([&] {
+              drawOverlay(*r, s.model, s.pose, s.camera, s.color, {}, {}, o);
+            }).find("alpha"),
+            std::string::npos);
+  OverlayOptions no_depth;
+  no_depth.depth_view = false;
+  EXPECT_NE(message([&] {
+              drawOverlay(*r, s.model, s.pose, s.camera, s.color, cv::Mat(), "", s.color, no_depth);
+            }).find("must not share"),
+            std::string::npos);
+}
+
+}  // namespace
+}  // namespace handtrack
