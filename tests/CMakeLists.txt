@@ -114,6 +114,10 @@ if(HANDTRACK_BUILD_TESTS)
       "-DCOMMAND=$<TARGET_FILE:handtrack_live_openni2>;--list" -DEXIT_CODE=1
       "-DMESSAGE=handtrack_live_openni2: no OpenNI2 device found"
       -P ${CMAKE_CURRENT_SOURCE_DIR}/ExpectFailure.cmake)
+    # OpenNI2 dlopen()s its device drivers, whose leaks LeakSanitizer reports (see above).
+    if(HANDTRACK_DRIVER_TEST_ENV)
+      set_tests_properties(handtrack_live_openni2.no_device PROPERTIES ${HANDTRACK_DRIVER_TEST_ENV})
+    endif()
   endif()
   if(TARGET handtrack_live_freenect)
     add_test(NAME handtrack_live_freenect.no_device COMMAND ${CMAKE_COMMAND}
