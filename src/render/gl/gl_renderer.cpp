@@ -326,14 +326,14 @@ class GlRenderer final : public Renderer {
 
   struct Resources {
     Object draw_program, compare_program, vao, instances, sums, observation;
-    // gl_geometry = "meshes": program, unit meshes, their index buffer (bound in mesh_vao) and
-    // the per-pass lists of instance indices by type.
-    Object mesh_program, mesh_vao, mesh_vertices, mesh_indices, lists;
+    // gl_geometry = "meshes": unit meshes, their index buffer (bound in mesh_vao) and the
+    // per-pass lists of instance indices by type.
+    Object mesh_vao, mesh_vertices, mesh_indices, lists;
     std::size_t sphere_indices = 0, cylinder_indices = 0;
-    TileUniforms mesh_tile;
     GLint m_base = -1;
     Target atlas, image;
-    // Uniform locations of the draw program, then of the compare program.
+    // Uniform locations of the draw program (the impostors' or the meshes': only the one in
+    // use is built), then of the compare program.
     TileUniforms draw_tile;
     GLint c_tile = -1, c_columns = -1, c_first = -1, c_dm = -1, c_dM = -1;
     std::size_t sums_capacity = 0;  // hypotheses
@@ -361,9 +361,13 @@ class GlRenderer final : public Renderer {
     res_ = std::make_unique<Resources>();
     Resources& r = *res_;
     r.draw_program =
-        buildProgram({{GL_VERTEX_SHADER, shaders::primitive_vert, "primitive.vert.glsl"},
-                      {GL_FRAGMENT_SHADER, shaders::primitive_frag, "primitive.frag.glsl"}},
-                     "impostor");
+        meshes_
+            ? buildProgram({{GL_VERTEX_SHADER, shaders::mesh_vert, "mesh.vert.glsl"},
+                            {GL_FRAGMENT_SHADER, shaders::mesh_frag, "mesh.frag.glsl"}},
+                           "mesh")
+            : buildProgram({{GL_VERTEX_SHADER, shaders::primitive_vert, "primitive.vert.glsl"},
+                            {GL_FRAGMENT_SHADER, shaders::primitive_frag, "primitive.frag.glsl"}},
+                           "impostor");
     r.compare_program =
         buildProgram({{GL_COMPUTE_SHADER, shaders::compare_comp, "compare.comp.glsl"}}, "compare");
     r.draw_tile = TileUniforms(r.draw_program);
@@ -392,14 +396,10 @@ class GlRenderer final : public Renderer {
     info_ = s.str();
   }
 
-  // The mesh program and the unit meshes (gl_geometry = "meshes").
+  // The unit meshes and their buffers (gl_geometry = "meshes").
   void buildMeshes(Resources& r) {
     const Api& gl = api();
-    r.mesh_program = buildProgram({{GL_VERTEX_SHADER, shaders::mesh_vert, "mesh.vert.glsl"},
-                                   {GL_FRAGMENT_SHADER, shaders::mesh_frag, "mesh.frag.glsl"}},
-                                  "mesh");
-    r.mesh_tile = TileUniforms(r.mesh_program);
-    r.m_base = uniformLocation(r.mesh_program, "uListBase");
+    r.m_base = uniformLocation(r.draw_program, "uListBase");
     const UnitMeshes m = makeUnitMeshes(mesh_segments_);
     r.sphere_indices = m.sphere_indices;
     r.cylinder_indices = m.cylinder_indices;
@@ -527,10 +527,10 @@ class GlRenderer final : public Renderer {
     gl.Enable(GL_DEPTH_TEST);
     gl.DepthFunc(GL_LESS);
     for (GLenum plane = 0; plane < 4; ++plane) gl.Enable(GL_CLIP_DISTANCE0 + plane);
-    gl.UseProgram(r.mesh_program.id());
-    gl.Uniform4f(r.mesh_tile.camera, static_cast<float>(camera.fx), static_cast<float>(camera.fy),
+    gl.UseProgram(r.draw_program.id());
+    gl.Uniform4f(r.draw_tile.camera, static_cast<float>(camera.fx), static_cast<float>(camera.fy),
                  static_cast<float>(camera.cx), static_cast<float>(camera.cy));
-    r.mesh_tile.set(layout, target.size, per_hypothesis);
+    r.draw_tile.set(layout, target.size, per_hypothesis);
     gl.BindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, r.instances.id());
     gl.BindBufferBase(GL_SHADER_STORAGE_BUFFER, 2, r.lists.id());
     gl.BindBufferBase(GL_SHADER_STORAGE_BUFFER, 3, r.mesh_vertices.id());
