@@ -84,6 +84,40 @@ struct Result {
   std::size_t frames;
 };
 
+// The medians and deciles of per-frame times (ms) of `generations` generations each.
+Result summarize(const std::string& variant, const std::vector<double>& frame_ms, int generations) {
+  const double med = eval::percentile(frame_ms, 0.5);
+  return {variant,
+          med / generations,
+          1000.0 / med,
+          eval::percentile(frame_ms, 0.1),
+          eval::percentile(frame_ms, 0.9),
+          frame_ms.size()};
+}
+
+int threadsUsed(int threads) {
+  return threads > 0 ? threads : static_cast<int>(std::thread::hardware_concurrency());
+}
+
+// The fields of the JSON line that every mode and backend prints.
+nlohmann::json jsonLine(const Renderer& renderer, const char* mode, int tile, int particles,
+                        int generations, int threads, const Result& timing) {
+  nlohmann::json j;
+  j["backend"] = renderer.name();
+  j["renderer"] = renderer.info();
+  j["mode"] = mode;
+  j["tile"] = tile;
+  j["particles"] = particles;
+  j["generations"] = generations;
+  j["threads"] = threadsUsed(threads);
+  j["frames"] = timing.frames;
+  j["ms_per_generation"] = timing.ms_per_generation;
+  j["fps"] = timing.fps;
+  j["p10_ms_per_frame"] = timing.p10_ms_frame;
+  j["p90_ms_per_frame"] = timing.p90_ms_frame;
+  return j;
+}
+
 // Times whole frames: set the observation, then G evaluations of P poses each. Each frame holds
 // one Renderer::bindThread() binding, as Tracker::track() does, unless bind_per_frame is false
 // (then every call binds and releases the backend's thread state itself).
@@ -109,13 +143,7 @@ Result timeFrames(const std::string& variant, const HandModel& model, Renderer& 
       frame_ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
     }
   }
-  const double med = eval::percentile(frame_ms, 0.5);
-  return {variant,
-          med / generations,
-          1000.0 / med,
-          eval::percentile(frame_ms, 0.1),
-          eval::percentile(frame_ms, 0.9),
-          frame_ms.size()};
+  return summarize(variant, frame_ms, generations);
 }
 
 // --mode track: the whole tracking loop (tile resampling, P×G hypotheses, result) on the
@@ -148,25 +176,13 @@ int runTrack(const RendererOptions& renderer, int tile, int particles, int gener
     errors.push_back(eval::phalanxEndpointError(model, r.pose, frame.truth));
   }
   const eval::SequenceError e = eval::summarize(errors);
-  const double med = eval::percentile(ms, 0.5);
+  const Result t = summarize(tracker.renderer().info(), ms, generations);
   std::printf("%-72s %12s %10s %12s %12s %10s\n", "variant (track)", "ms/gen(med)", "fps(med)",
               "p10 ms/frame", "p90 ms/frame", "delta(mm)");
-  std::printf("%-72s %12.3f %10.1f %12.2f %12.2f %10.2f\n", tracker.renderer().info().c_str(),
-              med / generations, 1000.0 / med, eval::percentile(ms, 0.1), eval::percentile(ms, 0.9),
-              e.mean);
-  nlohmann::json j;
-  j["backend"] = tracker.renderer().name();
-  j["renderer"] = tracker.renderer().info();
-  j["mode"] = "track";
-  j["tile"] = tile;
-  j["particles"] = particles;
-  j["generations"] = generations;
-  j["threads"] = threads > 0 ? threads : static_cast<int>(std::thread::hardware_concurrency());
-  j["frames"] = n;
-  j["ms_per_generation"] = med / generations;
-  j["fps"] = 1000.0 / med;
-  j["p10_ms_per_frame"] = eval::percentile(ms, 0.1);
-  j["p90_ms_per_frame"] = eval::percentile(ms, 0.9);
+  std::printf("%-72s %12.3f %10.1f %12.2f %12.2f %10.2f\n", t.variant.c_str(), t.ms_per_generation,
+              t.fps, t.p10_ms_frame, t.p90_ms_frame, e.mean);
+  nlohmann::json j =
+      jsonLine(tracker.renderer(), "track", tile, particles, generations, threads, t);
   j["delta_mean_mm"] = e.mean;
   j["delta_median_mm"] = e.median;
   j["delta_p90_mm"] = e.p90;
@@ -346,8 +362,7 @@ int main(int argc, char** argv) {
     const double culled = static_cast<double>(stats.primitives_culled) /
                           static_cast<double>(std::max<std::int64_t>(stats.primitives, 1));
     if (stats.hypotheses > 0 && stats.pixel_tests > 0) {
-      const int used_threads =
-          threads > 0 ? threads : static_cast<int>(std::thread::hardware_concurrency());
+      const int used_threads = threadsUsed(threads);
       std::printf(
           "\nwork per hypothesis (%s): %.0f pixel tests (vector lanes), %.0f px in primitive "
           "rectangles, %.0f px exact footprint (sum over primitives), %.0f px compared; "
@@ -360,22 +375,11 @@ int main(int argc, char** argv) {
         "\ndepth of the true poses against the CPU backend (%s): coverage agrees on %.4f%% of "
         "tile pixels, depth differs by %.4f mm (p95) and %.4f mm (max) where both cover\n",
         renderer->name().c_str(), 100.0 * coverage_agreement, depth_p95, depth_max);
-    nlohmann::json j;
-    j["backend"] = renderer->name();
-    j["renderer"] = renderer->info();
-    j["mode"] = "objective";
+    nlohmann::json j =
+        jsonLine(*renderer, "objective", tile, particles, generations, threads, main);
     j["coverage_agreement_vs_cpu"] = coverage_agreement;
     j["depth_vs_cpu_p95_mm"] = depth_p95;
     j["depth_vs_cpu_max_mm"] = depth_max;
-    j["tile"] = tile;
-    j["particles"] = particles;
-    j["generations"] = generations;
-    j["threads"] = threads > 0 ? threads : static_cast<int>(std::thread::hardware_concurrency());
-    j["frames"] = main.frames;
-    j["ms_per_generation"] = main.ms_per_generation;
-    j["fps"] = main.fps;
-    j["p10_ms_per_frame"] = main.p10_ms_frame;
-    j["p90_ms_per_frame"] = main.p90_ms_frame;
     // Backends that do not count pixel tests (the GL backend: that work is on the GPU) leave
     // those two figures out.
     if (stats.hypotheses > 0 && stats.pixel_tests > 0) {
