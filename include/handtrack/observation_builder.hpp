@@ -30,12 +30,55 @@
 
 #include <handtrack/camera.hpp>
 #include <handtrack/export.hpp>
+#include <handtrack/hand_model.hpp>
+#include <handtrack/hand_pose.hpp>
 #include <handtrack/observation.hpp>
 #include <handtrack/skin_detector.hpp>
 
 namespace handtrack {
 
+/// How the builder finds the hand (docs/observation.md, "Choosing a segmentation").
+enum class SegmentationMethod {
+  /// The paper's: skin colour, the largest skin blob, a depth window. Needs colour.
+  kSkin,
+  /// Depth surfaces only: the surface nearest the previous hand, or the nearest hand-sized one.
+  /// No colour needed (a colour image, when given, is ignored).
+  kDepth,
+  /// Depth surfaces with skin evidence per surface (exposure-robust); depth alone where no skin
+  /// is seen or no colour image is given. The default.
+  kCombined,
+};
+
+/// "skin", "depth", "combined".
+HANDTRACK_EXPORT const char* toString(SegmentationMethod method);
+/// Parses "skin", "depth" or "combined"; throws InvalidArgument naming the text and the choices.
+HANDTRACK_EXPORT SegmentationMethod parseSegmentationMethod(const std::string& text);
+
+/// What the builder may know about the hand from the previous frame (mm, camera frame).
+/// Converts implicitly from a position, so code that passed the previous hand's position keeps
+/// working; fromPose() also gives the wrist plane, which cuts the forearm off while tracking.
+struct HANDTRACK_EXPORT HandPrior {
+  HandPrior() = default;
+  HandPrior(const Eigen::Vector3d& position) : position_mm(position) {}  // NOLINT: implicit
+
+  /// The previous hand's palm centre (HandPose::position()).
+  Eigen::Vector3d position_mm = Eigen::Vector3d::Zero();
+  /// The previous pose's wrist keypoint, when known.
+  std::optional<Eigen::Vector3d> wrist_mm;
+  /// Unit vector from the wrist toward the middle finger's base (the hand's long axis); the
+  /// wrist plane is the plane through wrist_mm normal to it. Given together with wrist_mm.
+  std::optional<Eigen::Vector3d> wrist_direction;
+
+  /// The prior of a pose of a model: position, wrist keypoint and long axis.
+  static HandPrior fromPose(const HandModel& model, const HandPose& pose);
+  /// Throws InvalidArgument for a non-finite position or z <= 0, a wrist without a direction
+  /// (or the reverse), or a direction that is not a unit vector.
+  void validate() const;
+};
+
 struct HANDTRACK_EXPORT ObservationBuilderOptions {
+  /// The segmentation method; kCombined works with or without colour.
+  SegmentationMethod method = SegmentationMethod::kSkin;
   SkinThresholds skin;           ///< hysteresis thresholds of the skin detector
   int dilation_radius_px = 5;    ///< radius of the circular dilation of the blob (>= 0)
   double depth_window_mm = 250;  ///< kept depth: within ± this of the reference depth (> 0)
@@ -79,16 +122,16 @@ class HANDTRACK_EXPORT ObservationBuilder {
   /// The returned observation owns its images; its buffers are reused from `out` when
   /// building into an existing one (no allocation once warm).
   void build(const cv::Mat& color, const cv::Mat& depth, const CameraIntrinsics& camera,
-             Observation& out, const std::optional<Eigen::Vector3d>& previous_hand_mm = {},
+             Observation& out, const std::optional<HandPrior>& previous_hand_mm = {},
              BuildReport* report = nullptr);
   Observation build(const cv::Mat& color, const cv::Mat& depth, const CameraIntrinsics& camera,
-                    const std::optional<Eigen::Vector3d>& previous_hand_mm = {},
+                    const std::optional<HandPrior>& previous_hand_mm = {},
                     BuildReport* report = nullptr);
 
   /// The same with the caller's hand mask (8UC1, non-zero = hand, camera's size) in place of
   /// skin detection; steps 2–5 run the same. No colour image is needed.
   void buildFromMask(const cv::Mat& hand_mask, const cv::Mat& depth, const CameraIntrinsics& camera,
-                     Observation& out, const std::optional<Eigen::Vector3d>& previous_hand_mm = {},
+                     Observation& out, const std::optional<HandPrior>& previous_hand_mm = {},
                      BuildReport* report = nullptr);
 
   /// The intermediate images of the last build (8UC1, 0/1): the skin mask, the kept blob
@@ -102,7 +145,7 @@ class HANDTRACK_EXPORT ObservationBuilder {
   // candidates: non-zero = candidate; with hysteresis, components holding a 2 are kept.
   void segment(const cv::Mat& candidates, bool hysteresis, const cv::Mat& depth,
                const CameraIntrinsics& camera, Observation& out,
-               const std::optional<Eigen::Vector3d>& previous_hand_mm, BuildReport* report);
+               const std::optional<HandPrior>& previous_hand_mm, BuildReport* report);
 
   ObservationBuilderOptions options_;
   SkinDetector detector_;

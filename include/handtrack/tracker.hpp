@@ -20,6 +20,7 @@
 
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -28,6 +29,7 @@
 #include <handtrack/export.hpp>
 #include <handtrack/hand_model.hpp>
 #include <handtrack/objective.hpp>
+#include <handtrack/observation_builder.hpp>
 #include <handtrack/observation.hpp>
 #include <handtrack/pose_initializer.hpp>
 #include <handtrack/pso_optimizer.hpp>
@@ -127,6 +129,11 @@ class HANDTRACK_EXPORT Tracker {
   void reset();
   /// The pose the next frame starts from (the last solution).
   const HandPose& current() const;
+  /// What the next frame's ObservationBuilder::build should be told about the hand: the
+  /// current pose's position and wrist plane while tracking, nothing when the next frame with a
+  /// hand initialises (first frame, after no_hand or lost), so that the builder searches the
+  /// whole image again.
+  std::optional<HandPrior> handPrior() const;
 
   /// Solves one frame. Throws InvalidArgument for an invalid observation (images that do not
   /// match the camera); an observation without a hand is valid and gives state no_hand.

@@ -171,6 +171,11 @@ const TrackerOptions& Tracker::options() const { return impl_->options; }
 Renderer& Tracker::renderer() { return *impl_->renderer; }
 const HandPose& Tracker::current() const { return impl_->previous; }
 
+std::optional<HandPrior> Tracker::handPrior() const {
+  if (impl_->need_init) return std::nullopt;
+  return HandPrior::fromPose(impl_->model, impl_->previous);
+}
+
 void Tracker::reset(const HandPose& pose) {
   pose.validate();
   impl_->previous = impl_->model.clamp(normalised(pose));

@@ -36,6 +36,60 @@ void checkSize(const cv::Mat& image, const char* what, const CameraIntrinsics& c
 
 }  // namespace
 
+const char* toString(SegmentationMethod method) {
+  switch (method) {
+    case SegmentationMethod::kSkin:
+      return "skin";
+    case SegmentationMethod::kDepth:
+      return "depth";
+    case SegmentationMethod::kCombined:
+      return "combined";
+  }
+  return "unknown";
+}
+
+SegmentationMethod parseSegmentationMethod(const std::string& text) {
+  for (SegmentationMethod m :
+       {SegmentationMethod::kSkin, SegmentationMethod::kDepth, SegmentationMethod::kCombined}) {
+    if (text == toString(m)) return m;
+  }
+  throw InvalidArgument("unknown segmentation method \"" + text +
+                        "\": choose skin, depth or combined");
+}
+
+HandPrior HandPrior::fromPose(const HandModel& model, const HandPose& pose) {
+  HandPrior prior(pose.position());
+  const std::vector<Eigen::Vector3f> k = model.keypoints(pose);
+  const Eigen::Vector3d wrist = k[0].cast<double>();
+  const Eigen::Vector3d axis = k[9].cast<double>() - wrist;  // wrist -> middle finger MCP
+  if (axis.norm() > 0.0) {
+    prior.wrist_mm = wrist;
+    prior.wrist_direction = axis.normalized();
+  }
+  return prior;
+}
+
+void HandPrior::validate() const {
+  if (!position_mm.allFinite() || !(position_mm.z() > 0.0)) {
+    std::ostringstream msg;
+    msg << "HandPrior: the previous hand position must be finite with z > 0, got ("
+        << position_mm.transpose() << ")";
+    throw InvalidArgument(msg.str());
+  }
+  if (wrist_mm.has_value() != wrist_direction.has_value()) {
+    throw InvalidArgument("HandPrior: wrist_mm and wrist_direction must be given together");
+  }
+  if (wrist_mm) {
+    if (!wrist_mm->allFinite()) throw InvalidArgument("HandPrior: wrist_mm is not finite");
+    if (!wrist_direction->allFinite() || std::abs(wrist_direction->norm() - 1.0) > 1e-6) {
+      std::ostringstream msg;
+      msg << "HandPrior: wrist_direction must be a unit vector, got ("
+          << wrist_direction->transpose() << ")";
+      throw InvalidArgument(msg.str());
+    }
+  }
+}
+
 void ObservationBuilderOptions::validate() const {
   skin.validate();
   auto fail = [](const char* field, double value, const char* need) {
@@ -73,7 +127,7 @@ ObservationBuilder::ObservationBuilder(ObservationBuilderOptions options, SkinDe
 
 void ObservationBuilder::build(const cv::Mat& color, const cv::Mat& depth,
                                const CameraIntrinsics& camera, Observation& out,
-                               const std::optional<Eigen::Vector3d>& previous_hand_mm,
+                               const std::optional<HandPrior>& previous_hand_mm,
                                BuildReport* report) {
   camera.validate();
   checkSize(color, "colour image", camera, "ObservationBuilder::build");
@@ -90,7 +144,7 @@ void ObservationBuilder::build(const cv::Mat& color, const cv::Mat& depth,
 
 Observation ObservationBuilder::build(const cv::Mat& color, const cv::Mat& depth,
                                       const CameraIntrinsics& camera,
-                                      const std::optional<Eigen::Vector3d>& previous_hand_mm,
+                                      const std::optional<HandPrior>& previous_hand_mm,
                                       BuildReport* report) {
   Observation out;
   build(color, depth, camera, out, previous_hand_mm, report);
@@ -99,7 +153,7 @@ Observation ObservationBuilder::build(const cv::Mat& color, const cv::Mat& depth
 
 void ObservationBuilder::buildFromMask(const cv::Mat& hand_mask, const cv::Mat& depth,
                                        const CameraIntrinsics& camera, Observation& out,
-                                       const std::optional<Eigen::Vector3d>& previous_hand_mm,
+                                       const std::optional<HandPrior>& previous_hand_mm,
                                        BuildReport* report) {
   camera.validate();
   checkSize(hand_mask, "hand mask", camera, "ObservationBuilder::buildFromMask");
@@ -149,14 +203,9 @@ void ObservationBuilder::convertDepth(const cv::Mat& depth) {
 
 void ObservationBuilder::segment(const cv::Mat& candidates, bool hysteresis, const cv::Mat& depth,
                                  const CameraIntrinsics& camera, Observation& out,
-                                 const std::optional<Eigen::Vector3d>& previous_hand_mm,
+                                 const std::optional<HandPrior>& previous_hand_mm,
                                  BuildReport* report) {
-  if (previous_hand_mm && (!previous_hand_mm->allFinite() || !(previous_hand_mm->z() > 0.0))) {
-    std::ostringstream msg;
-    msg << "ObservationBuilder: the previous hand position must be finite with z > 0, got ("
-        << previous_hand_mm->transpose() << ")";
-    throw InvalidArgument(msg.str());
-  }
+  if (previous_hand_mm) previous_hand_mm->validate();
   convertDepth(depth);
   const int w = camera.width;
   const int h = camera.height;
@@ -241,7 +290,7 @@ void ObservationBuilder::segment(const cv::Mat& candidates, bool hysteresis, con
 
   // The depth window's centre: the previous hand's depth, else the median of the blob's readings.
   if (previous_hand_mm) {
-    r.reference_depth_mm = previous_hand_mm->z();
+    r.reference_depth_mm = previous_hand_mm->position_mm.z();
   } else if (!depths_.empty()) {
     const auto mid = depths_.begin() + static_cast<std::ptrdiff_t>(depths_.size() / 2);
     std::nth_element(depths_.begin(), mid, depths_.end());
