@@ -16,6 +16,8 @@ add_library(handtrack
   eval/metrics.cpp
   observation/skin_detector.cpp
   observation/observation_builder.cpp
+  observation/depth_segmentation.cpp
+  observation/wrist_cut.cpp
   render/renderer.cpp
   render/prepare.cpp
   render/observation_layout.cpp

@@ -198,6 +198,13 @@ constexpr int kH = 120;
 
 CameraIntrinsics smallCamera() { return CameraIntrinsics{150.0, 150.0, 79.5, 59.5, kW, kH}; }
 
+// The paper's segmentation (the tests below are of its steps).
+ObservationBuilderOptions skinMethod() {
+  ObservationBuilderOptions o;
+  o.method = SegmentationMethod::kSkin;
+  return o;
+}
+
 // Draws a skin disc of radius r at (x, y) with depth z (mm) into colour + 16-bit depth.
 void drawDisc(cv::Mat& color, cv::Mat& depth, cv::Point centre, int radius, std::uint16_t z) {
   cv::circle(color, centre, radius, cv::Scalar(105, 150, 210), cv::FILLED);  // BGR skin
@@ -209,7 +216,7 @@ TEST(ObservationBuilder, KeepsTheLargestBlobDilatesItAndWindowsItsDepth) {
   cv::Mat depth(kH, kW, CV_16UC1, cv::Scalar(900));  // a wall at 900 mm behind everything
   drawDisc(color, depth, {50, 60}, 20, 500);         // the hand: the largest blob
   drawDisc(color, depth, {130, 30}, 8, 520);         // a smaller skin blob
-  ObservationBuilder builder;
+  ObservationBuilder builder(skinMethod());
   BuildReport report;
   const Observation obs = builder.build(color, depth, smallCamera(), {}, &report);
   ASSERT_TRUE(report.hand_found);
@@ -261,7 +268,7 @@ TEST(ObservationBuilder, DepthWindowIsExactlyPlusMinus250mmAroundTheReference) {
   for (int y = 0; y < kH; ++y) {
     for (int x = 50; x <= 110; ++x) depth.at<float>(y, x) = bands[std::min(4, (x - 50) / 13)];
   }
-  ObservationBuilder builder;
+  ObservationBuilder builder(skinMethod());
   BuildReport report;
   const Observation obs =
       builder.build(color, depth, smallCamera(), Eigen::Vector3d(10.0, 0.0, 700.0), &report);
@@ -286,7 +293,7 @@ TEST(ObservationBuilder, DepthWindowIsExactlyPlusMinus250mmAroundTheReference) {
     }
   }
   // A narrower window from the options.
-  ObservationBuilderOptions narrow;
+  ObservationBuilderOptions narrow = skinMethod();
   narrow.depth_window_mm = 10.0;
   ObservationBuilder narrow_builder(narrow);
   const Observation n =
@@ -299,7 +306,7 @@ TEST(ObservationBuilder, CallerMaskReplacesSkinDetection) {
   cv::Mat mask = cv::Mat::zeros(kH, kW, CV_8UC1);
   cv::rectangle(mask, cv::Rect(40, 30, 30, 20), cv::Scalar(255), cv::FILLED);
   cv::Mat depth(kH, kW, CV_16UC1, cv::Scalar(600));
-  ObservationBuilder builder;
+  ObservationBuilder builder(skinMethod());
   Observation obs;
   BuildReport report;
   builder.buildFromMask(mask, depth, smallCamera(), obs, {}, &report);
@@ -311,7 +318,7 @@ TEST(ObservationBuilder, CallerMaskReplacesSkinDetection) {
 }
 
 TEST(ObservationBuilder, FramesWithoutAHandGiveAnEmptyObservationNotAnError) {
-  ObservationBuilder builder;
+  ObservationBuilder builder(skinMethod());
   BuildReport report;
   cv::Mat color(kH, kW, CV_8UC3, cv::Scalar(200, 60, 40));
   cv::Mat depth(kH, kW, CV_16UC1, cv::Scalar(800));
@@ -340,7 +347,7 @@ TEST(ObservationBuilder, FramesWithoutAHandGiveAnEmptyObservationNotAnError) {
 }
 
 TEST(ObservationBuilder, BadInputGivesClearErrors) {
-  ObservationBuilder builder;
+  ObservationBuilder builder(skinMethod());
   const CameraIntrinsics cam = smallCamera();
   cv::Mat color(kH, kW, CV_8UC3, cv::Scalar(0)), depth(kH, kW, CV_16UC1, cv::Scalar(0));
   auto expectMessage = [](auto&& call, const std::string& needle) {
@@ -353,7 +360,7 @@ TEST(ObservationBuilder, BadInputGivesClearErrors) {
   };
   expectMessage([&] { builder.build(cv::Mat(kH, kW + 1, CV_8UC3), depth, cam); }, "161x120");
   expectMessage([&] { builder.build(color, cv::Mat(kH, kW, CV_8UC1), cam); }, "8-bit");
-  expectMessage([&] { builder.build(cv::Mat(), depth, cam); }, "empty");
+  expectMessage([&] { builder.build(cv::Mat(), depth, cam); }, "skin method needs a colour image");
   expectMessage([&] { builder.build(cv::Mat(kH, kW, CV_8UC1), depth, cam); }, "8UC3");
   cv::Mat nan_depth(kH, kW, CV_32FC1, cv::Scalar(0));
   nan_depth.at<float>(3, 4) = std::nanf("");
@@ -372,6 +379,37 @@ TEST(ObservationBuilder, BadInputGivesClearErrors) {
   bad = {};
   bad.skin.low = 0.9;
   expectMessage([&] { ObservationBuilder{bad}; }, "low");
+  // The depth-surface methods: an empty colour image is a depth-only frame, anything else must
+  // still fit; their options are checked by name.
+  for (const SegmentationMethod m : {SegmentationMethod::kDepth, SegmentationMethod::kCombined}) {
+    ObservationBuilderOptions o;
+    o.method = m;
+    ObservationBuilder surfaces(o);
+    EXPECT_NO_THROW(surfaces.build(cv::Mat(), depth, cam));
+    expectMessage([&] { surfaces.build(color, cv::Mat(), cam); }, "depth image is empty");
+    expectMessage([&] { surfaces.build(cv::Mat(kH, kW + 1, CV_8UC3), depth, cam); }, "161x120");
+    expectMessage([&] { surfaces.build(cv::Mat(kH, kW, CV_8UC1), depth, cam); }, "8UC3");
+    expectMessage([&] { surfaces.build(cv::Mat(), nan_depth, cam); }, "-5");
+    expectMessage([&] { surfaces.build(cv::Mat(), depth, cam, Eigen::Vector3d(0, 0, -1)); },
+                  "z > 0");
+    HandPrior no_direction(Eigen::Vector3d(0, 0, 500));
+    no_direction.wrist_mm = Eigen::Vector3d(0, 60, 500);
+    expectMessage([&] { surfaces.build(cv::Mat(), depth, cam, no_direction); }, "together");
+    no_direction.wrist_direction = Eigen::Vector3d(0, 2, 0);
+    expectMessage([&] { surfaces.build(cv::Mat(), depth, cam, no_direction); }, "unit vector");
+  }
+  bad = {};
+  bad.surface_jump_mm = -1;
+  expectMessage([&] { ObservationBuilder{bad}; }, "surface_jump_mm");
+  bad = {};
+  bad.max_hand_area_mm2 = bad.min_hand_area_mm2;
+  expectMessage([&] { ObservationBuilder{bad}; }, "max_hand_area_mm2");
+  bad = {};
+  bad.hand_length_mm = std::nan("");
+  expectMessage([&] { ObservationBuilder{bad}; }, "hand_length_mm");
+  expectMessage([] { parseSegmentationMethod("colour"); }, "skin, depth or combined");
+  EXPECT_EQ(parseSegmentationMethod("depth"), SegmentationMethod::kDepth);
+  EXPECT_STREQ(toString(parseSegmentationMethod("combined")), "combined");
 }
 
 TEST(ObservationBuilder, SyntheticFrameGivesTheGroundTruthEnergy) {
@@ -383,7 +421,12 @@ TEST(ObservationBuilder, SyntheticFrameGivesTheGroundTruthEnergy) {
   so.frames = 40;
   synth::SyntheticSequence sequence(model, *renderer, so);
   Objective objective(model, *renderer);
-  ObservationBuilder builder;
+  for (const SegmentationMethod method :
+       {SegmentationMethod::kSkin, SegmentationMethod::kCombined, SegmentationMethod::kDepth}) {
+  SCOPED_TRACE(toString(method));
+  ObservationBuilderOptions options;
+  options.method = method;
+  ObservationBuilder builder(options);
   for (int i : {0, 12, 25, 39}) {
     const synth::SyntheticFrame frame = sequence.frame(i);
     const CameraIntrinsics& cam = frame.observation.camera;
@@ -394,20 +437,37 @@ TEST(ObservationBuilder, SyntheticFrameGivesTheGroundTruthEnergy) {
     BuildReport report;
     const Observation built = builder.build(color, depth, cam, {}, &report);
     ASSERT_TRUE(report.hand_found) << "frame " << i;
-    EXPECT_EQ(built.roi, frame.observation.roi) << "frame " << i;
+    EXPECT_EQ(built.roi, frame.observation.roi)
+        << "frame " << i << ", wrist cut " << toString(report.wrist_cut) << " removing "
+        << report.forearm_pixels << ", area " << report.area_mm2;
     std::int64_t skin_diff = 0;
     for (std::size_t p = 0; p < built.skin.size(); ++p) {
       skin_diff += built.skin[p] != frame.observation.skin[p];
     }
     EXPECT_LE(static_cast<double>(skin_diff), 0.005 * static_cast<double>(report.blob_pixels))
         << "frame " << i;
-    EXPECT_EQ(built.depth, frame.observation.depth) << "frame " << i;
+    double e_tolerance = 0.02;
+    if (method == SegmentationMethod::kSkin) {
+      EXPECT_EQ(built.depth, frame.observation.depth) << "frame " << i;
+    } else {
+      // Depth surfaces lose a reading that lies more than attach_behind_mm behind a nearer one of
+      // its 4 x 4 cell (a few at the edges of a finger over the palm): at most 0.5 % of them.
+      std::int64_t depth_diff = 0, readings = 0;
+      for (std::size_t p = 0; p < built.depth.size(); ++p) {
+        readings += frame.observation.depth[p] > 0.0F;
+        depth_diff += built.depth[p] != frame.observation.depth[p];
+      }
+      EXPECT_LE(static_cast<double>(depth_diff), 0.005 * static_cast<double>(readings))
+          << "frame " << i;
+      e_tolerance = 0.15;
+    }
     double e_truth = 0.0, e_built = 0.0;
     objective.setObservation(makeTile(frame.observation, 64, 64));
     objective.evaluate(&frame.truth, 1, &e_truth);
     objective.setObservation(makeTile(built, 64, 64));
     objective.evaluate(&frame.truth, 1, &e_built);
-    EXPECT_NEAR(e_built, e_truth, 0.02 * e_truth + 0.01) << "frame " << i;
+    EXPECT_NEAR(e_built, e_truth, e_tolerance * e_truth + 0.01) << "frame " << i;
+  }
   }
 }
 

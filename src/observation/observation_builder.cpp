@@ -8,6 +8,9 @@
 #include <handtrack/errors.hpp>
 #include <handtrack/observation_builder.hpp>
 
+#include "observation/depth_segmentation.hpp"
+#include "observation/wrist_cut.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <sstream>
@@ -55,6 +58,18 @@ SegmentationMethod parseSegmentationMethod(const std::string& text) {
   }
   throw InvalidArgument("unknown segmentation method \"" + text +
                         "\": choose skin, depth or combined");
+}
+
+const char* toString(WristCut cut) {
+  switch (cut) {
+    case WristCut::kNone:
+      return "none";
+    case WristCut::kPrior:
+      return "prior";
+    case WristCut::kShape:
+      return "shape";
+  }
+  return "unknown";
 }
 
 HandPrior HandPrior::fromPose(const HandModel& model, const HandPose& pose) {
@@ -109,10 +124,57 @@ void ObservationBuilderOptions::validate() const {
   if (!(depth_unit_mm > 0.0) || !std::isfinite(depth_unit_mm)) {
     fail("depth_unit_mm", depth_unit_mm, "finite and > 0");
   }
+  if (method != SegmentationMethod::kSkin && method != SegmentationMethod::kDepth &&
+      method != SegmentationMethod::kCombined) {
+    fail("method", static_cast<double>(static_cast<int>(method)), "skin, depth or combined");
+  }
+  auto positive = [&](const char* field, double v) {
+    if (!(v > 0.0) || !std::isfinite(v)) fail(field, v, "finite and > 0");
+  };
+  positive("surface_jump_mm", surface_jump_mm);
+  if (!(surface_jump_fraction >= 0.0) || !std::isfinite(surface_jump_fraction)) {
+    fail("surface_jump_fraction", surface_jump_fraction, "finite and >= 0");
+  }
+  if (min_surface_cells < 1) fail("min_surface_cells", min_surface_cells, ">= 1");
+  positive("prior_gate_mm", prior_gate_mm);
+  positive("hand_radius_mm", hand_radius_mm);
+  positive("search_radius_mm", search_radius_mm);
+  if (!(min_hand_area_mm2 >= 0.0) || !std::isfinite(min_hand_area_mm2)) {
+    fail("min_hand_area_mm2", min_hand_area_mm2, "finite and >= 0");
+  }
+  if (!(max_hand_area_mm2 > min_hand_area_mm2) || !std::isfinite(max_hand_area_mm2)) {
+    fail("max_hand_area_mm2", max_hand_area_mm2, "finite and > min_hand_area_mm2");
+  }
+  if (!(min_skin_fraction >= 0.0 && min_skin_fraction <= 1.0)) {
+    fail("min_skin_fraction", min_skin_fraction, "in [0, 1]");
+  }
+  if (min_skin_pixels < 1) fail("min_skin_pixels", min_skin_pixels, ">= 1");
+  positive("max_frontier_mm", max_frontier_mm);
+  if (!(attach_behind_mm >= 0.0) || !std::isfinite(attach_behind_mm)) {
+    fail("attach_behind_mm", attach_behind_mm, "finite and >= 0");
+  }
+  if (!(min_seed_depth_mm >= 0.0) || !std::isfinite(min_seed_depth_mm)) {
+    fail("min_seed_depth_mm", min_seed_depth_mm, "finite and >= 0");
+  }
+  if (max_seeds < 1) fail("max_seeds", max_seeds, ">= 1");
+  if (max_skin_candidates < 1) fail("max_skin_candidates", max_skin_candidates, ">= 1");
+  if (!(wrist_margin_mm >= 0.0) || !std::isfinite(wrist_margin_mm)) {
+    fail("wrist_margin_mm", wrist_margin_mm, "finite and >= 0");
+  }
+  positive("hand_length_mm", hand_length_mm);
+  if (min_truncation_pixels < 1) fail("min_truncation_pixels", min_truncation_pixels, ">= 1");
 }
 
+struct ObservationBuilder::DepthState {
+  detail::DepthSegmenter segmenter;
+  detail::WristCutter cutter;
+  cv::Mat empty;
+};
+
 ObservationBuilder::ObservationBuilder(ObservationBuilderOptions options, SkinDetector detector)
-    : options_(options), detector_(std::move(detector)) {
+    : options_(options),
+      detector_(std::move(detector)),
+      depth_state_(std::make_unique<DepthState>()) {
   options_.validate();
   const int r = options_.dilation_radius_px;
   kernel_ = cv::Mat::zeros(2 * r + 1, 2 * r + 1, CV_8UC1);
@@ -125,17 +187,53 @@ ObservationBuilder::ObservationBuilder(ObservationBuilderOptions options, SkinDe
   }
 }
 
+ObservationBuilder::~ObservationBuilder() = default;
+ObservationBuilder::ObservationBuilder(ObservationBuilder&&) noexcept = default;
+ObservationBuilder& ObservationBuilder::operator=(ObservationBuilder&&) noexcept = default;
+
+ObservationBuilder::ObservationBuilder(const ObservationBuilder& other)
+    : options_(other.options_),
+      detector_(other.detector_),
+      kernel_(other.kernel_.clone()),
+      depth_state_(std::make_unique<DepthState>()) {}
+
+ObservationBuilder& ObservationBuilder::operator=(const ObservationBuilder& other) {
+  if (this != &other) *this = ObservationBuilder(other);
+  return *this;
+}
+
+const cv::Mat& ObservationBuilder::lastSurfaceCells() const {
+  return options_.method == SegmentationMethod::kSkin ? depth_state_->empty
+                                                      : depth_state_->segmenter.cellLabels();
+}
+
 void ObservationBuilder::build(const cv::Mat& color, const cv::Mat& depth,
                                const CameraIntrinsics& camera, Observation& out,
                                const std::optional<HandPrior>& previous_hand_mm,
                                BuildReport* report) {
   camera.validate();
-  checkSize(color, "colour image", camera, "ObservationBuilder::build");
-  if (color.type() != CV_8UC3) {
-    throw InvalidArgument("ObservationBuilder::build: the colour image must be 8UC3 (BGR), got " +
-                          typeName(color));
+  const bool skin_method = options_.method == SegmentationMethod::kSkin;
+  if (color.empty() && skin_method) {
+    throw InvalidArgument(
+        "ObservationBuilder::build: the skin method needs a colour image; for depth-only frames "
+        "use the depth or combined method");
+  }
+  if (!color.empty()) {
+    checkSize(color, "colour image", camera, "ObservationBuilder::build");
+    if (color.type() != CV_8UC3) {
+      throw InvalidArgument(
+          "ObservationBuilder::build: the colour image must be 8UC3 (BGR), got " +
+          typeName(color));
+    }
   }
   checkSize(depth, "depth image", camera, "ObservationBuilder::build");
+  if (!skin_method) {
+    if (previous_hand_mm) previous_hand_mm->validate();
+    convertDepth(depth);
+    segmentDepth(options_.method == SegmentationMethod::kCombined ? color : depth_state_->empty,
+                 camera, out, previous_hand_mm, report);
+    return;
+  }
   // Classes 0 / 1 / 2 (below low, between, above high): the candidates are the non-zero
   // pixels, and the components holding a 2 are the skin regions (hysteresis).
   detector_.classify(color, options_.skin, classes_);
@@ -212,6 +310,7 @@ void ObservationBuilder::segment(const cv::Mat& candidates, bool hysteresis, con
   const std::size_t n = static_cast<std::size_t>(w) * static_cast<std::size_t>(h);
 
   BuildReport r;
+  r.method = SegmentationMethod::kSkin;
   out.camera = camera;
   out.depth.assign(n, 0.0F);
   out.skin.assign(n, 0);
@@ -340,6 +439,107 @@ void ObservationBuilder::segment(const cv::Mat& candidates, bool hysteresis, con
   }
   r.hand_found = true;
   r.centroid_mm = sum / static_cast<double>(r.depth_pixels);
+  const int m = options_.roi_margin_px;
+  const int left = std::max(0, x0 - m);
+  const int top = std::max(0, y0 - m);
+  const int right = std::min(w, x1 + 1 + m);
+  const int bottom = std::min(h, y1 + 1 + m);
+  out.roi = {left, top, right - left, bottom - top};
+  finish();
+}
+
+void ObservationBuilder::segmentDepth(const cv::Mat& color, const CameraIntrinsics& camera,
+                                      Observation& out, const std::optional<HandPrior>& prior,
+                                      BuildReport* report) {
+  const int w = camera.width;
+  const int h = camera.height;
+  const std::size_t n = static_cast<std::size_t>(w) * static_cast<std::size_t>(h);
+  BuildReport r;
+  r.method = options_.method;
+  out.camera = camera;
+  out.depth.assign(n, 0.0F);
+  out.skin.assign(n, 0);
+  out.roi = {0, 0, w, h};
+  auto finish = [&] {
+    r.roi = out.roi;
+    if (report != nullptr) *report = r;
+  };
+
+  DepthState& st = *depth_state_;
+  cv::Rect box;
+  detail::SurfaceChoice choice;
+  st.segmenter.segment(depth_mm_, color, /*use_skin=*/!color.empty(), detector_, options_.skin,
+                       camera, prior, options_, blob_, box, choice);
+  r.surfaces = choice.surfaces;
+  r.candidates = choice.candidates;
+  r.from_prior = choice.from_prior;
+  r.skin_seen = choice.skin_seen;
+  r.skin_fraction = choice.skin_fraction;
+  r.fell_back_to_depth =
+      options_.method == SegmentationMethod::kCombined && !choice.from_prior && !choice.skin_seen;
+  r.area_mm2 = choice.area_mm2;
+  r.blobs = choice.surfaces;
+  blob_.copyTo(dilated_);
+  if (color.empty()) {
+    skin_.release();
+  } else {
+    skin_.create(h, w, CV_8UC1);
+    skin_.setTo(0);
+  }
+  if (!choice.found) {
+    finish();
+    return;
+  }
+  r.blob_pixels = cv::countNonZero(blob_(box));
+
+  detail::WristCutResult cut;
+  if (options_.cut_wrist) {
+    st.cutter.cut(depth_mm_, camera, prior, choice.from_prior, options_, dilated_, box, cut);
+  }
+  // The pictures are 0/1 (the segmenter marks the frontier of the grown part with 2).
+  cv::threshold(blob_(box), blob_(box), 0, 1, cv::THRESH_BINARY);
+  cv::threshold(dilated_(box), dilated_(box), 0, 1, cv::THRESH_BINARY);
+  r.wrist_cut = cut.kind;
+  r.wrist_mm = cut.point;
+  r.wrist_direction = cut.direction;
+  r.forearm_pixels = cut.removed;
+
+  int x0 = w, y0 = h, x1 = -1, y1 = -1;
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  for (int y = box.y; y < box.y + box.height; ++y) {
+    const float* d = depth_mm_.ptr<float>(y);
+    const std::uint8_t* k = dilated_.ptr<std::uint8_t>(y);
+    const std::size_t row = static_cast<std::size_t>(y) * static_cast<std::size_t>(w);
+    std::uint8_t* sk = color.empty() ? nullptr : skin_.ptr<std::uint8_t>(y);
+    const std::uint8_t* c = color.empty() ? nullptr : color.ptr<std::uint8_t>(y);
+    for (int x = box.x; x < box.x + box.width; ++x) {
+      if (sk != nullptr) {
+        const std::uint8_t* p = c + 3 * x;
+        sk[x] = detail::colorIsInformative(p[0], p[1], p[2]) &&
+                static_cast<double>(detector_.probabilityOfBgr(p[0], p[1], p[2])) >= options_.skin.high;
+      }
+      if (k[x] == 0) continue;
+      out.depth[row + static_cast<std::size_t>(x)] = d[x];
+      out.skin[row + static_cast<std::size_t>(x)] = 1;
+      ++r.depth_pixels;
+      sum += camera.backProject(x, y, d[x]);
+      x0 = std::min(x0, x);
+      x1 = std::max(x1, x);
+      y0 = std::min(y0, y);
+      y1 = std::max(y1, y);
+    }
+  }
+  if (r.depth_pixels < options_.min_depth_pixels) {
+    std::fill(out.depth.begin(), out.depth.end(), 0.0F);
+    std::fill(out.skin.begin(), out.skin.end(), std::uint8_t{0});
+    r.depth_pixels = 0;
+    finish();
+    return;
+  }
+  r.skin_pixels = color.empty() ? 0 : cv::countNonZero(skin_(box));
+  r.hand_found = true;
+  r.centroid_mm = sum / static_cast<double>(r.depth_pixels);
+  r.reference_depth_mm = choice.from_prior ? prior->position_mm.z() : choice.centre.z();
   const int m = options_.roi_margin_px;
   const int left = std::max(0, x0 - m);
   const int top = std::max(0, y0 - m);
