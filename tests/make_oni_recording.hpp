@@ -1,5 +1,5 @@
-// A writer of small OpenNI2 .oni recordings (one depth and one colour stream, uncompressed), for
-// tests of the .oni reader on real frames without a camera.
+// A writer of small OpenNI2 .oni recordings (one depth and one colour stream, or depth alone;
+// uncompressed), for tests of the .oni reader on real frames without a camera.
 //
 // The layout is the one OpenNI2's own recorder writes and its OniFile driver plays back, as read
 // from the OpenNI2 sources (github.com/OpenNI/OpenNI2):
@@ -182,19 +182,22 @@ struct Stream {
 /// Writes `path` as an OpenNI2 recording of colors_bgr.size() frames: a depth stream (16-bit mm,
 /// ONI_PIXEL_FORMAT_DEPTH_1_MM) of depths_mm16 (CV_16UC1) and a colour stream (RGB888) of
 /// colors_bgr (CV_8UC3, BGR), all of one size, both with the fields of view given (radians) and
-/// frame i at timestamp round(i * 1e6 / fps) µs. std::invalid_argument on bad inputs,
+/// frame i at timestamp round(i * 1e6 / fps) µs. An empty colors_bgr writes a depth-only
+/// recording (node 1 alone, no colour stream). std::invalid_argument on bad inputs,
 /// std::runtime_error when the file cannot be written.
 inline void writeOniRecording(const std::string& path, const std::vector<cv::Mat>& colors_bgr,
                               const std::vector<cv::Mat>& depths_mm16, double hfov_rad,
                               double vfov_rad, double fps) {
   using namespace oni_detail;
-  if (colors_bgr.empty() || colors_bgr.size() != depths_mm16.size()) {
-    throw std::invalid_argument("writeOniRecording: need as many colour as depth images (>= 1)");
+  const bool with_color = !colors_bgr.empty();
+  if (depths_mm16.empty() || (with_color && colors_bgr.size() != depths_mm16.size())) {
+    throw std::invalid_argument(
+        "writeOniRecording: need >= 1 depth image and as many colour images (or none)");
   }
   if (!(fps > 0.0)) throw std::invalid_argument("writeOniRecording: fps must be > 0");
-  const int width = colors_bgr[0].cols;
-  const int height = colors_bgr[0].rows;
-  const auto n = static_cast<std::uint32_t>(colors_bgr.size());
+  const int width = depths_mm16[0].cols;
+  const int height = depths_mm16[0].rows;
+  const auto n = static_cast<std::uint32_t>(depths_mm16.size());
 
   Stream depth;
   depth.node = 1;
@@ -210,8 +213,9 @@ inline void writeOniRecording(const std::string& path, const std::vector<cv::Mat
   color.xn_pixel_format = kXnPixelFormatRgb24;
   color.oni_pixel_format = kOniPixelFormatRgb888;
   color.bytes_per_pixel = 3;
-  for (std::size_t i = 0; i < colors_bgr.size(); ++i) {
-    const cv::Mat& c = colors_bgr[i];
+  const cv::Mat no_color(height, width, CV_8UC3, cv::Scalar::all(0));  // not written
+  for (std::size_t i = 0; i < depths_mm16.size(); ++i) {
+    const cv::Mat& c = with_color ? colors_bgr[i] : no_color;
     const cv::Mat& d = depths_mm16[i];
     if (c.type() != CV_8UC3 || d.type() != CV_16UC1 || c.cols != width || c.rows != height ||
         d.cols != width || d.rows != height) {
@@ -231,9 +235,11 @@ inline void writeOniRecording(const std::string& path, const std::vector<cv::Mat
         depth_bytes.push_back(static_cast<std::uint8_t>(drow[x] >> 8));
       }
     }
-    color.frames.push_back(std::move(rgb_bytes));
+    if (with_color) color.frames.push_back(std::move(rgb_bytes));
     depth.frames.push_back(std::move(depth_bytes));
   }
+  std::vector<Stream*> streams{&depth};
+  if (with_color) streams.push_back(&color);
   std::vector<std::uint64_t> timestamps(n);
   for (std::uint32_t i = 0; i < n; ++i) {
     timestamps[i] = static_cast<std::uint64_t>(std::llround(i * 1e6 / fps));
@@ -249,10 +255,10 @@ inline void writeOniRecording(const std::string& path, const std::vector<cv::Mat
   out.u16(1);
   out.u32(0);
   out.u64(max_timestamp);
-  out.u32(2);  // largest node id
+  out.u32(static_cast<std::uint32_t>(streams.size()));  // largest node id
 
   std::vector<std::size_t> seek_field_pos;  // where each NODE_ADDED's seek table position is
-  for (Stream* s : {&depth, &color}) {
+  for (Stream* s : streams) {
     s->node_added_pos = record(out, kRecordNodeAdded, s->node, 0, [&] {
       out.str(s->name);
       out.u32(s->type);
@@ -288,14 +294,14 @@ inline void writeOniRecording(const std::string& path, const std::vector<cv::Mat
     intProperty(out, s->node, "xnMirror", 0);
     record(out, kRecordNodeStateReady, s->node, 0, [] {});
   }
-  for (Stream* s : {&depth, &color}) {
+  for (Stream* s : streams) {
     record(out, kRecordNodeDataBegin, s->node, 0, [&] {
       out.u32(n);
       out.u64(max_timestamp);
     });
   }
   for (std::uint32_t i = 0; i < n; ++i) {
-    for (Stream* s : {&depth, &color}) {
+    for (Stream* s : streams) {
       const std::size_t pos = record(
           out, kRecordNewData, s->node, s->last_data_pos,
           [&] {
@@ -308,7 +314,7 @@ inline void writeOniRecording(const std::string& path, const std::vector<cv::Mat
     }
   }
   std::size_t which = 0;
-  for (Stream* s : {&depth, &color}) {
+  for (Stream* s : streams) {
     record(out, kRecordNodeRemoved, s->node, s->node_added_pos, [] {});
     Buffer table;
     for (int k = 0; k < 20; ++k) table.u8(0);  // entry 0: frames are numbered from 1

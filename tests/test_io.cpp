@@ -772,5 +772,216 @@ TEST_F(IoTest, OniMissingOrCorruptRecording) {
   }
 }
 
+// ---- depth-only recordings ------------------------------------------------------------------
+
+// Expects every frame of `source` to be depth-only with the given depth images (mm), in order.
+void expectDepthOnly(FrameSource& source, const std::vector<cv::Mat>& depths_mm,
+                     const CameraIntrinsics& camera) {
+  const std::vector<RgbdFrame> frames = readAllFrames(source);
+  ASSERT_EQ(frames.size(), depths_mm.size());
+  for (std::size_t i = 0; i < frames.size(); ++i) {
+    SCOPED_TRACE("frame " + std::to_string(i));
+    EXPECT_EQ(frames[i].index, static_cast<std::int64_t>(i));
+    EXPECT_TRUE(frames[i].color.empty());
+    EXPECT_TRUE(frames[i].color_path.empty());
+    EXPECT_FALSE(frames[i].depth_path.empty());
+    EXPECT_TRUE(equal(frames[i].depth, depths_mm[i]));
+    EXPECT_EQ(frames[i].camera, camera);
+  }
+}
+
+TEST_F(IoTest, PairsFolderWithoutColourIsDepthOnly) {
+  const fs::path dir = root_ / "pairs";
+  fs::create_directories(dir);
+  writeIntrinsicsJson((dir / "intrinsics.json").string(), smallCamera(), 0.5);
+  writePng(dir / "depth_000003.png", depthUnits(3));
+  writePng(dir / "depth_000001.png", depthUnits(1));
+  const cv::Mat tiff = scaled(depthUnits(7), 0.25);
+  ASSERT_TRUE(cv::imwrite((dir / "depth_000007.tiff").string(), tiff));  // float: × 0.5 too
+  EXPECT_EQ(detectFrameFormat(dir.string()), FrameFormat::kPairs);
+  auto source = openFrameSource(dir.string(), FrameFormat::kPairs);
+  EXPECT_NE(source->description().find("depth only"), std::string::npos) << source->description();
+  expectDepthOnly(*source, {scaled(depthUnits(1), 0.5), scaled(depthUnits(3), 0.5), tiff * 0.5},
+                  smallCamera());
+
+  // frames.txt works as for colour folders and names the depth file a number lacks.
+  writeText(dir / "frames.txt", "000001 1.5\n000003 2.5\n000009 3.5\n");
+  expectError<InvalidArgument>([&] { openFrameSource(dir.string(), FrameFormat::kPairs); },
+                               {"frames.txt:3", "'000009'", "depth_000009.png"});
+  writeText(dir / "frames.txt", "000001 1.5\n000003 2.5\n000007 3.5\n");
+  const std::vector<RgbdFrame> frames =
+      readAllFrames(*openFrameSource(dir.string(), FrameFormat::kPairs));
+  ASSERT_EQ(frames.size(), 3U);
+  EXPECT_EQ(frames[2].timestamp_s, 3.5);
+}
+
+// 0.png, 20.png, 100.png: frames in increasing number (not name) order, intrinsics and depth unit
+// from the options' intrinsics file, else the folder's, else a clear error.
+TEST_F(IoTest, PlainFolderOfNumberedDepthImages) {
+  const fs::path dir = root_ / "numbered";
+  writePng(dir / "100.png", depthUnits(5));
+  writePng(dir / "0.png", depthUnits(0));
+  writePng(dir / "20.png", depthUnits(2));
+  writeText(dir / "LICENSE", "not a frame");
+  EXPECT_EQ(detectFrameFormat(dir.string()), FrameFormat::kPairs);
+
+  expectError<InvalidArgument>([&] { openFrameSource(dir.string(), FrameFormat::kPairs); },
+                               {dir.string(), "0.png", "needs intrinsics", "--intrinsics",
+                                "intrinsics_path", "intrinsics.json"});
+
+  const double unit = 0.12498664727900177;  // a RealSense SR305's 1/8000 m
+  const fs::path json = root_ / "sr305.json";
+  writeIntrinsicsJson(json.string(), smallCamera(), unit);
+  FrameSourceOptions options;
+  options.intrinsics_path = json.string();
+  auto source = openFrameSource(dir.string(), FrameFormat::kPairs, options);
+  EXPECT_EQ(source->size(), std::optional<std::int64_t>(3));
+  EXPECT_NE(source->description().find(json.string()), std::string::npos);
+  expectDepthOnly(
+      *source,
+      {scaled(depthUnits(0), unit), scaled(depthUnits(2), unit), scaled(depthUnits(5), unit)},
+      smallCamera());
+
+  // The camera alone from the options: the folder's intrinsics.json (when there) gives the unit.
+  FrameSourceOptions camera_only;
+  camera_only.camera = smallCamera();
+  expectDepthOnly(
+      *openFrameSource(dir.string(), FrameFormat::kPairs, camera_only),
+      {scaled(depthUnits(0), 1.0), scaled(depthUnits(2), 1.0), scaled(depthUnits(5), 1.0)},
+      smallCamera());
+  writeIntrinsicsJson((dir / "intrinsics.json").string(), smallCamera(), 2.0);
+  expectDepthOnly(
+      *openFrameSource(dir.string(), FrameFormat::kPairs),
+      {scaled(depthUnits(0), 2.0), scaled(depthUnits(2), 2.0), scaled(depthUnits(5), 2.0)},
+      smallCamera());
+  // An intrinsics file in the options that states a unit overrides the folder's.
+  expectDepthOnly(
+      *openFrameSource(dir.string(), FrameFormat::kPairs, options),
+      {scaled(depthUnits(0), unit), scaled(depthUnits(2), unit), scaled(depthUnits(5), unit)},
+      smallCamera());
+
+  // A float TIFF and a PNG of the same number: one frame, two files.
+  ASSERT_TRUE(cv::imwrite((dir / "20.tiff").string(), scaled(depthUnits(2), 1.0)));
+  expectError<InvalidArgument>([&] { openFrameSource(dir.string(), FrameFormat::kPairs); },
+                               {(dir / "20.png").string(), (dir / "20.tiff").string(), "keep one"});
+}
+
+TEST_F(IoTest, PairsIntrinsicsFileInTheOptionsGivesTheDepthUnitWhenItStatesOne) {
+  const fs::path dir = makePairs(1);  // its intrinsics.json says 1 mm
+  const fs::path json = root_ / "mine.json";
+  writeIntrinsicsJson(json.string(), smallCamera(), 0.25);
+  FrameSourceOptions options;
+  options.intrinsics_path = json.string();
+  RgbdFrame frame;
+  ASSERT_TRUE(openFrameSource(dir.string(), FrameFormat::kPairs, options)->next(frame));
+  EXPECT_TRUE(equal(frame.depth, scaled(depthUnits(0), 0.25)));
+  EXPECT_FALSE(frame.color.empty());
+}
+
+TEST_F(IoTest, EmptyPairsFolderSaysWhatWasLookedFor) {
+  const fs::path dir = root_ / "nothing";
+  fs::create_directories(dir);
+  writeIntrinsicsJson((dir / "intrinsics.json").string(), smallCamera(), 1.0);
+  expectError<InvalidArgument>(
+      [&] { openFrameSource(dir.string(), FrameFormat::kPairs); },
+      {dir.string(), "color_<number>.png", "depth_<number>.png", "<number>.png"});
+}
+
+TEST_F(IoTest, TumFolderWithoutRgbTxtIsDepthOnly) {
+  const fs::path dir = makeTum(3);
+  fs::remove(dir / "rgb.txt");
+  EXPECT_EQ(detectFrameFormat(dir.string()), FrameFormat::kTum);
+  auto source = openFrameSource(dir.string(), FrameFormat::kTum, smallOptions());
+  EXPECT_NE(source->description().find("no colour"), std::string::npos) << source->description();
+  const std::vector<RgbdFrame> frames = readAllFrames(*source);
+  ASSERT_EQ(frames.size(), 3U);
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_TRUE(frames[i].color.empty());
+    EXPECT_TRUE(frames[i].color_path.empty());
+    EXPECT_EQ(frames[i].timestamp_s, 100.5 + i);
+    EXPECT_TRUE(equal(frames[i].depth, scaled(depthUnits(i), 0.2)));
+  }
+  // Without intrinsics.json: TUM's ROS default, as with colour.
+  RgbdFrame frame;
+  auto defaults = openFrameSource(dir.string(), FrameFormat::kTum);
+  expectError<InvalidArgument>([&] { defaults->next(frame); }, {"32x24", "640x480"});
+}
+
+TEST_F(IoTest, NyuFramesWithoutRgbAreDepthOnly) {
+  const fs::path dir = root_ / "nyu";
+  cv::Mat packed(480, 640, CV_8UC3, cv::Scalar(0x34, 0x02, 0));  // 0x0234 = 564 mm
+  writePng(dir / "depth_1_0000002.png", packed);
+  writePng(dir / "depth_1_0000001.png", packed);
+  EXPECT_EQ(detectFrameFormat(dir.string()), FrameFormat::kNyu);
+  auto source = openFrameSource(dir.string(), FrameFormat::kNyu);
+  EXPECT_NE(source->description().find("depth only"), std::string::npos);
+  const cv::Mat expected(480, 640, CV_32FC1, cv::Scalar(564.0));
+  CameraIntrinsics nyu{588.03, 587.07, 320.0, 240.0, 640, 480};
+  expectDepthOnly(*source, {expected, expected}, nyu);
+}
+
+// Colour for some frames only: the first frame (in frame order) without its colour file is named.
+TEST_F(IoTest, FolderWithColourForSomeFramesOnlyIsAnError) {
+  const fs::path pairs = makePairs(4);
+  fs::remove(pairs / "color_000002.png");
+  fs::remove(pairs / "color_000003.png");
+  expectError<InvalidArgument>(
+      [&] { openFrameSource(pairs.string(), FrameFormat::kPairs); },
+      {"frame 2", (pairs / "depth_000002.png").string(), (pairs / "color_000002.png").string(),
+       "other frames", "depth-only"});
+
+  const fs::path nyu = root_ / "nyu";
+  const cv::Mat packed(480, 640, CV_8UC3, cv::Scalar(1, 2, 0));
+  writePng(nyu / "rgb_1_0000001.png", colorImage(1, 640, 480));
+  writePng(nyu / "depth_1_0000001.png", packed);
+  writePng(nyu / "depth_1_0000005.png", packed);
+  expectError<InvalidArgument>([&] { openFrameSource(nyu.string(), FrameFormat::kNyu); },
+                               {"frame 1", (nyu / "depth_1_0000005.png").string(),
+                                (nyu / "rgb_1_0000005.png").string(), "other frames"});
+}
+
+std::vector<RgbdFrame> depthOnlyFrames(double mm_per_unit) {
+  std::vector<RgbdFrame> frames = sampleFrames(mm_per_unit);
+  for (RgbdFrame& f : frames) f.color = cv::Mat();
+  return frames;
+}
+
+TEST_F(IoTest, DepthOnlyRecordingsRoundTripThroughBothWriters) {
+  for (const FrameFormat format : {FrameFormat::kTum, FrameFormat::kPairs}) {
+    SCOPED_TRACE(formatName(format));
+    const std::vector<RgbdFrame> frames = depthOnlyFrames(format == FrameFormat::kTum ? 0.2 : 1.0);
+    const fs::path dir = root_ / ("out_" + formatName(format));
+    auto writer = openFrameWriter(dir.string(), format, smallCamera());
+    for (const RgbdFrame& f : frames) writer->write(f);
+    writer->close();
+    EXPECT_FALSE(fs::exists(dir / "rgb.txt"));
+    EXPECT_FALSE(fs::exists(dir / "rgb"));
+    EXPECT_FALSE(fs::exists(dir / "color_000000.png"));
+    expectRoundTrip(dir, format, frames);
+    for (RgbdFrame& f : readAllFrames(*openFrameSource(dir.string(), format))) {
+      EXPECT_TRUE(f.color.empty());
+    }
+  }
+}
+
+TEST_F(IoTest, WriterRefusesToMixColourAndDepthOnlyFrames) {
+  for (const FrameFormat format : {FrameFormat::kTum, FrameFormat::kPairs}) {
+    SCOPED_TRACE(formatName(format));
+    std::vector<RgbdFrame> frames = sampleFrames(1.0);
+    const fs::path dir = root_ / ("mixed_" + formatName(format));
+    auto writer = openFrameWriter(dir.string(), format, smallCamera());
+    writer->write(frames[0]);
+    frames[1].color = cv::Mat();
+    expectError<InvalidArgument>([&] { writer->write(frames[1]); },
+                                 {dir.string(), "frame 1", "no colour image", "first frame"});
+
+    const fs::path dir2 = root_ / ("mixed2_" + formatName(format));
+    auto depth_only = openFrameWriter(dir2.string(), format, smallCamera());
+    depth_only->write(frames[1]);
+    expectError<InvalidArgument>([&] { depth_only->write(frames[2]); },
+                                 {dir2.string(), "frame 2", "has a colour image", "depth-only"});
+  }
+}
+
 }  // namespace
 }  // namespace handtrack::io

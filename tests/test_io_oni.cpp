@@ -155,12 +155,51 @@ TEST_F(OniRecordingTest, ReadsEveryFrameExactly) {
   EXPECT_FALSE(source->next(after));
 }
 
+// A recording without a colour stream is depth-only: empty colour, intrinsics from the depth
+// stream's fields of view, every depth frame read exactly.
+TEST_F(OniRecordingTest, ReadsADepthOnlyRecording) {
+  const std::string path = (root_ / "depth_only.oni").string();
+  const double hfov = 1.0144686;  // a depth camera's, differing from the colour one above
+  const double vfov = 0.7898090;
+  test::writeOniRecording(path, {}, depths_, hfov, vfov, kFps);
+  const auto source = openFrameSource(path, detectFrameFormat(path));
+  ASSERT_TRUE(source->size().has_value());
+  EXPECT_EQ(*source->size(), kFrames);
+  const std::string description = source->description();
+  EXPECT_NE(description.find("depth only"), std::string::npos) << description;
+  EXPECT_NE(description.find("depth stream's fields of view"), std::string::npos) << description;
+  const double fx = kWidth / (2.0 * std::tan(static_cast<double>(static_cast<float>(hfov)) / 2.0));
+  for (int i = 0; i < kFrames; ++i) {
+    SCOPED_TRACE("frame " + std::to_string(i));
+    RgbdFrame frame;
+    frame.color = colors_[0].clone();  // must be replaced by an empty image
+    frame.color_path = "stale";
+    ASSERT_TRUE(source->next(frame));
+    EXPECT_EQ(frame.index, i);
+    EXPECT_TRUE(frame.color.empty());
+    EXPECT_TRUE(frame.color_path.empty());
+    cv::Mat expected_depth;
+    depths_[i].convertTo(expected_depth, CV_32FC1);
+    ASSERT_EQ(frame.depth.type(), CV_32FC1);
+    EXPECT_EQ(cv::norm(frame.depth, expected_depth, cv::NORM_INF), 0.0);
+    EXPECT_NEAR(frame.timestamp_s, i / kFps, 1e-6);
+    EXPECT_NEAR(frame.camera.fx, fx, 1e-9 * fx);
+    EXPECT_EQ(frame.camera.width, kWidth);
+  }
+  RgbdFrame after;
+  EXPECT_FALSE(source->next(after));
+}
+
 }  // namespace
 }  // namespace handtrack::io
 
 #else  // !HANDTRACK_HAVE_OPENNI2
 
 TEST(OniRecordingTest, ReadsEveryFrameExactly) {
+  GTEST_SKIP() << "libhandtrack was built without OpenNI2 (libopenni2-dev not found)";
+}
+
+TEST(OniRecordingTest, ReadsADepthOnlyRecording) {
   GTEST_SKIP() << "libhandtrack was built without OpenNI2 (libopenni2-dev not found)";
 }
 

@@ -89,20 +89,31 @@ FrameFormat detectFrameFormat(const std::string& path) {
   }
   const fs::path dir(path);
   std::vector<FrameFormat> matches;
-  if (detail::isFile((dir / "rgb.txt").string()) && detail::isFile((dir / "depth.txt").string())) {
-    matches.push_back(FrameFormat::kTum);
-  }
-  if (detail::isFile((dir / "intrinsics.json").string()) &&
-      hasFileStartingWith(path, "color_", "")) {
+  const auto numbered = [&](const std::string& prefix) {
+    return !detail::listNumberedFiles(path, prefix, ".png").empty() ||
+           !detail::listNumberedFiles(path, prefix, ".tiff").empty();
+  };
+  // TUM: depth.txt, with rgb.txt or without (depth-only).
+  if (detail::isFile((dir / "depth.txt").string())) matches.push_back(FrameFormat::kTum);
+  // Pairs: intrinsics.json with color_N or depth_N files (depth-only), or a plain folder of
+  // numbered depth images N.png / N.tiff.
+  if ((detail::isFile((dir / "intrinsics.json").string()) &&
+       (hasFileStartingWith(path, "color_", "") || numbered("depth_"))) ||
+      numbered("")) {
     matches.push_back(FrameFormat::kPairs);
   }
-  if (hasFileStartingWith(path, "rgb_1_", ".png")) matches.push_back(FrameFormat::kNyu);
+  // NYU: rgb_1_N.png, or depth_1_N.png alone (depth-only).
+  if (hasFileStartingWith(path, "rgb_1_", ".png") ||
+      hasFileStartingWith(path, "depth_1_", ".png")) {
+    matches.push_back(FrameFormat::kNyu);
+  }
   if (matches.size() == 1) return matches.front();
   if (matches.empty()) {
     throw InvalidArgument(path +
-                          ": cannot detect the frame format: looked for rgb.txt and depth.txt "
-                          "(tum), intrinsics.json with color_* files (pairs), rgb_1_*.png files "
-                          "(nyu); found none");
+                          ": cannot detect the frame format: looked for depth.txt, with or "
+                          "without rgb.txt (tum), intrinsics.json with color_* or depth_<number> "
+                          "files, or <number>.png / .tiff depth images (pairs), rgb_1_*.png or "
+                          "depth_1_*.png files (nyu); found none");
   }
   std::string names;
   for (const FrameFormat f : matches) names += (names.empty() ? "" : ", ") + formatName(f);

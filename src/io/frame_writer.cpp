@@ -50,6 +50,7 @@ class FileWriter : public FrameWriter {
     check(frame, context);
     const cv::Mat depth_units = toUnits(frame.depth, context);
     writeFrame(frame, depth_units);
+    depth_only_ = frame.color.empty();
     previous_timestamp_ = frame.timestamp_s;
     ++written_;
   }
@@ -99,7 +100,18 @@ class FileWriter : public FrameWriter {
         throw InvalidArgument(msg.str());
       }
     };
-    checkImage(frame.color, CV_8UC3, "colour", "8-bit 3-channel (BGR)");
+    // A recording is colour + depth in every frame or depth-only in every frame (the first frame
+    // decides): readers take a folder with colour for some frames only for an error.
+    const bool depth_only = frame.color.empty();
+    if (written_ > 0 && depth_only != depth_only_) {
+      throw InvalidArgument(
+          context + ": " +
+          (depth_only
+               ? "has no colour image, but the recording's first frame had one"
+               : "has a colour image, but the recording's first frame had none (depth-only)") +
+          ": a recording is colour + depth in every frame or depth-only in every frame");
+    }
+    if (!depth_only) checkImage(frame.color, CV_8UC3, "colour", "8-bit 3-channel (BGR)");
     checkImage(frame.depth, CV_32FC1, "depth", "32-bit float 1-channel (mm)");
     if (!std::isfinite(frame.timestamp_s) ||
         (written_ > 0 && frame.timestamp_s <= previous_timestamp_)) {
@@ -136,25 +148,19 @@ class FileWriter : public FrameWriter {
   CameraIntrinsics camera_;
   double units_per_mm_;
   double previous_timestamp_ = 0.0;
+  bool depth_only_ = false;  // the frames written have no colour (decided by the first)
   std::int64_t written_ = 0;
   bool closed_ = false;
 };
 
-// TUM: rgb/<t>.png, depth/<t>.png (5000 per metre), rgb.txt, depth.txt, intrinsics.json.
+// TUM: rgb/<t>.png, depth/<t>.png (5000 per metre), rgb.txt, depth.txt, intrinsics.json; a
+// depth-only recording without rgb/ and rgb.txt.
 class TumWriter final : public FileWriter {
  public:
   TumWriter(const std::string& directory, const CameraIntrinsics& camera)
       : FileWriter("TUM writer " + directory, camera, kUnitsPerMm), dir_(directory) {
-    for (const char* sub : {"rgb", "depth"}) {
-      std::error_code ec;
-      if (!fs::create_directory(dir_ / sub, ec)) {
-        throw RuntimeError((dir_ / sub).string() +
-                           ": cannot create the directory: " + ec.message());
-      }
-    }
+    createDirectory("depth");
     writeIntrinsicsJson((dir_ / "intrinsics.json").string(), camera, 1.0 / kUnitsPerMm);
-    rgb_ = openIndex(indexPath("rgb.txt"),
-                     "# color images\n# written by libhandtrack\n# timestamp filename\n");
     depth_ = openIndex(indexPath("depth.txt"),
                        "# depth maps\n# written by libhandtrack\n# timestamp filename\n");
   }
@@ -166,15 +172,29 @@ class TumWriter final : public FileWriter {
     const std::string stamp = formatNumber(frame.timestamp_s);
     const std::string color_name = "rgb/" + stamp + ".png";
     const std::string depth_name = "depth/" + stamp + ".png";
-    writeImage((dir_ / color_name).string(), frame.color);
+    // rgb/ and rgb.txt come with the first colour frame: a depth-only recording has neither,
+    // which is what makes the reader take it for depth-only.
+    if (!frame.color.empty() && !rgb_.is_open()) {
+      createDirectory("rgb");
+      rgb_ = openIndex(indexPath("rgb.txt"),
+                       "# color images\n# written by libhandtrack\n# timestamp filename\n");
+    }
+    if (!frame.color.empty()) writeImage((dir_ / color_name).string(), frame.color);
     writeImage((dir_ / depth_name).string(), depth_units);
-    rgb_ << stamp << " " << color_name << "\n";
+    if (!frame.color.empty()) rgb_ << stamp << " " << color_name << "\n";
     depth_ << stamp << " " << depth_name << "\n";
-    if (!rgb_ || !depth_) throw RuntimeError(dir_.string() + ": write error in rgb.txt/depth.txt");
+    if ((rgb_.is_open() && !rgb_) || !depth_) {
+      throw RuntimeError(dir_.string() + ": write error in rgb.txt/depth.txt");
+    }
   }
 
   void closeIndexes() override {
-    closeIndex(rgb_, indexPath("rgb.txt"));
+    // A recording closed before any frame keeps today's layout: an (empty) rgb.txt too.
+    if (!rgb_.is_open() && written() == 0) {
+      rgb_ = openIndex(indexPath("rgb.txt"),
+                       "# color images\n# written by libhandtrack\n# timestamp filename\n");
+    }
+    if (rgb_.is_open()) closeIndex(rgb_, indexPath("rgb.txt"));
     closeIndex(depth_, indexPath("depth.txt"));
   }
 
@@ -183,12 +203,20 @@ class TumWriter final : public FileWriter {
 
   std::string indexPath(const char* name) const { return (dir_ / name).string(); }
 
+  void createDirectory(const char* sub) const {
+    std::error_code ec;
+    if (!fs::create_directory(dir_ / sub, ec)) {
+      throw RuntimeError((dir_ / sub).string() + ": cannot create the directory: " + ec.message());
+    }
+  }
+
   fs::path dir_;
   std::ofstream rgb_;
   std::ofstream depth_;
 };
 
-// Pairs: intrinsics.json, color_NNNNNN.png, depth_NNNNNN.png, frames.txt.
+// Pairs: intrinsics.json, color_NNNNNN.png (not for depth-only frames), depth_NNNNNN.png,
+// frames.txt.
 class PairsWriter final : public FileWriter {
  public:
   PairsWriter(const std::string& directory, const CameraIntrinsics& camera,
@@ -205,7 +233,9 @@ class PairsWriter final : public FileWriter {
   void writeFrame(const RgbdFrame& frame, const cv::Mat& depth_units) override {
     char digits[32];
     std::snprintf(digits, sizeof digits, "%06lld", static_cast<long long>(written()));
-    writeImage((dir_ / ("color_" + std::string(digits) + ".png")).string(), frame.color);
+    if (!frame.color.empty()) {  // depth-only frames: depth_N.png alone
+      writeImage((dir_ / ("color_" + std::string(digits) + ".png")).string(), frame.color);
+    }
     writeImage((dir_ / ("depth_" + std::string(digits) + ".png")).string(), depth_units);
     frames_ << digits << " " << formatNumber(frame.timestamp_s) << "\n";
     if (!frames_) throw RuntimeError(framesPath() + ": write error");

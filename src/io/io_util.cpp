@@ -219,6 +219,15 @@ void checkDepthValues(const cv::Mat& depth_mm, const std::string& path,
 void checkGeometry(const cv::Mat& color, const cv::Mat& depth, const CameraIntrinsics& camera,
                    const std::string& color_path, const std::string& depth_path,
                    const std::string& context) {
+  if (color.empty()) {  // a depth-only frame
+    if (depth.cols != camera.width || depth.rows != camera.height) {
+      std::ostringstream msg;
+      msg << context << ": depth " << depth_path << " is " << depth.cols << "x" << depth.rows
+          << " but the intrinsics are for " << camera.width << "x" << camera.height;
+      throw InvalidArgument(msg.str());
+    }
+    return;
+  }
   if (color.size() != depth.size()) {
     std::ostringstream msg;
     msg << context << ": colour " << color_path << " is " << color.cols << "x" << color.rows
@@ -232,6 +241,14 @@ void checkGeometry(const cv::Mat& color, const cv::Mat& depth, const CameraIntri
         << camera.height;
     throw InvalidArgument(msg.str());
   }
+}
+
+void throwMissingColour(const std::string& source, std::int64_t index,
+                        const std::string& depth_path, const std::string& color_path) {
+  throw InvalidArgument(frameContext(source, index) + ": depth image " + depth_path +
+                        " has no colour image " + color_path +
+                        ", but other frames of the recording have colour: a recording is either "
+                        "colour + depth in every frame or depth-only (no colour at all)");
 }
 
 std::vector<IndexLine> readIndexFile(const std::string& path) {

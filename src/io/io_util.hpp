@@ -45,7 +45,8 @@ cv::Mat depthFromUnits(const cv::Mat& raw, double mm_per_unit, const std::string
 /// >= 0, naming the first bad pixel.
 void checkDepthValues(const cv::Mat& depth_mm, const std::string& path, const std::string& context);
 
-/// InvalidArgument unless colour and depth have the same size and that is the camera's.
+/// InvalidArgument unless colour and depth have the same size and that is the camera's; an empty
+/// colour image (a depth-only frame) checks the depth alone.
 void checkGeometry(const cv::Mat& color, const cv::Mat& depth, const CameraIntrinsics& camera,
                    const std::string& color_path, const std::string& depth_path,
                    const std::string& context);
@@ -91,6 +92,12 @@ struct NumberedFile {
 /// cannot be listed.
 std::vector<NumberedFile> listNumberedFiles(const std::string& directory, const std::string& prefix,
                                             const std::string& suffix);
+
+/// Throws the InvalidArgument of a folder that has colour for some frames but not for frame
+/// `index` (a recording is colour + depth for every frame, or depth-only): "<source>, frame
+/// <index>: depth image <depth_path> has no colour image <color_path>, but other frames ...".
+[[noreturn]] void throwMissingColour(const std::string& source, std::int64_t index,
+                                     const std::string& depth_path, const std::string& color_path);
 
 /// Readers of each format (path and options already validated for existence / by validate()).
 std::unique_ptr<FrameSource> openTumSource(const std::string& directory,

@@ -21,7 +21,9 @@ bool ListedSource::next(RgbdFrame& frame) {
   const ListedFrame& listed = frames_[position];
   const auto index = static_cast<std::int64_t>(position);
   const std::string context = frameContext(name_, index);
-  cv::Mat color = readColorImage(listed.color_path, context);
+  // Depth-only frames (no colour path) keep an empty colour image.
+  cv::Mat color;
+  if (!listed.color_path.empty()) color = readColorImage(listed.color_path, context);
   cv::Mat depth = readDepth(listed.depth_path, context);
   checkGeometry(color, depth, camera_, listed.color_path, listed.depth_path, context);
   frame.index = index;

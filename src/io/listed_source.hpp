@@ -16,13 +16,14 @@ namespace handtrack::io::detail {
 
 /// One frame of a file-based source, before its images are read.
 struct ListedFrame {
-  std::string color_path;
+  std::string color_path;  ///< "" for a depth-only frame (RgbdFrame::color stays empty)
   std::string depth_path;
   double timestamp_s = 0.0;
 };
 
 /// Reads ListedFrames in order: colour must be 8-bit 3-channel, depth is decoded by the format,
-/// and both must have the camera's size.
+/// and both must have the camera's size. A frame without a colour path is depth-only: its
+/// RgbdFrame::color is empty.
 class ListedSource : public FrameSource {
  public:
   /// `name` names the source in messages ("TUM RGB-D folder /data/x"); `details` is appended to

@@ -1,6 +1,8 @@
 // Reader of the NYU hand pose dataset's frames: rgb_K_N.png colour and depth_K_N.png with depth
-// in millimetres packed as (green << 8) | blue, K the Kinect (1, 2, 3).
+// in millimetres packed as (green << 8) | blue, K the Kinect (1, 2, 3); without rgb_K_* files a
+// depth-only folder.
 #include <filesystem>
+#include <map>
 #include <sstream>
 
 #include <opencv2/core.hpp>
@@ -48,25 +50,51 @@ std::unique_ptr<FrameSource> openNyuSource(const std::string& directory,
                                            const FrameSourceOptions& options) {
   const fs::path dir(directory);
   const std::string kinect = std::to_string(options.nyu_kinect);
+  const std::string source_name = "NYU hand folder " + directory;
   const std::vector<NumberedFile> colors =
       listNumberedFiles(directory, "rgb_" + kinect + "_", ".png");
-  if (colors.empty()) {
-    throw InvalidArgument(directory + ": has no rgb_" + kinect + "_<number>.png files");
+  const std::vector<NumberedFile> depths =
+      listNumberedFiles(directory, "depth_" + kinect + "_", ".png");
+  if (colors.empty() && depths.empty()) {
+    throw InvalidArgument(directory + ": has no rgb_" + kinect + "_<number>.png and no depth_" +
+                          kinect + "_<number>.png files");
   }
   std::vector<ListedFrame> frames;
-  frames.reserve(colors.size());
-  for (std::size_t i = 0; i < colors.size(); ++i) {
-    frames.push_back({colors[i].path,
-                      (dir / ("depth_" + kinect + "_" + colors[i].digits + ".png")).string(),
-                      static_cast<double>(i) / options.fps});
+  if (colors.empty()) {  // depth-only: every depth image is a frame
+    frames.reserve(depths.size());
+    for (std::size_t i = 0; i < depths.size(); ++i) {
+      frames.push_back({"", depths[i].path, static_cast<double>(i) / options.fps});
+    }
+  } else {
+    // Every depth image needs its colour image; the first frame (over both kinds of file, in
+    // frame-number order) without one is named.
+    std::map<std::int64_t, const NumberedFile*> numbers;  // null = has colour
+    for (const NumberedFile& f : colors) numbers[f.number] = nullptr;
+    for (const NumberedFile& f : depths) numbers.emplace(f.number, &f);
+    std::int64_t index = 0;
+    for (const auto& [number, depth_without_colour] : numbers) {
+      if (depth_without_colour != nullptr) {
+        throwMissingColour(
+            source_name, index, depth_without_colour->path,
+            (dir / ("rgb_" + kinect + "_" + depth_without_colour->digits + ".png")).string());
+      }
+      ++index;
+    }
+    frames.reserve(colors.size());
+    for (std::size_t i = 0; i < colors.size(); ++i) {
+      frames.push_back({colors[i].path,
+                        (dir / ("depth_" + kinect + "_" + colors[i].digits + ".png")).string(),
+                        static_cast<double>(i) / options.fps});
+    }
   }
   const std::optional<CameraIntrinsics> given = overrideCamera(options);
   const CameraIntrinsics camera = given.value_or(nyuCamera());
   std::ostringstream details;
-  details << "Kinect " << kinect << "; timestamps index / fps; intrinsics "
-          << describeCamera(camera) << " from " << (given ? "the options" : "the NYU defaults");
-  return std::make_unique<NyuSource>(FrameFormat::kNyu, "NYU hand folder " + directory,
-                                     details.str(), std::move(frames), camera);
+  details << "Kinect " << kinect << (colors.empty() ? "; depth only" : "")
+          << "; timestamps index / fps; intrinsics " << describeCamera(camera) << " from "
+          << (given ? "the options" : "the NYU defaults");
+  return std::make_unique<NyuSource>(FrameFormat::kNyu, source_name, details.str(),
+                                     std::move(frames), camera);
 }
 
 }  // namespace handtrack::io::detail

@@ -1,6 +1,6 @@
 // Reader of OpenNI2 .oni recordings (Kinect v1, Xtion, PrimeSense), frame by frame through
-// OpenNI2's playback control in manual mode, with depth registered to colour. Built only with
-// OpenNI2 (HANDTRACK_HAVE_OPENNI2).
+// OpenNI2's playback control in manual mode, with depth registered to colour; a recording without
+// a colour stream is depth-only. Built only with OpenNI2 (HANDTRACK_HAVE_OPENNI2).
 #include <algorithm>
 #include <cctype>
 #include <cmath>
@@ -52,18 +52,17 @@ class OniSource final : public FrameSource {
       throw RuntimeError(path + ": OpenNI2 cannot open the recording (" + openNiError() +
                          "); is it a whole .oni file?");
     }
-    for (const auto& [sensor, name] :
-         {std::pair{openni::SENSOR_DEPTH, "depth"}, std::pair{openni::SENSOR_COLOR, "colour"}}) {
-      if (!device_.hasSensor(sensor)) {
-        throw InvalidArgument(path + ": the recording has no " + std::string(name) + " stream");
-      }
+    if (!device_.hasSensor(openni::SENSOR_DEPTH)) {
+      throw InvalidArgument(path + ": the recording has no depth stream");
     }
+    // Without a colour stream the recording is depth-only: frames have an empty colour image.
+    has_color_ = device_.hasSensor(openni::SENSOR_COLOR);
     if (depth_.create(device_, openni::SENSOR_DEPTH) != openni::STATUS_OK ||
-        color_.create(device_, openni::SENSOR_COLOR) != openni::STATUS_OK) {
+        (has_color_ && color_.create(device_, openni::SENSOR_COLOR) != openni::STATUS_OK)) {
       throw RuntimeError(path +
                          ": OpenNI2 cannot create the recording's streams: " + openNiError());
     }
-    setUpRegistration();
+    if (has_color_) setUpRegistration();
 
     playback_ = device_.getPlaybackControl();
     if (playback_ == nullptr) throw RuntimeError(path + ": OpenNI2 gives no playback control");
@@ -74,31 +73,38 @@ class OniSource final : public FrameSource {
                          ": OpenNI2 cannot set up frame-by-frame playback: " + openNiError());
     }
     const int depth_frames = playback_->getNumberOfFrames(depth_);
-    const int color_frames = playback_->getNumberOfFrames(color_);
-    frames_ = std::min(depth_frames, color_frames);
+    const int color_frames = has_color_ ? playback_->getNumberOfFrames(color_) : 0;
+    frames_ = has_color_ ? std::min(depth_frames, color_frames) : depth_frames;
     if (frames_ <= 0) {
       throw InvalidArgument(path + ": the recording holds no frames (" +
                             std::to_string(depth_frames) + " depth, " +
-                            std::to_string(color_frames) + " colour)");
+                            (has_color_ ? std::to_string(color_frames) : "no") + " colour)");
     }
 
     const std::optional<CameraIntrinsics> given = overrideCamera(options);
-    camera_ = given ? *given : cameraFromFieldOfView();
-    if (depth_.start() != openni::STATUS_OK || color_.start() != openni::STATUS_OK) {
+    camera_ = given ? *given : cameraFromFieldOfView(has_color_ ? color_ : depth_);
+    if (depth_.start() != openni::STATUS_OK ||
+        (has_color_ && color_.start() != openni::STATUS_OK)) {
       throw RuntimeError(path + ": OpenNI2 cannot start the streams: " + openNiError());
     }
     std::ostringstream details;
-    details << depth_frames << " depth and " << color_frames << " colour frames; depth "
-            << (registered_ ? "registered to colour"
-                            : "registration as recorded (OpenNI2's file player cannot tell)")
-            << "; intrinsics " << describeCamera(camera_) << " from "
-            << (given ? "the options" : "the colour stream's fields of view");
+    if (has_color_) {
+      details << depth_frames << " depth and " << color_frames << " colour frames; depth "
+              << (registered_ ? "registered to colour"
+                              : "registration as recorded (OpenNI2's file player cannot tell)");
+    } else {
+      details << depth_frames << " depth frames, depth only (no colour stream)";
+    }
+    details << "; intrinsics " << describeCamera(camera_) << " from "
+            << (given        ? "the options"
+                : has_color_ ? "the colour stream's fields of view"
+                             : "the depth stream's fields of view");
     details_ = details.str();
   }
 
   ~OniSource() override {
     depth_.stop();
-    color_.stop();
+    if (has_color_) color_.stop();
   }
 
   bool next(RgbdFrame& frame) override {
@@ -108,11 +114,12 @@ class OniSource final : public FrameSource {
     openni::VideoFrameRef depth_frame;
     openni::VideoFrameRef color_frame;
     if (depth_.readFrame(&depth_frame) != openni::STATUS_OK ||
-        color_.readFrame(&color_frame) != openni::STATUS_OK) {
+        (has_color_ && color_.readFrame(&color_frame) != openni::STATUS_OK)) {
       throw RuntimeError(context + ": OpenNI2 cannot read the frame: " + openNiError());
     }
     cv::Mat depth = convertDepth(depth_frame, context);
-    cv::Mat color = convertColor(color_frame, context);
+    cv::Mat color;  // stays empty for a depth-only recording
+    if (has_color_) color = convertColor(color_frame, context);
     checkGeometry(color, depth, camera_, "(colour stream)", "(depth stream)", context);
     frame.index = index;
     frame.timestamp_s = static_cast<double>(depth_frame.getTimestamp()) * 1e-6;
@@ -151,13 +158,15 @@ class OniSource final : public FrameSource {
     }
   }
 
-  CameraIntrinsics cameraFromFieldOfView() const {
-    const openni::VideoMode mode = color_.getVideoMode();
-    const double hfov = static_cast<double>(color_.getHorizontalFieldOfView());
-    const double vfov = static_cast<double>(color_.getVerticalFieldOfView());
+  // From the colour stream, or from the depth stream for a depth-only recording.
+  CameraIntrinsics cameraFromFieldOfView(openni::VideoStream& stream) const {
+    const char* which = &stream == &color_ ? "colour" : "depth";
+    const openni::VideoMode mode = stream.getVideoMode();
+    const double hfov = static_cast<double>(stream.getHorizontalFieldOfView());
+    const double vfov = static_cast<double>(stream.getVerticalFieldOfView());
     if (!(hfov > 0.0 && hfov < kPi) || !(vfov > 0.0 && vfov < kPi)) {
       std::ostringstream msg;
-      msg << path_ << ": the colour stream's fields of view (" << hfov << ", " << vfov
+      msg << path_ << ": the " << which << " stream's fields of view (" << hfov << ", " << vfov
           << " rad) give no intrinsics; pass them in FrameSourceOptions (camera or "
              "intrinsics_path)";
       throw InvalidArgument(msg.str());
@@ -172,7 +181,7 @@ class OniSource final : public FrameSource {
     try {
       camera.validate();
     } catch (const InvalidArgument& e) {
-      throw InvalidArgument(path_ + ": intrinsics from the colour stream: " + e.what());
+      throw InvalidArgument(path_ + ": intrinsics from the " + which + " stream: " + e.what());
     }
     return camera;
   }
@@ -217,6 +226,7 @@ class OniSource final : public FrameSource {
   openni::VideoStream depth_;
   openni::VideoStream color_;
   openni::PlaybackControl* playback_ = nullptr;
+  bool has_color_ = false;  // false: a depth-only recording
   bool registered_ = false;
   int frames_ = 0;
   std::int64_t next_ = 0;

@@ -1,5 +1,7 @@
 // Reader of this library's image-pair folder: intrinsics.json, color_N.png, depth_N.png (16-bit,
-// depth_unit_mm per unit) or depth_N.tiff (32-bit float), optional frames.txt timestamps.
+// depth_unit_mm per unit) or depth_N.tiff (32-bit float), optional frames.txt timestamps; without
+// colour files a depth-only folder (depth_N files, or plain numbered N.png / N.tiff files).
+#include <algorithm>
 #include <charconv>
 #include <filesystem>
 #include <map>
@@ -50,10 +52,13 @@ class PairsSource final : public ListedSource {
 };
 
 // frames.txt: one "number timestamp_s" line per frame, timestamps increasing with the number.
+// `files` are the files that define the frames (colour, or depth for a depth-only folder);
+// `expected(digits)` names the file a listed number lacks, for the message.
+template <typename Expected>
 void readTimestamps(const std::string& path, std::vector<ListedFrame>& frames,
-                    const std::vector<NumberedFile>& colors) {
+                    const std::vector<NumberedFile>& files, Expected&& expected) {
   std::map<std::int64_t, std::size_t> position;
-  for (std::size_t i = 0; i < colors.size(); ++i) position.emplace(colors[i].number, i);
+  for (std::size_t i = 0; i < files.size(); ++i) position.emplace(files[i].number, i);
   std::vector<int> line_of(frames.size(), 0);
   for (const IndexLine& line : readIndexFile(path)) {
     const std::string where = path + ":" + std::to_string(line.line_number);
@@ -67,8 +72,8 @@ void readTimestamps(const std::string& path, std::vector<ListedFrame>& frames,
     const bool parsed = ec == std::errc() && end == digits.data() + digits.size() && number >= 0;
     const auto it = parsed ? position.find(number) : position.end();
     if (it == position.end()) {
-      throw InvalidArgument(where + ": frame number '" + digits + "' has no color_" + digits +
-                            ".png in the folder");
+      throw InvalidArgument(where + ": frame number '" + digits + "' has no " + expected(digits) +
+                            " in the folder");
     }
     if (line_of[it->second] != 0) {
       throw InvalidArgument(where + ": frame " + digits + " is listed twice (also on line " +
@@ -80,54 +85,168 @@ void readTimestamps(const std::string& path, std::vector<ListedFrame>& frames,
   }
   for (std::size_t i = 0; i < frames.size(); ++i) {
     if (line_of[i] == 0) {
-      throw InvalidArgument(path + ": has no timestamp for frame " + colors[i].digits + " (" +
-                            colors[i].path + ")");
+      throw InvalidArgument(path + ": has no timestamp for frame " + files[i].digits + " (" +
+                            files[i].path + ")");
     }
     if (i > 0 && frames[i].timestamp_s <= frames[i - 1].timestamp_s) {
       throw InvalidArgument(path + ":" + std::to_string(line_of[i]) + ": timestamp of frame " +
-                            colors[i].digits + " is not greater than that of frame " +
-                            colors[i - 1].digits + " (line " + std::to_string(line_of[i - 1]) +
+                            files[i].digits + " is not greater than that of frame " +
+                            files[i - 1].digits + " (line " + std::to_string(line_of[i - 1]) +
                             "): timestamps must increase strictly with the frame number");
     }
   }
 }
+
+// The depth images of a depth-only folder, <prefix>N.png (16-bit) or <prefix>N.tiff (float), one
+// per frame number, in increasing number; InvalidArgument when a number has both.
+std::vector<NumberedFile> listDepthFiles(const std::string& directory, const std::string& prefix,
+                                         const std::string& source) {
+  std::vector<NumberedFile> files = listNumberedFiles(directory, prefix, ".png");
+  const std::vector<NumberedFile> tiffs = listNumberedFiles(directory, prefix, ".tiff");
+  files.insert(files.end(), tiffs.begin(), tiffs.end());
+  std::stable_sort(files.begin(), files.end(), [](const NumberedFile& a, const NumberedFile& b) {
+    return a.number < b.number;
+  });
+  for (std::size_t i = 1; i < files.size(); ++i) {
+    if (files[i].number == files[i - 1].number) {
+      throw InvalidArgument(frameContext(source, static_cast<std::int64_t>(i - 1)) + ": both " +
+                            files[i - 1].path + " and " + files[i].path + " exist; keep one");
+    }
+  }
+  return files;
+}
+
+// How a folder's frames are laid out.
+enum class Layout {
+  kColour,     // color_N.png + depth_N.png / depth_N.tiff
+  kDepthOnly,  // depth_N.png / depth_N.tiff, no colour
+  kNumbered,   // N.png / N.tiff, depth only (a plain folder of numbered depth images)
+};
 
 }  // namespace
 
 std::unique_ptr<FrameSource> openPairsSource(const std::string& directory,
                                              const FrameSourceOptions& options) {
   const fs::path dir(directory);
+  const std::string source_name = "image-pair folder " + directory;
   const std::string json_path = (dir / "intrinsics.json").string();
-  const IntrinsicsFile file = readIntrinsicsFile(json_path);
-  const double depth_unit_mm = file.depth_unit_mm.value_or(1.0);
-  const std::optional<CameraIntrinsics> given = overrideCamera(options);
-  const CameraIntrinsics camera = given.value_or(file.camera);
 
+  // The frames: colour files define them; without any, depth_N files; without those, N files.
   const std::vector<NumberedFile> colors = listNumberedFiles(directory, "color_", ".png");
-  if (colors.empty()) throw InvalidArgument(directory + ": has no color_<number>.png files");
-  std::vector<ListedFrame> frames;
-  frames.reserve(colors.size());
-  for (std::size_t i = 0; i < colors.size(); ++i) {
-    const std::string png = (dir / ("depth_" + colors[i].digits + ".png")).string();
-    const std::string tiff = (dir / ("depth_" + colors[i].digits + ".tiff")).string();
-    if (isFile(png) && isFile(tiff)) {
-      throw InvalidArgument(
-          frameContext("image-pair folder " + directory, static_cast<std::int64_t>(i)) + ": both " +
-          png + " and " + tiff + " exist; keep one");
+  std::vector<NumberedFile> depths = listDepthFiles(directory, "depth_", source_name);
+  Layout layout = Layout::kColour;
+  if (colors.empty()) {
+    layout = Layout::kDepthOnly;
+    if (depths.empty()) {
+      depths = listDepthFiles(directory, "", source_name);
+      layout = Layout::kNumbered;
     }
-    frames.push_back(
-        {colors[i].path, isFile(tiff) ? tiff : png, static_cast<double>(i) / options.fps});
+    if (depths.empty()) {
+      throw InvalidArgument(directory +
+                            ": has no color_<number>.png files, no depth_<number>.png / .tiff "
+                            "files (depth-only) and no <number>.png / .tiff depth images");
+    }
   }
+
+  std::vector<ListedFrame> frames;
+  const std::vector<NumberedFile>& defining = layout == Layout::kColour ? colors : depths;
+  if (layout == Layout::kColour) {
+    // Every depth image must have its colour image: the first frame (in frame-number order over
+    // both kinds of file) without one is named.
+    std::map<std::int64_t, bool> has_colour;  // frame number -> has a colour file
+    for (const NumberedFile& f : colors) has_colour[f.number] = true;
+    for (const NumberedFile& f : depths) has_colour.emplace(f.number, false);
+    std::int64_t index = 0;
+    for (const auto& [number, coloured] : has_colour) {
+      if (!coloured) {
+        const auto it = std::find_if(depths.begin(), depths.end(),
+                                     [n = number](const auto& f) { return f.number == n; });
+        throwMissingColour(source_name, index, it->path,
+                           (dir / ("color_" + it->digits + ".png")).string());
+      }
+      ++index;
+    }
+    frames.reserve(colors.size());
+    for (std::size_t i = 0; i < colors.size(); ++i) {
+      const std::string png = (dir / ("depth_" + colors[i].digits + ".png")).string();
+      const std::string tiff = (dir / ("depth_" + colors[i].digits + ".tiff")).string();
+      if (isFile(png) && isFile(tiff)) {
+        throw InvalidArgument(frameContext(source_name, static_cast<std::int64_t>(i)) + ": both " +
+                              png + " and " + tiff + " exist; keep one");
+      }
+      frames.push_back(
+          {colors[i].path, isFile(tiff) ? tiff : png, static_cast<double>(i) / options.fps});
+    }
+  } else {
+    frames.reserve(depths.size());
+    for (std::size_t i = 0; i < depths.size(); ++i) {
+      frames.push_back({"", depths[i].path, static_cast<double>(i) / options.fps});
+    }
+  }
+
+  // Intrinsics and depth unit: the options' camera or intrinsics file, else the folder's
+  // intrinsics.json (which only a folder of numbered images may lack); the depth unit of the
+  // options' intrinsics file when it states one, else the folder's, else 1 mm.
+  std::optional<IntrinsicsFile> given_file;
+  if (!options.intrinsics_path.empty()) given_file = readIntrinsicsFile(options.intrinsics_path);
+  std::optional<IntrinsicsFile> folder_file;
+  if (layout != Layout::kNumbered || isFile(json_path)) {
+    folder_file = readIntrinsicsFile(json_path);  // RuntimeError when missing
+  } else if (!options.camera && !given_file) {
+    throw InvalidArgument(
+        directory + ": a folder of numbered depth images (" + depths.front().path +
+        ", ...) needs intrinsics: pass an intrinsics JSON with --intrinsics FILE "
+        "(FrameSourceOptions::intrinsics_path) or put an intrinsics.json in the folder, e.g. "
+        "{\"width\": 640, \"height\": 480, \"fx\": ..., \"fy\": ..., \"cx\": ..., \"cy\": ..., "
+        "\"depth_unit_mm\": 1}");
+  }
+  CameraIntrinsics camera;
+  std::string camera_origin;
+  if (options.camera) {
+    camera = *options.camera;
+    camera_origin = "the options";
+  } else if (given_file) {
+    camera = given_file->camera;
+    camera_origin = options.intrinsics_path;
+  } else {
+    camera = folder_file->camera;
+    camera_origin = json_path;
+  }
+  double depth_unit_mm = 1.0;
+  std::string unit_origin = "the default";
+  if (given_file && given_file->depth_unit_mm) {
+    depth_unit_mm = *given_file->depth_unit_mm;
+    unit_origin = options.intrinsics_path;
+  } else if (folder_file && folder_file->depth_unit_mm) {
+    depth_unit_mm = *folder_file->depth_unit_mm;
+    unit_origin = json_path;
+  }
+
   const std::string timestamps_path = (dir / "frames.txt").string();
   const bool has_timestamps = isFile(timestamps_path);
-  if (has_timestamps) readTimestamps(timestamps_path, frames, colors);
+  if (has_timestamps) {
+    readTimestamps(timestamps_path, frames, defining, [&](const std::string& digits) {
+      switch (layout) {
+        case Layout::kColour:
+          return "color_" + digits + ".png";
+        case Layout::kDepthOnly:
+          return "depth_" + digits + ".png or depth_" + digits + ".tiff";
+        case Layout::kNumbered:
+          break;
+      }
+      return digits + ".png or " + digits + ".tiff";
+    });
+  }
 
   std::ostringstream details;
-  details << "depth unit " << depth_unit_mm << " mm; timestamps "
+  details << (layout == Layout::kColour      ? "colour + depth"
+              : layout == Layout::kDepthOnly ? "depth only"
+                                             : "depth only, numbered images")
+          << "; depth unit " << depth_unit_mm << " mm from " << unit_origin << "; timestamps "
           << (has_timestamps ? "from " + timestamps_path : "index / fps") << "; intrinsics "
-          << describeCamera(camera) << " from " << (given ? "the options" : json_path);
-  return std::make_unique<PairsSource>("image-pair folder " + directory, details.str(),
-                                       std::move(frames), camera, depth_unit_mm);
+          << describeCamera(camera) << " from " << camera_origin;
+  return std::make_unique<PairsSource>(source_name, details.str(), std::move(frames), camera,
+                                       depth_unit_mm);
 }
 
 }  // namespace handtrack::io::detail

@@ -1,5 +1,6 @@
 // Reader of the TUM RGB-D benchmark layout: rgb.txt / depth.txt index files, colour/depth pairing
-// by nearest timestamp (as TUM's associate.py), 16-bit PNG depth at a settable scale.
+// by nearest timestamp (as TUM's associate.py), 16-bit PNG depth at a settable scale; a folder
+// without rgb.txt is a depth-only recording.
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
@@ -118,9 +119,18 @@ CameraIntrinsics rosDefaultCamera() {
 std::unique_ptr<FrameSource> openTumSource(const std::string& directory,
                                            const FrameSourceOptions& options) {
   const fs::path dir(directory);
-  const std::vector<Stamped> color = readStampedIndex(dir, "rgb.txt");
+  // Without rgb.txt the folder is a depth-only recording: every depth image is a frame.
+  const bool depth_only = !isFile((dir / "rgb.txt").string());
+  const std::vector<Stamped> color =
+      depth_only ? std::vector<Stamped>{} : readStampedIndex(dir, "rgb.txt");
   const std::vector<Stamped> depth = readStampedIndex(dir, "depth.txt");
-  std::vector<ListedFrame> frames = associate(depth, color, options.tum_max_time_difference_s);
+  std::vector<ListedFrame> frames;
+  if (depth_only) {
+    frames.reserve(depth.size());
+    for (const Stamped& d : depth) frames.push_back({"", d.path, d.timestamp_s});
+  } else {
+    frames = associate(depth, color, options.tum_max_time_difference_s);
+  }
   if (frames.empty()) {
     std::ostringstream msg;
     msg << directory << ": no depth image of depth.txt has a colour image of rgb.txt within "
@@ -154,9 +164,14 @@ std::unique_ptr<FrameSource> openTumSource(const std::string& directory,
   }
 
   std::ostringstream details;
-  details << depth.size() << " depth and " << color.size() << " colour images paired within "
-          << options.tum_max_time_difference_s << " s; depth " << options.tum_depth_per_metre
-          << " per metre; intrinsics " << describeCamera(camera) << " from " << camera_origin;
+  if (depth_only) {
+    details << depth.size() << " depth images, no colour (no rgb.txt)";
+  } else {
+    details << depth.size() << " depth and " << color.size() << " colour images paired within "
+            << options.tum_max_time_difference_s << " s";
+  }
+  details << "; depth " << options.tum_depth_per_metre << " per metre; intrinsics "
+          << describeCamera(camera) << " from " << camera_origin;
   return std::make_unique<TumSource>("TUM RGB-D folder " + directory, details.str(),
                                      std::move(frames), camera, options.tum_depth_per_metre);
 }

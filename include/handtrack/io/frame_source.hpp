@@ -4,6 +4,14 @@
 // Every source hands out the same RgbdFrame: colour as 8-bit BGR, depth as 32-bit float
 // millimetres (0 = no reading) registered to the colour image, both of the camera's size.
 //
+// Depth-only recordings (sensors and datasets without colour) are read by every format: an
+// image-pair folder without color_* files, a TUM folder without rgb.txt, NYU frames without
+// rgb_K_* files, an .oni without a colour stream. Their frames have an EMPTY RgbdFrame::color
+// (and color_path ""); the intrinsics are then the depth camera's (the depth stream's, the
+// folder's intrinsics.json or the format's defaults, as below). A recording is depth-only for
+// all its frames or for none: a folder with colour for some frames but not others is an
+// InvalidArgument naming the first frame without its colour file.
+//
 // Formats (FrameFormat):
 //
 //  kTum    The TUM RGB-D benchmark layout (https://cvg.cit.tum.de/data/datasets/rgbd-dataset):
@@ -15,7 +23,8 @@
 //          Each depth image is paired with the colour image nearest in time, as TUM's
 //          associate.py does: candidate pairs differ by less than tum_max_time_difference_s,
 //          taken greedily by increasing difference, each image used at most once; frames come in
-//          order of depth timestamps, and a frame's timestamp is its depth image's. Intrinsics:
+//          order of depth timestamps, and a frame's timestamp is its depth image's. Without
+//          rgb.txt the folder is depth-only: every image of depth.txt is a frame. Intrinsics:
 //          DIR/intrinsics.json when it exists (as this library's TUM writer leaves it), else the
 //          ROS default the TUM site gives for its data: fx = fy = 525, cx = 319.5, cy = 239.5,
 //          640 × 480.
@@ -32,14 +41,22 @@
 //            DIR/frames.txt          optional: "# comment" lines and "NNNNNN timestamp_s" lines,
 //                                    one per frame, timestamps strictly increasing
 //          Frames come in increasing frame number (gaps allowed); without frames.txt a frame's
-//          timestamp is index / fps.
+//          timestamp is index / fps. Without color_* files the folder is depth-only: its
+//          depth_NNNNNN files are the frames. Without color_* and depth_* files, a plain folder of
+//          numbered depth images DIR/N.png (16-bit) or DIR/N.tiff (float), as many depth cameras
+//          and datasets write them, is depth-only too (frame number N, increasing; frames.txt
+//          as above); its intrinsics.json is optional when FrameSourceOptions gives the camera
+//          or an intrinsics_path, and without either opening it is an InvalidArgument saying so.
+//          Depth unit: the depth_unit_mm of FrameSourceOptions::intrinsics_path when that file
+//          states one, else that of DIR/intrinsics.json, else 1 mm.
 //
 //  kNyu    The NYU hand pose dataset (Tompson et al., 2014) frames of one of its three Kinects:
 //            DIR/rgb_K_NNNNNNN.png   8-bit colour, K = 1, 2, 3 (FrameSourceOptions::nyu_kinect)
 //            DIR/depth_K_NNNNNNN.png depth in mm packed in an 8-bit 3-channel PNG as
 //                                    (green << 8) | blue
 //          Frames in increasing frame number; timestamps index / fps; intrinsics fx = 588.03,
-//          fy = 587.07, cx = 320, cy = 240, 640 × 480 (the dataset's own).
+//          fy = 587.07, cx = 320, cy = 240, 640 × 480 (the dataset's own). Without rgb_K_* files
+//          the folder is depth-only: its depth_K_* files are the frames.
 //
 //  kOni    An OpenNI2 recording (.oni file of a Kinect v1, Xtion or PrimeSense camera), read
 //          frame by frame through OpenNI2's playback control; available only when libhandtrack
@@ -48,10 +65,13 @@
 //          and says so in description(); a player that can register is asked to). Record with
 //          registration on (handtrack_live_openni2 --record does). Intrinsics from the colour
 //          stream's fields of view (fx = width / (2 tan(hfov / 2))), timestamps from the depth
-//          stream's clock.
+//          stream's clock. A recording without a colour stream is depth-only; its intrinsics
+//          then come from the depth stream's fields of view.
 //
 // Intrinsics: FrameSourceOptions::camera, else FrameSourceOptions::intrinsics_path, else the
-// format's own as above. They must match every frame's image size.
+// format's own as above. They must match every frame's image size. Depth units are the
+// format's (TUM: tum_depth_per_metre, NYU and .oni: as stored), except for image-pair folders,
+// where an intrinsics_path file's depth_unit_mm applies when it states one.
 //
 // Errors: InvalidArgument for bad data or arguments (undecodable or truncated images, wrong
 // image types or sizes, bad depth values, malformed index files, bad intrinsics), RuntimeError
@@ -75,10 +95,11 @@ namespace handtrack::io {
 struct RgbdFrame {
   std::int64_t index = 0;    ///< 0-based position in the source
   double timestamp_s = 0.0;  ///< seconds, the source's clock (index / fps where it has none)
-  cv::Mat color;             ///< CV_8UC3, BGR
+  cv::Mat color;             ///< CV_8UC3, BGR; EMPTY for a depth-only recording (file comment)
   cv::Mat depth;             ///< CV_32FC1, millimetres, 0 = no reading; registered to color
   CameraIntrinsics camera;   ///< intrinsics of both images (their size is camera's)
-  std::string color_path;    ///< file the colour image came from ("" when not from a file)
+  std::string color_path;    ///< file the colour image came from ("" when not from a file or
+                             ///< depth-only)
   std::string depth_path;    ///< file the depth image came from ("" when not from a file)
 };
 
@@ -91,10 +112,11 @@ HANDTRACK_EXPORT FrameFormat parseFrameFormat(const std::string& name);
 /// The name parseFrameFormat accepts for `format`.
 HANDTRACK_EXPORT std::string formatName(FrameFormat format);
 
-/// Guesses the format of `path`: a file ending in .oni → kOni; a directory with rgb.txt and
-/// depth.txt → kTum; with intrinsics.json and color_* files → kPairs; with rgb_1_*.png files →
-/// kNyu. RuntimeError when `path` does not exist; InvalidArgument saying what was looked for when
-/// nothing or more than one format matches.
+/// Guesses the format of `path`: a file ending in .oni → kOni; a directory with depth.txt (and
+/// rgb.txt, or none: depth-only) → kTum; with intrinsics.json and color_* or depth_<number>
+/// files, or with numbered depth images <number>.png / .tiff → kPairs; with rgb_1_*.png or
+/// depth_1_*.png files → kNyu. RuntimeError when `path` does not exist; InvalidArgument saying what
+/// was looked for when nothing or more than one format matches.
 HANDTRACK_EXPORT FrameFormat detectFrameFormat(const std::string& path);
 
 /// Whether this build can read `format` (kOni needs OpenNI2 at build time; the others always).
@@ -105,7 +127,9 @@ struct HANDTRACK_EXPORT FrameSourceOptions {
   /// Intrinsics to use instead of the source's own (at most one of camera, intrinsics_path).
   std::optional<CameraIntrinsics> camera;
   /// An intrinsics JSON (readIntrinsicsJson) to use instead of the source's own; "" = none.
-  /// Only its camera is used: depth units stay the format's.
+  /// Its camera is used; its depth_unit_mm too for image-pair folders (kPairs, when the file
+  /// states one: e.g. a folder of numbered depth images without intrinsics.json), while for
+  /// the other formats depth units stay the format's.
   std::string intrinsics_path;
   /// TUM: depth PNG values per metre (TUM's data: 5000, i.e. 0.2 mm per unit).
   double tum_depth_per_metre = 5000.0;
@@ -170,7 +194,10 @@ class HANDTRACK_EXPORT FrameWriter {
   FrameWriter(const FrameWriter&) = delete;
   FrameWriter& operator=(const FrameWriter&) = delete;
 
-  /// Writes one frame. InvalidArgument (naming the frame index) unless color is CV_8UC3 and
+  /// Writes one frame. An empty color makes a depth-only frame (kPairs: no color_N.png; kTum: no
+  /// rgb/ image or rgb.txt line), which replays as a depth-only recording; the first frame
+  /// decides, and a later frame with (or without) colour against it is an InvalidArgument.
+  /// InvalidArgument (naming the frame index) unless color is empty or CV_8UC3 and
   /// depth CV_32FC1 of the writer's camera size, depth is finite, >= 0 and representable in the
   /// format's 16-bit unit, and the timestamp is finite and greater than the previous frame's;
   /// RuntimeError when a file cannot be written; InvalidArgument after close().
@@ -182,9 +209,9 @@ class HANDTRACK_EXPORT FrameWriter {
 
 /// Creates `directory` (it must not exist or be empty) and a writer of `format` (kTum or kPairs;
 /// InvalidArgument otherwise) for frames of `camera` (validated). A TUM folder gets rgb/, depth/,
-/// rgb.txt, depth.txt and an intrinsics.json; a pairs folder the files of the file comment, with
-/// frames numbered from 0 in the order written and frames.txt holding their timestamps.
-/// RuntimeError when the directory or its files cannot be created.
+/// rgb.txt, depth.txt and an intrinsics.json (rgb/ and rgb.txt not when depth-only); a pairs folder
+/// the files of the file comment, with frames numbered from 0 in the order written and frames.txt
+/// holding their timestamps. RuntimeError when the directory or its files cannot be created.
 HANDTRACK_EXPORT std::unique_ptr<FrameWriter> openFrameWriter(
     const std::string& directory, FrameFormat format, const CameraIntrinsics& camera,
     const FrameWriterOptions& options = {});
