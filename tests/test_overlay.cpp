@@ -1,8 +1,10 @@
 // drawOverlay: the model's parts over the colour frame where the model is and nowhere else, the
 // depth view beside it, the output-image form equal to the returning one and reusing its
-// buffer, per-thread work images that do not mix between threads, and clear errors.
+// buffer, per-thread work images that do not mix between threads, depth-only frames drawn over
+// a grey-scale view of their depth, and clear errors.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <string>
 #include <thread>
 #include <vector>
@@ -120,6 +122,67 @@ TEST(Overlay, ThreadsDrawingAtOnceGetTheirOwnImages) {
   EXPECT_EQ(cv::norm(got[1], b, cv::NORM_INF), 0.0);
 }
 
+// A depth-only frame (empty colour): the model over a grey-scale rendering of the depth, grey
+// exactly where the model is not drawn, the depth view beside it as with colour.
+TEST(Overlay, ADepthOnlyFrameIsDrawnOverAGreyScaleViewOfItsDepth) {
+  const auto r = test::cpuRenderer();
+  const Scene s = makeScene(*r);
+  OverlayOptions o;
+  o.alpha = 1.0;
+  o.skeleton = false;
+  o.depth_near_mm = 400.0;
+  o.depth_far_mm = 500.0;
+  const cv::Mat image = drawOverlay(*r, s.model, s.pose, s.camera, cv::Mat(), s.depth, "", o);
+  const int w = s.camera.width, h = s.camera.height;
+  ASSERT_EQ(image.type(), CV_8UC3);
+  ASSERT_EQ(image.cols, 2 * w);
+  int grey_readings = 0;
+  for (int y = 0; y < h; ++y) {
+    for (int x = 0; x < w; ++x) {
+      const bool model = s.model_depth[static_cast<std::size_t>(y * w + x)] > 0.0F;
+      const cv::Vec3b v = image.at<cv::Vec3b>(y, x);
+      const bool grey = v[0] == v[1] && v[1] == v[2];
+      if (model) {
+        ASSERT_FALSE(grey) << "pixel " << x << "," << y << ": the model must be drawn in colour";
+        continue;
+      }
+      ASSERT_TRUE(grey) << "pixel " << x << "," << y;
+      const float z = s.depth.at<float>(y, x);
+      if (z <= 0.0F) {
+        ASSERT_EQ(v[0], 0) << "no reading must be black at " << x << "," << y;
+      } else {
+        const double expected =
+            std::clamp(255.0 - (255.0 - 48.0) * (z - 400.0) / 100.0, 48.0, 255.0);
+        ASSERT_NEAR(v[0], expected, 1.0) << "pixel " << x << "," << y;
+        ++grey_readings;
+      }
+    }
+  }
+  // The observed depth is the model's own, so every reading lies under the model: scene readings
+  // behind and in front of the hand show their grey levels, holes stay black.
+  EXPECT_EQ(grey_readings, 0);
+  cv::Mat scene = s.depth.clone();
+  scene.setTo(cv::Scalar(800.0F), scene == 0.0F);
+  scene.at<float>(6, 5) = 400.0F;  // near: white
+  scene.at<float>(7, 5) = 450.0F;  // halfway: (255 + 48) / 2
+  scene.at<float>(8, 5) = 0.0F;    // a hole
+  const cv::Mat with_scene = drawOverlay(*r, s.model, s.pose, s.camera, cv::Mat(), scene, "", o);
+  EXPECT_EQ(with_scene.at<cv::Vec3b>(5, 5), cv::Vec3b(48, 48, 48));
+  EXPECT_EQ(with_scene.at<cv::Vec3b>(6, 5), cv::Vec3b(255, 255, 255));
+  EXPECT_NEAR(with_scene.at<cv::Vec3b>(7, 5)[1], 151.5, 1.0);
+  EXPECT_EQ(with_scene.at<cv::Vec3b>(8, 5), cv::Vec3b(0, 0, 0));
+  // The depth view matches the one drawn beside a colour frame.
+  const cv::Mat coloured = drawOverlay(*r, s.model, s.pose, s.camera, s.color, s.depth, "", o);
+  EXPECT_EQ(cv::norm(image(cv::Rect(w, 0, w, h)), coloured(cv::Rect(w, 0, w, h)), cv::NORM_INF),
+            0.0);
+  // Without the depth view: the grey-scale picture alone.
+  OverlayOptions single = o;
+  single.depth_view = false;
+  const cv::Mat alone = drawOverlay(*r, s.model, s.pose, s.camera, cv::Mat(), s.depth, "", single);
+  ASSERT_EQ(alone.cols, w);
+  EXPECT_EQ(cv::norm(alone, image(cv::Rect(0, 0, w, h)), cv::NORM_INF), 0.0);
+}
+
 TEST(Overlay, BadInputsAreClearErrors) {
   const auto r = test::cpuRenderer();
   Scene s = makeScene(*r);
@@ -137,6 +200,14 @@ TEST(Overlay, BadInputsAreClearErrors) {
   const cv::Mat small(10, 10, CV_32FC1, cv::Scalar(0));
   EXPECT_NE(message([&] {
               drawOverlay(*r, s.model, s.pose, s.camera, s.color, small);
+            }).find("depth image"),
+            std::string::npos);
+  EXPECT_NE(message([&] {
+              drawOverlay(*r, s.model, s.pose, s.camera, cv::Mat(), cv::Mat());
+            }).find("both empty"),
+            std::string::npos);
+  EXPECT_NE(message([&] {
+              drawOverlay(*r, s.model, s.pose, s.camera, cv::Mat(), small);
             }).find("depth image"),
             std::string::npos);
   OverlayOptions o;

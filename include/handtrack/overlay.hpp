@@ -1,7 +1,8 @@
 // Pictures of a fit: the model's silhouette (one colour per hand part, shaded by depth) and its
 // keypoint skeleton drawn over the colour frame, optionally beside a false-colour view of the
-// depth image with the model's outline. What the examples write with --overlay and what the
-// docs show.
+// depth image with the model's outline. A depth-only frame (no colour image) gets the model drawn
+// over a grey-scale rendering of its depth instead. What the examples write with --overlay and
+// what the docs show.
 #pragma once
 
 #include <string>
@@ -17,20 +18,25 @@
 namespace handtrack {
 
 struct HANDTRACK_EXPORT OverlayOptions {
-  double alpha = 0.5;        ///< opacity of the silhouette over the colour image, [0, 1]
-  bool silhouette = true;    ///< draw the rendered model, one colour per part
-  bool skeleton = true;      ///< draw the 21 keypoints and the bones between them
-  bool depth_view = true;    ///< put a false-colour depth image (with the outline) on the right
-  double depth_near_mm = 0;  ///< depth colour range; 0 / 0 = the hand's depth ± 150 mm
+  double alpha = 0.5;      ///< opacity of the silhouette over the colour image, [0, 1]
+  bool silhouette = true;  ///< draw the rendered model, one colour per part
+  bool skeleton = true;    ///< draw the 21 keypoints and the bones between them
+  bool depth_view = true;  ///< put a false-colour depth image (with the outline) on the right
+  /// Depth colour range of the depth view and of the grey-scale view of a depth-only frame;
+  /// 0 / 0 (or far <= near) = the hand's depth ± 150 mm.
+  double depth_near_mm = 0;
   double depth_far_mm = 0;
 };
 
 /// The overlay image (8UC3 BGR): color_bgr (8UC3, camera's size) with the model in `pose`
 /// drawn over it, and when options.depth_view and depth_mm (32FC1 mm, camera's size) is not
-/// empty, the depth view beside it (the image is then twice as wide). `caption` (e.g. "frame
-/// 12  tracking  0.83") is printed in the top-left corner when not empty. The model is
-/// rendered with `renderer` (renderDepth, once per hand part). Throws InvalidArgument for
-/// images of the wrong type or size.
+/// empty, the depth view beside it (the image is then twice as wide). An EMPTY color_bgr (a
+/// depth-only frame, io::RgbdFrame::color) draws the model over a grey-scale rendering of
+/// depth_mm instead, which is then required: grey 255 at depth_near_mm down to 48 at
+/// depth_far_mm and beyond (the hand's depth ± 150 mm by default), 0 where there is no reading.
+/// `caption` (e.g. "frame 12  tracking  0.83") is printed in the top-left corner when not empty.
+/// The model is rendered with `renderer` (renderDepth, once per hand part). Throws InvalidArgument
+/// for images of the wrong type or size, and when color_bgr and depth_mm are both empty.
 HANDTRACK_EXPORT cv::Mat drawOverlay(Renderer& renderer, const HandModel& model,
                                      const HandPose& pose, const CameraIntrinsics& camera,
                                      const cv::Mat& color_bgr, const cv::Mat& depth_mm = {},

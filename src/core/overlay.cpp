@@ -1,5 +1,6 @@
-// drawOverlay: the model's parts and skeleton over the colour frame, with a depth view beside
-// it (include/handtrack/overlay.hpp).
+// drawOverlay: the model's parts and skeleton over the colour frame (or over a grey-scale
+// rendering of the depth for a depth-only frame), with a depth view beside it
+// (include/handtrack/overlay.hpp).
 #include <handtrack/errors.hpp>
 #include <handtrack/overlay.hpp>
 
@@ -57,14 +58,22 @@ void drawOverlay(Renderer& renderer, const HandModel& model, const HandPose& pos
                  const CameraIntrinsics& camera, const cv::Mat& color_bgr, const cv::Mat& depth_mm,
                  const std::string& caption, cv::Mat& out, const OverlayOptions& options) {
   camera.validate();
-  checkImage(color_bgr, CV_8UC3, "colour image", camera);
+  // No colour (a depth-only frame): the model is drawn over a grey-scale rendering of the depth.
+  const bool depth_only = color_bgr.empty();
+  if (depth_only && depth_mm.empty()) {
+    throw InvalidArgument(
+        "drawOverlay: the colour and the depth image are both empty; a depth-only frame needs "
+        "its depth image");
+  }
+  if (!depth_only) checkImage(color_bgr, CV_8UC3, "colour image", camera);
   const bool with_depth = options.depth_view && !depth_mm.empty();
-  if (with_depth) checkImage(depth_mm, CV_32FC1, "depth image", camera);
+  if (with_depth || depth_only) checkImage(depth_mm, CV_32FC1, "depth image", camera);
   if (!(options.alpha >= 0.0 && options.alpha <= 1.0)) {
     throw InvalidArgument("OverlayOptions::alpha must be in [0, 1], got " +
                           std::to_string(options.alpha));
   }
-  if (out.data == color_bgr.data || (with_depth && out.data == depth_mm.data)) {
+  if ((!depth_only && out.data == color_bgr.data) ||
+      (!depth_mm.empty() && out.data == depth_mm.data)) {
     throw InvalidArgument("drawOverlay: the output image must not share the input images' memory");
   }
   thread_local Scratch scratch;
@@ -100,9 +109,35 @@ void drawOverlay(Renderer& renderer, const HandModel& model, const HandPose& pos
     }
   }
 
+  // The depth colour range: the options', else the hand's depth ± 150 mm.
+  double near = options.depth_near_mm, far = options.depth_far_mm;
+  if (!(far > near)) {
+    const double z = pose.position().z();
+    near = z - 150.0;
+    far = z + 150.0;
+  }
+
   out.create(h, with_depth ? 2 * w : w, CV_8UC3);
   cv::Mat left = out(cv::Rect(0, 0, w, h));
-  color_bgr.copyTo(left);
+  if (depth_only) {
+    // Grey levels: 255 at `near` down to kFarGrey at `far` and beyond, 0 where there is no
+    // reading, so that the scene behind the hand stays visible and holes stay black.
+    constexpr double kFarGrey = 48.0;
+    const double gain = -(255.0 - kFarGrey) / (far - near);
+    for (int y = 0; y < h; ++y) {
+      const float* d = depth_mm.ptr<float>(y);
+      auto* px = left.ptr<cv::Vec3b>(y);
+      for (int x = 0; x < w; ++x) {
+        const double z = static_cast<double>(d[x]);
+        const std::uint8_t g = z > 0.0 ? cv::saturate_cast<std::uint8_t>(
+                                             std::clamp(255.0 + gain * (z - near), kFarGrey, 255.0))
+                                       : std::uint8_t{0};
+        px[x] = cv::Vec3b(g, g, g);
+      }
+    }
+  } else {
+    color_bgr.copyTo(left);
+  }
   if (options.silhouette) {
     float zmin = 1e9F, zmax = 0.0F;
     for (std::size_t i = 0; i < n; ++i) {
@@ -159,12 +194,6 @@ void drawOverlay(Renderer& renderer, const HandModel& model, const HandPose& pos
 
   // Depth view: the observed depth in false colour around the hand's depth, black where there
   // is no reading, with the model's outline in white.
-  double near = options.depth_near_mm, far = options.depth_far_mm;
-  if (!(far > near)) {
-    const double z = pose.position().z();
-    near = z - 150.0;
-    far = z + 150.0;
-  }
   depth_mm.convertTo(s.scaled, CV_8UC1, -255.0 / (far - near), 255.0 * far / (far - near));
   cv::applyColorMap(s.scaled, s.colored, cv::COLORMAP_TURBO);
   cv::compare(depth_mm, 0.0, s.valid, cv::CMP_GT);
