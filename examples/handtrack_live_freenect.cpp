@@ -2,13 +2,16 @@
 //
 //   handtrack_live_freenect --list
 //   handtrack_live_freenect [--device N|SERIAL] [-o out/live [--overlay]] [--record DIR]
-//                           [--frames N] [--headless] [--particles 64 --generations 25] ...
+//                           [--frames N] [--headless] [--depth-only]
+//                           [--segmentation skin|depth|combined] [--particles 64 ...] ...
 //
 // libfreenect delivers colour and depth in callbacks, from a thread that pumps its USB events;
 // the main thread takes the newest colour + depth pair, so that tracking slower than 30 frames/s
 // drops frames instead of falling behind. Depth is requested registered to the colour camera,
 // in mm (FREENECT_DEPTH_REGISTERED); the colour camera is a Kinect v1's (fx = fy = 525,
-// cx = 319.5, cy = 239.5; --intrinsics for a calibrated one). The window shows the fit when a
+// cx = 319.5, cy = 239.5; --intrinsics for a calibrated one). --depth-only starts no video
+// stream: frames are tracked on depth alone (the depth is still registered to the colour
+// camera, whose intrinsics apply). The window shows the fit when a
 // display exists (q or Esc quits), Ctrl-C stops cleanly, files are closed and flushed.
 //
 // Without a Kinect, libfreenect's replay library plays a recording instead:
@@ -130,17 +133,20 @@ int main(int argc, char** argv) {
       depth_mode.is_valid && depth_mode.depth_format == FREENECT_DEPTH_REGISTERED;
   Latest latest;
   if (!depth_mode.is_valid || freenect_set_depth_mode(device, depth_mode) < 0 ||
-      freenect_set_video_mode(
-          device, freenect_find_video_mode(FREENECT_RESOLUTION_MEDIUM, FREENECT_VIDEO_RGB)) < 0) {
-    std::cerr << kProgram << ": the Kinect has no 640x480 RGB + depth mode\n";
+      (!options.depth_only &&
+       freenect_set_video_mode(
+           device, freenect_find_video_mode(FREENECT_RESOLUTION_MEDIUM, FREENECT_VIDEO_RGB)) < 0)) {
+    std::cerr << kProgram << ": the Kinect has no 640x480 "
+              << (options.depth_only ? "depth" : "RGB + depth") << " mode\n";
     freenect_close_device(device);
     freenect_shutdown(context);
     return 1;
   }
   freenect_set_user(device, &latest);
-  freenect_set_video_callback(device, onVideo);
+  if (!options.depth_only) freenect_set_video_callback(device, onVideo);
   freenect_set_depth_callback(device, onDepth);
-  if (freenect_start_video(device) < 0 || freenect_start_depth(device) < 0) {
+  if ((!options.depth_only && freenect_start_video(device) < 0) ||
+      freenect_start_depth(device) < 0) {
     std::cerr << kProgram << ": cannot start the Kinect's streams\n";
     freenect_close_device(device);
     freenect_shutdown(context);
@@ -171,14 +177,17 @@ int main(int argc, char** argv) {
     while (!live::stopRequested() && (options.frames == 0 || tracker.frames() < options.frames)) {
       {
         std::unique_lock<std::mutex> lock(latest.mutex);
-        latest.changed.wait_for(lock, std::chrono::milliseconds(100), [&] {
-          return (latest.new_rgb && latest.new_depth) || latest.ended;
-        });
+        // With --depth-only no colour comes: a new depth frame is a frame.
+        const auto complete = [&] {
+          return (latest.new_rgb || options.depth_only) && latest.new_depth;
+        };
+        latest.changed.wait_for(lock, std::chrono::milliseconds(100),
+                                [&] { return complete() || latest.ended; });
         if (latest.ended) {
           ended = true;
           break;
         }
-        if (!latest.new_rgb || !latest.new_depth) {  // woken by the timeout: check Ctrl-C
+        if (!complete()) {  // woken by the timeout: check Ctrl-C
           if (std::chrono::steady_clock::now() - waiting_since > std::chrono::seconds(5)) {
             throw handtrack::RuntimeError("no frames from the Kinect for 5 s");
           }
@@ -190,7 +199,7 @@ int main(int argc, char** argv) {
       }
       const double t =
           std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-      cv::cvtColor(rgb, color, cv::COLOR_RGB2BGR);
+      if (!options.depth_only) cv::cvtColor(rgb, color, cv::COLOR_RGB2BGR);  // else stays empty
       if (registered) {
         raw.convertTo(depth, CV_32F);  // already mm, 0 = no reading
       } else {
@@ -217,7 +226,7 @@ int main(int argc, char** argv) {
   live::requestStop();  // ends the event thread
   events.join();
   freenect_stop_depth(device);
-  freenect_stop_video(device);
+  if (!options.depth_only) freenect_stop_video(device);
   freenect_close_device(device);
   freenect_shutdown(context);
   return rc;

@@ -3,13 +3,15 @@
 //
 //   handtrack_live_openni2 --list
 //   handtrack_live_openni2 [--device N|URI] [-o out/live [--overlay]] [--record DIR]
-//                          [--frames N] [--headless] [--particles 64 --generations 25] ...
+//                          [--frames N] [--headless] [--depth-only]
+//                          [--segmentation skin|depth|combined] [--particles 64 ...] ...
 //
 // Opens 640×480 RGB888 colour and 1 mm depth at 30 frames/s, has the device register depth
 // to colour (IMAGE_REGISTRATION_DEPTH_TO_COLOR) and synchronise the two, and takes the colour
 // camera's intrinsics from its fields of view (--intrinsics for a calibrated one). Each frame
 // is tracked as it comes; the window shows the fit when a display exists (q or Esc quits),
-// Ctrl-C stops cleanly, files are closed and flushed.
+// Ctrl-C stops cleanly, files are closed and flushed. --depth-only opens the depth stream alone
+// (no registration) and takes the depth camera's intrinsics from its fields of view.
 #include <cmath>
 #include <iostream>
 #include <string>
@@ -119,49 +121,60 @@ int main(int argc, char** argv) {
   if (device.open(uri.c_str()) != openni::STATUS_OK) {
     return fail("cannot open '" + uri + "': " + lastError());
   }
+  // --depth-only: the depth stream alone, no colour stream, no registration.
+  const bool with_color = !options.depth_only;
   openni::VideoStream depth_stream, color_stream;
   if (depth_stream.create(device, openni::SENSOR_DEPTH) != openni::STATUS_OK ||
-      color_stream.create(device, openni::SENSOR_COLOR) != openni::STATUS_OK) {
-    return fail("'" + uri + "' has no depth and colour sensors");
+      (with_color && color_stream.create(device, openni::SENSOR_COLOR) != openni::STATUS_OK)) {
+    return fail("'" + uri + "' has no depth" + (with_color ? " and colour sensors" : " sensor"));
   }
   if (!selectMode(depth_stream, openni::PIXEL_FORMAT_DEPTH_1_MM) ||
-      !selectMode(color_stream, openni::PIXEL_FORMAT_RGB888)) {
-    return fail("'" + uri + "' has no 640x480 30 frames/s mode of 1 mm depth and RGB888 colour");
+      (with_color && !selectMode(color_stream, openni::PIXEL_FORMAT_RGB888))) {
+    return fail("'" + uri + "' has no 640x480 30 frames/s mode of 1 mm depth" +
+                (with_color ? " and RGB888 colour" : ""));
   }
-  if (!device.isImageRegistrationModeSupported(openni::IMAGE_REGISTRATION_DEPTH_TO_COLOR) ||
-      device.setImageRegistrationMode(openni::IMAGE_REGISTRATION_DEPTH_TO_COLOR) !=
-          openni::STATUS_OK) {
-    return fail("'" + uri + "' cannot register depth to colour");
+  if (with_color) {
+    if (!device.isImageRegistrationModeSupported(openni::IMAGE_REGISTRATION_DEPTH_TO_COLOR) ||
+        device.setImageRegistrationMode(openni::IMAGE_REGISTRATION_DEPTH_TO_COLOR) !=
+            openni::STATUS_OK) {
+      return fail("'" + uri + "' cannot register depth to colour");
+    }
+    device.setDepthColorSyncEnabled(true);  // best effort: not every driver synchronises
   }
-  device.setDepthColorSyncEnabled(true);  // best effort: not every driver synchronises
-  if (depth_stream.start() != openni::STATUS_OK || color_stream.start() != openni::STATUS_OK) {
+  if (depth_stream.start() != openni::STATUS_OK ||
+      (with_color && color_stream.start() != openni::STATUS_OK)) {
     return fail("cannot start the streams: " + lastError());
   }
 
   live::installStopHandler();
   int rc = 0;
   try {
-    live::LiveTracker tracker(options, cameraOf(color_stream), kProgram);
+    live::LiveTracker tracker(options, cameraOf(with_color ? color_stream : depth_stream),
+                              kProgram);
     const handtrack::CameraIntrinsics& camera = tracker.camera();
     openni::VideoFrameRef depth_frame, color_frame;
     cv::Mat color, depth;
     while (!live::stopRequested() && (options.frames == 0 || tracker.frames() < options.frames)) {
-      if (!readFrame(depth_stream, depth_frame) || !readFrame(color_stream, color_frame)) {
+      if (!readFrame(depth_stream, depth_frame) ||
+          (with_color && !readFrame(color_stream, color_frame))) {
         if (live::stopRequested()) break;
         throw handtrack::RuntimeError("no frames from '" + uri + "' for 2 s");
       }
       if (depth_frame.getWidth() != camera.width || depth_frame.getHeight() != camera.height ||
-          color_frame.getWidth() != camera.width || color_frame.getHeight() != camera.height) {
+          (with_color &&
+           (color_frame.getWidth() != camera.width || color_frame.getHeight() != camera.height))) {
         throw handtrack::RuntimeError("frames of an unexpected size from '" + uri + "'");
       }
       // The frames' rows may be padded: wrap them with their strides, then convert.
-      const cv::Mat rgb(camera.height, camera.width, CV_8UC3,
-                        const_cast<void*>(color_frame.getData()),
-                        static_cast<std::size_t>(color_frame.getStrideInBytes()));
       const cv::Mat mm(camera.height, camera.width, CV_16UC1,
                        const_cast<void*>(depth_frame.getData()),
                        static_cast<std::size_t>(depth_frame.getStrideInBytes()));
-      cv::cvtColor(rgb, color, cv::COLOR_RGB2BGR);
+      if (with_color) {
+        const cv::Mat rgb(camera.height, camera.width, CV_8UC3,
+                          const_cast<void*>(color_frame.getData()),
+                          static_cast<std::size_t>(color_frame.getStrideInBytes()));
+        cv::cvtColor(rgb, color, cv::COLOR_RGB2BGR);
+      }                             // else color stays empty: a depth-only frame
       mm.convertTo(depth, CV_32F);  // mm, 0 = no reading
       const double t = static_cast<double>(depth_frame.getTimestamp()) * 1e-6;  // µs → s
       if (!tracker.process(color, depth, t)) break;
@@ -171,9 +184,11 @@ int main(int argc, char** argv) {
     rc = fail(e.what());
   }
   depth_stream.stop();
-  color_stream.stop();
   depth_stream.destroy();
-  color_stream.destroy();
+  if (with_color) {
+    color_stream.stop();
+    color_stream.destroy();
+  }
   device.close();
   return rc;
 }

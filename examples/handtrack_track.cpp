@@ -1,6 +1,7 @@
 // handtrack_track: tracks the hand in a recording and writes what it found.
 //
 //   handtrack_track --input DIR [--format auto|tum|pairs|nyu|oni] [--output out/track]
+//                   [--segmentation skin|depth|combined] [--intrinsics FILE]
 //                   [--overlay] [--video] [--csv] [--particles 64 --generations 25] ...
 //
 // Every frame goes frame source → ObservationBuilder (skin, largest blob, depth window around
@@ -9,6 +10,10 @@
 // with --csv; schema in docs/output.md), overlay PNGs with --overlay, DIR/overlay.avi (MJPEG)
 // with --video. A progress line goes to stderr when it is a terminal. Errors: one line on
 // stderr and exit code 1 (bad input data) or 2 (bad command line).
+//
+// --segmentation picks the builder's method (skin, depth or combined, the default), which is
+// told the tracker's prior (Tracker::handPrior()). Depth-only recordings (no colour) are tracked
+// with depth or combined, their overlays drawn on the depth; skin on them is an error (exit 1).
 #include <unistd.h>
 
 #include <chrono>
@@ -61,7 +66,7 @@ int main(int argc, char** argv) {
       "Track the hand in an RGB-D recording (TUM, image pairs, NYU, OpenNI2 .oni) and "
       "write its pose and keypoints per frame"};
   std::string input, format = "auto", intrinsics, output = "out/track", backend = "cpu";
-  std::string hand = "right", init = "auto", skin_model, hand_model;
+  std::string hand = "right", init = "auto", skin_model, hand_model, segmentation = "combined";
   int threads = 0, particles = 64, generations = 25, overlay_every = 1;
   long long max_frames = 0;
   bool overlay = false, video = false, csv = false;
@@ -70,7 +75,12 @@ int main(int argc, char** argv) {
   app.add_option("-f,--format", format, "auto (detect), tum, pairs, nyu or oni")
       ->capture_default_str();
   app.add_option("--intrinsics", intrinsics,
-                 "Camera intrinsics JSON (own format or Open3D's) overriding the recording's");
+                 "Camera intrinsics JSON (own format or Open3D's) overriding the recording's; "
+                 "for image-pair folders its depth_unit_mm too");
+  app.add_option("--segmentation", segmentation,
+                 "How the hand is found: skin (colour), depth, or combined (both; depth alone "
+                 "without colour)")
+      ->capture_default_str();
   app.add_option("--tum-depth-scale", depth_scale, "TUM depth PNG units per metre")
       ->capture_default_str();
   app.add_option("-o,--output", output, "Folder for the results")->capture_default_str();
@@ -95,8 +105,14 @@ int main(int argc, char** argv) {
   app.add_option("--overlay-every", overlay_every, "With --overlay: every N-th frame")
       ->capture_default_str();
   app.add_flag("--video", video, "Write overlay.avi (MJPEG) of the overlays");
+  ht::SegmentationMethod method = ht::SegmentationMethod::kCombined;
   try {
     app.parse(argc, argv);
+    try {
+      method = ht::parseSegmentationMethod(segmentation);
+    } catch (const ht::InvalidArgument& e) {
+      throw CLI::ValidationError("--segmentation", e.what());
+    }
     if (particles < 1 || generations < 1 || threads < 0 || overlay_every < 1 || max_frames < 0) {
       throw CLI::ValidationError(
           "--particles, --generations, --overlay-every must be >= 1, "
@@ -122,8 +138,10 @@ int main(int argc, char** argv) {
     const ht::HandModel model(!hand_model.empty() ? ht::HandDescription::load(hand_model)
                               : hand == "left"    ? ht::HandDescription::defaultLeft()
                                                   : ht::HandDescription::defaultRight());
+    ht::ObservationBuilderOptions bo;
+    bo.method = method;
     ht::ObservationBuilder builder(
-        {}, skin_model.empty() ? ht::SkinDetector() : ht::SkinDetector::load(skin_model));
+        bo, skin_model.empty() ? ht::SkinDetector() : ht::SkinDetector::load(skin_model));
     ht::TrackerOptions to;
     to.particles = particles;
     to.generations = generations;
@@ -148,15 +166,16 @@ int main(int argc, char** argv) {
     const bool progress = isatty(STDERR_FILENO) != 0;
     ht::io::RgbdFrame frame;
     ht::Observation observation;
-    std::optional<Eigen::Vector3d> previous_hand;
     long long frames = 0;
     const auto t0 = std::chrono::steady_clock::now();
     while ((max_frames == 0 || frames < max_frames) && source->next(frame)) {
-      builder.build(frame.color, frame.depth, frame.camera, observation, previous_hand);
+      if (frame.color.empty() && method == ht::SegmentationMethod::kSkin) {
+        throw ht::InvalidArgument(source->description() + ", frame " + std::to_string(frame.index) +
+                                  ": has no colour (a depth-only recording), which "
+                                  "--segmentation skin needs; use depth or combined");
+      }
+      builder.build(frame.color, frame.depth, frame.camera, observation, tracker.handPrior());
       const ht::TrackResult r = tracker.track(observation);
-      previous_hand = r.state == ht::TrackerState::kNoHand
-                          ? std::nullopt
-                          : std::optional<Eigen::Vector3d>(r.pose.position());
       jsonl.write(r, frame.timestamp_s, {{"source_index", static_cast<double>(frame.index)}});
       if (table) table->write(r, frame.timestamp_s);
       if ((overlay && frames % overlay_every == 0) || video) {

@@ -5,6 +5,9 @@
 // A sensor program opens its device, then for every frame calls LiveTracker::process() with
 // the colour image (8UC3 BGR) and the depth registered to it (32FC1, mm, 0 = no reading), and
 // stops when process() returns false, stopRequested() is set (Ctrl-C) or --frames is reached.
+// With --depth-only it opens no colour stream and passes an empty colour image: segmentation is
+// then by depth (--segmentation depth or combined), overlays draw on the depth and --record
+// writes a depth-only recording.
 #pragma once
 
 #include <unistd.h>
@@ -43,6 +46,9 @@ struct Options {
   int particles = 64, generations = 25, threads = 0;
   std::string backend = "cpu";
   bool headless = false;
+  bool depth_only = false;                // --depth-only: no colour stream
+  std::string segmentation = "combined";  // --segmentation skin|depth|combined
+  handtrack::SegmentationMethod method = handtrack::SegmentationMethod::kCombined;
 };
 
 // Parses the command line shared by the live programs. Returns the exit code to leave with
@@ -75,8 +81,24 @@ inline int parseOptions(CLI::App& app, Options& o, int argc, char** argv, const 
       ->check(CLI::IsMember({"cpu", "gl", "auto"}))
       ->capture_default_str();
   app.add_flag("--headless", o.headless, "No window, even when a display exists");
+  app.add_flag("--depth-only", o.depth_only,
+               "Open no colour stream: track on depth alone (needs --segmentation depth or "
+               "combined)");
+  app.add_option("--segmentation", o.segmentation,
+                 "How the hand is found: skin (colour), depth, or combined (both; depth alone "
+                 "without colour)")
+      ->capture_default_str();
   try {
     app.parse(argc, argv);
+    try {
+      o.method = handtrack::parseSegmentationMethod(o.segmentation);
+    } catch (const handtrack::InvalidArgument& e) {
+      throw CLI::ValidationError("--segmentation", e.what());
+    }
+    if (o.depth_only && o.method == handtrack::SegmentationMethod::kSkin) {
+      throw CLI::ValidationError("--segmentation",
+                                 "skin needs colour; with --depth-only use depth or combined");
+    }
   } catch (const CLI::ParseError& e) {
     if (e.get_exit_code() == 0) return app.exit(e);
     std::cerr << program << ": " << e.what() << " (see --help)\n";
@@ -100,12 +122,14 @@ inline void installStopHandler() {
 // The per-frame work, from a registered frame to the outputs.
 class LiveTracker {
  public:
-  // camera: the colour camera; replaced by --intrinsics when given.
+  // camera: the colour camera (the depth camera with --depth-only, unless the depth is
+  // registered to colour); replaced by --intrinsics when given.
   LiveTracker(const Options& o, const handtrack::CameraIntrinsics& camera, std::string program)
       : options_(o),
         program_(std::move(program)),
         camera_(o.intrinsics.empty() ? camera : handtrack::io::readIntrinsicsJson(o.intrinsics)),
         tracker_(model_, trackerOptions(o)),
+        builder_(builderOptions(o)),
         progress_(isatty(STDERR_FILENO) != 0) {
     namespace fs = std::filesystem;
     if (!o.output.empty()) {
@@ -131,8 +155,9 @@ class LiveTracker {
   const handtrack::CameraIntrinsics& camera() const { return camera_; }
   long long frames() const { return frames_; }
 
-  // Tracks one frame (color 8UC3 BGR, depth 32FC1 mm registered to it, both of camera()'s
-  // size) taken at timestamp_s. Returns false when the user closed the window (q or Esc).
+  // Tracks one frame (color 8UC3 BGR, or empty with --depth-only; depth 32FC1 mm registered to
+  // it; both of camera()'s size) taken at timestamp_s. Returns false when the user closed the
+  // window (q or Esc).
   bool process(const cv::Mat& color, const cv::Mat& depth, double timestamp_s) {
     // Files want strictly increasing timestamps; a sensor's clock may repeat one.
     if (last_timestamp_ && timestamp_s <= *last_timestamp_) timestamp_s = *last_timestamp_ + 1e-6;
@@ -147,11 +172,8 @@ class LiveTracker {
       recorder_->write(frame);
     }
 
-    builder_.build(color, depth, camera_, observation_, previous_hand_);
+    builder_.build(color, depth, camera_, observation_, tracker_.handPrior());
     const handtrack::TrackResult r = tracker_.track(observation_);
-    previous_hand_ = r.state == handtrack::TrackerState::kNoHand
-                         ? std::nullopt
-                         : std::optional<Eigen::Vector3d>(r.pose.position());
     if (jsonl_) jsonl_->write(r, timestamp_s);
 
     bool keep_going = true;
@@ -197,6 +219,12 @@ class LiveTracker {
  private:
   using Clock = std::chrono::steady_clock;
 
+  static handtrack::ObservationBuilderOptions builderOptions(const Options& o) {
+    handtrack::ObservationBuilderOptions bo;
+    bo.method = o.method;
+    return bo;
+  }
+
   static handtrack::TrackerOptions trackerOptions(const Options& o) {
     handtrack::TrackerOptions to;
     to.particles = o.particles;
@@ -229,10 +257,9 @@ class LiveTracker {
   handtrack::CameraIntrinsics camera_;
   handtrack::HandModel model_;
   handtrack::Tracker tracker_;
-  cv::Mat picture_;  // the overlay, drawn into the same image every frame
   handtrack::ObservationBuilder builder_;
+  cv::Mat picture_;  // the overlay, drawn into the same image every frame
   handtrack::Observation observation_;
-  std::optional<Eigen::Vector3d> previous_hand_;
   std::unique_ptr<handtrack::io::ResultWriter> jsonl_;
   std::unique_ptr<handtrack::io::FrameWriter> recorder_;
   std::optional<double> last_timestamp_;
