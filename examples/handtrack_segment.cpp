@@ -106,7 +106,6 @@ int main(int argc, char** argv) {
     const std::string jsonl_path = (fs::path(output) / "segment.jsonl").string();
     std::ofstream jsonl(jsonl_path);
     if (!jsonl) throw ht::RuntimeError("cannot write " + jsonl_path);
-    std::cerr << "handtrack_segment: " << source->description() << "\n";
 
     ht::io::RgbdFrame frame;
     ht::Observation obs;
@@ -117,6 +116,9 @@ int main(int argc, char** argv) {
         throw ht::InvalidArgument(source->description() + ", frame " + std::to_string(frame.index) +
                                   ": has no colour (a depth-only recording), which "
                                   "--segmentation skin needs; use depth or combined");
+      }
+      if (n == 0) {  // after the first frame's checks, so that an error stays one line
+        std::cerr << "handtrack_segment: " << source->description() << "\n";
       }
       ht::BuildReport report;
       builder.build(frame.color, frame.depth, frame.camera, obs, previous, &report);

@@ -160,8 +160,6 @@ int main(int argc, char** argv) {
     }
     cv::VideoWriter movie;
     cv::Mat picture;  // the overlay, drawn into the same image every frame
-    std::cerr << "handtrack_track: " << source->description() << "; renderer "
-              << tracker.renderer().info() << "\n";
 
     const bool progress = isatty(STDERR_FILENO) != 0;
     ht::io::RgbdFrame frame;
@@ -173,6 +171,10 @@ int main(int argc, char** argv) {
         throw ht::InvalidArgument(source->description() + ", frame " + std::to_string(frame.index) +
                                   ": has no colour (a depth-only recording), which "
                                   "--segmentation skin needs; use depth or combined");
+      }
+      if (frames == 0) {  // after the first frame's checks, so that an error stays one line
+        std::cerr << "handtrack_track: " << source->description() << "; renderer "
+                  << tracker.renderer().info() << "\n";
       }
       builder.build(frame.color, frame.depth, frame.camera, observation, tracker.handPrior());
       const ht::TrackResult r = tracker.track(observation);

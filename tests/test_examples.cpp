@@ -73,6 +73,9 @@ class Examples : public ::testing::Test {
     synth::SyntheticSequence sequence(model, *renderer);
     auto writer = io::openFrameWriter((*dir_ / "recording").string(), io::FrameFormat::kPairs,
                                       sequence.options().camera);
+    // The same frames without colour: a depth-only recording (TUM layout without rgb.txt).
+    auto depth_only = io::openFrameWriter((*dir_ / "depth_only").string(), io::FrameFormat::kTum,
+                                          sequence.options().camera);
     for (int i = 0; i < kFrames; ++i) {
       synth::SyntheticFrame f = sequence.frame(i);
       io::RgbdFrame rgbd;
@@ -85,8 +88,11 @@ class Examples : public ::testing::Test {
           cv::Mat(rgbd.camera.height, rgbd.camera.width, CV_32FC1, f.observation.depth.data())
               .clone();
       writer->write(rgbd);
+      rgbd.color = cv::Mat();
+      depth_only->write(rgbd);
     }
     writer->close();
+    depth_only->close();
   }
   static void TearDownTestSuite() {
     fs::remove_all(*dir_);
@@ -116,18 +122,16 @@ TEST_F(Examples, TrackWritesWhatTheLibraryComputes) {
   to.generations = 6;
   to.renderer.threads = 2;
   Tracker tracker(model, to);
-  ObservationBuilder builder;
+  ObservationBuilderOptions bo;
+  bo.method = SegmentationMethod::kCombined;  // the program's default
+  ObservationBuilder builder(bo);
   auto source = io::openFrameSource((*dir_ / "recording").string(), io::FrameFormat::kPairs);
   io::RgbdFrame frame;
   Observation obs;
-  std::optional<Eigen::Vector3d> previous;
   for (int i = 0; i < kFrames; ++i) {
     ASSERT_TRUE(source->next(frame));
-    builder.build(frame.color, frame.depth, frame.camera, obs, previous);
+    builder.build(frame.color, frame.depth, frame.camera, obs, tracker.handPrior());
     const TrackResult mine = tracker.track(obs);
-    previous = mine.state == TrackerState::kNoHand
-                   ? std::nullopt
-                   : std::optional<Eigen::Vector3d>(mine.pose.position());
     const nlohmann::json& j = lines[static_cast<std::size_t>(i)];
     EXPECT_EQ(j["frame"], i);
     EXPECT_EQ(j["state"], toString(mine.state));
@@ -161,16 +165,19 @@ TEST_F(Examples, SegmentWritesTheBuildersStages) {
   ASSERT_EQ(r.code, 0) << r.err;
   const std::vector<nlohmann::json> lines = readJsonLines(out / "segment.jsonl");
   ASSERT_EQ(lines.size(), static_cast<std::size_t>(kFrames));
-  ObservationBuilder builder;
+  ObservationBuilderOptions bo;
+  bo.method = SegmentationMethod::kCombined;  // the program's default
+  ObservationBuilder builder(bo);
   auto source = io::openFrameSource((*dir_ / "recording").string(), io::FrameFormat::kPairs);
   io::RgbdFrame frame;
-  std::optional<Eigen::Vector3d> previous;
+  std::optional<HandPrior> previous;  // the program's: the previous frame's kept centroid
   for (int i = 0; i < kFrames; ++i) {
     ASSERT_TRUE(source->next(frame));
     BuildReport report;
     const Observation obs =
         builder.build(frame.color, frame.depth, frame.camera, previous, &report);
-    previous = report.centroid_mm;
+    previous =
+        report.hand_found ? std::optional<HandPrior>(HandPrior(report.centroid_mm)) : std::nullopt;
     const nlohmann::json& j = lines[static_cast<std::size_t>(i)];
     EXPECT_TRUE(j["hand_found"].get<bool>());
     EXPECT_EQ(j["roi"]["x"], obs.roi.x);
@@ -181,6 +188,79 @@ TEST_F(Examples, SegmentWritesTheBuildersStages) {
     for (const char* stem : {"skin", "blob", "depth", "stages"}) {
       EXPECT_TRUE(fs::exists(out / (std::string(stem) + name))) << stem << name;
     }
+  }
+}
+
+// A depth-only recording (no colour) tracks with the default (combined) and the depth method:
+// every frame gets a record and an overlay drawn on the depth. Needs the builder's depth
+// segmentation (ObservationBuilderOptions::method).
+TEST_F(Examples, TrackRunsOnADepthOnlyRecording) {
+  for (const char* method : {"combined", "depth"}) {
+    SCOPED_TRACE(method);
+    const fs::path out = *dir_ / (std::string("track_depth_only_") + method);
+    const ProgramRun r =
+        run(exe("HANDTRACK_TRACK_EXE") + " --input " + (*dir_ / "depth_only").string() +
+                " --segmentation " + method + " --output " + out.string() +
+                " --particles 16 --generations 6 --threads 2 --overlay",
+            *dir_);
+    ASSERT_EQ(r.code, 0) << r.err;
+    EXPECT_NE(r.err.find("no colour"), std::string::npos) << r.err;  // the source's description
+    const std::vector<nlohmann::json> lines = readJsonLines(out / "track.jsonl");
+    ASSERT_EQ(lines.size(), static_cast<std::size_t>(kFrames));
+    for (int i = 0; i < kFrames; ++i) {
+      EXPECT_EQ(lines[static_cast<std::size_t>(i)]["frame"], i);
+      EXPECT_EQ(lines[static_cast<std::size_t>(i)]["keypoints"].size(), 21U);
+      char name[32];
+      std::snprintf(name, sizeof name, "overlay_%06d.png", i);
+      EXPECT_TRUE(fs::exists(out / name)) << name;
+    }
+    EXPECT_NE(lines.back()["state"], "no_hand");
+  }
+}
+
+TEST_F(Examples, SegmentRunsOnADepthOnlyRecording) {
+  for (const char* method : {"combined", "depth"}) {
+    SCOPED_TRACE(method);
+    const fs::path out = *dir_ / (std::string("segment_depth_only_") + method);
+    const ProgramRun r =
+        run(exe("HANDTRACK_SEGMENT_EXE") + " --input " + (*dir_ / "depth_only").string() +
+                " --segmentation " + method + " --output " + out.string(),
+            *dir_);
+    ASSERT_EQ(r.code, 0) << r.err;
+    const std::vector<nlohmann::json> lines = readJsonLines(out / "segment.jsonl");
+    ASSERT_EQ(lines.size(), static_cast<std::size_t>(kFrames));
+    for (int i = 0; i < kFrames; ++i) {
+      EXPECT_TRUE(lines[static_cast<std::size_t>(i)]["hand_found"].get<bool>()) << i;
+      char name[32];
+      std::snprintf(name, sizeof name, "_%06d.png", i);
+      for (const char* stem : {"skin", "blob", "depth", "stages"}) {
+        EXPECT_TRUE(fs::exists(out / (std::string(stem) + name))) << stem << name;
+      }
+    }
+  }
+}
+
+// Skin segmentation needs colour: on a depth-only recording both programs stop with one line
+// (exit 1) naming the recording and the way out; a method that does not exist is a bad command
+// line (exit 2) listing the choices.
+TEST_F(Examples, SkinOnADepthOnlyRecordingIsAOneLineError) {
+  for (const char* program : {"HANDTRACK_TRACK_EXE", "HANDTRACK_SEGMENT_EXE"}) {
+    SCOPED_TRACE(program);
+    ProgramRun r = run(exe(program) + " --input " + (*dir_ / "depth_only").string() +
+                           " --segmentation skin --output " + (*dir_ / "skin_depth_only").string(),
+                       *dir_);
+    EXPECT_EQ(r.code, 1) << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    EXPECT_NE(r.err.find("--segmentation skin"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("depth-only"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find((*dir_ / "depth_only").string()), std::string::npos) << r.err;
+
+    r = run(exe(program) + " --input " + (*dir_ / "recording").string() +
+                " --segmentation colour --output " + (*dir_ / "bad").string(),
+            *dir_);
+    EXPECT_EQ(r.code, 2) << r.err;
+    EXPECT_NE(r.err.find("colour"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("combined"), std::string::npos) << r.err;
   }
 }
 
