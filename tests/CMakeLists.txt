@@ -78,12 +78,21 @@ if(HANDTRACK_BUILD_BENCHMARKS)
   add_subdirectory(bench)
 endif()
 
+# Real sensor frames (../shared/realdata beside the clone) for the tests that use them when there.
+set(HANDTRACK_REALDATA_DIR "${CMAKE_SOURCE_DIR}/../shared/realdata" CACHE PATH
+  "Folder of real sensor frames for the real-data tests (../shared/realdata)")
+mark_as_advanced(HANDTRACK_REALDATA_DIR)
+
 # --- frame sources ---
 # The RGB-D readers and writers on small datasets the tests write into temporary folders.
 if(HANDTRACK_BUILD_TESTS)
   add_executable(handtrack_io_tests test_io.cpp)
   target_link_libraries(handtrack_io_tests PRIVATE handtrack::handtrack GTest::gtest
     GTest::gtest_main handtrack_warnings opencv_imgcodecs)
+  # The real depth-only frames of ../shared/realdata read with their intrinsics (skipped without).
+  target_compile_definitions(handtrack_io_tests PRIVATE
+    HANDTRACK_REALDATA_DIR="${HANDTRACK_REALDATA_DIR}"
+    HANDTRACK_SR305_INTRINSICS="${PROJECT_SOURCE_DIR}/examples/data/sr305_intrinsics.json")
   gtest_discover_tests(handtrack_io_tests DISCOVERY_TIMEOUT 60
     PROPERTIES ${HANDTRACK_DRIVER_TEST_ENV})
 endif()
@@ -99,6 +108,18 @@ if(HANDTRACK_BUILD_TESTS AND TARGET handtrack_track AND TARGET handtrack_segment
     HANDTRACK_SEGMENT_EXE="$<TARGET_FILE:handtrack_segment>")
   add_dependencies(handtrack_example_tests handtrack_track handtrack_segment)
   gtest_discover_tests(handtrack_example_tests DISCOVERY_TIMEOUT 60 PROPERTIES RUN_SERIAL TRUE)
+endif()
+# handtrack_track on the real depth-only frames of ../shared/realdata (a RealSense SR305, numbered
+# 16-bit PNGs) with examples/data/sr305_intrinsics.json; skipped (exit 77) without the folder.
+if(HANDTRACK_BUILD_TESTS AND TARGET handtrack_track)
+  set(_handtrack_sr305 "${HANDTRACK_REALDATA_DIR}/sr305-20210326-231615")
+  add_test(NAME handtrack_track.realdata_sr305
+    COMMAND sh -c "[ -d \"$0\" ] || { echo \"SKIPPED: $0 does not exist\"; exit 77; }; exec \"$@\""
+      "${_handtrack_sr305}" ${CMAKE_COMMAND} -DTRACK=$<TARGET_FILE:handtrack_track>
+      "-DDATA=${_handtrack_sr305}" "-DINTRINSICS=${PROJECT_SOURCE_DIR}/examples/data/sr305_intrinsics.json"
+      -DOUT=${CMAKE_CURRENT_BINARY_DIR}/realdata_sr305 -P ${CMAKE_CURRENT_SOURCE_DIR}/RealDataTrack.cmake)
+  set_tests_properties(handtrack_track.realdata_sr305 PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300
+    RUN_SERIAL TRUE)
 endif()
 # Every example answers --help; the live programs without a sensor say so in one line (exit 1).
 if(HANDTRACK_BUILD_TESTS)
@@ -148,6 +169,17 @@ if(HANDTRACK_BUILD_TESTS)
   endif()
   set_tests_properties(handtrack_live_freenect_fakenect PROPERTIES
     SKIP_REGULAR_EXPRESSION "SKIPPED:" TIMEOUT 120 RUN_SERIAL TRUE)
+  # The same with --depth-only: no video stream, a depth-only --record folder.
+  if(TARGET handtrack_live_freenect)
+    add_test(NAME handtrack_live_freenect_fakenect_depth_only
+      COMMAND ${CMAKE_COMMAND} -DFAKENECT=${HANDTRACK_FAKENECT}
+        -DPROGRAM=$<TARGET_FILE:handtrack_live_freenect>
+        -DMAKE_RECORDING=$<TARGET_FILE:make_fakenect_recording> -DDEPTH_ONLY=ON
+        -DOUT=${CMAKE_CURRENT_BINARY_DIR}/live_freenect_depth_only
+        -P ${CMAKE_CURRENT_SOURCE_DIR}/LiveFreenectTest.cmake)
+    set_tests_properties(handtrack_live_freenect_fakenect_depth_only PROPERTIES
+      SKIP_REGULAR_EXPRESSION "SKIPPED:" TIMEOUT 120 RUN_SERIAL TRUE)
+  endif()
 endif()
 # --- end of live sensors ---
 

@@ -3,6 +3,8 @@
 # track.jsonl has one record per frame that parses, the first frame initialises and the others
 # track, the hand is where the recording put it; the overlays and the --record folder exist.
 # Inputs: -DFAKENECT= (the fakenect wrapper script) -DPROGRAM= -DMAKE_RECORDING= -DOUT=
+# -DDEPTH_ONLY=ON: run with --depth-only --segmentation depth (no video stream) and expect a
+# depth-only --record folder (no colour images).
 set(frames 8)
 # More frames than tracked, 0.3 s apart (fakenect plays them at the recorded pace): the program
 # tracks the newest frame and drops those that arrive while it works (the first frame's
@@ -23,11 +25,17 @@ if(NOT rc EQUAL 0)
 endif()
 
 set(ENV{FAKENECT_LOOP} 0)  # newer fakenect loops a recording by default; 0.5 never does
+set(extra)
+set(colour_files frames/color_000000.png frames/color_000007.png)
+if(DEPTH_ONLY)
+  set(extra --depth-only --segmentation depth)
+  set(colour_files)
+endif()
 string(TIMESTAMP t0 "%s")
 execute_process(
   COMMAND "${FAKENECT}" "${OUT}/recording" "${PROGRAM}" --headless --frames ${frames}
           --particles 16 --generations 6 --threads 2 --output "${OUT}/result" --overlay
-          --overlay-every 4 --record "${OUT}/frames"
+          --overlay-every 4 --record "${OUT}/frames" ${extra}
   RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
 string(TIMESTAMP t1 "%s")
 math(EXPR seconds "${t1} - ${t0}")
@@ -37,12 +45,17 @@ if(NOT rc EQUAL 0)
 endif()
 
 foreach(f result/track.jsonl result/overlay_000000.png result/overlay_000004.png
-          frames/intrinsics.json frames/frames.txt frames/color_000000.png
-          frames/color_000007.png frames/depth_000007.png)
+          frames/intrinsics.json frames/frames.txt ${colour_files} frames/depth_000007.png)
   if(NOT EXISTS "${OUT}/${f}")
     message(FATAL_ERROR "handtrack_live_freenect did not write ${f}")
   endif()
 endforeach()
+if(DEPTH_ONLY)
+  file(GLOB colour "${OUT}/frames/color_*")
+  if(colour)
+    message(FATAL_ERROR "--depth-only recorded colour images: ${colour}")
+  endif()
+endif()
 
 # The ground truth of the first recorded frame (the hand barely moves over the recording).
 file(STRINGS "${OUT}/recording/truth.txt" truth LIMIT_COUNT 1)

@@ -3,9 +3,11 @@
 // case giving its exception, with a message that names the file.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <limits>
 #include <string>
 #include <vector>
@@ -980,6 +982,41 @@ TEST_F(IoTest, WriterRefusesToMixColourAndDepthOnlyFrames) {
     depth_only->write(frames[1]);
     expectError<InvalidArgument>([&] { depth_only->write(frames[2]); },
                                  {dir2.string(), "frame 2", "has a colour image", "depth-only"});
+  }
+}
+
+// The real frames of ../shared/realdata (a RealSense SR305: 0.png, 20.png, ... 220.png, 16-bit,
+// 1/8000 m per unit) read as a depth-only folder with examples/data/sr305_intrinsics.json: in
+// frame-number order, without colour, and at the depths of the person in view (0.4-0.9 m;
+// millimetre units would put them at 3-7 m).
+TEST_F(IoTest, RealDepthOnlyFramesOfASr305ReadInMillimetres) {
+  const fs::path dir = fs::path(HANDTRACK_REALDATA_DIR) / "sr305-20210326-231615";
+  if (!fs::is_directory(dir)) GTEST_SKIP() << dir << " does not exist";
+  EXPECT_EQ(detectFrameFormat(dir.string()), FrameFormat::kPairs);
+  FrameSourceOptions options;
+  options.intrinsics_path = HANDTRACK_SR305_INTRINSICS;
+  auto source = openFrameSource(dir.string(), FrameFormat::kPairs, options);
+  const std::vector<RgbdFrame> frames = readAllFrames(*source);
+  const int numbers[] = {0, 20, 40, 60, 80, 100, 140, 160, 180, 200, 220};  // no 120.png
+  ASSERT_EQ(frames.size(), std::size(numbers));
+  for (std::size_t i = 0; i < frames.size(); ++i) {
+    SCOPED_TRACE(frames[i].depth_path);
+    EXPECT_EQ(frames[i].depth_path, (dir / (std::to_string(numbers[i]) + ".png")).string());
+    EXPECT_TRUE(frames[i].color.empty());
+    EXPECT_EQ(frames[i].camera.fx, 476.0068);
+    EXPECT_EQ(frames[i].camera.width, 640);
+    std::vector<float> readings;
+    for (int r = 0; r < frames[i].depth.rows; ++r) {
+      for (int c = 0; c < frames[i].depth.cols; ++c) {
+        const float z = frames[i].depth.at<float>(r, c);
+        if (z > 0.0F) readings.push_back(z);
+      }
+    }
+    ASSERT_GT(readings.size(), 10000U);
+    std::nth_element(readings.begin(), readings.begin() + readings.size() / 2, readings.end());
+    const float median = readings[readings.size() / 2];
+    EXPECT_GT(median, 300.0F);
+    EXPECT_LT(median, 1500.0F);
   }
 }
 
