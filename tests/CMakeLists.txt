@@ -146,6 +146,15 @@ if(HANDTRACK_BUILD_TESTS)
       "-DMESSAGE=handtrack_live_freenect: no Kinect found"
       -P ${CMAKE_CURRENT_SOURCE_DIR}/ExpectFailure.cmake)
   endif()
+  # --depth-only with skin segmentation (which needs colour) is a bad command line.
+  foreach(live handtrack_live_freenect handtrack_live_openni2)
+    if(TARGET ${live})
+      add_test(NAME ${live}.depth_only_skin COMMAND ${CMAKE_COMMAND}
+        "-DCOMMAND=$<TARGET_FILE:${live}>;--depth-only;--segmentation;skin" -DEXIT_CODE=2
+        "-DMESSAGE=${live}: --segmentation: skin needs colour"
+        -P ${CMAKE_CURRENT_SOURCE_DIR}/ExpectFailure.cmake)
+    endif()
+  endforeach()
 endif()
 
 # --- live sensors ---
