@@ -13,6 +13,7 @@ add_library(handtrack
   core/overlay.cpp
   io/result_writer.cpp
   synth/sequence.cpp
+  synth/scene.cpp
   eval/metrics.cpp
   observation/skin_detector.cpp
   observation/observation_builder.cpp

@@ -19,6 +19,7 @@ if(HANDTRACK_BUILD_TESTS)
     test_tracker.cpp
     test_pso.cpp
     test_synth.cpp
+    test_scene.cpp
     test_metrics.cpp
     test_observation_builder.cpp
     test_initializer.cpp
@@ -27,6 +28,11 @@ if(HANDTRACK_BUILD_TESTS)
   target_link_libraries(handtrack_tests PRIVATE handtrack::handtrack GTest::gtest GTest::gtest_main
     handtrack_warnings)
   gtest_discover_tests(handtrack_tests DISCOVERY_TIMEOUT 60)
+
+  # The picture of a full synthetic scene in docs/scenes.md, and the time per scene frame.
+  add_executable(make_scene_picture make_scene_picture.cpp)
+  target_link_libraries(make_scene_picture PRIVATE handtrack::handtrack opencv_imgcodecs
+    handtrack_warnings)
 
   # Replaces the global operator new to count allocations, hence its own executable.
   add_executable(handtrack_allocation_tests test_allocations.cpp)

@@ -1,6 +1,9 @@
 #include <handtrack/errors.hpp>
 #include <handtrack/synth/sequence.hpp>
 
+#include "synth/noise.hpp"
+#include "synth/scene_render.hpp"
+
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -179,55 +182,11 @@ double ease(double u) { return 0.5 - 0.5 * std::cos(kPi * u); }
 
 // --- Noise -------------------------------------------------------------------------------
 
-// SplitMix64 (Steele, Lea & Flood 2014): a small, fast generator whose output does not depend
-// on the standard library, so a seed gives the same noise everywhere.
-class NoiseGenerator {
- public:
-  NoiseGenerator(std::uint64_t seed, int frame, std::uint64_t stream)
-      : state_(mix(mix(seed ^ 0x6a09e667f3bcc909ULL) +
-                   static_cast<std::uint64_t>(static_cast<std::uint32_t>(frame)) *
-                       0x9e3779b97f4a7c15ULL +
-                   stream * 0xbf58476d1ce4e5b9ULL)) {}
-
-  std::uint64_t next() {
-    state_ += 0x9e3779b97f4a7c15ULL;
-    return mix(state_);
-  }
-  /// Uniform in [0, 1).
-  double uniform() { return static_cast<double>(next() >> 11) * 0x1.0p-53; }
-  /// Uniform integer in [0, n), n >= 1.
-  std::uint32_t below(std::uint32_t n) {
-    const auto v = static_cast<std::uint32_t>(uniform() * static_cast<double>(n));
-    return std::min(v, n - 1);
-  }
-  /// Standard normal (Box–Muller, both values used).
-  double normal() {
-    if (has_spare_) {
-      has_spare_ = false;
-      return spare_;
-    }
-    const double u1 = 1.0 - uniform();  // (0, 1]
-    const double u2 = uniform();
-    const double r = std::sqrt(-2.0 * std::log(u1));
-    spare_ = r * std::sin(2.0 * kPi * u2);
-    has_spare_ = true;
-    return r * std::cos(2.0 * kPi * u2);
-  }
-
- private:
-  static std::uint64_t mix(std::uint64_t z) {
-    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
-    z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
-    return z ^ (z >> 31);
-  }
-
-  std::uint64_t state_;
-  double spare_ = 0.0;
-  bool has_spare_ = false;
-};
+using detail::NoiseGenerator;
 
 constexpr std::uint64_t kDepthStream = 1;
 constexpr std::uint64_t kSkinStream = 2;
+constexpr std::uint64_t kSceneDepthStream = 3;
 
 // --- Helpers -----------------------------------------------------------------------------
 
@@ -276,6 +235,11 @@ void SequenceOptions::validate() const {
   }
   if (roi_margin_px < 0) fail("roi_margin_px", roi_margin_px, ">= 0");
   try {
+    scene.validate();
+  } catch (const InvalidArgument& e) {
+    throw InvalidArgument(std::string("SequenceOptions::scene: ") + e.what());
+  }
+  try {
     camera.validate();
   } catch (const InvalidArgument& e) {
     throw InvalidArgument(std::string("SequenceOptions::camera: ") + e.what());
@@ -304,6 +268,13 @@ SyntheticSequence::SyntheticSequence(const HandModel& model, Renderer& renderer,
       bgr[1] = toByte(g + 5.0);
       bgr[2] = toByte(g - 15.0);
     }
+  }
+  // The scene's static objects (head, torso, distractor, planes), rendered once.
+  const SceneOptions& scene = options_.scene;
+  if (scene.body || scene.skin_distractor || scene.background) {
+    static_bgr_ = background_bgr_;
+    detail::renderStaticScene(scene, options_.camera, options_.distance_mm, renderer_,
+                              object_depth_, static_depth_, static_labels_, static_bgr_);
   }
 }
 
@@ -425,6 +396,23 @@ void SyntheticSequence::frame(int i, SyntheticFrame& out) {
     bgr[2] = toByte(224.0 * k);
   }
 
+  // The scene around the hand (synth/scene.hpp): the noise-free composite of every object,
+  // its labels and colours; `observation` stays the hand-only one.
+  const SceneOptions& scene = options_.scene;
+  out.scene_labels.resize(n);
+  for (std::size_t p = 0; p < n; ++p) {
+    out.scene_labels[p] =
+        static_cast<std::uint8_t>(obs.depth[p] > 0.0F ? SceneLabel::kHand : SceneLabel::kNone);
+  }
+  const bool own_scene_depth = scene.hasGeometry() || scene.kinect_depth;
+  if (own_scene_depth) clean_depth_.assign(obs.depth.begin(), obs.depth.end());
+  if (scene.hasGeometry()) {
+    detail::composeScene(scene, cam, model_, out.truth, renderer_, static_depth_, static_labels_,
+                         static_bgr_, object_depth_, clean_depth_, out.scene_labels,
+                         out.color_bgr);
+  }
+  detail::applyColourGains(scene, out.color_bgr);
+
   // Noise model 1: Gaussian depth noise on every reading.
   if (options_.depth_noise_mm > 0.0) {
     NoiseGenerator rng(options_.seed, i, kDepthStream);
@@ -448,6 +436,26 @@ void SyntheticSequence::frame(int i, SyntheticFrame& out) {
       std::swap(flip_indices_[j], flip_indices_[pick]);
       std::uint8_t& label = obs.skin[flip_indices_[j]];
       label = static_cast<std::uint8_t>(1 - label);
+    }
+  }
+
+  // The sensor's depth of the whole scene: the hand-only depth as it is (noise included), or
+  // the composite through the sensor model with the paper's depth noise on top.
+  if (!own_scene_depth) {
+    out.scene_depth.assign(obs.depth.begin(), obs.depth.end());
+    return;
+  }
+  if (scene.kinect_depth) {
+    detail::kinectDepth(cam, options_.seed, i, clean_depth_, drop_, out.scene_depth);
+  } else {
+    out.scene_depth.assign(clean_depth_.begin(), clean_depth_.end());
+  }
+  if (options_.depth_noise_mm > 0.0) {
+    NoiseGenerator rng(options_.seed, i, kSceneDepthStream);
+    for (float& v : out.scene_depth) {
+      if (v <= 0.0F) continue;
+      const double noisy = static_cast<double>(v) + options_.depth_noise_mm * rng.normal();
+      v = std::max(kMinNoisyDepth, static_cast<float>(noisy));
     }
   }
 }

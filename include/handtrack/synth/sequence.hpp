@@ -47,6 +47,13 @@
 //  - skin: exactly round(skin_flip_fraction · width · height) pixels of the whole image, drawn
 //    without replacement, have their skin label flipped.
 // The colour image and the region of interest are always noise-free.
+//
+// Scene (SequenceOptions::scene, synth/scene.hpp, docs/scenes.md): a forearm, the person's head
+// and torso, a skin-coloured distractor, background planes, exposure and white balance, and a
+// Kinect-like sensor model. They change color_bgr, scene_depth and scene_labels only:
+// `observation` stays the ideal hand-only one, so the paper's experiments are the same, bit for
+// bit, whatever the scene. With every scene option off, scene_depth == observation.depth and
+// color_bgr is the hand-only image.
 #pragma once
 
 #include <cstdint>
@@ -59,6 +66,7 @@
 #include <handtrack/hand_pose.hpp>
 #include <handtrack/observation.hpp>
 #include <handtrack/renderer.hpp>
+#include <handtrack/synth/scene.hpp>
 
 namespace handtrack::synth {
 
@@ -77,6 +85,9 @@ struct HANDTRACK_EXPORT SequenceOptions {
   /// The camera; default: a Kinect-v1-like VGA camera (fx = fy = 575.8, cx = 319.5,
   /// cy = 239.5, 640 × 480).
   CameraIntrinsics camera = kinectCamera();
+  /// What else the frames show besides the hand, and the depth sensor model (synth/scene.hpp);
+  /// all off by default (the paper's hand-only frames).
+  SceneOptions scene;
 
   /// Throws InvalidArgument naming the first bad field and its value.
   void validate() const;
@@ -102,8 +113,16 @@ struct HANDTRACK_EXPORT SyntheticFrame {
   /// pixel is visible).
   Observation observation;
   /// width × height × 3 bytes, row-major, B, G, R: a skin-coloured hand (shaded darker with
-  /// depth) over a blue-grey checkered background free of skin tones. Noise-free.
+  /// depth) over a blue-grey checkered background free of skin tones, and whatever the scene
+  /// adds (exposure and white balance applied). Noise-free.
   std::vector<std::uint8_t> color_bgr;
+  /// width × height, row-major: what the sensor gives for the whole scene, mm, 0 = no reading
+  /// (the scene's sensor model and depth_noise_mm applied). Equals observation.depth when the
+  /// scene has no object besides the hand and kinect_depth is off.
+  std::vector<float> scene_depth;
+  /// width × height, row-major: the SceneLabel of the visible surface per pixel, noise-free
+  /// (before the sensor model drops readings).
+  std::vector<std::uint8_t> scene_labels;
 };
 
 /// A synthetic sequence rendered on demand. Holds references to the model and the renderer,
@@ -137,6 +156,12 @@ class HANDTRACK_EXPORT SyntheticSequence {
   std::vector<PrimitiveInstance> primitives_;
   std::vector<std::uint32_t> flip_indices_;
   std::vector<std::uint8_t> background_bgr_;  // the colour image's constant background
+  std::vector<float> object_depth_;           // scene: one object's depth, then scratch
+  std::vector<float> static_depth_;           // scene: the static objects, rendered once
+  std::vector<std::uint8_t> static_labels_;
+  std::vector<std::uint8_t> static_bgr_;
+  std::vector<float> clean_depth_;            // scene: the noise-free composite
+  std::vector<std::uint8_t> drop_;            // scene: readings the sensor model drops
 };
 
 }  // namespace handtrack::synth
