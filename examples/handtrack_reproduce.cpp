@@ -14,6 +14,16 @@
 //              estimate is the mean distance of its 21 keypoints to the ground truth's. Writes
 //              DIR/init.csv (one row per estimate), DIR/init_histogram.csv (5 mm bins) and
 //              DIR/init.png, and prints the share within 40 mm as "within_40mm" (paper: 0.74).
+// and the realistic-scene experiment of issue 13 (docs/scenes.md):
+//   scene      Δ with each scene element alone (forearm bare / sleeve, body, skin distractor,
+//              background, over- and under-exposure, white balance, Kinect depth), all of them
+//              and the hand-only baseline, for colour + depth (the combined segmentation) and
+//              depth only, plus all elements with the paper's skin segmentation, at each of
+//              --distances (default 500, 750, 1000 mm); frames go through ObservationBuilder
+//              and the tracker initialises itself; per cell Δ (median, mean, p90 over the
+//              frames the hand is visible), % frames with a hand found, % in state tracking,
+//              lost frames, frames/s. Writes DIR/scene.csv (one row per run),
+//              DIR/scene_summary.csv, DIR/scene_frames.csv (one row per frame), DIR/scene.png.
 //
 // A run tracks the whole sequence once, started at its first ground truth (automatic
 // initialisation is not part of this evaluation), with tracker seed base + repetition; the
@@ -30,6 +40,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <array>
 #include <cerrno>
 #include <chrono>
 #include <cmath>
@@ -40,6 +51,7 @@
 #include <fstream>
 #include <iomanip>
 #include <iostream>
+#include <limits>
 #include <numeric>
 #include <sstream>
 #include <stdexcept>
@@ -397,6 +409,389 @@ int runInitExperiment(int repetitions, int frames, int threads, long long seed,
   return 0;
 }
 
+// --- The scene experiment (issue 13): Δ in realistic synthetic scenes ---------------------
+//
+// Rows: the hand-only baseline, each scene element alone, all of them; series: colour + depth
+// (the combined segmentation) and depth only (an empty colour image); one more row, all
+// elements with the paper's skin segmentation. Each cell runs at every --distances value.
+// Every frame goes the way a camera frame does: the scene's colour and scene_depth through
+// ObservationBuilder::build with the tracker's hand prior, then Tracker::track with
+// automatic initialisation (the first frame and every loss initialise from the frame alone).
+
+struct SceneRow {
+  std::string key;
+  handtrack::synth::SceneOptions scene;
+};
+
+struct SceneSeries {
+  std::string key;  ///< "colour_depth", "depth_only", "skin"
+  handtrack::SegmentationMethod method;
+  bool colour;
+};
+
+std::vector<SceneRow> sceneRows() {
+  using handtrack::synth::Forearm;
+  using handtrack::synth::SceneOptions;
+  std::vector<SceneRow> rows;
+  auto add = [&](const std::string& key, auto change) {
+    SceneRow r{key, SceneOptions()};
+    change(r.scene);
+    rows.push_back(r);
+  };
+  add("hand_only", [](SceneOptions&) {});
+  add("forearm_bare", [](SceneOptions& s) { s.forearm = Forearm::kBare; });
+  add("forearm_sleeve", [](SceneOptions& s) { s.forearm = Forearm::kSleeve; });
+  add("body", [](SceneOptions& s) { s.body = true; });
+  add("skin_distractor", [](SceneOptions& s) { s.skin_distractor = true; });
+  add("background", [](SceneOptions& s) { s.background = true; });
+  add("over_exposure", [](SceneOptions& s) { s.exposure = SceneOptions::all().exposure; });
+  add("under_exposure", [](SceneOptions& s) { s.exposure = 0.4; });
+  add("white_balance",
+      [](SceneOptions& s) { s.white_balance = SceneOptions::all().white_balance; });
+  add("kinect_depth", [](SceneOptions& s) { s.kinect_depth = true; });
+  add("all", [](SceneOptions& s) { s = SceneOptions::all(); });
+  return rows;
+}
+
+/// The row "all, skin (paper)" is "all" in the "skin" series.
+constexpr const char* kSceneSkinRow = "all";
+
+struct SceneStats {
+  std::vector<double> delta;  // per visible frame
+  std::int64_t frames = 0, visible = 0, found = 0, tracking = 0, lost = 0, builder_errors = 0;
+  double build_seconds = 0.0, track_seconds = 0.0, render_seconds = 0.0;
+
+  void add(const SceneStats& o) {
+    delta.insert(delta.end(), o.delta.begin(), o.delta.end());
+    frames += o.frames;
+    visible += o.visible;
+    found += o.found;
+    tracking += o.tracking;
+    lost += o.lost;
+    builder_errors += o.builder_errors;
+    build_seconds += o.build_seconds;
+    track_seconds += o.track_seconds;
+    render_seconds += o.render_seconds;
+  }
+  double pct(std::int64_t k) const {
+    return frames > 0 ? 100.0 * static_cast<double>(k) / static_cast<double>(frames) : 0.0;
+  }
+  double fps() const {
+    const double s = build_seconds + track_seconds;
+    return s > 0.0 ? static_cast<double>(frames) / s : 0.0;
+  }
+  /// Δ statistics over the visible frames: median, mean, p90 (NaN without any).
+  std::array<double, 3> deltaStats() const {
+    if (delta.empty()) {
+      const double nan = std::numeric_limits<double>::quiet_NaN();
+      return {nan, nan, nan};
+    }
+    const handtrack::eval::SequenceError e = handtrack::eval::summarize(delta);
+    return {e.median, e.mean, e.p90};
+  }
+  /// The CSV columns after the cell's: visible frames .. render_ms.
+  std::string columns() const {
+    const auto d = deltaStats();
+    const double n = frames > 0 ? static_cast<double>(frames) : 1.0;
+    std::ostringstream s;
+    s << visible << "," << fixed(d[0], 4) << "," << fixed(d[1], 4) << "," << fixed(d[2], 4)
+      << "," << fixed(pct(found), 2) << "," << fixed(pct(tracking), 2) << "," << lost << ","
+      << builder_errors << "," << fixed(fps(), 2) << "," << fixed(1000.0 * build_seconds / n, 3)
+      << "," << fixed(1000.0 * track_seconds / n, 3) << ","
+      << fixed(1000.0 * render_seconds / n, 3);
+    return s.str();
+  }
+};
+
+const char* kSceneCellHeader =
+    "experiment,cell,series,method,distance_mm,forearm,body,body_distance_mm,skin_distractor,"
+    "background,exposure,wb_b,wb_g,wb_r,kinect_depth,particles,generations,frames";
+const char* kSceneStatsHeader =
+    "visible_frames,median_delta_mm,mean_delta_mm,p90_delta_mm,found_pct,tracking_pct,"
+    "lost_frames,builder_errors,fps,build_ms,track_ms,render_ms";
+
+std::string sceneCellColumns(const SceneRow& row, const SceneSeries& series, double distance,
+                             int particles, int generations, int frames) {
+  const handtrack::synth::SceneOptions& s = row.scene;
+  std::ostringstream o;
+  o << "scene," << row.key << "," << series.key << "," << handtrack::toString(series.method)
+    << "," << num(distance) << "," << handtrack::synth::toString(s.forearm) << "," << s.body
+    << "," << num(s.body_distance_mm) << "," << s.skin_distractor << "," << s.background << ","
+    << num(s.exposure) << "," << num(s.white_balance[0]) << "," << num(s.white_balance[1])
+    << "," << num(s.white_balance[2]) << "," << s.kinect_depth << "," << particles << ","
+    << generations << "," << frames;
+  return o.str();
+}
+
+/// Tracks one sequence of a scene cell; appends one line per frame to `frames_csv`.
+SceneStats runSceneOnce(const handtrack::HandModel& model, handtrack::Renderer& frame_renderer,
+                        const SceneRow& row, const SceneSeries& series, double distance,
+                        int frames, int particles, int generations, int threads,
+                        std::uint64_t seed, int repetition, std::ostream& frames_csv,
+                        std::string& builder_error, bool live, const std::string& label) {
+  handtrack::synth::SequenceOptions so;
+  so.frames = frames;
+  so.distance_mm = distance;
+  so.scene = row.scene;
+  so.seed = seed;
+  handtrack::synth::SyntheticSequence sequence(model, frame_renderer, so);
+  handtrack::TrackerOptions to;
+  to.particles = particles;
+  to.generations = generations;
+  to.renderer.threads = threads;
+  to.seed = seed;
+  handtrack::Tracker tracker(model, to);
+  handtrack::ObservationBuilderOptions bo;
+  bo.method = series.method;
+  handtrack::ObservationBuilder builder(bo);
+
+  const handtrack::CameraIntrinsics& cam = so.camera;
+  const std::size_t n = static_cast<std::size_t>(cam.width) * static_cast<std::size_t>(cam.height);
+  handtrack::synth::SyntheticFrame frame;
+  handtrack::Observation obs;
+  SceneStats st;
+  using Clock = std::chrono::steady_clock;
+  for (int i = 0; i < sequence.size(); ++i) {
+    const auto t0 = Clock::now();
+    sequence.frame(i, frame);
+    const auto t1 = Clock::now();
+    const cv::Mat color = series.colour
+                              ? cv::Mat(cam.height, cam.width, CV_8UC3, frame.color_bgr.data())
+                              : cv::Mat();
+    const cv::Mat depth(cam.height, cam.width, CV_32FC1, frame.scene_depth.data());
+    handtrack::BuildReport report;
+    bool found = false;
+    try {
+      builder.build(color, depth, cam, obs, tracker.handPrior(), &report);
+      found = report.hand_found;
+    } catch (const handtrack::InvalidArgument& e) {
+      // A builder without depth-only segmentation rejects the empty colour image: the frame
+      // counts as "no hand found" and the tracker sees an empty observation.
+      if (series.colour) throw;
+      ++st.builder_errors;
+      if (builder_error.empty()) builder_error = e.what();
+      obs.camera = cam;
+      obs.depth.assign(n, 0.0F);
+      obs.skin.assign(n, 0);
+      obs.roi = {0, 0, cam.width, cam.height};
+    }
+    const auto t2 = Clock::now();
+    const handtrack::TrackResult r = tracker.track(obs);
+    const auto t3 = Clock::now();
+    const bool visible = std::any_of(frame.observation.depth.begin(),
+                                     frame.observation.depth.end(), [](float z) { return z > 0.0F; });
+    const double delta = handtrack::eval::phalanxEndpointError(model, r.pose, frame.truth);
+    const double build_s = std::chrono::duration<double>(t2 - t1).count();
+    const double track_s = std::chrono::duration<double>(t3 - t2).count();
+    ++st.frames;
+    st.render_seconds += std::chrono::duration<double>(t1 - t0).count();
+    st.build_seconds += build_s;
+    st.track_seconds += track_s;
+    if (visible) {
+      ++st.visible;
+      st.delta.push_back(delta);
+    }
+    st.found += found ? 1 : 0;
+    st.tracking += r.state == handtrack::TrackerState::kTracking ? 1 : 0;
+    st.lost += r.state == handtrack::TrackerState::kLost ? 1 : 0;
+    frames_csv << row.key << "," << series.key << "," << num(distance) << "," << repetition << ","
+               << i << "," << (visible ? 1 : 0) << "," << (found ? 1 : 0) << ","
+               << handtrack::toString(r.state) << "," << fixed(r.confidence, 4) << ","
+               << fixed(delta, 3) << "," << fixed(1000.0 * build_s, 3) << ","
+               << fixed(1000.0 * track_s, 3) << "\n";
+    if (live && (i % 10 == 9 || i + 1 == sequence.size())) {
+      std::cerr << "\r" << label << ": frame " << (i + 1) << "/" << sequence.size() << "   "
+                << std::flush;
+    }
+  }
+  if (live) std::cerr << "\r" << std::string(label.size() + 24, ' ') << "\r";
+  return st;
+}
+
+struct SceneArgs {
+  int repetitions = 1;
+  int frames = 360;
+  int threads = 0;
+  long long seed = 1;
+  int particles = 64;
+  int generations = 25;
+  std::vector<double> distances{500.0, 750.0, 1000.0};
+  std::vector<std::string> rows;  ///< empty: every row
+  std::string output;
+  std::string plot_script;
+  bool no_plot = false;
+};
+
+int runSceneExperiment(const SceneArgs& a) {
+  try {
+    const auto start = std::chrono::steady_clock::now();
+    const std::vector<SceneSeries> both = {
+        {"colour_depth", handtrack::SegmentationMethod::kCombined, true},
+        {"depth_only", handtrack::SegmentationMethod::kDepth, false}};
+    const SceneSeries skin{"skin", handtrack::SegmentationMethod::kSkin, true};
+    struct SceneCell {
+      SceneRow row;
+      SceneSeries series;
+    };
+    std::vector<SceneCell> cells;
+    std::vector<SceneRow> rows = sceneRows();
+    for (const std::string& key : a.rows) {
+      if (std::none_of(rows.begin(), rows.end(), [&](const SceneRow& r) { return r.key == key; }) &&
+          key != "all_skin") {
+        std::string known;
+        for (const SceneRow& r : rows) known += r.key + ", ";
+        throw UsageError("--rows: unknown row '" + key + "' (" + known + "all_skin)");
+      }
+    }
+    auto wanted = [&](const std::string& key) {
+      return a.rows.empty() || std::find(a.rows.begin(), a.rows.end(), key) != a.rows.end();
+    };
+    for (const SceneRow& r : rows) {
+      if (!wanted(r.key)) continue;
+      for (const SceneSeries& s : both) cells.push_back({r, s});
+    }
+    if (wanted("all_skin")) {
+      for (const SceneRow& r : rows) {
+        if (r.key == kSceneSkinRow) cells.push_back({r, skin});
+      }
+    }
+
+    const std::filesystem::path dir(a.output);
+    std::filesystem::create_directories(dir);
+    const std::string runs_path = (dir / "scene.csv").string();
+    const std::string summary_path = (dir / "scene_summary.csv").string();
+    const std::string frames_path = (dir / "scene_frames.csv").string();
+    const std::string png_path = (dir / "scene.png").string();
+    std::ofstream runs_csv(runs_path);
+    std::ofstream frames_csv(frames_path);
+    if (!runs_csv) throw std::runtime_error("cannot write " + runs_path + ": " + std::strerror(errno));
+    if (!frames_csv)
+      throw std::runtime_error("cannot write " + frames_path + ": " + std::strerror(errno));
+    runs_csv << kSceneCellHeader << ",repetition,seed," << kSceneStatsHeader << "\n";
+    frames_csv << "cell,series,distance_mm,repetition,frame,visible,found,state,confidence,"
+                  "delta_mm,build_ms,track_ms\n";
+    std::ostringstream summary;
+    summary << kSceneCellHeader << ",repetitions," << kSceneStatsHeader << "\n";
+
+    const handtrack::HandModel model;
+    handtrack::RendererOptions ro;
+    ro.backend = "cpu";
+    ro.threads = a.threads;
+    auto frame_renderer = handtrack::createRenderer(ro);
+    const bool live = isatty(STDERR_FILENO) != 0;
+    std::string renderer_info;
+    {
+      handtrack::TrackerOptions to;
+      to.renderer.threads = a.threads;
+      renderer_info = handtrack::Tracker(model, to).renderer().info();
+    }
+    std::cerr << kProgram << ": scene, " << cells.size() << " cells x " << a.distances.size()
+              << " distances x " << a.repetitions << " repetitions x " << a.frames
+              << " frames, " << a.particles << " x " << a.generations
+              << "; tracker renderer: " << renderer_info << "\n";
+
+    nlohmann::ordered_json median = nlohmann::ordered_json::object();
+    nlohmann::ordered_json found = nlohmann::ordered_json::object();
+    nlohmann::ordered_json tracking = nlohmann::ordered_json::object();
+    nlohmann::ordered_json lost = nlohmann::ordered_json::object();
+    std::int64_t builder_errors = 0;
+    std::string builder_error;
+    auto rounded = [](double v, double scale) {
+      return std::isfinite(v) ? nlohmann::ordered_json(std::round(v * scale) / scale)
+                              : nlohmann::ordered_json(nullptr);
+    };
+    for (const SceneCell& cell : cells) {
+      for (double d : a.distances) {
+        const std::string label = "scene " + cell.row.key + " / " + cell.series.key + " at " +
+                                  num(d) + " mm";
+        const std::string columns = sceneCellColumns(cell.row, cell.series, d, a.particles,
+                                                     a.generations, a.frames);
+        SceneStats total;
+        for (int r = 0; r < a.repetitions; ++r) {
+          const std::uint64_t s = static_cast<std::uint64_t>(a.seed) + static_cast<std::uint64_t>(r);
+          const SceneStats st = runSceneOnce(
+              model, *frame_renderer, cell.row, cell.series, d, a.frames, a.particles,
+              a.generations, a.threads, s, r, frames_csv, builder_error, live,
+              label + " rep " + std::to_string(r + 1) + "/" + std::to_string(a.repetitions));
+          writeOrThrow(frames_csv, frames_path);
+          runs_csv << columns << "," << r << "," << s << "," << st.columns() << "\n";
+          writeOrThrow(runs_csv, runs_path);
+          total.add(st);
+        }
+        summary << columns << "," << a.repetitions << "," << total.columns() << "\n";
+        const auto ds = total.deltaStats();
+        builder_errors += total.builder_errors;
+        const std::string key = num(d);
+        median[cell.series.key][cell.row.key][key] = rounded(ds[0], 1000.0);
+        found[cell.series.key][cell.row.key][key] = rounded(total.pct(total.found), 100.0);
+        tracking[cell.series.key][cell.row.key][key] = rounded(total.pct(total.tracking), 100.0);
+        lost[cell.series.key][cell.row.key][key] = total.lost;
+        std::cerr << label << ": median delta " << fixed(ds[0], 2) << " mm (mean "
+                  << fixed(ds[1], 2) << ", p90 " << fixed(ds[2], 2) << "), found "
+                  << fixed(total.pct(total.found), 1) << " %, tracking "
+                  << fixed(total.pct(total.tracking), 1) << " %, lost " << total.lost << ", "
+                  << fixed(total.fps(), 1) << " fps\n";
+      }
+    }
+    runs_csv.close();
+    frames_csv.close();
+    {
+      std::ofstream out(summary_path);
+      if (!out)
+        throw std::runtime_error("cannot write " + summary_path + ": " + std::strerror(errno));
+      out << summary.str();
+      writeOrThrow(out, summary_path);
+    }
+    std::cerr << kProgram << ": wrote " << runs_path << ", " << summary_path << " and "
+              << frames_path << "\n";
+    if (builder_errors > 0) {
+      std::cerr << kProgram << ": " << builder_errors
+                << " depth-only frames were rejected by the builder and count as no hand: "
+                << builder_error << "\n";
+    }
+    nlohmann::ordered_json png = nullptr;
+    if (!a.no_plot) {
+      const std::string why = plot(a.plot_script, summary_path, png_path, "scene");
+      if (why.empty()) {
+        std::cerr << kProgram << ": wrote " << png_path << "\n";
+        png = png_path;
+      } else {
+        std::cerr << kProgram << ": no plot: " << why << "; the CSVs are complete\n";
+      }
+    }
+    nlohmann::ordered_json j;
+    j["experiment"] = "scene";
+    j["median_delta_mm"] = median;
+    j["found_pct"] = found;
+    j["tracking_pct"] = tracking;
+    j["lost_frames"] = lost;
+    j["builder_errors"] = builder_errors;
+    j["distances_mm"] = a.distances;
+    j["repetitions"] = a.repetitions;
+    j["frames"] = a.frames;
+    j["particles"] = a.particles;
+    j["generations"] = a.generations;
+    j["seed"] = a.seed;
+    j["renderer"] = renderer_info;
+    j["csv"] = runs_path;
+    j["summary_csv"] = summary_path;
+    j["frames_csv"] = frames_path;
+    j["plot"] = png;
+    j["seconds"] =
+        std::round(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() *
+                   10.0) /
+        10.0;
+    std::cout << j.dump() << std::endl;
+  } catch (const UsageError& e) {
+    std::cerr << kProgram << ": " << e.what() << "\n";
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << kProgram << ": " << e.what() << "\n";
+    return 1;
+  }
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -420,10 +815,12 @@ int main(int argc, char** argv) {
 
   app.add_option("-e,--experiment", experiment,
                  "budget (Fig. 2a: error vs particles x generations), distance (Fig. 2b), noise "
-                 "(Fig. 2c), viewpoint (Fig. 2d), init (Fig. 4: single-frame estimation)")
+                 "(Fig. 2c), viewpoint (Fig. 2d), init (Fig. 4: single-frame estimation), scene "
+                 "(realistic synthetic scenes, docs/scenes.md)")
       ->required();
-  app.add_option("-r,--repetitions", repetitions,
-                 "Runs per cell, each the whole sequence with another tracker seed (paper: 20)")
+  CLI::Option* repetitions_opt = app.add_option("-r,--repetitions", repetitions,
+                 "Runs per cell, each the whole sequence with another tracker seed (paper: 20; "
+                 "scene: default 1)")
       ->capture_default_str();
   CLI::Option* particles_opt = app.add_option(
       "-p,--particles", particles_text,
@@ -432,8 +829,10 @@ int main(int argc, char** argv) {
       app.add_option("-g,--generations", generations_text,
                      "Comma-separated generation counts; budget default 5,10,15,20,25,30,40,50, "
                      "others 25 (one value)");
-  app.add_option("--distances", distances_text, "distance: comma-separated mean distances, mm")
-      ->capture_default_str();
+  CLI::Option* distances_opt =
+      app.add_option("--distances", distances_text,
+                     "distance: comma-separated mean distances, mm (scene: default 500,750,1000)")
+          ->capture_default_str();
   app.add_option("--depth-noise", depth_text, "noise: comma-separated depth noise sigmas, mm")
       ->capture_default_str();
   app.add_option("--skin-flip", flip_text,
@@ -452,6 +851,11 @@ int main(int argc, char** argv) {
   app.add_option("--plot-script", plot_script,
                  "Plot script (default: docs/figures/plot_reproduce.py of the source tree)");
   app.add_flag("--no-plot", no_plot, "Write the CSVs only");
+  std::string scene_rows_text;
+  app.add_option("--rows", scene_rows_text,
+                 "scene: comma-separated rows to run (default all: hand_only, forearm_bare, "
+                 "forearm_sleeve, body, skin_distractor, background, over_exposure, "
+                 "under_exposure, white_balance, kinect_depth, all, all_skin)");
 
   try {
     app.parse(argc, argv);
@@ -461,6 +865,45 @@ int main(int argc, char** argv) {
     return 2;
   }
 
+  if (experiment == "scene") {
+    SceneArgs a;
+    try {
+      a.repetitions = repetitions_opt->count() == 0 ? 1 : repetitions;
+      a.frames = frames;
+      a.threads = threads;
+      a.seed = seed;
+      if (a.repetitions <= 0)
+        throw UsageError("--repetitions must be positive, got " + std::to_string(a.repetitions));
+      if (frames <= 0) throw UsageError("--frames must be positive, got " + std::to_string(frames));
+      if (threads < 0 || threads > 1024)
+        throw UsageError("--threads must be in [0, 1024], got " + std::to_string(threads));
+      if (seed < 0) throw UsageError("--seed must not be negative, got " + std::to_string(seed));
+      if (output.empty()) throw UsageError("--output must not be empty");
+      const auto p = particles_opt->count() == 0 ? std::vector<int>{64}
+                                                 : parsePositiveInts("--particles", particles_text);
+      const auto g = generations_opt->count() == 0
+                         ? std::vector<int>{25}
+                         : parsePositiveInts("--generations", generations_text);
+      if (p.size() != 1 || g.size() != 1) {
+        throw UsageError(
+            "--particles/--generations: the scene experiment takes one value each (a grid is "
+            "the budget experiment)");
+      }
+      a.particles = p[0];
+      a.generations = g[0];
+      if (distances_opt->count() > 0) {
+        a.distances = parseDoubles("--distances", distances_text, 200.0, 10000.0);
+      }
+      if (!scene_rows_text.empty()) a.rows = splitList("--rows", scene_rows_text);
+    } catch (const UsageError& e) {
+      std::cerr << kProgram << ": " << e.what() << "\n";
+      return 2;
+    }
+    a.output = output;
+    a.plot_script = plot_script;
+    a.no_plot = no_plot;
+    return runSceneExperiment(a);
+  }
   if (experiment == "init") {
     return runInitExperiment(repetitions, frames_opt->count() == 0 ? 45 : frames, threads, seed,
                              output, plot_script, no_plot);
@@ -473,7 +916,7 @@ int main(int argc, char** argv) {
     if (experiment != "budget" && experiment != "distance" && experiment != "noise" &&
         experiment != "viewpoint") {
       throw UsageError("--experiment: unknown experiment '" + experiment +
-                       "' (budget, distance, noise, viewpoint or init)");
+                       "' (budget, distance, noise, viewpoint, init or scene)");
     }
     if (repetitions <= 0)
       throw UsageError("--repetitions must be positive, got " + std::to_string(repetitions));

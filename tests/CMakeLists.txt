@@ -78,6 +78,15 @@ if(HANDTRACK_BUILD_TESTS)
   if(TARGET handtrack_reproduce)  # examples/ is processed first; its add_test would not register
     add_test(NAME handtrack_reproduce_smoke COMMAND $<TARGET_FILE:handtrack_reproduce> --experiment budget --particles 8 --generations 3 --repetitions 1 --frames 4 --no-plot --output ${CMAKE_CURRENT_BINARY_DIR}/reproduce_smoke)
   endif()
+  if(TARGET handtrack_reproduce)
+    # The realistic-scene experiment (docs/scenes.md) on a few frames with a tiny budget.
+    add_test(NAME handtrack_reproduce_scene_smoke COMMAND $<TARGET_FILE:handtrack_reproduce>
+      --experiment scene --rows hand_only,kinect_depth,all,all_skin --distances 500,1000
+      --particles 8 --generations 3 --frames 3 --no-plot
+      --output ${CMAKE_CURRENT_BINARY_DIR}/reproduce_scene_smoke)
+    set_tests_properties(handtrack_reproduce_scene_smoke PROPERTIES
+      PASS_REGULAR_EXPRESSION "\"experiment\":\"scene\",\"median_delta_mm\".*\"skin\":{\"all\"")
+  endif()
 endif()
 
 if(HANDTRACK_BUILD_BENCHMARKS)

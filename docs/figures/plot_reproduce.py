@@ -16,6 +16,9 @@ calls this script itself; run it by hand to redraw a plot. Needs Debian's python
   viewpoint  one bar per camera placement (Fig. 2d)
   init       the histogram of single-frame estimation errors (Fig. 4); SUMMARY_CSV is then
              DIR/init_histogram.csv
+  scene      realistic synthetic scenes (docs/scenes.md): one panel per distance, one group
+             of bars per scene row (median Delta, the whisker up to the p90), colour + depth
+             and depth only, and the paper's skin segmentation on the full scene
 Error bars span the min..max over the repetitions.
 """
 import csv
@@ -26,7 +29,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
-EXPERIMENTS = ("budget", "distance", "noise", "viewpoint", "init")
+EXPERIMENTS = ("budget", "distance", "noise", "viewpoint", "init", "scene")
 
 
 def read_rows(path):
@@ -157,12 +160,77 @@ def plot_init(histogram_csv, png):
     fig.savefig(png, dpi=110)
 
 
+SCENE_SERIES = (("colour_depth", "colour + depth (combined)", "C0"),
+                ("depth_only", "depth only", "C1"),
+                ("skin", "skin (paper)", "C2"))
+
+
+def plot_scene(summary_csv, png):
+    """The scene experiment: median Delta per scene row and series, one panel per distance."""
+    with open(summary_csv, newline="") as f:
+        rows = list(csv.DictReader(f))
+    if not rows:
+        raise SystemExit(f"{summary_csv}: no rows")
+    cells = []
+    for r in rows:
+        if r["series"] == "skin":
+            cells.append(f"{r['cell']}, skin (paper)")
+        elif r["cell"] not in cells:
+            cells.append(r["cell"])
+    distances = sorted({float(r["distance_mm"]) for r in rows})
+    fig, axes = plt.subplots(1, len(distances), figsize=(4.2 * len(distances) + 1.5, 0.42 * len(cells) + 2.2),
+                             sharey=True, squeeze=False)
+    height = 0.38
+    for ax, d in zip(axes[0], distances):
+        mine = [r for r in rows if float(r["distance_mm"]) == d]
+        for k, (series, label, colour) in enumerate(SCENE_SERIES):
+            ys, med, err, notes = [], [], [], []
+            for r in mine:
+                if r["series"] != series:
+                    continue
+                name = f"{r['cell']}, skin (paper)" if series == "skin" else r["cell"]
+                m = float(r["median_delta_mm"]) if r["median_delta_mm"] != "nan" else float("nan")
+                p90 = float(r["p90_delta_mm"]) if r["p90_delta_mm"] != "nan" else m
+                offset = 0.0 if series == "skin" else (k - 0.5) * height
+                ys.append(cells.index(name) + offset)
+                med.append(m)
+                err.append(max(0.0, p90 - m))
+                notes.append(f"{float(r['found_pct']):.0f}/{float(r['tracking_pct']):.0f}%")
+            if not ys:
+                continue
+            ax.barh(ys, med, height=height, color=colour, label=label,
+                    xerr=[[0] * len(err), err], capsize=2, error_kw={"elinewidth": 0.8})
+            for y, m, note in zip(ys, med, notes):
+                if m == m:
+                    ax.text(m * 1.08, y, note, va="center", fontsize=6, color="dimgrey")
+        ax.axvline(8.0, color="C0", linestyle="--", linewidth=0.8, label="goal colour + depth: 8 mm")
+        ax.axvline(10.0, color="C1", linestyle=":", linewidth=0.8, label="goal depth only: 10 mm")
+        ax.set_xscale("log")
+        ax.set_xlabel("median Δ (mm; whisker: p90)")
+        ax.set_title(f"hand at {d:g} mm", fontsize=10)
+        ax.grid(True, axis="x", alpha=0.3)
+    axes[0][0].set_yticks(range(len(cells)))
+    axes[0][0].set_yticklabels([c.replace("_", " ") for c in cells], fontsize=8)
+    axes[0][0].invert_yaxis()
+    handles, labels = axes[0][-1].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="lower center", ncol=3, fontsize=7)
+    r0 = rows[0]
+    fig.suptitle(f"Realistic synthetic scenes: {r0['frames']} frames x {r0['repetitions']} "
+                 f"repetition(s), {r0['particles']} x {r0['generations']}\nlabels: % frames with "
+                 "a hand found / % in state tracking", fontsize=9)
+    fig.tight_layout(rect=(0, 0.07, 1, 1))
+    fig.savefig(png, dpi=110)
+
+
 def main():
     if len(sys.argv) != 4 or sys.argv[3] not in EXPERIMENTS:
         raise SystemExit(__doc__)
     summary, png, experiment = sys.argv[1:]
     if experiment == "init":
         plot_init(summary, png)
+        return
+    if experiment == "scene":
+        plot_scene(summary, png)
         return
     rows = read_rows(summary)
     if experiment == "noise":
