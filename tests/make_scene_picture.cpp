@@ -2,7 +2,8 @@
 // colour image, depth (scene_depth, grey: near bright, no reading black) and labels (one
 // colour per SceneLabel) side by side into a PNG; prints the time per scene frame over the
 // first --frames frames. docs/scenes.md's picture comes from here:
-//     make_scene_picture OUTPUT.png [FRAME [DISTANCE_MM [FRAMES]]]
+//     make_scene_picture OUTPUT.png [FRAME [DISTANCE_MM [FRAMES [SCALE]]]]
+// (defaults: frame 40, 500 mm, 60 timed frames, scale 1; docs/scenes.md uses scale 0.5).
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -18,14 +19,19 @@
 #include <handtrack/handtrack.hpp>
 
 int main(int argc, char** argv) {
-  if (argc < 2 || argc > 5) {
-    std::cerr << "usage: make_scene_picture OUTPUT.png [FRAME [DISTANCE_MM [FRAMES]]]\n";
+  if (argc < 2 || argc > 6) {
+    std::cerr << "usage: make_scene_picture OUTPUT.png [FRAME [DISTANCE_MM [FRAMES [SCALE]]]]\n";
     return 2;
   }
   try {
     const int index = argc > 2 ? std::atoi(argv[2]) : 40;
     const double distance = argc > 3 ? std::atof(argv[3]) : 500.0;
     const int timed = argc > 4 ? std::atoi(argv[4]) : 60;
+    const double scale = argc > 5 ? std::atof(argv[5]) : 1.0;
+    if (index < 0 || distance < 200.0 || timed < 0 || !(scale > 0.0 && scale <= 1.0)) {
+      std::cerr << "make_scene_picture: FRAME >= 0, DISTANCE_MM >= 200, FRAMES >= 0, SCALE in (0, 1]\n";
+      return 2;
+    }
     const handtrack::HandModel model;
     auto renderer = handtrack::createRenderer();
     handtrack::synth::SequenceOptions so;
@@ -66,6 +72,7 @@ int main(int argc, char** argv) {
     }
     cv::Mat out;
     cv::hconcat(std::vector<cv::Mat>{color, depth, labels}, out);
+    if (scale < 1.0) cv::resize(out, out, cv::Size(), scale, scale, cv::INTER_AREA);
     if (!cv::imwrite(argv[1], out)) throw handtrack::RuntimeError(std::string("cannot write ") + argv[1]);
     std::printf("wrote %s (frame %d at %.0f mm)\n", argv[1], index, distance);
   } catch (const std::exception& e) {
