@@ -494,8 +494,8 @@ struct SceneStats {
     const auto d = deltaStats();
     const double n = frames > 0 ? static_cast<double>(frames) : 1.0;
     std::ostringstream s;
-    s << visible << "," << fixed(d[0], 4) << "," << fixed(d[1], 4) << "," << fixed(d[2], 4)
-      << "," << fixed(pct(found), 2) << "," << fixed(pct(tracking), 2) << "," << lost << ","
+    s << visible << "," << fixed(d[0], 4) << "," << fixed(d[1], 4) << "," << fixed(d[2], 4) << ","
+      << fixed(pct(found), 2) << "," << fixed(pct(tracking), 2) << "," << lost << ","
       << builder_errors << "," << fixed(fps(), 2) << "," << fixed(1000.0 * build_seconds / n, 3)
       << "," << fixed(1000.0 * track_seconds / n, 3) << ","
       << fixed(1000.0 * render_seconds / n, 3);
@@ -514,21 +514,21 @@ std::string sceneCellColumns(const SceneRow& row, const SceneSeries& series, dou
                              int particles, int generations, int frames) {
   const handtrack::synth::SceneOptions& s = row.scene;
   std::ostringstream o;
-  o << "scene," << row.key << "," << series.key << "," << handtrack::toString(series.method)
-    << "," << num(distance) << "," << handtrack::synth::toString(s.forearm) << "," << s.body
-    << "," << num(s.body_distance_mm) << "," << s.skin_distractor << "," << s.background << ","
-    << num(s.exposure) << "," << num(s.white_balance[0]) << "," << num(s.white_balance[1])
-    << "," << num(s.white_balance[2]) << "," << s.kinect_depth << "," << particles << ","
-    << generations << "," << frames;
+  o << "scene," << row.key << "," << series.key << "," << handtrack::toString(series.method) << ","
+    << num(distance) << "," << handtrack::synth::toString(s.forearm) << "," << s.body << ","
+    << num(s.body_distance_mm) << "," << s.skin_distractor << "," << s.background << ","
+    << num(s.exposure) << "," << num(s.white_balance[0]) << "," << num(s.white_balance[1]) << ","
+    << num(s.white_balance[2]) << "," << s.kinect_depth << "," << particles << "," << generations
+    << "," << frames;
   return o.str();
 }
 
 /// Tracks one sequence of a scene cell; appends one line per frame to `frames_csv`.
 SceneStats runSceneOnce(const handtrack::HandModel& model, handtrack::Renderer& frame_renderer,
-                        const SceneRow& row, const SceneSeries& series, double distance,
-                        int frames, int particles, int generations, int threads,
-                        std::uint64_t seed, int repetition, std::ostream& frames_csv,
-                        std::string& builder_error, bool live, const std::string& label) {
+                        const SceneRow& row, const SceneSeries& series, double distance, int frames,
+                        int particles, int generations, int threads, std::uint64_t seed,
+                        int repetition, std::ostream& frames_csv, std::string& builder_error,
+                        bool live, const std::string& label) {
   handtrack::synth::SequenceOptions so;
   so.frames = frames;
   so.distance_mm = distance;
@@ -555,9 +555,8 @@ SceneStats runSceneOnce(const handtrack::HandModel& model, handtrack::Renderer& 
     const auto t0 = Clock::now();
     sequence.frame(i, frame);
     const auto t1 = Clock::now();
-    const cv::Mat color = series.colour
-                              ? cv::Mat(cam.height, cam.width, CV_8UC3, frame.color_bgr.data())
-                              : cv::Mat();
+    const cv::Mat color =
+        series.colour ? cv::Mat(cam.height, cam.width, CV_8UC3, frame.color_bgr.data()) : cv::Mat();
     const cv::Mat depth(cam.height, cam.width, CV_32FC1, frame.scene_depth.data());
     handtrack::BuildReport report;
     bool found = false;
@@ -578,8 +577,8 @@ SceneStats runSceneOnce(const handtrack::HandModel& model, handtrack::Renderer& 
     const auto t2 = Clock::now();
     const handtrack::TrackResult r = tracker.track(obs);
     const auto t3 = Clock::now();
-    const bool visible = std::any_of(frame.observation.depth.begin(),
-                                     frame.observation.depth.end(), [](float z) { return z > 0.0F; });
+    const bool visible = std::any_of(frame.observation.depth.begin(), frame.observation.depth.end(),
+                                     [](float z) { return z > 0.0F; });
     const double delta = handtrack::eval::phalanxEndpointError(model, r.pose, frame.truth);
     const double build_s = std::chrono::duration<double>(t2 - t1).count();
     const double track_s = std::chrono::duration<double>(t3 - t2).count();
@@ -664,7 +663,8 @@ int runSceneExperiment(const SceneArgs& a) {
     const std::string png_path = (dir / "scene.png").string();
     std::ofstream runs_csv(runs_path);
     std::ofstream frames_csv(frames_path);
-    if (!runs_csv) throw std::runtime_error("cannot write " + runs_path + ": " + std::strerror(errno));
+    if (!runs_csv)
+      throw std::runtime_error("cannot write " + runs_path + ": " + std::strerror(errno));
     if (!frames_csv)
       throw std::runtime_error("cannot write " + frames_path + ": " + std::strerror(errno));
     runs_csv << kSceneCellHeader << ",repetition,seed," << kSceneStatsHeader << "\n";
@@ -686,9 +686,9 @@ int runSceneExperiment(const SceneArgs& a) {
       renderer_info = handtrack::Tracker(model, to).renderer().info();
     }
     std::cerr << kProgram << ": scene, " << cells.size() << " cells x " << a.distances.size()
-              << " distances x " << a.repetitions << " repetitions x " << a.frames
-              << " frames, " << a.particles << " x " << a.generations
-              << "; tracker renderer: " << renderer_info << "\n";
+              << " distances x " << a.repetitions << " repetitions x " << a.frames << " frames, "
+              << a.particles << " x " << a.generations << "; tracker renderer: " << renderer_info
+              << "\n";
 
     nlohmann::ordered_json median = nlohmann::ordered_json::object();
     nlohmann::ordered_json found = nlohmann::ordered_json::object();
@@ -702,13 +702,14 @@ int runSceneExperiment(const SceneArgs& a) {
     };
     for (const SceneCell& cell : cells) {
       for (double d : a.distances) {
-        const std::string label = "scene " + cell.row.key + " / " + cell.series.key + " at " +
-                                  num(d) + " mm";
-        const std::string columns = sceneCellColumns(cell.row, cell.series, d, a.particles,
-                                                     a.generations, a.frames);
+        const std::string label =
+            "scene " + cell.row.key + " / " + cell.series.key + " at " + num(d) + " mm";
+        const std::string columns =
+            sceneCellColumns(cell.row, cell.series, d, a.particles, a.generations, a.frames);
         SceneStats total;
         for (int r = 0; r < a.repetitions; ++r) {
-          const std::uint64_t s = static_cast<std::uint64_t>(a.seed) + static_cast<std::uint64_t>(r);
+          const std::uint64_t s =
+              static_cast<std::uint64_t>(a.seed) + static_cast<std::uint64_t>(r);
           const SceneStats st = runSceneOnce(
               model, *frame_renderer, cell.row, cell.series, d, a.frames, a.particles,
               a.generations, a.threads, s, r, frames_csv, builder_error, live,
@@ -918,6 +919,7 @@ int main(int argc, char** argv) {
       throw UsageError("--experiment: unknown experiment '" + experiment +
                        "' (budget, distance, noise, viewpoint, init or scene)");
     }
+    if (!scene_rows_text.empty()) throw UsageError("--rows: only the scene experiment has rows");
     if (repetitions <= 0)
       throw UsageError("--repetitions must be positive, got " + std::to_string(repetitions));
     if (frames <= 0) throw UsageError("--frames must be positive, got " + std::to_string(frames));

@@ -29,7 +29,8 @@ int main(int argc, char** argv) {
     const int timed = argc > 4 ? std::atoi(argv[4]) : 60;
     const double scale = argc > 5 ? std::atof(argv[5]) : 1.0;
     if (index < 0 || distance < 200.0 || timed < 0 || !(scale > 0.0 && scale <= 1.0)) {
-      std::cerr << "make_scene_picture: FRAME >= 0, DISTANCE_MM >= 200, FRAMES >= 0, SCALE in (0, 1]\n";
+      std::cerr
+          << "make_scene_picture: FRAME >= 0, DISTANCE_MM >= 200, FRAMES >= 0, SCALE in (0, 1]\n";
       return 2;
     }
     const handtrack::HandModel model;
@@ -68,12 +69,14 @@ int main(int argc, char** argv) {
       const auto g = static_cast<unsigned char>(
           z > 0.0F ? 255.0F - 200.0F * (z - zmin) / std::max(1.0F, zmax - zmin) : 0.0F);
       depth.at<cv::Vec3b>(p / w, p % w) = {g, g, g};
-      labels.at<cv::Vec3b>(p / w, p % w) = kColours[f.scene_labels[static_cast<std::size_t>(p)] % 9];
+      labels.at<cv::Vec3b>(p / w, p % w) =
+          kColours[f.scene_labels[static_cast<std::size_t>(p)] % 9];
     }
     cv::Mat out;
     cv::hconcat(std::vector<cv::Mat>{color, depth, labels}, out);
     if (scale < 1.0) cv::resize(out, out, cv::Size(), scale, scale, cv::INTER_AREA);
-    if (!cv::imwrite(argv[1], out)) throw handtrack::RuntimeError(std::string("cannot write ") + argv[1]);
+    if (!cv::imwrite(argv[1], out))
+      throw handtrack::RuntimeError(std::string("cannot write ") + argv[1]);
     std::printf("wrote %s (frame %d at %.0f mm)\n", argv[1], index, distance);
   } catch (const std::exception& e) {
     std::cerr << "make_scene_picture: " << e.what() << "\n";

@@ -72,8 +72,10 @@ bool touches(const SyntheticFrame& f, SceneLabel a, SceneLabel b) {
   for (int v = 0; v < kH; ++v) {
     for (int u = 0; u < kW; ++u) {
       if (labelAt(f, px(u, v)) != a) continue;
-      if ((u > 0 && labelAt(f, px(u - 1, v)) == b) || (u + 1 < kW && labelAt(f, px(u + 1, v)) == b) ||
-          (v > 0 && labelAt(f, px(u, v - 1)) == b) || (v + 1 < kH && labelAt(f, px(u, v + 1)) == b)) {
+      if ((u > 0 && labelAt(f, px(u - 1, v)) == b) ||
+          (u + 1 < kW && labelAt(f, px(u + 1, v)) == b) ||
+          (v > 0 && labelAt(f, px(u, v - 1)) == b) ||
+          (v + 1 < kH && labelAt(f, px(u, v + 1)) == b)) {
         return true;
       }
     }
@@ -232,9 +234,9 @@ TEST(Scene, EveryElementShowsUp) {
   so.scene.kinect_depth = false;
   SyntheticSequence seq(model, *renderer, so);
   const SyntheticFrame f = seq.frame(0);
-  for (SceneLabel l : {SceneLabel::kHand, SceneLabel::kForearm, SceneLabel::kHead,
-                       SceneLabel::kTorso, SceneLabel::kPrint, SceneLabel::kDistractor,
-                       SceneLabel::kWall, SceneLabel::kTable}) {
+  for (SceneLabel l :
+       {SceneLabel::kHand, SceneLabel::kForearm, SceneLabel::kHead, SceneLabel::kTorso,
+        SceneLabel::kPrint, SceneLabel::kDistractor, SceneLabel::kWall, SceneLabel::kTable}) {
     EXPECT_GT(count(f, l), 200) << synth::toString(l);
   }
   // With the background every pixel shows a surface, and scene_depth (no sensor model, no
@@ -272,9 +274,10 @@ TEST(Scene, EveryElementShowsUp) {
     ++none;
     ASSERT_EQ(g.scene_depth[p], 0.0F);
     for (std::size_t c = 0; c < 3; ++c) {
-      ASSERT_EQ(g.color_bgr[3 * p + c],
-                static_cast<std::uint8_t>(std::lround(std::min(
-                    255.0, so.scene.exposure * so.scene.white_balance[c] * h.color_bgr[3 * p + c]))));
+      ASSERT_EQ(
+          g.color_bgr[3 * p + c],
+          static_cast<std::uint8_t>(std::lround(std::min(
+              255.0, so.scene.exposure * so.scene.white_balance[c] * h.color_bgr[3 * p + c]))));
     }
   }
   EXPECT_GT(none, 10000);
@@ -304,8 +307,8 @@ TEST(Scene, ForearmJoinsTheHandAtTheWrist) {
           const float z = f.scene_depth[px(u, v)];
           far = std::max(far, (so.camera.backProject(u, v, z) - wrist).norm());
           if (std::abs(u - cu) > 12 || std::abs(v - cv) > 12) continue;
-          for (const auto& [du, dv] : std::array<std::pair<int, int>, 4>{
-                   {{1, 0}, {-1, 0}, {0, 1}, {0, -1}}}) {
+          for (const auto& [du, dv] :
+               std::array<std::pair<int, int>, 4>{{{1, 0}, {-1, 0}, {0, 1}, {0, -1}}}) {
             const int nu = u + du, nv = v + dv;
             if (nu < 0 || nv < 0 || nu >= kW || nv >= kH) continue;
             if (labelAt(f, px(nu, nv)) != SceneLabel::kHand) continue;
@@ -350,7 +353,8 @@ TEST(Scene, TorsoFrontAtTheConfiguredDistance) {
       float head = torso;
       for (std::size_t p = 0; p < f.scene_labels.size(); ++p) {
         const SceneLabel l = labelAt(f, p);
-        if (l == SceneLabel::kTorso || l == SceneLabel::kPrint) torso = std::min(torso, f.scene_depth[p]);
+        if (l == SceneLabel::kTorso || l == SceneLabel::kPrint)
+          torso = std::min(torso, f.scene_depth[p]);
         if (l == SceneLabel::kHead) head = std::min(head, f.scene_depth[p]);
       }
       EXPECT_NEAR(torso, d + body, 2.0) << d << " / " << body;
@@ -403,8 +407,7 @@ TEST(Scene, ExposureAndWhiteBalanceScaleAndClip) {
   SequenceOptions plain;
   SyntheticSequence base(model, *renderer, plain);
   const SyntheticFrame f0 = base.frame(10);
-  for (const auto& [exposure, wb] :
-       std::array<std::pair<double, std::array<double, 3>>, 3>{
+  for (const auto& [exposure, wb] : std::array<std::pair<double, std::array<double, 3>>, 3>{
            {{2.0, {1.0, 1.0, 1.0}}, {0.4, {1.0, 1.0, 1.0}}, {1.0, {0.8, 1.0, 1.15}}}}) {
     SequenceOptions so;
     so.scene.exposure = exposure;
@@ -536,7 +539,8 @@ TEST(SceneKinect, ProjectorShadowOnTheLeftOfANearerObject) {
   // Its silhouette lies at about its centre depth.
   const double z_centre = 1000.0 + 80.0;
   const double z_wall = 1000.0 + 250.0 + 600.0;
-  const double width = so.camera.fx * SceneOptions::kProjectorBaselineMm * (1.0 / z_centre - 1.0 / z_wall);
+  const double width =
+      so.camera.fx * SceneOptions::kProjectorBaselineMm * (1.0 / z_centre - 1.0 / z_wall);
   const int w = static_cast<int>(width);
   ASSERT_GT(w, 10);
   ASSERT_GT(left, w + 25);

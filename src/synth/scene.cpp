@@ -106,8 +106,8 @@ constexpr Bgr kForearmSkin = {132.0, 166.0, 220.0};
 constexpr Bgr kSleeve = {92.0, 48.0, 38.0};  // dark blue cloth
 constexpr Bgr kFaceSkin = {128.0, 160.0, 214.0};
 constexpr Bgr kHair = {30.0, 38.0, 52.0};
-constexpr Bgr kShirt = {48.0, 46.0, 44.0};            // dark T-shirt
-constexpr Bgr kPrintPeach = {150.0, 186.0, 240.0};    // bright, skin-toned stripes
+constexpr Bgr kShirt = {48.0, 46.0, 44.0};          // dark T-shirt
+constexpr Bgr kPrintPeach = {150.0, 186.0, 240.0};  // bright, skin-toned stripes
 constexpr Bgr kPrintWhite = {236.0, 240.0, 246.0};
 constexpr Bgr kDistractorSkin = {136.0, 170.0, 222.0};
 
@@ -195,8 +195,7 @@ void composite(const CameraIntrinsics& cam, const std::vector<float>& object_dep
     const float z = object_depth[p];
     if (z <= 0.0F || (clean[p] > 0.0F && clean[p] <= z)) continue;
     clean[p] = z;
-    const double k =
-        1.0 - 0.35 * std::min(static_cast<double>(z - nearest) / kShadeDepth, 1.0);
+    const double k = 1.0 - 0.35 * std::min(static_cast<double>(z - nearest) / kShadeDepth, 1.0);
     const Vec3 point = cam.backProject(static_cast<double>(p % width),
                                        static_cast<double>(p / width), static_cast<double>(z));
     SceneLabel l = label;
@@ -222,9 +221,9 @@ void renderStaticScene(const SceneOptions& scene, const CameraIntrinsics& cam, d
   const Eigen::Matrix3d identity = Eigen::Matrix3d::Identity();
 
   if (scene.body) {
-    const PrimitiveInstance head = instance(PrimitiveType::kEllipsoid, identity,
-                                            Vec3(l.head_x, l.head_y, l.head_z), kHeadSemiAxes.x(),
-                                            kHeadSemiAxes.y(), kHeadSemiAxes.z(), 0.0);
+    const PrimitiveInstance head =
+        instance(PrimitiveType::kEllipsoid, identity, Vec3(l.head_x, l.head_y, l.head_z),
+                 kHeadSemiAxes.x(), kHeadSemiAxes.y(), kHeadSemiAxes.z(), 0.0);
     renderer.renderDepth(cam, &head, 1, object_depth.data());
     const double hairline = l.head_y - 0.45 * kHeadSemiAxes.y();
     composite(cam, object_depth, SceneLabel::kHead, clean, labels, color,
@@ -241,16 +240,16 @@ void renderStaticScene(const SceneOptions& scene, const CameraIntrinsics& cam, d
         kTorsoHalfWidth, kTorsoHalfDepth, kTorsoHeight, 1.0);
     renderer.renderDepth(cam, &torso, 1, object_depth.data());
     const double print_top = l.torso_top + kPrintTop;
-    composite(cam, object_depth, SceneLabel::kTorso, clean, labels, color,
-              [&](const Vec3& p, SceneLabel& label) {
-                const double dy = p.y() - print_top;
-                if (std::abs(p.x() - l.head_x) > kPrintHalfWidth || dy < 0.0 ||
-                    dy >= kPrintHeight) {
-                  return kShirt;
-                }
-                label = SceneLabel::kPrint;
-                return static_cast<int>(dy / kPrintStripe) % 2 == 0 ? kPrintPeach : kPrintWhite;
-              });
+    composite(
+        cam, object_depth, SceneLabel::kTorso, clean, labels, color,
+        [&](const Vec3& p, SceneLabel& label) {
+          const double dy = p.y() - print_top;
+          if (std::abs(p.x() - l.head_x) > kPrintHalfWidth || dy < 0.0 || dy >= kPrintHeight) {
+            return kShirt;
+          }
+          label = SceneLabel::kPrint;
+          return static_cast<int>(dy / kPrintStripe) % 2 == 0 ? kPrintPeach : kPrintWhite;
+        });
   }
 
   if (scene.skin_distractor) {
@@ -309,8 +308,7 @@ void renderStaticScene(const SceneOptions& scene, const CameraIntrinsics& cam, d
 }
 
 void composeScene(const SceneOptions& scene, const CameraIntrinsics& cam, const HandModel& model,
-                  const HandPose& truth, Renderer& renderer,
-                  const std::vector<float>& static_depth,
+                  const HandPose& truth, Renderer& renderer, const std::vector<float>& static_depth,
                   const std::vector<std::uint8_t>& static_labels,
                   const std::vector<std::uint8_t>& static_color, std::vector<float>& object_depth,
                   std::vector<float>& clean, std::vector<std::uint8_t>& labels,
@@ -322,22 +320,20 @@ void composeScene(const SceneOptions& scene, const CameraIntrinsics& cam, const 
     model.computeKeypoints(&truth, 1, kp.data());
     const Vec3 wrist = kp[0].cast<double>();
     const Vec3 axis = (kp[9].cast<double>() - wrist).normalized();  // wrist → middle MCP
-    Vec3 across = truth.orientation() * Vec3::UnitX();               // the palm's width
+    Vec3 across = truth.orientation() * Vec3::UnitX();              // the palm's width
     across = (across - across.dot(axis) * axis).normalized();
     Eigen::Matrix3d r;
     r.col(0) = across;
     r.col(2) = axis;
     r.col(1) = axis.cross(across);
     const PrimitiveInstance arm =
-        instance(PrimitiveType::kCylinder, r, wrist - kForearmLength * axis,
-                 kForearmElbowHalfWidth, kForearmElbowHalfThickness,
-                 kForearmLength + kForearmInside, kForearmTaper);
+        instance(PrimitiveType::kCylinder, r, wrist - kForearmLength * axis, kForearmElbowHalfWidth,
+                 kForearmElbowHalfThickness, kForearmLength + kForearmInside, kForearmTaper);
     renderer.renderDepth(cam, &arm, 1, object_depth.data());
     const Bgr c = scene.forearm == Forearm::kBare ? kForearmSkin : kSleeve;
     composite(cam, object_depth, SceneLabel::kForearm, clean, labels, color,
               [&](const Vec3&, SceneLabel&) { return c; });
   }
-
 
   // The static layer, nearest surface first.
   if (static_depth.size() != n) return;

@@ -26,9 +26,8 @@ void renderStaticScene(const SceneOptions& scene, const CameraIntrinsics& camera
 /// colour image (B, G, R); the static layer of renderStaticScene(). Out: the nearest-surface
 /// composite of every object, its labels and its colours (before exposure and white balance).
 /// `object_depth` is scratch.
-void composeScene(const SceneOptions& scene, const CameraIntrinsics& camera,
-                  const HandModel& model, const HandPose& truth, Renderer& renderer,
-                  const std::vector<float>& static_depth,
+void composeScene(const SceneOptions& scene, const CameraIntrinsics& camera, const HandModel& model,
+                  const HandPose& truth, Renderer& renderer, const std::vector<float>& static_depth,
                   const std::vector<std::uint8_t>& static_labels,
                   const std::vector<std::uint8_t>& static_color, std::vector<float>& object_depth,
                   std::vector<float>& clean, std::vector<std::uint8_t>& labels,
