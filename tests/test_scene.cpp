@@ -19,6 +19,7 @@
 #include <handtrack/errors.hpp>
 #include <handtrack/hand_model.hpp>
 #include <handtrack/renderer.hpp>
+#include <handtrack/skin_detector.hpp>
 #include <handtrack/synth/sequence.hpp>
 
 namespace handtrack {
@@ -281,6 +282,46 @@ TEST(Scene, EveryElementShowsUp) {
     }
   }
   EXPECT_GT(none, 10000);
+}
+
+// The default skin model sees skin where the scene means it (hand, bare forearm, face,
+// distractor, half the print's stripes) and none on the background, the T-shirt or a sleeve.
+TEST(Scene, SkinWhereMeantNoneOnTheBackground) {
+  const HandModel model;
+  auto renderer = test::cpuRenderer();
+  const SkinDetector detector;
+  for (Forearm kind : {Forearm::kBare, Forearm::kSleeve}) {
+    SequenceOptions so;
+    so.scene.forearm = kind;
+    so.scene.body = true;
+    so.scene.skin_distractor = true;
+    so.scene.background = true;
+    SyntheticSequence seq(model, *renderer, so);
+    const SyntheticFrame f = seq.frame(0);
+    std::array<std::int64_t, 9> all{}, skin{};
+    for (std::size_t p = 0; p < f.scene_labels.size(); ++p) {
+      const std::uint8_t l = f.scene_labels[p];
+      ++all[l];
+      const std::uint8_t* c = &f.color_bgr[3 * p];
+      skin[l] += detector.probabilityOfBgr(c[0], c[1], c[2]) >= 0.5F ? 1 : 0;
+    }
+    auto share = [&](SceneLabel l) {
+      const auto i = static_cast<std::size_t>(l);
+      return all[i] > 0 ? static_cast<double>(skin[i]) / static_cast<double>(all[i]) : -1.0;
+    };
+    EXPECT_GT(share(SceneLabel::kHand), 0.9);
+    EXPECT_GT(share(SceneLabel::kDistractor), 0.9);
+    EXPECT_GT(share(SceneLabel::kHead), 0.5);
+    EXPECT_GT(share(SceneLabel::kPrint), 0.3);
+    EXPECT_LT(share(SceneLabel::kTorso), 0.01);
+    EXPECT_LT(share(SceneLabel::kWall), 0.01);
+    EXPECT_LT(share(SceneLabel::kTable), 0.01);
+    if (kind == Forearm::kBare) {
+      EXPECT_GT(share(SceneLabel::kForearm), 0.9);
+    } else {
+      EXPECT_LT(share(SceneLabel::kForearm), 0.01);
+    }
+  }
 }
 
 TEST(Scene, ForearmJoinsTheHandAtTheWrist) {
