@@ -399,20 +399,22 @@ void kinectDepth(const CameraIntrinsics& cam, std::uint64_t seed, int frame,
   const std::size_t n = clean.size();
   drop.assign(n, 0);
   out.resize(n);
-  const double fb = cam.fx * SceneOptions::kProjectorBaselineMm;  // disparity · depth, px · mm
+  // Disparity · depth, px · mm.
+  const auto fb = static_cast<float>(cam.fx * SceneOptions::kProjectorBaselineMm);
+  // out holds the noise-free disparity d = f·b/z (0 = no surface) until step 4.
+  for (std::size_t p = 0; p < n; ++p) out[p] = clean[p] > 0.0F ? fb / clean[p] : 0.0F;
 
   // 1. The projector's shadow. The projector sits at +b on x, so the epipolar lines are the
   // image rows and a point at (u, z) lights projector column u − f·b/z. Scanning a row from the
   // right, a pixel whose projector column lies right of the smallest one seen so far is hidden
   // from the projector by a nearer surface to its right.
-  const auto fbf = static_cast<float>(fb);
   for (int v = 0; v < h; ++v) {
     const std::size_t row = static_cast<std::size_t>(v) * width;
     float min_column = std::numeric_limits<float>::infinity();
     for (int u = w - 1; u >= 0; --u) {
-      const float z = clean[row + static_cast<std::size_t>(u)];
-      if (z <= 0.0F) continue;
-      const float column = static_cast<float>(u) - fbf / z;
+      const float d = out[row + static_cast<std::size_t>(u)];
+      if (d <= 0.0F) continue;
+      const float column = static_cast<float>(u) - d;
       if (column > min_column) {
         drop[row + static_cast<std::size_t>(u)] = 1;
       } else {
@@ -425,19 +427,21 @@ void kinectDepth(const CameraIntrinsics& cam, std::uint64_t seed, int frame,
   // probability.
   {
     detail::NoiseGenerator rng(seed, frame, kEdgeStream);
+    const auto jump_mm = static_cast<float>(SceneOptions::kEdgeJumpMm);
     for (int v = 0; v < h; ++v) {
+      const float* row = &clean[static_cast<std::size_t>(v) * width];
+      const float* up = v > 0 ? row - width : nullptr;
+      const float* down = v + 1 < h ? row + width : nullptr;
       for (int u = 0; u < w; ++u) {
-        const std::size_t p = static_cast<std::size_t>(v) * width + static_cast<std::size_t>(u);
-        const float z = clean[p];
+        const float z = row[u];
         if (z <= 0.0F) continue;
-        const float jump = std::max(static_cast<float>(SceneOptions::kEdgeJumpMm), 0.02F * z);
-        auto edge = [&](std::size_t q) {
-          const float zq = clean[q];
-          return zq <= 0.0F || std::abs(zq - z) > jump;
-        };
-        const bool at_edge = (u > 0 && edge(p - 1)) || (u + 1 < w && edge(p + 1)) ||
-                             (v > 0 && edge(p - width)) || (v + 1 < h && edge(p + width));
-        if (at_edge && rng.uniform() < SceneOptions::kEdgeDropProbability) drop[p] = 1;
+        const float jump = std::max(jump_mm, 0.02F * z);
+        auto edge = [z, jump](float zq) { return zq <= 0.0F || std::abs(zq - z) > jump; };
+        const bool at_edge = (u > 0 && edge(row[u - 1])) || (u + 1 < w && edge(row[u + 1])) ||
+                             (up != nullptr && edge(up[u])) || (down != nullptr && edge(down[u]));
+        if (at_edge && rng.uniform() < SceneOptions::kEdgeDropProbability) {
+          drop[static_cast<std::size_t>(v) * width + static_cast<std::size_t>(u)] = 1;
+        }
       }
     }
   }
@@ -461,19 +465,19 @@ void kinectDepth(const CameraIntrinsics& cam, std::uint64_t seed, int frame,
 
   // 4. Disparity noise and quantisation to 1/8 pixel: z = f·b / d.
   const std::array<float, 4096>& normal = normalTable();
-  const auto sigma_d = static_cast<float>(SceneOptions::kDisparitySigma * fb);
+  const auto sigma_d = static_cast<float>(SceneOptions::kDisparitySigma) * fb;
   const auto steps = static_cast<float>(SceneOptions::kDisparitySubpixels);
-  const float step_depth = fbf * steps;  // z = f·b·8 / k for a disparity of k/8 pixels
+  const float step_depth = fb * steps;  // z = f·b·8 / k for a disparity of k/8 pixels
   detail::NoiseGenerator rng(seed, frame, kDisparityStream);
   for (std::size_t p = 0; p < n; ++p) {
-    const float z = clean[p];
-    if (z <= 0.0F || drop[p] != 0) {
+    const float d0 = out[p];
+    if (d0 <= 0.0F || drop[p] != 0) {
       out[p] = 0.0F;
       continue;
     }
-    const float d = fbf / z + sigma_d * normal[static_cast<std::size_t>(rng.next() >> 52)];
-    const float k = std::nearbyint(d * steps);
-    out[p] = k > 0.0F ? step_depth / k : 0.0F;
+    const float d = d0 + sigma_d * normal[static_cast<std::size_t>(rng.next() >> 52)];
+    const int k = static_cast<int>(d * steps + 0.5F);  // round half up (d > 0 in practice)
+    out[p] = k > 0 ? step_depth / static_cast<float>(k) : 0.0F;
   }
 }
 
