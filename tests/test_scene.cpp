@@ -145,7 +145,9 @@ TEST(SceneOptions, DefaultsAllAndValidation) {
 }
 
 // Today's frames, from the code before scenes existed (FNV-1a of observation and colour):
-// the default sequence, and one at 750 mm with both noises, seed 7 and a viewpoint.
+// the default sequence, and one at 750 mm with both noises, seed 7 and a viewpoint. The
+// values were computed with the previous sequence.cpp on x86-64 Debian 12 (GCC 12, glibc), and
+// are the same with the CPU renderer's SSE2, AVX2 and AVX-512 kernels.
 TEST(SceneOff, TodaysFramesBitForBit) {
   const HandModel model;
   auto renderer = test::cpuRenderer();

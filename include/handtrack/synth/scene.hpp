@@ -39,8 +39,8 @@
 //     projector sits kProjectorBaselineMm to the camera's right (+x): a pixel whose projector
 //     ray is blocked by a nearer surface of the same image row has no reading (the shadow falls
 //     on the left of a nearer object, f·b·(1/z_near − 1/z_far) pixels wide); a pixel with a
-//     4-neighbour more than kEdgeJumpMm (or 2 % of its depth) nearer or farther, or without a
-//     reading, loses its reading with probability kEdgeDropProbability; the disparity
+//     4-neighbour more than max(kEdgeJumpMm, 2 % of its depth) nearer or farther, or without a
+//     surface, loses its reading with probability kEdgeDropProbability; the disparity
 //     d = f·b/z (f = camera fx, b = 75 mm) gets Gaussian noise of σ_d = kDisparitySigma·f·b
 //     (so σ_z ≈ 1.6e-6·z² mm) and is rounded to 1/8 pixel, z = f·b/d (so depth steps of
 //     ≈ z²/(8·f·b), 2.9 mm at 1 m); kHolesPerFrame random discs of radius 2–6 pixels have no
