@@ -19,6 +19,7 @@ if(HANDTRACK_BUILD_TESTS)
     test_tracker.cpp
     test_pso.cpp
     test_synth.cpp
+    test_scene.cpp
     test_metrics.cpp
     test_observation_builder.cpp
     test_initializer.cpp
@@ -27,6 +28,11 @@ if(HANDTRACK_BUILD_TESTS)
   target_link_libraries(handtrack_tests PRIVATE handtrack::handtrack GTest::gtest GTest::gtest_main
     handtrack_warnings)
   gtest_discover_tests(handtrack_tests DISCOVERY_TIMEOUT 60)
+
+  # The picture of a full synthetic scene in docs/scenes.md, and the time per scene frame.
+  add_executable(make_scene_picture make_scene_picture.cpp)
+  target_link_libraries(make_scene_picture PRIVATE handtrack::handtrack opencv_imgcodecs
+    handtrack_warnings)
 
   # Replaces the global operator new to count allocations, hence its own executable.
   add_executable(handtrack_allocation_tests test_allocations.cpp)
@@ -71,6 +77,15 @@ if(HANDTRACK_BUILD_TESTS)
   endif()
   if(TARGET handtrack_reproduce)  # examples/ is processed first; its add_test would not register
     add_test(NAME handtrack_reproduce_smoke COMMAND $<TARGET_FILE:handtrack_reproduce> --experiment budget --particles 8 --generations 3 --repetitions 1 --frames 4 --no-plot --output ${CMAKE_CURRENT_BINARY_DIR}/reproduce_smoke)
+  endif()
+  if(TARGET handtrack_reproduce)
+    # The realistic-scene experiment (docs/scenes.md) on a few frames with a tiny budget.
+    add_test(NAME handtrack_reproduce_scene_smoke COMMAND $<TARGET_FILE:handtrack_reproduce>
+      --experiment scene --rows hand_only,kinect_depth,all,all_skin --distances 500,1000
+      --particles 8 --generations 3 --frames 3 --no-plot
+      --output ${CMAKE_CURRENT_BINARY_DIR}/reproduce_scene_smoke)
+    set_tests_properties(handtrack_reproduce_scene_smoke PROPERTIES
+      PASS_REGULAR_EXPRESSION "\"experiment\":\"scene\",\"median_delta_mm\".*\"skin\":{\"all\"")
   endif()
 endif()
 
