@@ -164,8 +164,11 @@ struct HANDTRACK_EXPORT ObservationBuilderOptions {
   int max_skin_candidates = 4;
   /// Cut the region at the wrist (depth and combined methods).
   bool cut_wrist = true;
-  /// While tracking: readings up to this far behind the previous wrist plane are kept (>= 0).
-  double wrist_margin_mm = 10.0;
+  /// While tracking: the cut is the narrowest slice within this of the previous wrist plane,
+  /// along the previous pose's long axis (>= 0; 0 = at the plane itself) ...
+  double wrist_search_mm = 30.0;
+  /// ... and readings up to this far behind the cut are kept (>= 0).
+  double wrist_margin_mm = 0.0;
   /// The hand's length, wrist to the middle fingertip, for the shape-based cut (> 0; the
   /// default model's is 185 mm times its scale).
   double hand_length_mm = 185.0;

@@ -158,6 +158,9 @@ void ObservationBuilderOptions::validate() const {
   }
   if (max_seeds < 1) fail("max_seeds", max_seeds, ">= 1");
   if (max_skin_candidates < 1) fail("max_skin_candidates", max_skin_candidates, ">= 1");
+  if (!(wrist_search_mm >= 0.0) || !std::isfinite(wrist_search_mm)) {
+    fail("wrist_search_mm", wrist_search_mm, "finite and >= 0");
+  }
   if (!(wrist_margin_mm >= 0.0) || !std::isfinite(wrist_margin_mm)) {
     fail("wrist_margin_mm", wrist_margin_mm, "finite and >= 0");
   }

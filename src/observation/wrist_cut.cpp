@@ -46,13 +46,53 @@ void WristCutter::cut(const cv::Mat& depth_mm, const CameraIntrinsics& camera,
   };
 
   if (use_prior && prior && prior->wrist_mm) {
+    // Along the previous pose's long axis, the narrowest 5 mm slice within wrist_search_mm of
+    // its wrist plane: the plane alone would follow an estimate that slid down the forearm (the
+    // forearm it uncovers pulls the next estimate further), the narrowing is anatomical.
     const Eigen::Vector3f wp = prior->wrist_mm->cast<float>();
     const Eigen::Vector3f n = prior->wrist_direction->cast<float>();
-    const auto margin = static_cast<float>(options.wrist_margin_mm);
+    // The width is measured across n within the plane seen by the camera.
+    Eigen::Vector3f across = n.cross(wp.normalized());
+    if (across.norm() < 1e-3F) across = n.unitOrthogonal();
+    across.normalize();
+    constexpr float kSlice = 5.0F;
+    const auto reach = static_cast<float>(options.wrist_search_mm);
+    const int slices = 2 * static_cast<int>(std::ceil(reach / kSlice)) + 1;
+    lo_.assign(static_cast<std::size_t>(slices), std::numeric_limits<float>::infinity());
+    hi_.assign(static_cast<std::size_t>(slices), -std::numeric_limits<float>::infinity());
+    count_.assign(static_cast<std::size_t>(slices), 0);
+    const int middle = slices / 2;
+    for (const auto& p : points_) {
+      const float along = (p - wp).dot(n);
+      const int k = middle + static_cast<int>(std::floor(along / kSlice + 0.5F));
+      if (k < 0 || k >= slices) continue;
+      const float t = (p - wp).dot(across);
+      lo_[static_cast<std::size_t>(k)] = std::min(lo_[static_cast<std::size_t>(k)], t);
+      hi_[static_cast<std::size_t>(k)] = std::max(hi_[static_cast<std::size_t>(k)], t);
+      ++count_[static_cast<std::size_t>(k)];
+    }
+    auto width = [&](int k) -> double {
+      if (k < 0 || k >= slices || count_[static_cast<std::size_t>(k)] < 3) {
+        return std::numeric_limits<double>::infinity();
+      }
+      return static_cast<double>(hi_[static_cast<std::size_t>(k)] -
+                                 lo_[static_cast<std::size_t>(k)]);
+    };
+    int best = middle;
+    double best_width = std::numeric_limits<double>::infinity();
+    for (int k = 0; k < slices; ++k) {
+      const double sw = (width(k - 1) + width(k) + width(k + 1)) / 3.0;
+      if (sw < best_width) {
+        best_width = sw;
+        best = k;
+      }
+    }
+    const float cut = static_cast<float>(best - middle) * kSlice -
+                      static_cast<float>(options.wrist_margin_mm);
     result.kind = WristCut::kPrior;
-    result.point = *prior->wrist_mm;
+    result.point = (wp + (cut + static_cast<float>(options.wrist_margin_mm)) * n).cast<double>();
     result.direction = *prior->wrist_direction;
-    drop([&](const Eigen::Vector3f& p) { return (p - wp).dot(n) >= -margin; });
+    drop([&](const Eigen::Vector3f& p) { return (p - wp).dot(n) >= cut; });
     return;
   }
 
