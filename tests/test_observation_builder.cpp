@@ -471,5 +471,195 @@ TEST(ObservationBuilder, SyntheticFrameGivesTheGroundTruthEnergy) {
   }
 }
 
+// ---- Real scenes: depth surfaces ---------------------------------------------------------
+
+struct SceneCase {
+  const char* name;
+  synth::SceneOptions scene;
+};
+
+std::vector<SceneCase> distractorScenes() {
+  std::vector<SceneCase> cases;
+  synth::SceneOptions body;  // face and torso (with its bright print) behind the hand
+  body.body = true;
+  cases.push_back({"face, torso and print", body});
+  synth::SceneOptions near_body = body;  // the torso only 15 cm behind the hand
+  near_body.body_distance_mm = 150;
+  cases.push_back({"torso at 15 cm", near_body});
+  synth::SceneOptions distractor;
+  distractor.skin_distractor = true;
+  cases.push_back({"skin-coloured object", distractor});
+  synth::SceneOptions background;
+  background.background = true;
+  cases.push_back({"wall and table", background});
+  cases.push_back({"everything", synth::SceneOptions::all()});
+  return cases;
+}
+
+// Of the kept pixels (o_s), the share that shows the hand or the forearm within `forearm_mm`
+// of the wrist plane; and of the hand's pixels, the share kept.
+void keptAgainstTruth(const HandModel& model, const synth::SyntheticFrame& frame,
+                      const Observation& obs, double forearm_mm, double& precision,
+                      double& recall) {
+  const std::vector<Eigen::Vector3f> k = model.keypoints(frame.truth);
+  const Eigen::Vector3d wrist = k[0].cast<double>();
+  const Eigen::Vector3d axis = (k[9] - k[0]).cast<double>().normalized();
+  const CameraIntrinsics& cam = obs.camera;
+  std::int64_t kept = 0, kept_hand = 0, hand = 0, hand_kept = 0;
+  for (int y = 0; y < cam.height; ++y) {
+    for (int x = 0; x < cam.width; ++x) {
+      const std::size_t p = static_cast<std::size_t>(y) * cam.width + x;
+      const auto label = static_cast<synth::SceneLabel>(frame.scene_labels[p]);
+      const bool is_hand = label == synth::SceneLabel::kHand;
+      bool near_wrist = false;
+      if (label == synth::SceneLabel::kForearm && frame.scene_depth[p] > 0.0F) {
+        const Eigen::Vector3d X = cam.backProject(x, y, frame.scene_depth[p]);
+        near_wrist = (X - wrist).dot(axis) >= -forearm_mm;
+      }
+      const bool reading = frame.scene_depth[p] > 0.0F;
+      if (obs.skin[p] != 0) {
+        ++kept;
+        kept_hand += is_hand || near_wrist;
+      }
+      if (is_hand && reading) {
+        ++hand;
+        hand_kept += obs.skin[p] != 0;
+      }
+    }
+  }
+  precision = kept > 0 ? static_cast<double>(kept_hand) / static_cast<double>(kept) : 0.0;
+  recall = hand > 0 ? static_cast<double>(hand_kept) / static_cast<double>(hand) : 0.0;
+}
+
+TEST(ObservationBuilderScenes, EachMethodChoosesTheHandOverEachDistractor) {
+  // Without a prior (the first frame: the hardest case) and with the previous frame's pose as
+  // the prior. The paper's skin method is held to the cases it can handle: skin-coloured things
+  // that are smaller than the hand or behind it in depth; the face is larger than the hand in
+  // these scenes, so it picks the face (documented in docs/observation.md).
+  const HandModel model;
+  auto renderer = test::cpuRenderer();
+  for (const SceneCase& c : distractorScenes()) {
+    synth::SequenceOptions so;
+    so.frames = 40;
+    so.distance_mm = 700;
+    so.scene = c.scene;
+    synth::SyntheticSequence sequence(model, *renderer, so);
+    for (const SegmentationMethod method :
+         {SegmentationMethod::kCombined, SegmentationMethod::kDepth, SegmentationMethod::kSkin}) {
+      if (method == SegmentationMethod::kSkin && (c.scene.body || c.scene.exposure != 1.0)) {
+        continue;
+      }
+      ObservationBuilderOptions options;
+      options.method = method;
+      ObservationBuilder builder(options);
+      for (const int i : {0, 10, 20, 39}) {
+        SCOPED_TRACE(std::string(c.name) + ", " + toString(method) + ", frame " +
+                     std::to_string(i));
+        const synth::SyntheticFrame frame = sequence.frame(i);
+        const CameraIntrinsics& cam = frame.observation.camera;
+        const cv::Mat color(cam.height, cam.width, CV_8UC3,
+                            const_cast<std::uint8_t*>(frame.color_bgr.data()));
+        const cv::Mat depth(cam.height, cam.width, CV_32FC1,
+                            const_cast<float*>(frame.scene_depth.data()));
+        const HandPose previous = sequence.groundTruth(std::max(0, i - 1));
+        for (const bool with_prior : {false, true}) {
+          SCOPED_TRACE(with_prior ? "with a prior" : "without a prior");
+          std::optional<HandPrior> prior;
+          if (with_prior) prior = HandPrior::fromPose(model, previous);
+          BuildReport report;
+          const Observation obs = builder.build(color, depth, cam, prior, &report);
+          ASSERT_TRUE(report.hand_found);
+          double precision = 0.0, recall = 0.0;
+          keptAgainstTruth(model, frame, obs, 20.0, precision, recall);
+          EXPECT_GE(precision, 0.95);
+          EXPECT_GE(recall, 0.85);  // a shape-based wrist cut may take a little of the palm
+        }
+      }
+    }
+  }
+}
+
+TEST(ObservationBuilderScenes, TheWristCutLandsWithin15mmOfTheTrueWrist) {
+  // A bare forearm (the hardest: skin-coloured) and a sleeve, over the sequence's poses; without
+  // a prior the region's shape decides, with the previous frame's pose its wrist plane.
+  const HandModel model;
+  auto renderer = test::cpuRenderer();
+  for (const synth::Forearm forearm : {synth::Forearm::kBare, synth::Forearm::kSleeve}) {
+    synth::SequenceOptions so;
+    so.frames = 60;
+    so.distance_mm = 700;
+    so.scene.forearm = forearm;
+    so.scene.body = true;
+    synth::SyntheticSequence sequence(model, *renderer, so);
+    ObservationBuilder builder;
+    int shape_cuts = 0;
+    for (int i = 0; i < so.frames; i += 3) {
+      const synth::SyntheticFrame frame = sequence.frame(i);
+      const CameraIntrinsics& cam = frame.observation.camera;
+      const cv::Mat color(cam.height, cam.width, CV_8UC3,
+                          const_cast<std::uint8_t*>(frame.color_bgr.data()));
+      const cv::Mat depth(cam.height, cam.width, CV_32FC1,
+                          const_cast<float*>(frame.scene_depth.data()));
+      const std::vector<Eigen::Vector3f> k = model.keypoints(frame.truth);
+      const Eigen::Vector3d wrist = k[0].cast<double>();
+      const Eigen::Vector3d axis = (k[9] - k[0]).cast<double>().normalized();
+      for (const bool with_prior : {false, true}) {
+        SCOPED_TRACE(std::string(toString(forearm)) + ", frame " + std::to_string(i) +
+                     (with_prior ? ", with a prior" : ", without a prior"));
+        std::optional<HandPrior> prior;
+        if (with_prior) prior = HandPrior::fromPose(model, sequence.groundTruth(std::max(0, i - 1)));
+        BuildReport report;
+        builder.build(color, depth, cam, prior, &report);
+        ASSERT_TRUE(report.hand_found);
+        ASSERT_NE(report.wrist_cut, WristCut::kNone);
+        EXPECT_EQ(report.wrist_cut, with_prior ? WristCut::kPrior : WristCut::kShape);
+        shape_cuts += report.wrist_cut == WristCut::kShape;
+        EXPECT_LE(std::abs((report.wrist_mm - wrist).dot(axis)), 15.0)
+            << "cut at " << report.wrist_mm.transpose() << ", wrist at " << wrist.transpose();
+      }
+    }
+    EXPECT_EQ(shape_cuts, so.frames / 3);
+  }
+}
+
+TEST(ObservationBuilderScenes, CombinedSeesTheOverExposedHandAndFallsBackToDepthWithoutSkin) {
+  const HandModel model;
+  auto renderer = test::cpuRenderer();
+  synth::SequenceOptions so;
+  so.frames = 10;
+  so.distance_mm = 700;
+  so.scene.body = true;
+  so.scene.exposure = 2.0;  // the hand near white, as in an over-exposed Kinect frame
+  synth::SyntheticSequence sequence(model, *renderer, so);
+  const synth::SyntheticFrame frame = sequence.frame(0);
+  const CameraIntrinsics& cam = frame.observation.camera;
+  cv::Mat color(cam.height, cam.width, CV_8UC3, const_cast<std::uint8_t*>(frame.color_bgr.data()));
+  const cv::Mat depth(cam.height, cam.width, CV_32FC1,
+                      const_cast<float*>(frame.scene_depth.data()));
+  ObservationBuilder builder;
+  BuildReport report;
+  Observation obs = builder.build(color, depth, cam, {}, &report);
+  ASSERT_TRUE(report.hand_found);
+  double precision = 0.0, recall = 0.0;
+  keptAgainstTruth(model, frame, obs, 20.0, precision, recall);
+  EXPECT_GE(precision, 0.95);
+  EXPECT_GE(recall, 0.9);
+  // A grey world: no skin anywhere, so the nearest hand-like surface, said in the report.
+  cv::Mat grey;
+  cv::cvtColor(color, grey, cv::COLOR_BGR2GRAY);
+  cv::cvtColor(grey, grey, cv::COLOR_GRAY2BGR);
+  obs = builder.build(grey, depth, cam, {}, &report);
+  ASSERT_TRUE(report.hand_found);
+  EXPECT_TRUE(report.fell_back_to_depth);
+  EXPECT_FALSE(report.skin_seen);
+  keptAgainstTruth(model, frame, obs, 20.0, precision, recall);
+  EXPECT_GE(precision, 0.95);
+  // No colour at all: the same region as the depth method.
+  BuildReport depth_only;
+  const Observation none = builder.build(cv::Mat(), depth, cam, {}, &depth_only);
+  EXPECT_EQ(none.skin, obs.skin);
+  EXPECT_TRUE(depth_only.fell_back_to_depth);
+}
+
 }  // namespace
 }  // namespace handtrack

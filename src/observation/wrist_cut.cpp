@@ -9,6 +9,14 @@
 
 namespace handtrack::detail {
 
+namespace {
+// Slices within this of the narrowest one's width count as equally narrow, mm.
+constexpr double kWidthTolerance = 5.0;
+// The region's end on the arm side narrows where the grown part ends (it is cut out by a
+// geodesic disc): slices this close to that end are not candidates, mm.
+constexpr double kEndMarginMm = 40.0;
+}  // namespace
+
 void WristCutter::cut(const cv::Mat& depth_mm, const CameraIntrinsics& camera,
                       const std::optional<HandPrior>& prior, bool use_prior,
                       const ObservationBuilderOptions& options, cv::Mat& region,
@@ -78,16 +86,20 @@ void WristCutter::cut(const cv::Mat& depth_mm, const CameraIntrinsics& camera,
       return static_cast<double>(hi_[static_cast<std::size_t>(k)] -
                                  lo_[static_cast<std::size_t>(k)]);
     };
+    auto smoothed = [&](int k) { return (width(k - 1) + width(k) + width(k + 1)) / 3.0; };
     int best = middle;
     double best_width = std::numeric_limits<double>::infinity();
     for (int k = 0; k < slices; ++k) {
-      const double sw = (width(k - 1) + width(k) + width(k + 1)) / 3.0;
-      if (sw < best_width) {
-        best_width = sw;
+      if (smoothed(k) < best_width) {
+        best_width = smoothed(k);
         best = k;
       }
     }
-    const float cut = static_cast<float>(best - middle) * kSlice -
+    // A forearm narrows only slowly toward the wrist: of the slices as narrow as the narrowest
+    // (within kWidthTolerance), the cut is at the one nearest the hand, where the palm begins.
+    while (best + 1 < slices && smoothed(best + 1) <= best_width + kWidthTolerance) ++best;
+    // The plane between that slice and the wider one toward the hand.
+    const float cut = (static_cast<float>(best - middle) + 0.5F) * kSlice -
                       static_cast<float>(options.wrist_margin_mm);
     result.kind = WristCut::kPrior;
     result.point = (wp + (cut + static_cast<float>(options.wrist_margin_mm)) * n).cast<double>();
@@ -166,18 +178,21 @@ void WristCutter::cut(const cv::Mat& depth_mm, const CameraIntrinsics& camera,
   };
   const int k_first = static_cast<int>(0.45 * L / kSlice);
   const int k_last = std::min(static_cast<int>(1.15 * L / kSlice),
-                              static_cast<int>((extent - 10.0) / kSlice));
+                              static_cast<int>((extent - kEndMarginMm) / kSlice));
+  auto smoothed = [&](int k) { return (width(k - 1) + width(k) + width(k + 1)) / 3.0; };
   int best = -1;
   double best_width = std::numeric_limits<double>::infinity();
   for (int k = k_first; k <= k_last; ++k) {
-    const double sw = (width(k - 1) + width(k) + width(k + 1)) / 3.0;
-    if (sw < best_width) {
-      best_width = sw;
+    if (smoothed(k) < best_width) {
+      best_width = smoothed(k);
       best = k;
     }
   }
   if (best < 0 || !std::isfinite(best_width)) return;
-  const double cut_from_tip = (best + 0.5) * kSlice;
+  // As above: the narrow slice nearest the fingertips.
+  while (best - 1 >= k_first && smoothed(best - 1) <= best_width + kWidthTolerance) --best;
+  // The plane between that slice and the wider one toward the fingertips.
+  const double cut_from_tip = best * kSlice;
   const double s_cut = tip + sign * cut_from_tip;
   result.kind = WristCut::kShape;
   result.direction = -sign * a;  // toward the fingertips
