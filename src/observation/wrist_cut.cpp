@@ -15,6 +15,9 @@ constexpr double kWidthTolerance = 5.0;
 // The region's end on the arm side narrows where the grown part ends (it is cut out by a
 // geodesic disc): slices this close to that end are not candidates, mm.
 constexpr double kEndMarginMm = 40.0;
+// While tracking, the region must reach this far behind the previous wrist plane to hold a
+// forearm worth cutting, mm.
+constexpr double kForearmEvidenceMm = 15.0;
 }  // namespace
 
 void WristCutter::cut(const cv::Mat& depth_mm, const CameraIntrinsics& camera,
@@ -70,6 +73,10 @@ void WristCutter::cut(const cv::Mat& depth_mm, const CameraIntrinsics& camera,
     hi_.assign(static_cast<std::size_t>(slices), -std::numeric_limits<float>::infinity());
     count_.assign(static_cast<std::size_t>(slices), 0);
     const int middle = slices / 2;
+    // Nothing to cut when the region ends at the previous wrist: no forearm in view.
+    float reach_back = 0.0F;
+    for (const auto& p : points_) reach_back = std::min(reach_back, (p - wp).dot(n));
+    if (reach_back > -static_cast<float>(kForearmEvidenceMm)) return;
     for (const auto& p : points_) {
       const float along = (p - wp).dot(n);
       const int k = middle + static_cast<int>(std::floor(along / kSlice + 0.5F));
