@@ -8,6 +8,8 @@
 
 #include <handtrack/errors.hpp>
 #include <handtrack/eval/metrics.hpp>
+#include <handtrack/observation_builder.hpp>
+#include <handtrack/synth/sequence.hpp>
 #include <handtrack/tracker.hpp>
 
 #include "test_support.hpp"
@@ -174,6 +176,76 @@ TEST(Tracker, BadObservationsThrow) {
   HandPose bad = model.defaultPose();
   bad[HandPose::kQuaternionW] = std::nan("");
   EXPECT_THROW(tracker.reset(bad), InvalidArgument);
+}
+
+// A real scene: the face and torso behind the hand. The tracker is started on the face (as
+// after a jump onto the wrong surface): the hand model cannot explain a head, the fit stays poor,
+// tracking is declared lost within lost_frames, and the frame after that re-initialises on the
+// hand, since the builder, told nothing by handPrior(), searches the whole image again.
+TEST(TrackerScenes, AFitToTheFaceIsDeclaredLostAndReinitialisedOnTheHand) {
+  const HandModel model;
+  auto renderer = test::cpuRenderer();
+  synth::SequenceOptions so;
+  so.frames = 40;
+  so.distance_mm = 700;
+  so.scene.body = true;
+  so.scene.forearm = synth::Forearm::kBare;
+  synth::SyntheticSequence sequence(model, *renderer, so);
+  synth::SyntheticFrame frame = sequence.frame(0);
+  const CameraIntrinsics& cam = frame.observation.camera;
+  // The face's front: the mean of the head's readings, 30 mm further in.
+  Eigen::Vector3d face = Eigen::Vector3d::Zero();
+  int head = 0;
+  for (int y = 0; y < cam.height; ++y) {
+    for (int x = 0; x < cam.width; ++x) {
+      const std::size_t p = static_cast<std::size_t>(y) * cam.width + x;
+      if (frame.scene_labels[p] == static_cast<std::uint8_t>(synth::SceneLabel::kHead) &&
+          frame.scene_depth[p] > 0.0F) {
+        face += cam.backProject(x, y, frame.scene_depth[p]);
+        ++head;
+      }
+    }
+  }
+  ASSERT_GT(head, 500);
+  face /= head;
+  face.z() += 30.0;
+
+  TrackerOptions options;
+  Tracker tracker(model, options);
+  HandPose on_face = sequence.groundTruth(0);
+  on_face.setPosition(face);
+  tracker.reset(on_face);
+  ObservationBuilder builder;
+  Observation obs;
+  int first_lost = -1, first_init = -1;
+  TrackResult r;
+  for (int i = 0; i < so.frames; ++i) {
+    sequence.frame(i, frame);
+    const cv::Mat color(cam.height, cam.width, CV_8UC3, frame.color_bgr.data());
+    const cv::Mat depth(cam.height, cam.width, CV_32FC1, frame.scene_depth.data());
+    const std::optional<HandPrior> prior = tracker.handPrior();
+    if (i == 0) {
+      ASSERT_TRUE(prior.has_value());  // tracking from the face
+    }
+    BuildReport report;
+    builder.build(color, depth, cam, obs, prior, &report);
+    r = tracker.track(obs);
+    if (r.state == TrackerState::kLost && first_lost < 0) first_lost = i;
+    if (r.state == TrackerState::kInitialising && first_init < 0) {
+      first_init = i;
+      EXPECT_FALSE(prior.has_value()) << "a re-initialising frame is built without a prior";
+    }
+    if (first_lost < 0) {
+      EXPECT_GT(eval::keypointError(model, r.pose, frame.truth), 60.0)
+          << "frame " << i << ": the fit is still on the face, not the hand";
+    }
+  }
+  ASSERT_GE(first_lost, 0) << "the fit to the face was never declared lost";
+  EXPECT_LE(first_lost, options.lost_frames - 1);
+  EXPECT_EQ(first_init, first_lost + 1);
+  EXPECT_EQ(r.state, TrackerState::kTracking);
+  EXPECT_LT(eval::keypointError(model, r.pose, frame.truth), 20.0)
+      << "re-initialised and tracking on the hand";
 }
 
 }  // namespace

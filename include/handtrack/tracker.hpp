@@ -68,9 +68,12 @@ struct HANDTRACK_EXPORT TrackerOptions {
   /// The single-frame estimator's options; its seed is mixed with the frame count.
   InitializerOptions initializer;
   /// Below this confidence a frame counts as a poor fit (in [0, 1]). Good fits score 0.75–0.85
-  /// on clean data and 0.33–0.49 (10th percentile – median) under the paper's heaviest noise
-  /// (σ = 30 mm, 20 % of the skin flipped); a hand tracked 15 cm off scores about 0.
-  double lost_confidence = 0.25;
+  /// on clean data and 0.53 or more (1st percentile; minimum 0.36) in the realistic synthetic
+  /// scenes (face, torso, forearm, clutter, exposure, Kinect-like depth); a hand model fitted to a
+  /// face scores 0.09–0.34 in most frames, a hand tracked 15 cm off about 0. Under the paper's
+  /// heaviest synthetic noise (σ = 30 mm, 20 % of the skin flipped) fits score 0.33–0.49
+  /// (10th percentile – median), so a loss may be declared there (docs/method.md).
+  double lost_confidence = 0.35;
   /// This many poor fits in a row declare tracking lost (>= 1).
   int lost_frames = 5;
   /// A tile with fewer skin pixels and fewer depth readings than this shows no hand (>= 1).
