@@ -427,6 +427,7 @@ struct SceneSeries {
   std::string key;  ///< "colour_depth", "depth_only", "skin"
   handtrack::SegmentationMethod method;
   bool colour;
+  bool cut_wrist = true;  ///< ObservationBuilderOptions::cut_wrist (--no-wrist-cut: off)
 };
 
 std::vector<SceneRow> sceneRows() {
@@ -543,6 +544,7 @@ SceneStats runSceneOnce(const handtrack::HandModel& model, handtrack::Renderer& 
   handtrack::Tracker tracker(model, to);
   handtrack::ObservationBuilderOptions bo;
   bo.method = series.method;
+  bo.cut_wrist = series.cut_wrist;
   handtrack::ObservationBuilder builder(bo);
 
   const handtrack::CameraIntrinsics& cam = so.camera;
@@ -616,6 +618,7 @@ struct SceneArgs {
   int generations = 25;
   std::vector<double> distances{500.0, 750.0, 1000.0};
   std::vector<std::string> rows;  ///< empty: every row
+  bool cut_wrist = true;          ///< false: --no-wrist-cut (the forearm stays in the observation)
   std::string output;
   std::string plot_script;
   bool no_plot = false;
@@ -625,9 +628,9 @@ int runSceneExperiment(const SceneArgs& a) {
   try {
     const auto start = std::chrono::steady_clock::now();
     const std::vector<SceneSeries> both = {
-        {"colour_depth", handtrack::SegmentationMethod::kCombined, true},
-        {"depth_only", handtrack::SegmentationMethod::kDepth, false}};
-    const SceneSeries skin{"skin", handtrack::SegmentationMethod::kSkin, true};
+        {"colour_depth", handtrack::SegmentationMethod::kCombined, true, a.cut_wrist},
+        {"depth_only", handtrack::SegmentationMethod::kDepth, false, a.cut_wrist}};
+    const SceneSeries skin{"skin", handtrack::SegmentationMethod::kSkin, true, a.cut_wrist};
     struct SceneCell {
       SceneRow row;
       SceneSeries series;
@@ -858,6 +861,10 @@ int main(int argc, char** argv) {
                  "forearm_sleeve, body, skin_distractor, background, over_exposure, "
                  "under_exposure, white_balance, kinect_depth, all, all_skin)");
 
+  bool no_wrist_cut = false;
+  app.add_flag("--no-wrist-cut", no_wrist_cut,
+               "scene: leave the forearm in the observation (to measure what the wrist cut gains)");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -896,6 +903,7 @@ int main(int argc, char** argv) {
         a.distances = parseDoubles("--distances", distances_text, 200.0, 10000.0);
       }
       if (!scene_rows_text.empty()) a.rows = splitList("--rows", scene_rows_text);
+      a.cut_wrist = !no_wrist_cut;
     } catch (const UsageError& e) {
       std::cerr << kProgram << ": " << e.what() << "\n";
       return 2;
@@ -920,6 +928,7 @@ int main(int argc, char** argv) {
                        "' (budget, distance, noise, viewpoint, init or scene)");
     }
     if (!scene_rows_text.empty()) throw UsageError("--rows: only the scene experiment has rows");
+    if (no_wrist_cut) throw UsageError("--no-wrist-cut: only the scene experiment builds observations");
     if (repetitions <= 0)
       throw UsageError("--repetitions must be positive, got " + std::to_string(repetitions));
     if (frames <= 0) throw UsageError("--frames must be positive, got " + std::to_string(frames));
