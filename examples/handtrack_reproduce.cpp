@@ -8,7 +8,9 @@
 //              (Fig. 2c), 64 × 25, 500 mm: a depth sweep (no skin noise), a skin sweep (no depth
 //              noise) and one cell with both at their largest values
 //   viewpoint  Δ for the 8 camera placements of SequenceOptions::paperViewpoints() (Fig. 2d)
-// and the single-frame experiment of Fig. 4:
+// the shape experiment of issue 14 (shape: hands of other shapes tracked with the default,
+// a calibrated and the true model; docs/calibration.md), and the single-frame experiment of
+// Fig. 4:
 //   init       45 frames at regular intervals of the sequence, each estimated from no prior
 //              by PoseInitializer --repetitions times (seed base + repetition); the error of an
 //              estimate is the mean distance of its 21 keypoints to the ground truth's. Writes
@@ -41,6 +43,7 @@
 #include <iomanip>
 #include <iostream>
 #include <numeric>
+#include <random>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -397,6 +400,239 @@ int runInitExperiment(int repetitions, int frames, int threads, long long seed,
   return 0;
 }
 
+
+// The shape experiment (issue 14): hands of other shapes than the model's, tracked with the
+// default model, with a model calibrated by ShapeCalibrator on `calibration_frames` frames
+// spread over the sequence (with the default model's tracked poses as the starting poses), and
+// with the true model. Errors are measured across models (each pose's keypoints with its own
+// model, eval::keypointError's four-model form). Writes DIR/shape.csv (one row per case and
+// model), DIR/shape_calibration.csv (one row per case: the shape's errors), DIR/shape.png.
+struct ShapeCase {
+  std::string key;  ///< "scale0.8", "variant1", ...
+  handtrack::ShapeParameters shape;
+};
+
+struct ShapeRun {
+  handtrack::eval::SequenceError keypoint;  ///< 21 keypoints across models, mm
+  double mean_delta = 0.0;                  ///< phalanx end points across models, mm
+  double median_confidence = 0.0;
+  double mean_confidence = 0.0;
+  int tracking_frames = 0;
+  std::vector<handtrack::HandPose> poses;
+  std::vector<double> confidences;
+};
+
+ShapeRun trackShapeCase(const handtrack::HandModel& true_model,
+                        const handtrack::HandModel& track_model, handtrack::Renderer& renderer,
+                        int frames, int threads, std::uint64_t seed) {
+  handtrack::synth::SequenceOptions so;
+  so.frames = frames;
+  so.seed = seed;
+  handtrack::synth::SyntheticSequence sequence(true_model, renderer, so);
+  handtrack::TrackerOptions to;
+  to.renderer.threads = threads;
+  to.seed = seed;
+  to.auto_initialize = false;  // the paper's protocol, as the other experiments
+  handtrack::Tracker tracker(track_model, to);
+  tracker.reset(sequence.groundTruth(0));
+  handtrack::synth::SyntheticFrame frame;
+  ShapeRun run;
+  std::vector<double> kp, delta;
+  for (int i = 0; i < sequence.size(); ++i) {
+    sequence.frame(i, frame);
+    const handtrack::TrackResult r = tracker.track(frame.observation);
+    kp.push_back(handtrack::eval::keypointError(track_model, r.pose, true_model, frame.truth));
+    delta.push_back(
+        handtrack::eval::phalanxEndpointError(track_model, r.pose, true_model, frame.truth));
+    run.poses.push_back(r.pose);
+    run.confidences.push_back(r.confidence);
+    run.tracking_frames += r.state == handtrack::TrackerState::kTracking ? 1 : 0;
+  }
+  run.keypoint = handtrack::eval::summarize(kp);
+  run.mean_delta = handtrack::eval::summarize(delta).mean;
+  run.median_confidence = handtrack::eval::percentile(run.confidences, 0.5);
+  run.mean_confidence =
+      std::accumulate(run.confidences.begin(), run.confidences.end(), 0.0) / frames;
+  return run;
+}
+
+int runShapeExperiment(const std::vector<double>& scales, int variants, int frames,
+                       int calibration_frames, int threads, long long seed,
+                       const std::string& output, const std::string& plot_script, bool no_plot) {
+  namespace ht = handtrack;
+  try {
+    const auto start = std::chrono::steady_clock::now();
+    const std::filesystem::path dir(output);
+    std::filesystem::create_directories(dir);
+    const std::string runs_path = (dir / "shape.csv").string();
+    const std::string calib_path = (dir / "shape_calibration.csv").string();
+    const std::string png_path = (dir / "shape.png").string();
+    std::ofstream runs_csv(runs_path), calib_csv(calib_path);
+    if (!runs_csv)
+      throw std::runtime_error("cannot write " + runs_path + ": " + std::strerror(errno));
+    if (!calib_csv)
+      throw std::runtime_error("cannot write " + calib_path + ": " + std::strerror(errno));
+    runs_csv << "case,model,frames,mean_keypoint_mm,median_keypoint_mm,p90_keypoint_mm,"
+                "mean_delta_mm,median_confidence,mean_confidence,tracking_frames\n";
+    calib_csv << "case,true_scale,scale,scale_error_pct,thumb_mm,index_mm,middle_mm,ring_mm,"
+                 "pinky_mm,thumb_error_mm,index_error_mm,middle_error_mm,ring_error_mm,"
+                 "pinky_error_mm,max_finger_error_mm,palm_width_error_mm,"
+                 "palm_length_error_mm,calibration_frames,chosen_frames,final_confidence,"
+                 "calibration_seconds\n";
+
+    // The cases: uniform scales, then seeded finger-proportion variants (each finger ±15 %).
+    std::vector<ShapeCase> cases;
+    for (double s : scales) {
+      ShapeCase c;
+      c.key = "scale" + num(s);
+      c.shape.scale = s;
+      cases.push_back(c);
+    }
+    std::mt19937_64 rng(static_cast<std::uint64_t>(seed));
+    for (int v = 0; v < variants; ++v) {
+      ShapeCase c;
+      c.key = "variant" + std::to_string(v + 1);
+      for (double& f : c.shape.finger_length) {
+        f = 0.85 + 0.30 * static_cast<double>(rng() >> 11) * 0x1.0p-53;
+        f = std::round(f * 1000.0) / 1000.0;
+      }
+      cases.push_back(c);
+    }
+
+    ht::RendererOptions ro;
+    ro.backend = "cpu";
+    ro.threads = threads;
+    auto renderer = ht::createRenderer(ro);
+    const ht::HandModel default_model;
+    const int step = std::max(1, frames / calibration_frames);
+    std::cerr << kProgram << ": shape, " << cases.size() << " hands x " << frames
+              << " frames; calibration on " << calibration_frames << " frames (every " << step
+              << "-th); renderer " << renderer->info() << "\n";
+
+    nlohmann::ordered_json results = nlohmann::ordered_json::object();
+    bool all_within = true;
+    std::vector<double> calib_seconds;
+    for (const ShapeCase& c : cases) {
+      const ht::HandDescription true_desc = c.shape.apply(ht::HandDescription::defaultRight());
+      const ht::HandModel true_model(true_desc);
+      const std::uint64_t s = static_cast<std::uint64_t>(seed);
+      const ShapeRun def = trackShapeCase(true_model, default_model, *renderer, frames, threads, s);
+
+      // Calibration frames: every step-th frame, with the default model's poses.
+      ht::synth::SequenceOptions so;
+      so.frames = frames;
+      so.seed = s;
+      ht::synth::SyntheticSequence sequence(true_model, *renderer, so);
+      std::vector<ht::Observation> obs;
+      std::vector<ht::HandPose> poses;
+      std::vector<double> conf;
+      for (int i = 0; i < frames && static_cast<int>(obs.size()) < calibration_frames;
+           i += step) {
+        obs.push_back(sequence.frame(i).observation);
+        poses.push_back(def.poses[static_cast<std::size_t>(i)]);
+        conf.push_back(def.confidences[static_cast<std::size_t>(i)]);
+      }
+      ht::ShapeCalibratorOptions co;
+      co.renderer.threads = threads;
+      co.seed = s;
+      ht::ShapeCalibrator calibrator(co);
+      const ht::CalibrationResult cal = calibrator.calibrate(obs, poses, conf);
+      calib_seconds.push_back(cal.seconds);
+      const ht::HandModel calibrated(cal.description);
+      const ShapeRun cr = trackShapeCase(true_model, calibrated, *renderer, frames, threads, s);
+      const ShapeRun tr = trackShapeCase(true_model, true_model, *renderer, frames, threads, s);
+
+      const ht::ShapeMeasures want = ht::ShapeMeasures::of(true_desc);
+      const ht::ShapeMeasures got = cal.measures;
+      double max_finger = 0.0;
+      std::ostringstream row;
+      row << c.key << "," << num(want.scale) << "," << fixed(got.scale, 4) << ","
+          << fixed(100.0 * (got.scale - want.scale) / want.scale, 2);
+      for (double l : got.finger_length_mm) row << "," << fixed(l, 2);
+      for (int f = 0; f < ht::kNumFingers; ++f) {
+        const double e = got.finger_length_mm[static_cast<std::size_t>(f)] -
+                         want.finger_length_mm[static_cast<std::size_t>(f)];
+        max_finger = std::max(max_finger, std::abs(e));
+        row << "," << fixed(e, 2);
+      }
+      const double scale_err = 100.0 * (got.scale - want.scale) / want.scale;
+      row << "," << fixed(max_finger, 2) << ","
+          << fixed(got.palm_width_mm - want.palm_width_mm, 2) << ","
+          << fixed(got.palm_length_mm - want.palm_length_mm, 2) << "," << obs.size() << ","
+          << cal.frames.size() << "," << fixed(cal.final_confidence, 4) << ","
+          << fixed(cal.seconds, 3);
+      calib_csv << row.str() << "\n";
+      writeOrThrow(calib_csv, calib_path);
+      for (const auto& [name, r] : {std::pair<const char*, const ShapeRun*>{"default", &def},
+                                    {"calibrated", &cr},
+                                    {"true", &tr}}) {
+        runs_csv << c.key << "," << name << "," << frames << "," << fixed(r->keypoint.mean, 4)
+                 << "," << fixed(r->keypoint.median, 4) << "," << fixed(r->keypoint.p90, 4)
+                 << "," << fixed(r->mean_delta, 4) << "," << fixed(r->median_confidence, 4)
+                 << "," << fixed(r->mean_confidence, 4) << "," << r->tracking_frames << "\n";
+      }
+      writeOrThrow(runs_csv, runs_path);
+      const double gap = cr.keypoint.mean - tr.keypoint.mean;
+      const bool within = gap <= 1.5 && max_finger <= 3.0 && std::abs(scale_err) <= 2.0;
+      all_within = all_within && within;
+      std::cerr << "shape " << c.key << ": keypoint error default " << fixed(def.keypoint.mean, 2)
+                << " / calibrated " << fixed(cr.keypoint.mean, 2) << " / true "
+                << fixed(tr.keypoint.mean, 2) << " mm; scale " << fixed(got.scale, 3) << " ("
+                << fixed(scale_err, 1) << " %), worst finger " << fixed(max_finger, 1)
+                << " mm; confidence " << fixed(def.median_confidence, 2) << " / "
+                << fixed(cr.median_confidence, 2) << " / " << fixed(tr.median_confidence, 2)
+                << "; calibration " << fixed(cal.seconds, 2) << " s\n";
+      nlohmann::ordered_json j;
+      j["default_mm"] = std::round(def.keypoint.mean * 100.0) / 100.0;
+      j["calibrated_mm"] = std::round(cr.keypoint.mean * 100.0) / 100.0;
+      j["true_mm"] = std::round(tr.keypoint.mean * 100.0) / 100.0;
+      j["scale_error_pct"] = std::round(scale_err * 100.0) / 100.0;
+      j["max_finger_error_mm"] = std::round(max_finger * 100.0) / 100.0;
+      j["within"] = within;
+      results[c.key] = j;
+    }
+    runs_csv.close();
+    calib_csv.close();
+    std::cerr << kProgram << ": wrote " << runs_path << " and " << calib_path << "\n";
+
+    nlohmann::ordered_json png = nullptr;
+    if (!no_plot) {
+      std::string script = plot_script;
+      if (script.empty() && kSourceDir[0] != '\0')
+        script = (std::filesystem::path(kSourceDir) / "docs" / "figures" / "plot_shape.py").string();
+      const std::string why = plot(script, runs_path, png_path, "shape");
+      if (why.empty()) {
+        std::cerr << kProgram << ": wrote " << png_path << "\n";
+        png = png_path;
+      } else {
+        std::cerr << kProgram << ": no plot: " << why << "; the CSVs are complete\n";
+      }
+    }
+    nlohmann::ordered_json j;
+    j["experiment"] = "shape";
+    j["cases"] = results;
+    j["all_within"] = all_within;
+    j["median_calibration_seconds"] =
+        std::round(ht::eval::percentile(calib_seconds, 0.5) * 1000.0) / 1000.0;
+    j["frames"] = frames;
+    j["calibration_frames"] = calibration_frames;
+    j["seed"] = seed;
+    j["renderer"] = renderer->info();
+    j["csv"] = runs_path;
+    j["calibration_csv"] = calib_path;
+    j["plot"] = png;
+    j["seconds"] =
+        std::round(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() *
+                   10.0) /
+        10.0;
+    std::cout << j.dump() << std::endl;
+  } catch (const std::exception& e) {
+    std::cerr << kProgram << ": " << e.what() << "\n";
+    return 1;
+  }
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -452,6 +688,16 @@ int main(int argc, char** argv) {
   app.add_option("--plot-script", plot_script,
                  "Plot script (default: docs/figures/plot_reproduce.py of the source tree)");
   app.add_flag("--no-plot", no_plot, "Write the CSVs only");
+  std::string shape_scales_text = "0.8,0.9,1.1,1.2";
+  int shape_variants = 4, calibration_frames = 30;
+  app.add_option("--scales", shape_scales_text, "shape: comma-separated scales of the true hands")
+      ->capture_default_str();
+  app.add_option("--variants", shape_variants,
+                 "shape: seeded random finger-proportion variants (each finger x 0.85..1.15)")
+      ->capture_default_str();
+  app.add_option("--calibration-frames", calibration_frames,
+                 "shape: frames the calibration sees, spread over the sequence")
+      ->capture_default_str();
 
   try {
     app.parse(argc, argv);
@@ -461,6 +707,24 @@ int main(int argc, char** argv) {
     return 2;
   }
 
+  if (experiment == "shape") {  // issue 14: the user's own hand (docs/calibration.md)
+    std::vector<double> scales;
+    try {
+      scales = parseDoubles("--scales", shape_scales_text, 0.5, 2.0);
+    } catch (const UsageError& e) {
+      std::cerr << kProgram << ": " << e.what() << "\n";
+      return 2;
+    }
+    const int shape_frames = frames_opt->count() == 0 ? 120 : frames;
+    if (shape_variants < 0 || calibration_frames < 1 || shape_frames < 1 || threads < 0 ||
+        seed < 0 || output.empty()) {
+      std::cerr << kProgram << ": --variants must be >= 0, --calibration-frames and --frames "
+                << ">= 1, --threads and --seed >= 0, --output not empty\n";
+      return 2;
+    }
+    return runShapeExperiment(scales, shape_variants, shape_frames, calibration_frames, threads,
+                              seed, output, plot_script, no_plot);
+  }
   if (experiment == "init") {
     return runInitExperiment(repetitions, frames_opt->count() == 0 ? 45 : frames, threads, seed,
                              output, plot_script, no_plot);

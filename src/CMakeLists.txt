@@ -10,6 +10,7 @@ add_library(handtrack
   core/tracker.cpp
   core/pso_optimizer.cpp
   core/pose_initializer.cpp
+  core/shape_calibrator.cpp
   core/overlay.cpp
   io/result_writer.cpp
   synth/sequence.cpp

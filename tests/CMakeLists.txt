@@ -23,6 +23,7 @@ if(HANDTRACK_BUILD_TESTS)
     test_observation_builder.cpp
     test_initializer.cpp
     test_overlay.cpp
+    test_shape_calibrator.cpp
   )
   target_link_libraries(handtrack_tests PRIVATE handtrack::handtrack GTest::gtest GTest::gtest_main
     handtrack_warnings)

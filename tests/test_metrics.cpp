@@ -116,3 +116,35 @@ TEST(Metrics, PercentileInterpolatesLikeNumPy) {
 
 }  // namespace
 }  // namespace handtrack::eval
+
+namespace handtrack::eval {
+namespace {
+
+// Across models: a hand 0.9 × the default in the same pose is the default's keypoints pulled
+// toward the palm centre by 10 %, so the error is 0.1 × the mean distance of the keypoints
+// from the palm centre; with one model the four-model forms equal the two-model ones.
+TEST(Metrics, ErrorsAcrossModelsMeasureTheSizeDifference) {
+  const HandModel def;
+  HandDescription small = HandDescription::defaultRight();
+  small.scale = 0.9;
+  const HandModel sm(small);
+  const HandPose pose = def.defaultPose();
+  const auto k = def.keypoints(pose);
+  double all = 0.0, ends = 0.0;
+  for (int i = 0; i < HandModel::kNumKeypoints; ++i) {
+    const double d = 0.1 * (k[static_cast<std::size_t>(i)].cast<double>() - pose.position()).norm();
+    all += d;
+    if (i >= 1) ends += d;
+  }
+  EXPECT_NEAR(keypointError(def, pose, sm, pose), all / 21.0, 1e-3);
+  EXPECT_NEAR(phalanxEndpointError(sm, pose, def, pose), ends / 20.0, 1e-3);
+  HandPose other = pose;
+  other[2] += 7.0;
+  EXPECT_DOUBLE_EQ(keypointError(def, other, def, pose), keypointError(def, other, pose));
+  EXPECT_DOUBLE_EQ(phalanxEndpointError(def, other, def, pose),
+                   phalanxEndpointError(def, other, pose));
+  EXPECT_NEAR(keypointError(def, other, def, pose), 7.0, 1e-4);
+}
+
+}  // namespace
+}  // namespace handtrack::eval

@@ -18,6 +18,7 @@
 #include <handtrack/primitive.hpp>
 #include <handtrack/pso_optimizer.hpp>
 #include <handtrack/renderer.hpp>
+#include <handtrack/shape_calibrator.hpp>
 #include <handtrack/skin_detector.hpp>
 #include <handtrack/synth/sequence.hpp>
 #include <handtrack/tracker.hpp>

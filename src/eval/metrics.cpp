@@ -12,12 +12,12 @@ namespace handtrack::eval {
 namespace {
 
 // Mean distance between keypoints [first, HandModel::kNumKeypoints) of the two poses.
-double meanKeypointDistance(const HandModel& model, const HandPose& estimate, const HandPose& truth,
-                            int first) {
+double meanKeypointDistance(const HandModel& estimate_model, const HandPose& estimate,
+                            const HandModel& truth_model, const HandPose& truth, int first) {
   std::array<Eigen::Vector3f, HandModel::kNumKeypoints> a;
   std::array<Eigen::Vector3f, HandModel::kNumKeypoints> b;
-  model.computeKeypoints(&estimate, 1, a.data());
-  model.computeKeypoints(&truth, 1, b.data());
+  estimate_model.computeKeypoints(&estimate, 1, a.data());
+  truth_model.computeKeypoints(&truth, 1, b.data());
   double sum = 0.0;
   for (int i = first; i < HandModel::kNumKeypoints; ++i) {
     const auto k = static_cast<std::size_t>(i);
@@ -53,11 +53,22 @@ double phalanxEndpointError(const HandModel& model, const HandPose& estimate,
                     HandModel::phalanxEndpointKeypoint(HandModel::kNumPhalanxEndpoints - 1) ==
                         HandModel::kNumKeypoints - 1,
                 "phalanx end points are keypoints 1..20");
-  return meanKeypointDistance(model, estimate, truth, HandModel::phalanxEndpointKeypoint(0));
+  return meanKeypointDistance(model, estimate, model, truth, HandModel::phalanxEndpointKeypoint(0));
 }
 
 double keypointError(const HandModel& model, const HandPose& estimate, const HandPose& truth) {
-  return meanKeypointDistance(model, estimate, truth, 0);
+  return meanKeypointDistance(model, estimate, model, truth, 0);
+}
+
+double phalanxEndpointError(const HandModel& estimate_model, const HandPose& estimate,
+                            const HandModel& truth_model, const HandPose& truth) {
+  return meanKeypointDistance(estimate_model, estimate, truth_model, truth,
+                              HandModel::phalanxEndpointKeypoint(0));
+}
+
+double keypointError(const HandModel& estimate_model, const HandPose& estimate,
+                     const HandModel& truth_model, const HandPose& truth) {
+  return meanKeypointDistance(estimate_model, estimate, truth_model, truth, 0);
 }
 
 SequenceError summarize(const std::vector<double>& per_frame) {

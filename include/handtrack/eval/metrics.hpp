@@ -7,8 +7,11 @@
 // tracker experiments report its median over repetitions. keypointError is the same mean over
 // all 21 MediaPipe keypoints (the wrist included), for comparison with keypoint-based work.
 //
-// Both poses are posed with the same HandModel, so the metric measures pose error only, never
-// a difference in hand size.
+// The two-model forms take both poses with the same HandModel, so they measure pose error only,
+// never a difference in hand size. The four-model forms pose the estimate with its own model
+// and the truth with the true hand's (e.g. a default or calibrated model tracking a hand of
+// another shape): they measure what a user sees, keypoints against keypoints, hand size
+// included.
 #pragma once
 
 #include <vector>
@@ -28,6 +31,18 @@ HANDTRACK_EXPORT double phalanxEndpointError(const HandModel& model, const HandP
 /// Mean distance (mm) between all 21 keypoints of `estimate` and `truth`.
 HANDTRACK_EXPORT double keypointError(const HandModel& model, const HandPose& estimate,
                                       const HandPose& truth);
+
+/// Δ across models: mean distance (mm) between the 20 phalanx end points of `estimate` posed
+/// with `estimate_model` and of `truth` posed with `truth_model`. Equals the one-model form
+/// when both models are the same. Throws InvalidArgument as the one-model form.
+HANDTRACK_EXPORT double phalanxEndpointError(const HandModel& estimate_model,
+                                             const HandPose& estimate,
+                                             const HandModel& truth_model, const HandPose& truth);
+
+/// Mean distance (mm) between the 21 keypoints of `estimate` posed with `estimate_model` and
+/// of `truth` posed with `truth_model`.
+HANDTRACK_EXPORT double keypointError(const HandModel& estimate_model, const HandPose& estimate,
+                                      const HandModel& truth_model, const HandPose& truth);
 
 /// Summary of per-frame errors of one sequence (all in the unit of the inputs, mm for Δ).
 struct HANDTRACK_EXPORT SequenceError {

@@ -1,0 +1,206 @@
+// ShapeCalibrator: fits the hand model's shape to the person in front of the camera, after
+// Makris & Argyros, "Model-based 3D hand tracking with on-line hand shape adaptation"
+// (BMVC 2015): from a set of observations of one hand it estimates a HandDescription whose
+// dimensions explain all of them at once, so that the Tracker can then track with the user's
+// own hand instead of the default adult hand.
+//
+// The shape (ShapeParameters), all factors applied to a base HandDescription (by default the
+// default hand of the requested handedness); docs/calibration.md gives the reasons:
+//   scale          the description's global `scale` (every length, radius, base, the wrist)
+//   palm_width     × palm.half_width and × every finger base's x (the knuckle line widens)
+//   palm_length    × palm.length, palm.cap_length, the wrist's y and every finger base's y
+//   finger_length  per finger (thumb, index, middle, ring, pinky): × its three segment lengths
+//   thickness      × every radius and palm.half_thickness (only with fit_thickness)
+// Global scale and the relative factors are redundant for lengths (0.9 × 1.0 = 1.0 × 0.9): a
+// weak prior (prior_weight) pulls the relative factors toward 1, so a uniformly smaller hand is
+// explained by `scale`, and the radii (which only `scale` changes unless fit_thickness is on)
+// tell the two apart.
+//
+// The method, alternating as in Makris & Argyros (docs/calibration.md gives the reasons):
+//  0. Poses: the frames are tracked in order by a Tracker with the base model (it initialises
+//     itself on the first frame with a hand), unless the caller gives a pose per frame.
+//  1. Frame choice: frames with a hand whose initial fit reaches min_confidence are usable; the
+//     better-fitting half of them (at least min_frames) are candidates. Of these, the frame with
+//     the largest silhouette (an open hand facing the camera) is taken first, then, up to
+//     max_frames, each time the candidate whose pose (20 finger angles and the palm normal) is
+//     farthest from those already taken, so that different articulations enter.
+//  2. Rounds (rounds times), coarse to fine (round 1 frees the global scale only, round 2 adds
+//     the palm, later rounds everything):
+//     a. in every chosen frame a joint search of that frame's pose and the shape (one PSO of
+//        pose_particles × pose_generations over the 27 pose parameters and the shape, seeded
+//        around the frame's last pose and the current shape, the Tracker's search box and
+//        finger randomisation, half of the swarm proposing straightened fingers of other
+//        lengths), scored by E plus the shape prior plus the DIP–PIP coupling;
+//     b. a search of the shape over all chosen frames at once (PSO, shape_particles ×
+//        shape_generations, seeded with the current shape and the frames' own estimates) that
+//        minimises Σ_frames E(h_k(shape), O_k) / frames + prior with every frame's pose held:
+//        the paper's Eq. 1 summed over the frames.
+//  3. A last pose search per frame with the final shape (final_pose_generations) gives the
+//     reported per-frame fits.
+// Units: mm, camera frame; factors are dimensionless. Everything random flows from
+// ShapeCalibratorOptions::seed: the same frames, poses and options give the same result.
+// A ShapeCalibrator owns a renderer (threads) and must be used from one thread at a time.
+// Errors: InvalidArgument for bad options, invalid observations, a pose count that does not
+// match the frame count; RuntimeError when too few frames show a hand (or fit well enough) to
+// calibrate, naming how many did and how many are needed.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <handtrack/export.hpp>
+#include <handtrack/hand_description.hpp>
+#include <handtrack/hand_model.hpp>
+#include <handtrack/hand_pose.hpp>
+#include <handtrack/objective.hpp>
+#include <handtrack/observation.hpp>
+#include <handtrack/renderer.hpp>
+
+namespace handtrack {
+
+/// The calibrated quantities (see the file comment for what each one multiplies).
+struct HANDTRACK_EXPORT ShapeParameters {
+  double scale = 1.0;
+  double palm_width = 1.0;
+  double palm_length = 1.0;
+  std::array<double, kNumFingers> finger_length = {1.0, 1.0, 1.0, 1.0, 1.0};
+  double thickness = 1.0;
+
+  /// Number of parameters in the vector form: 8 + (thickness ? 1 : 0).
+  static int dimension(bool thickness);
+  /// Vector form: scale, palm_width, palm_length, 5 finger lengths[, thickness].
+  std::vector<double> toVector(bool thickness) const;
+  static ShapeParameters fromVector(const double* v, bool thickness);
+
+  /// `base` with these factors applied; the result is validated (InvalidArgument for
+  /// non-positive or non-finite factors).
+  HandDescription apply(const HandDescription& base) const;
+};
+
+/// The shape measured on a description in mm (after `scale`): what the calibration's errors are
+/// reported in.
+struct HANDTRACK_EXPORT ShapeMeasures {
+  /// Per finger, the sum of its three segment lengths × scale (thumb: CMC to tip), mm.
+  std::array<double, kNumFingers> finger_length_mm = {};
+  double palm_width_mm = 0.0;   ///< 2 × palm.half_width × scale
+  double palm_length_mm = 0.0;  ///< (palm.length + 2 × cap_length) × scale
+  double scale = 1.0;
+
+  static ShapeMeasures of(const HandDescription& description);
+};
+
+/// Anatomical bounds of the search, [lower, upper] per quantity; each must contain 1.
+struct HANDTRACK_EXPORT ShapeBounds {
+  /// 0.7–1.3 × the default's 185 mm hand length is 130–240 mm: past both ends of the adult
+  /// range (Greiner 1991: 1st–99th percentile about 165–215 mm), older children included.
+  double scale_lower = 0.7, scale_upper = 1.3;
+  double palm_lower = 0.85, palm_upper = 1.15;      ///< palm width and length, relative
+  double finger_lower = 0.8, finger_upper = 1.2;    ///< each finger's length, relative
+  double thickness_lower = 0.8, thickness_upper = 1.2;
+};
+
+struct HANDTRACK_EXPORT ShapeCalibratorOptions {
+  /// The description whose shape is calibrated; its handedness, rest angles and bounds are
+  /// kept. Default: the default right hand.
+  HandDescription base = HandDescription::defaultRight();
+  ShapeBounds bounds;
+  bool fit_thickness = false;  ///< also fit the radii and palm thickness (thickness factor)
+  int min_frames = 5;          ///< fewer usable frames than this: RuntimeError (>= 1)
+  int max_frames = 20;         ///< frames the rounds work on (>= min_frames)
+  /// A frame is usable when its initial fit's confidence reaches this (in [0, 1)).
+  double min_confidence = 0.2;
+  int rounds = 5;  ///< pose search + shape search alternations (>= 1)
+  int pose_particles = 64;
+  int pose_generations = 25;
+  int final_pose_generations = 25;  ///< the last pose search with the final shape (>= 1)
+  int shape_particles = 32;
+  int shape_generations = 20;
+  /// Weight of the prior Σ ((f − 1) / 0.1)² over the relative factors (palm width and length,
+  /// finger lengths, thickness), in units of the per-frame energy. >= 0.
+  double prior_weight = 0.02;
+  /// Weight of the anatomical coupling of each finger's distal to its middle joint (DIP ≈ 2/3
+  /// PIP, a soft penalty Σ ((DIP − 2/3·PIP) / 0.25 rad)² over index to pinky, in units of the
+  /// per-frame energy) during the calibration's pose searches. Without it a finger model that is
+  /// too long fits nearly as well as the right one by curling its distal phalanx toward the
+  /// camera (docs/calibration.md). 0 = off; >= 0.
+  double dip_pip_coupling = 1.0;
+  /// Spread of the initial shape swarm around the current shape (factor units, > 0).
+  double shape_sigma = 0.04;
+  int tile_size = 64;
+  /// Renderer backend; the CPU backend unless told otherwise.
+  RendererOptions renderer = [] {
+    RendererOptions r;
+    r.backend = "cpu";
+    return r;
+  }();
+  ObjectiveParams objective;
+  std::uint64_t seed = 1;
+
+  /// Throws InvalidArgument naming the first bad field and its value.
+  void validate() const;
+};
+
+/// One chosen frame's fit with the final shape.
+struct HANDTRACK_EXPORT CalibrationFrame {
+  int index = 0;                ///< index into the frames given to calibrate()
+  HandPose pose;                ///< the pose with the final shape
+  double energy = 0.0;          ///< E of that pose with the final shape
+  double confidence = 0.0;      ///< Objective::confidence with the final shape
+  double initial_confidence = 0.0;  ///< the same with the base shape and the initial pose
+};
+
+struct HANDTRACK_EXPORT CalibrationResult {
+  HandDescription description;  ///< the base with `shape` applied (validated)
+  ShapeParameters shape;
+  ShapeMeasures measures;       ///< of `description`, mm
+  std::vector<CalibrationFrame> frames;  ///< the chosen frames, in the order chosen
+  int usable_frames = 0;        ///< frames with a hand whose fit reached min_confidence
+  /// Mean energy / confidence over the chosen frames: with the base shape and the initial
+  /// poses, and with the final shape and poses.
+  double initial_energy = 0.0, final_energy = 0.0;
+  double initial_confidence = 0.0, final_confidence = 0.0;
+  /// Mean objective of the shape search (energy + prior) after each round.
+  std::vector<double> round_objective;
+  /// Parameters that ended within 0.5 % of the search range of a bound ("scale", ...): the
+  /// data asked for more than the bounds allow.
+  std::vector<std::string> at_bound;
+  std::int64_t evaluations = 0;  ///< hypotheses rendered, the initial tracking included
+  double seconds = 0.0;          ///< wall time of calibrate()
+
+  /// A few lines: the shape, the measures (mm), the fit before and after, frames, bounds hit,
+  /// evaluations and time.
+  std::string briefReport() const;
+};
+
+class HANDTRACK_EXPORT ShapeCalibrator {
+ public:
+  /// Validates the options (InvalidArgument) and creates the renderer (RuntimeError if the
+  /// backend is unavailable).
+  explicit ShapeCalibrator(const ShapeCalibratorOptions& options = {});
+  ~ShapeCalibrator();
+  ShapeCalibrator(ShapeCalibrator&&) noexcept;
+  ShapeCalibrator& operator=(ShapeCalibrator&&) noexcept;
+  ShapeCalibrator(const ShapeCalibrator&) = delete;
+  ShapeCalibrator& operator=(const ShapeCalibrator&) = delete;
+
+  const ShapeCalibratorOptions& options() const;
+
+  /// Calibrates on `frames` (consecutive frames of one hand, as a tracker would see them). The
+  /// poses to start from come from tracking the frames in order with the base model.
+  CalibrationResult calibrate(const std::vector<Observation>& frames);
+  /// The same starting from the caller's pose of each frame (e.g. the tracker's results; one
+  /// per frame, of the base model's parameters). `confidences`, if not empty, one per frame,
+  /// say which frames are usable (a frame with an empty ROI never is); empty = computed.
+  CalibrationResult calibrate(const std::vector<Observation>& frames,
+                              const std::vector<HandPose>& poses,
+                              const std::vector<double>& confidences = {});
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace handtrack

@@ -1,0 +1,621 @@
+#include <handtrack/errors.hpp>
+#include <handtrack/pso_optimizer.hpp>
+#include <handtrack/shape_calibrator.hpp>
+#include <handtrack/tracker.hpp>
+
+#include "core/swarm.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <optional>
+#include <random>
+#include <sstream>
+
+namespace handtrack {
+
+namespace {
+
+const char* const kFingerNames[kNumFingers] = {"thumb", "index", "middle", "ring", "pinky"};
+
+// Names of the vector form's entries.
+std::string parameterName(int i) {
+  if (i == 0) return "scale";
+  if (i == 1) return "palm_width";
+  if (i == 2) return "palm_length";
+  if (i < 8) return std::string(kFingerNames[i - 3]) + "_length";
+  return "thickness";
+}
+
+}  // namespace
+
+int ShapeParameters::dimension(bool thickness) { return thickness ? 9 : 8; }
+
+std::vector<double> ShapeParameters::toVector(bool with_thickness) const {
+  std::vector<double> v = {scale, palm_width, palm_length};
+  for (double f : finger_length) v.push_back(f);
+  if (with_thickness) v.push_back(thickness);
+  return v;
+}
+
+ShapeParameters ShapeParameters::fromVector(const double* v, bool with_thickness) {
+  ShapeParameters s;
+  s.scale = v[0];
+  s.palm_width = v[1];
+  s.palm_length = v[2];
+  for (int f = 0; f < kNumFingers; ++f) s.finger_length[static_cast<std::size_t>(f)] = v[3 + f];
+  s.thickness = with_thickness ? v[8] : 1.0;
+  return s;
+}
+
+HandDescription ShapeParameters::apply(const HandDescription& base) const {
+  const std::vector<double> v = toVector(true);
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    if (!std::isfinite(v[i]) || v[i] <= 0.0) {
+      std::ostringstream m;
+      m << "ShapeParameters::apply: " << parameterName(static_cast<int>(i))
+        << " must be finite and > 0, got " << v[i];
+      throw InvalidArgument(m.str());
+    }
+  }
+  HandDescription d = base;
+  d.scale = base.scale * scale;
+  d.palm.half_width *= palm_width;
+  d.palm.half_thickness *= thickness;
+  d.palm.length *= palm_length;
+  d.palm.cap_length *= palm_length;
+  d.palm.wrist[1] *= palm_length;
+  for (int f = 0; f < kNumFingers; ++f) {
+    FingerDescription& fd = d.fingers[static_cast<std::size_t>(f)];
+    fd.base[0] *= palm_width;
+    fd.base[1] *= palm_length;
+    for (double& l : fd.lengths) l *= finger_length[static_cast<std::size_t>(f)];
+    for (double& r : fd.radii) r *= thickness;
+  }
+  d.validate();
+  return d;
+}
+
+ShapeMeasures ShapeMeasures::of(const HandDescription& d) {
+  ShapeMeasures m;
+  m.scale = d.scale;
+  for (int f = 0; f < kNumFingers; ++f) {
+    const auto& l = d.fingers[static_cast<std::size_t>(f)].lengths;
+    m.finger_length_mm[static_cast<std::size_t>(f)] = (l[0] + l[1] + l[2]) * d.scale;
+  }
+  m.palm_width_mm = 2.0 * d.palm.half_width * d.scale;
+  m.palm_length_mm = (d.palm.length + 2.0 * d.palm.cap_length) * d.scale;
+  return m;
+}
+
+void ShapeCalibratorOptions::validate() const {
+  auto fail = [](const std::string& field, double value, const char* need) {
+    std::ostringstream m;
+    m << "ShapeCalibratorOptions::" << field << " must be " << need << ", got " << value;
+    throw InvalidArgument(m.str());
+  };
+  base.validate();
+  auto range = [&](const char* name, double lo, double hi) {
+    if (!std::isfinite(lo) || lo <= 0.0 || lo > 1.0)
+      fail(std::string("bounds.") + name + "_lower", lo, "finite, > 0 and <= 1");
+    if (!std::isfinite(hi) || hi < 1.0 || hi > 3.0)
+      fail(std::string("bounds.") + name + "_upper", hi, "finite and in [1, 3]");
+  };
+  range("scale", bounds.scale_lower, bounds.scale_upper);
+  range("palm", bounds.palm_lower, bounds.palm_upper);
+  range("finger", bounds.finger_lower, bounds.finger_upper);
+  range("thickness", bounds.thickness_lower, bounds.thickness_upper);
+  if (min_frames < 1) fail("min_frames", min_frames, ">= 1");
+  if (max_frames < min_frames) fail("max_frames", max_frames, ">= min_frames");
+  if (!(min_confidence >= 0.0 && min_confidence < 1.0))
+    fail("min_confidence", min_confidence, "in [0, 1)");
+  if (rounds < 1) fail("rounds", rounds, ">= 1");
+  if (pose_particles < 1) fail("pose_particles", pose_particles, ">= 1");
+  if (pose_generations < 1) fail("pose_generations", pose_generations, ">= 1");
+  if (final_pose_generations < 1) fail("final_pose_generations", final_pose_generations, ">= 1");
+  if (shape_particles < 1) fail("shape_particles", shape_particles, ">= 1");
+  if (shape_generations < 1) fail("shape_generations", shape_generations, ">= 1");
+  if (!std::isfinite(prior_weight) || prior_weight < 0.0)
+    fail("prior_weight", prior_weight, "finite and >= 0");
+  if (!std::isfinite(dip_pip_coupling) || dip_pip_coupling < 0.0)
+    fail("dip_pip_coupling", dip_pip_coupling, "finite and >= 0");
+  if (!std::isfinite(shape_sigma) || shape_sigma <= 0.0)
+    fail("shape_sigma", shape_sigma, "finite and > 0");
+  if (tile_size < 8 || tile_size > 1024) fail("tile_size", tile_size, "in [8, 1024]");
+  renderer.validate();
+  objective.validate();
+}
+
+std::string CalibrationResult::briefReport() const {
+  std::ostringstream s;
+  s.setf(std::ios::fixed);
+  s.precision(3);
+  s << "shape: scale " << shape.scale << ", palm width x" << shape.palm_width << ", length x"
+    << shape.palm_length << ", fingers x";
+  for (int f = 0; f < kNumFingers; ++f)
+    s << (f ? "/" : "") << shape.finger_length[static_cast<std::size_t>(f)];
+  s << " (thumb..pinky), thickness x" << shape.thickness << "\n";
+  s.precision(1);
+  s << "measures: fingers";
+  for (int f = 0; f < kNumFingers; ++f)
+    s << (f ? "/" : " ") << measures.finger_length_mm[static_cast<std::size_t>(f)];
+  s << " mm, palm " << measures.palm_width_mm << " x " << measures.palm_length_mm << " mm\n";
+  s.precision(3);
+  s << "fit over " << frames.size() << " chosen of " << usable_frames
+    << " usable frames: confidence " << initial_confidence << " -> " << final_confidence
+    << ", energy " << initial_energy << " -> " << final_energy << "\n";
+  s << "bounds reached: ";
+  if (at_bound.empty()) s << "none";
+  for (std::size_t i = 0; i < at_bound.size(); ++i) s << (i ? ", " : "") << at_bound[i];
+  s.precision(2);
+  s << "; " << evaluations << " hypotheses, " << seconds << " s";
+  return s.str();
+}
+
+struct ShapeCalibrator::Impl {
+  ShapeCalibratorOptions options;
+  std::unique_ptr<Renderer> renderer;
+  HandModel base_model;
+  PSOOptimizer pose_pso;
+  PSOOptimizer shape_pso;
+  std::int64_t evaluations = 0;
+
+  explicit Impl(const ShapeCalibratorOptions& o)
+      : options((o.validate(), o)),
+        renderer(createRenderer(options.renderer)),
+        base_model(options.base),
+        pose_pso(poseOptions(options)),
+        shape_pso(shapeOptions(options)) {}
+
+  static PSOOptions poseOptions(const ShapeCalibratorOptions& o) {
+    PSOOptions p;
+    p.particles = o.pose_particles;
+    p.generations = o.pose_generations;
+    p.seed = o.seed;
+    for (int i = HandPose::kFirstFingerAngle; i < HandPose::kNumParameters; ++i)
+      p.randomized_dimensions.push_back(i);
+    return p;
+  }
+  static PSOOptions shapeOptions(const ShapeCalibratorOptions& o) {
+    PSOOptions p;
+    p.particles = o.shape_particles;
+    p.generations = o.shape_generations;
+    p.seed = o.seed;
+    return p;
+  }
+
+  int dim() const { return ShapeParameters::dimension(options.fit_thickness); }
+
+  void shapeBox(Eigen::VectorXd& lower, Eigen::VectorXd& upper) const {
+    const ShapeBounds& b = options.bounds;
+    lower.resize(dim());
+    upper.resize(dim());
+    lower[0] = b.scale_lower;
+    upper[0] = b.scale_upper;
+    for (int i = 1; i < 3; ++i) {
+      lower[i] = b.palm_lower;
+      upper[i] = b.palm_upper;
+    }
+    for (int i = 3; i < 8; ++i) {
+      lower[i] = b.finger_lower;
+      upper[i] = b.finger_upper;
+    }
+    if (options.fit_thickness) {
+      lower[8] = b.thickness_lower;
+      upper[8] = b.thickness_upper;
+    }
+  }
+
+  // The anatomical DIP–PIP coupling of the four fingers as a soft penalty (see the options).
+  double coupling(const HandPose& pose) const {
+    if (options.dip_pip_coupling == 0.0) return 0.0;
+    double sum = 0.0;
+    for (int f = 1; f < kNumFingers; ++f) {
+      const double pip = pose.angle(static_cast<Finger>(f), FingerAngle::kMiddleFlexion);
+      const double dip = pose.angle(static_cast<Finger>(f), FingerAngle::kDistalFlexion);
+      const double d = (dip - 2.0 / 3.0 * pip) / 0.25;
+      sum += d * d;
+    }
+    return options.dip_pip_coupling * sum;
+  }
+
+  double prior(const double* v) const {
+    double sum = 0.0;
+    for (int i = 1; i < dim(); ++i) sum += ((v[i] - 1.0) / 0.1) * ((v[i] - 1.0) / 0.1);
+    return options.prior_weight * sum;
+  }
+
+  CalibrationResult run(const std::vector<Observation>& frames, std::vector<HandPose> poses,
+                        std::vector<double> confidences, std::int64_t tracking_evaluations,
+                        std::chrono::steady_clock::time_point t0);
+};
+
+ShapeCalibrator::ShapeCalibrator(const ShapeCalibratorOptions& options)
+    : impl_(std::make_unique<Impl>(options)) {}
+ShapeCalibrator::~ShapeCalibrator() = default;
+ShapeCalibrator::ShapeCalibrator(ShapeCalibrator&&) noexcept = default;
+ShapeCalibrator& ShapeCalibrator::operator=(ShapeCalibrator&&) noexcept = default;
+const ShapeCalibratorOptions& ShapeCalibrator::options() const { return impl_->options; }
+
+CalibrationResult ShapeCalibrator::calibrate(const std::vector<Observation>& frames) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const ShapeCalibratorOptions& o = impl_->options;
+  if (frames.empty()) {
+    throw RuntimeError("ShapeCalibrator::calibrate: no frames given; calibration needs at least " +
+                       std::to_string(o.min_frames) + " frames that show the hand");
+  }
+  TrackerOptions to;
+  to.particles = o.pose_particles;
+  to.generations = o.pose_generations;
+  to.tile_size = o.tile_size;
+  to.renderer = o.renderer;
+  to.objective = o.objective;
+  to.seed = o.seed;
+  Tracker tracker(impl_->base_model, to);
+  std::vector<HandPose> poses;
+  std::vector<double> confidences;
+  std::int64_t evaluations = 0;
+  for (const Observation& obs : frames) {
+    const TrackResult r = tracker.track(obs);
+    poses.push_back(r.pose);
+    confidences.push_back(r.state == TrackerState::kNoHand ? -1.0 : r.confidence);
+    evaluations += r.evaluations;
+  }
+  return impl_->run(frames, std::move(poses), std::move(confidences), evaluations, t0);
+}
+
+CalibrationResult ShapeCalibrator::calibrate(const std::vector<Observation>& frames,
+                                             const std::vector<HandPose>& poses,
+                                             const std::vector<double>& confidences) {
+  const auto t0 = std::chrono::steady_clock::now();
+  if (poses.size() != frames.size()) {
+    throw InvalidArgument("ShapeCalibrator::calibrate: poses must hold one pose per frame: " +
+                          std::to_string(frames.size()) + " frames, " +
+                          std::to_string(poses.size()) + " poses");
+  }
+  if (!confidences.empty() && confidences.size() != frames.size()) {
+    throw InvalidArgument(
+        "ShapeCalibrator::calibrate: confidences must be empty or hold one value per frame: " +
+        std::to_string(frames.size()) + " frames, " + std::to_string(confidences.size()) +
+        " confidences");
+  }
+  for (std::size_t i = 0; i < poses.size(); ++i) poses[i].validate();
+  return impl_->run(frames, poses, confidences, 0, t0);
+}
+
+CalibrationResult ShapeCalibrator::Impl::run(const std::vector<Observation>& frames,
+                                             std::vector<HandPose> poses,
+                                             std::vector<double> confidences,
+                                             std::int64_t tracking_evaluations,
+                                             std::chrono::steady_clock::time_point t0) {
+  evaluations = tracking_evaluations;
+  const RendererBinding binding = renderer->bindThread();
+  const int T = options.tile_size;
+  const int n = static_cast<int>(frames.size());
+  if (n == 0) {
+    throw RuntimeError("ShapeCalibrator::calibrate: no frames given; calibration needs at least " +
+                       std::to_string(options.min_frames) + " frames that show the hand");
+  }
+
+  // Usable frames: a hand in the tile and, where known, a fit reaching min_confidence.
+  Objective base_objective(base_model, *renderer, options.objective);
+  std::vector<ObservationTile> tiles(static_cast<std::size_t>(n));
+  std::vector<int> usable, candidates;
+  std::vector<double> usableConfidence(static_cast<std::size_t>(n), 0.0);
+  std::vector<long long> area(static_cast<std::size_t>(n), 0);
+  int with_hand = 0;
+  for (int i = 0; i < n; ++i) {
+    const Observation& obs = frames[static_cast<std::size_t>(i)];
+    if (obs.roi.width <= 0 || obs.roi.height <= 0) {
+      obs.camera.validate();
+      continue;
+    }
+    ObservationTile& tile = tiles[static_cast<std::size_t>(i)];
+    tile = makeTile(obs, T, T);  // validates the observation
+    int skin = 0, depth = 0;
+    for (std::size_t p = 0; p < tile.skin.size(); ++p) {
+      skin += tile.skin[p] != 0;
+      depth += tile.depth[p] > 0.0F;
+    }
+    if (skin < 20 && depth < 20) continue;
+    ++with_hand;
+    double c = 0.0;
+    if (confidences.empty()) {
+      base_objective.setObservation(tile);
+      EnergyTerms terms;
+      const HandPose p = base_model.clamp(detail::normalised(poses[static_cast<std::size_t>(i)]));
+      base_objective.evaluateTerms(&p, 1, &terms);
+      ++evaluations;
+      c = base_objective.confidence(terms);
+    } else {
+      c = confidences[static_cast<std::size_t>(i)];
+    }
+    usableConfidence[static_cast<std::size_t>(i)] = c;
+    if (c < options.min_confidence) continue;
+    for (std::size_t p = 0; p < obs.skin.size(); ++p) area[static_cast<std::size_t>(i)] += obs.skin[p] != 0;
+    usable.push_back(i);
+  }
+  if (with_hand == 0) {
+    throw RuntimeError("ShapeCalibrator::calibrate: no hand in any of the " + std::to_string(n) +
+                       " frames (no tile reached 20 skin or depth pixels); check the "
+                       "segmentation (handtrack_segment) and that the hand is in view");
+  }
+  if (static_cast<int>(usable.size()) < options.min_frames) {
+    throw RuntimeError("ShapeCalibrator::calibrate: " + std::to_string(usable.size()) + " of " +
+                       std::to_string(n) + " frames show a hand fitted with confidence >= " +
+                       std::to_string(options.min_confidence) + " (" +
+                       std::to_string(with_hand) + " show a hand); at least " +
+                       std::to_string(options.min_frames) +
+                       " are needed (ShapeCalibratorOptions::min_frames): give more frames");
+  }
+
+  // Frame choice: the largest silhouette first, then farthest-point sampling over the poses.
+  auto feature = [&](int i) {
+    const HandPose& p = poses[static_cast<std::size_t>(i)];
+    Eigen::VectorXd f(23);
+    for (int a = 0; a < 20; ++a) f[a] = p[HandPose::kFirstFingerAngle + a];
+    const Eigen::Vector3d normal = p.orientation().normalized() * Eigen::Vector3d::UnitZ();
+    f.tail<3>() = normal;
+    return f;
+  };
+  // Only the better-fitting half of the usable frames (at least min_frames) is a candidate: an
+  // unusual pose of the initial fit is more often a tracking failure than an informative pose.
+  std::vector<double> fit(static_cast<std::size_t>(n), 0.0);
+  for (int i : usable) fit[static_cast<std::size_t>(i)] = usableConfidence[static_cast<std::size_t>(i)];
+  {
+    std::vector<int> by_fit = usable;
+    std::stable_sort(by_fit.begin(), by_fit.end(), [&](int a, int b) {
+      return fit[static_cast<std::size_t>(a)] > fit[static_cast<std::size_t>(b)];
+    });
+    const std::size_t keep = std::max<std::size_t>(
+        static_cast<std::size_t>(options.min_frames), (by_fit.size() + 1) / 2);
+    by_fit.resize(std::min(keep, by_fit.size()));
+    std::sort(by_fit.begin(), by_fit.end());
+    candidates = by_fit;
+  }
+  std::vector<int> chosen;
+  {
+    const std::vector<int>& usable = candidates;  // the choice below is among the candidates
+    int first = usable.front();
+    for (int i : usable)
+      if (area[static_cast<std::size_t>(i)] > area[static_cast<std::size_t>(first)]) first = i;
+    chosen.push_back(first);
+    std::vector<double> dist(static_cast<std::size_t>(n), std::numeric_limits<double>::infinity());
+    const int want = std::min<int>(options.max_frames, static_cast<int>(usable.size()));  // candidates
+    while (static_cast<int>(chosen.size()) < want) {
+      const Eigen::VectorXd last = feature(chosen.back());
+      int best = -1;
+      for (int i : usable) {
+        double& d = dist[static_cast<std::size_t>(i)];
+        d = std::min(d, (feature(i) - last).norm());
+        if (std::find(chosen.begin(), chosen.end(), i) != chosen.end()) continue;
+        if (best < 0 || d > dist[static_cast<std::size_t>(best)]) best = i;
+      }
+      chosen.push_back(best);
+    }
+  }
+  const int K = static_cast<int>(chosen.size());
+  std::vector<HandPose> current(static_cast<std::size_t>(K));
+  for (int k = 0; k < K; ++k)
+    current[static_cast<std::size_t>(k)] =
+        base_model.clamp(detail::normalised(poses[static_cast<std::size_t>(chosen[static_cast<std::size_t>(k)])]));
+
+  CalibrationResult result;
+  result.usable_frames = static_cast<int>(usable.size());
+  result.frames.resize(static_cast<std::size_t>(K));
+  // The fit before: base shape, initial poses.
+  {
+    double e = 0.0, c = 0.0;
+    for (int k = 0; k < K; ++k) {
+      base_objective.setObservation(tiles[static_cast<std::size_t>(chosen[static_cast<std::size_t>(k)])]);
+      EnergyTerms terms;
+      base_objective.evaluateTerms(&current[static_cast<std::size_t>(k)], 1, &terms);
+      ++evaluations;
+      e += terms.total();
+      c += base_objective.confidence(terms);
+      result.frames[static_cast<std::size_t>(k)].initial_confidence = base_objective.confidence(terms);
+    }
+    result.initial_energy = e / K;
+    result.initial_confidence = c / K;
+  }
+
+  Eigen::VectorXd lower, upper;
+  shapeBox(lower, upper);
+  const int D = dim();
+  std::vector<double> shape_vec = ShapeParameters().toVector(options.fit_thickness);
+  const CompareThresholds thresholds{options.objective.d_m, options.objective.d_M};
+  std::vector<PrimitiveInstance> instances;
+  std::vector<HypothesisSums> sums;
+  std::vector<std::optional<HandModel>> models;
+  std::vector<HandPose> placed;
+
+  // Joint search of one frame's pose and the shape (pose + shape in one swarm, the shape's
+  // part seeded around the current shape): lets articulation and position move with the shape
+  // instead of holding the shape where the poses of the last shape put it.
+  const int P = options.pose_particles;
+  const int PD = HandPose::kNumParameters;
+  std::vector<std::vector<double>> frame_shapes(static_cast<std::size_t>(K));
+  Eigen::VectorXd stage_lower = lower, stage_upper = upper;
+  auto jointRound = [&](std::uint64_t round_seed, int generations) {
+    const HandModel model(ShapeParameters::fromVector(shape_vec.data(), options.fit_thickness)
+                              .apply(options.base));
+    const TrackerOptions t;
+    PSOOptions po = pose_pso.options();
+    po.generations = generations;
+    PSOOptimizer pso(po);
+    for (int k = 0; k < K; ++k) {
+      const std::size_t kk = static_cast<std::size_t>(k);
+      const HandPose& start = current[kk];
+      const ObservationTile& tile = tiles[static_cast<std::size_t>(chosen[kk])];
+      Eigen::VectorXd lo(PD + D), hi(PD + D);
+      lo.head(PD) = model.bounds().lower;
+      hi.head(PD) = model.bounds().upper;
+      for (int i = 0; i < 3; ++i) {
+        lo[i] = std::max(lo[i], start[i] - t.position_window_mm);
+        hi[i] = std::min(hi[i], start[i] + t.position_window_mm);
+        if (lo[i] > hi[i]) lo[i] = hi[i] = std::min(std::max(start[i], lo[i]), hi[i]);
+      }
+      lo.tail(D) = stage_lower;
+      hi.tail(D) = stage_upper;
+      const std::uint64_t seed = detail::mixSeed(round_seed, kk);
+      detail::Normal normal(seed);
+      Eigen::MatrixXd pose_population;
+      detail::seedPopulation(start, P, t.sigma_position_mm, t.sigma_quaternion, t.sigma_angle,
+                             normal, lo.head(PD), hi.head(PD), pose_population);
+      Eigen::MatrixXd population(PD + D, P);
+      population.topRows(PD) = pose_population;
+      std::mt19937_64 proposals(seed ^ 0xF1A6E5ULL);
+      auto uniform = [&proposals]() {
+        return static_cast<double>(proposals() >> 11) * 0x1.0p-53;
+      };
+      for (int j = 0; j < P; ++j) {
+        for (int i = 0; i < D; ++i) {
+          double v = shape_vec[static_cast<std::size_t>(i)];
+          if (j > 0) v += options.shape_sigma * normal();
+          population(PD + i, j) = std::min(std::max(v, lo[PD + i]), hi[PD + i]);
+        }
+        // Finger proposals for half of the swarm: a finger that the last shape made too long
+        // sits flexed to fit, and a shorter finger only fits once it straightens too, a move
+        // the swarm's small steps do not make. Particle j ≥ P/2 straightens finger j mod 5 by
+        // a uniform fraction and draws its length uniformly within the bounds.
+        if (j >= P / 2 && j > 0 && D > 3 + kNumFingers - 1 && hi[PD + 3] > lo[PD + 3]) {
+          const int finger = j % kNumFingers;
+          const double keep = uniform();
+          for (FingerAngle a : {FingerAngle::kBaseFlexion, FingerAngle::kMiddleFlexion,
+                                FingerAngle::kDistalFlexion}) {
+            const int i = HandPose::index(static_cast<Finger>(finger), a);
+            population(i, j) = std::min(std::max(keep * start[i], lo[i]), hi[i]);
+          }
+          const int li = PD + 3 + finger;
+          population(li, j) = lo[li] + uniform() * (hi[li] - lo[li]);
+        }
+      }
+      renderer->setObservation(tile, thresholds);
+      const BatchObjective f = [&](const double* x, std::size_t count, std::size_t dimension,
+                                   double* costs) {
+        models.resize(count);
+        placed.resize(count);
+        instances.resize(count * HandModel::kNumPrimitives);
+        sums.resize(count);
+        std::vector<char> degenerate(count, 0);
+        for (std::size_t p = 0; p < count; ++p) {
+          const double* xp = x + p * dimension;
+          models[p].emplace(
+              ShapeParameters::fromVector(xp + PD, options.fit_thickness).apply(options.base));
+          placed[p] = HandPose::fromData(xp, static_cast<std::size_t>(PD));
+          degenerate[p] = !(placed[p].quaternion().norm() > 1e-9);
+          if (degenerate[p]) placed[p].setOrientation(Eigen::Quaterniond::Identity());
+          models[p]->computePrimitives(&placed[p], 1,
+                                       instances.data() + p * HandModel::kNumPrimitives);
+        }
+        renderer->score(instances.data(), HandModel::kNumPrimitives, count, sums.data());
+        for (std::size_t p = 0; p < count; ++p) {
+          costs[p] = degenerate[p] ? std::numeric_limits<double>::infinity()
+                                   : base_objective.energyFromSums(sums[p], placed[p]).total() +
+                                         prior(x + p * dimension + PD) + coupling(placed[p]);
+        }
+        evaluations += static_cast<std::int64_t>(count);
+      };
+      const PSOSummary summary = pso.minimize(f, lo, hi, &population, seed);
+      current[kk] = detail::normalised(HandPose::fromData(summary.best_position.data(),
+                                                          static_cast<std::size_t>(PD)));
+      frame_shapes[kk].assign(summary.best_position.data() + PD,
+                              summary.best_position.data() + PD + D);
+    }
+  };
+
+  for (int round = 0; round < options.rounds; ++round) {
+    // Coarse to fine: the first round fits the global scale alone (the largest mismatch, and
+    // the one that misleads the poses most), the second adds the palm, the rest fit everything.
+    stage_lower = lower;
+    stage_upper = upper;
+    const int free_dims = round == 0 ? 1 : round == 1 ? 3 : D;
+    for (int i = free_dims; i < D; ++i)
+      stage_lower[i] = stage_upper[i] = shape_vec[static_cast<std::size_t>(i)];
+    jointRound(detail::mixSeed(options.seed, static_cast<std::uint64_t>(2 * round)),
+               options.pose_generations);
+    // The shape over all chosen frames at once, every frame's pose held (the sum of Eq. 1 over
+    // the frames), the swarm seeded with the current shape and the frames' own estimates.
+    const BatchObjective f = [&](const double* x, std::size_t count, std::size_t dimension,
+                                 double* costs) {
+      models.resize(count);
+      for (std::size_t p = 0; p < count; ++p) {
+        models[p].emplace(ShapeParameters::fromVector(x + p * dimension, options.fit_thickness)
+                              .apply(options.base));
+        costs[p] = prior(x + p * dimension);
+      }
+      instances.resize(count * HandModel::kNumPrimitives);
+      sums.resize(count);
+      for (int k = 0; k < K; ++k) {
+        const HandPose& pose = current[static_cast<std::size_t>(k)];
+        renderer->setObservation(tiles[static_cast<std::size_t>(chosen[static_cast<std::size_t>(k)])],
+                                 thresholds);
+        for (std::size_t p = 0; p < count; ++p)
+          models[p]->computePrimitives(&pose, 1, instances.data() + p * HandModel::kNumPrimitives);
+        renderer->score(instances.data(), HandModel::kNumPrimitives, count, sums.data());
+        for (std::size_t p = 0; p < count; ++p)
+          costs[p] += base_objective.energyFromSums(sums[p], pose).total() / K;
+      }
+      evaluations += static_cast<std::int64_t>(count) * K;
+    };
+    Eigen::MatrixXd population(D, options.shape_particles);
+    detail::Normal normal(detail::mixSeed(options.seed, static_cast<std::uint64_t>(2 * round + 1)));
+    for (int j = 0; j < options.shape_particles; ++j) {
+      for (int i = 0; i < D; ++i) {
+        double v = shape_vec[static_cast<std::size_t>(i)];
+        if (j >= 1 && j <= K) {
+          v = frame_shapes[static_cast<std::size_t>(j - 1)][static_cast<std::size_t>(i)];
+        } else if (j > K) {
+          v += options.shape_sigma * normal();
+        }
+        population(i, j) = std::min(std::max(v, stage_lower[i]), stage_upper[i]);
+      }
+    }
+    const PSOSummary s = shape_pso.minimize(
+        f, stage_lower, stage_upper, &population,
+        detail::mixSeed(options.seed ^ 0x5A17E5EEDULL, static_cast<std::uint64_t>(round)));
+    for (int i = 0; i < D; ++i) shape_vec[static_cast<std::size_t>(i)] = s.best_position[i];
+    result.round_objective.push_back(s.best_cost);
+  }
+
+  result.shape = ShapeParameters::fromVector(shape_vec.data(), options.fit_thickness);
+  result.description = result.shape.apply(options.base);
+  result.measures = ShapeMeasures::of(result.description);
+  const HandModel final_model(result.description);
+  // The last pose search with the shape pinned (the same search, coupling included).
+  for (int i = 0; i < D; ++i)
+    stage_lower[i] = stage_upper[i] = shape_vec[static_cast<std::size_t>(i)];
+  jointRound(detail::mixSeed(options.seed, static_cast<std::uint64_t>(2 * options.rounds)),
+             options.final_pose_generations);
+  {
+    Objective objective(final_model, *renderer, options.objective);
+    double e = 0.0, c = 0.0;
+    for (int k = 0; k < K; ++k) {
+      CalibrationFrame& fr = result.frames[static_cast<std::size_t>(k)];
+      fr.index = chosen[static_cast<std::size_t>(k)];
+      fr.pose = current[static_cast<std::size_t>(k)];
+      objective.setObservation(tiles[static_cast<std::size_t>(fr.index)]);
+      EnergyTerms terms;
+      objective.evaluateTerms(&fr.pose, 1, &terms);
+      ++evaluations;
+      fr.energy = terms.total();
+      fr.confidence = objective.confidence(terms);
+      e += fr.energy;
+      c += fr.confidence;
+    }
+    result.final_energy = e / K;
+    result.final_confidence = c / K;
+  }
+  for (int i = 0; i < D; ++i) {
+    const double margin = 0.005 * (upper[i] - lower[i]);
+    const double v = shape_vec[static_cast<std::size_t>(i)];
+    if (upper[i] > lower[i] && (v <= lower[i] + margin || v >= upper[i] - margin))
+      result.at_bound.push_back(parameterName(i));
+  }
+  result.evaluations = evaluations;
+  result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return result;
+}
+
+}  // namespace handtrack
