@@ -9,6 +9,10 @@ find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs videoio)
 add_executable(handtrack_track handtrack_track.cpp)
 target_link_libraries(handtrack_track PRIVATE handtrack::handtrack CLI11::CLI11
   nlohmann_json::nlohmann_json opencv_imgcodecs opencv_videoio handtrack_warnings)
+# Fitting the model's shape to the user's hand (docs/calibration.md).
+add_executable(handtrack_calibrate handtrack_calibrate.cpp)
+target_link_libraries(handtrack_calibrate PRIVATE handtrack::handtrack CLI11::CLI11
+  nlohmann_json::nlohmann_json handtrack_warnings)
 add_executable(handtrack_segment handtrack_segment.cpp)
 target_link_libraries(handtrack_segment PRIVATE handtrack::handtrack CLI11::CLI11
   nlohmann_json::nlohmann_json opencv_imgcodecs opencv_imgproc handtrack_warnings)

@@ -406,7 +406,9 @@ int runInitExperiment(int repetitions, int frames, int threads, long long seed,
 // spread over the sequence (with the default model's tracked poses as the starting poses), and
 // with the true model. Errors are measured across models (each pose's keypoints with its own
 // model, eval::keypointError's four-model form). Writes DIR/shape.csv (one row per case and
-// model), DIR/shape_calibration.csv (one row per case: the shape's errors), DIR/shape.png.
+// model and tracking run), DIR/shape_calibration.csv (one row per case: the shape's errors),
+// DIR/shape.png. Each model tracks each hand --tracking-runs times (seeds seed, seed + 1, ...);
+// the figures are those of the median run.
 struct ShapeCase {
   std::string key;  ///< "scale0.8", "variant1", ...
   handtrack::ShapeParameters shape;
@@ -456,8 +458,31 @@ ShapeRun trackShapeCase(const handtrack::HandModel& true_model,
   return run;
 }
 
+// The run of `runs` (seeds seed .. seed + runs − 1) whose mean keypoint error is the median
+// (the lower median for an even count); runs[0] is the seed's own run.
+const ShapeRun& medianRun(const std::vector<ShapeRun>& runs) {
+  std::vector<std::size_t> order(runs.size());
+  std::iota(order.begin(), order.end(), std::size_t{0});
+  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+    return runs[a].keypoint.mean < runs[b].keypoint.mean;
+  });
+  return runs[order[(order.size() - 1) / 2]];
+}
+
+std::vector<ShapeRun> trackShapeRuns(const handtrack::HandModel& true_model,
+                                     const handtrack::HandModel& track_model,
+                                     handtrack::Renderer& renderer, int frames, int threads,
+                                     std::uint64_t seed, int runs) {
+  std::vector<ShapeRun> out;
+  for (int r = 0; r < runs; ++r) {
+    out.push_back(trackShapeCase(true_model, track_model, renderer, frames, threads,
+                                 seed + static_cast<std::uint64_t>(r)));
+  }
+  return out;
+}
+
 int runShapeExperiment(const std::vector<double>& scales, int variants, int frames,
-                       int calibration_frames, int threads, long long seed,
+                       int calibration_frames, int tracking_runs, int threads, long long seed,
                        const std::string& output, const std::string& plot_script, bool no_plot) {
   namespace ht = handtrack;
   try {
@@ -472,7 +497,7 @@ int runShapeExperiment(const std::vector<double>& scales, int variants, int fram
       throw std::runtime_error("cannot write " + runs_path + ": " + std::strerror(errno));
     if (!calib_csv)
       throw std::runtime_error("cannot write " + calib_path + ": " + std::strerror(errno));
-    runs_csv << "case,model,frames,mean_keypoint_mm,median_keypoint_mm,p90_keypoint_mm,"
+    runs_csv << "case,model,frames,run,seed,mean_keypoint_mm,median_keypoint_mm,p90_keypoint_mm,"
                 "mean_delta_mm,median_confidence,mean_confidence,tracking_frames\n";
     calib_csv << "case,true_scale,scale,scale_error_pct,thumb_mm,index_mm,middle_mm,ring_mm,"
                  "pinky_mm,thumb_error_mm,index_error_mm,middle_error_mm,ring_error_mm,"
@@ -516,7 +541,10 @@ int runShapeExperiment(const std::vector<double>& scales, int variants, int fram
       const ht::HandDescription true_desc = c.shape.apply(ht::HandDescription::defaultRight());
       const ht::HandModel true_model(true_desc);
       const std::uint64_t s = static_cast<std::uint64_t>(seed);
-      const ShapeRun def = trackShapeCase(true_model, default_model, *renderer, frames, threads, s);
+      const std::vector<ShapeRun> def_runs =
+          trackShapeRuns(true_model, default_model, *renderer, frames, threads, s, tracking_runs);
+      const ShapeRun& def0 = def_runs.front();  // the calibration starts from this run's poses
+      const ShapeRun& def = medianRun(def_runs);
 
       // Calibration frames: every step-th frame, with the default model's poses.
       ht::synth::SequenceOptions so;
@@ -529,8 +557,8 @@ int runShapeExperiment(const std::vector<double>& scales, int variants, int fram
       for (int i = 0; i < frames && static_cast<int>(obs.size()) < calibration_frames;
            i += step) {
         obs.push_back(sequence.frame(i).observation);
-        poses.push_back(def.poses[static_cast<std::size_t>(i)]);
-        conf.push_back(def.confidences[static_cast<std::size_t>(i)]);
+        poses.push_back(def0.poses[static_cast<std::size_t>(i)]);
+        conf.push_back(def0.confidences[static_cast<std::size_t>(i)]);
       }
       ht::ShapeCalibratorOptions co;
       co.renderer.threads = threads;
@@ -539,8 +567,12 @@ int runShapeExperiment(const std::vector<double>& scales, int variants, int fram
       const ht::CalibrationResult cal = calibrator.calibrate(obs, poses, conf);
       calib_seconds.push_back(cal.seconds);
       const ht::HandModel calibrated(cal.description);
-      const ShapeRun cr = trackShapeCase(true_model, calibrated, *renderer, frames, threads, s);
-      const ShapeRun tr = trackShapeCase(true_model, true_model, *renderer, frames, threads, s);
+      const std::vector<ShapeRun> cal_runs =
+          trackShapeRuns(true_model, calibrated, *renderer, frames, threads, s, tracking_runs);
+      const std::vector<ShapeRun> true_runs =
+          trackShapeRuns(true_model, true_model, *renderer, frames, threads, s, tracking_runs);
+      const ShapeRun& cr = medianRun(cal_runs);
+      const ShapeRun& tr = medianRun(true_runs);
 
       const ht::ShapeMeasures want = ht::ShapeMeasures::of(true_desc);
       const ht::ShapeMeasures got = cal.measures;
@@ -563,13 +595,18 @@ int runShapeExperiment(const std::vector<double>& scales, int variants, int fram
           << fixed(cal.seconds, 3);
       calib_csv << row.str() << "\n";
       writeOrThrow(calib_csv, calib_path);
-      for (const auto& [name, r] : {std::pair<const char*, const ShapeRun*>{"default", &def},
-                                    {"calibrated", &cr},
-                                    {"true", &tr}}) {
-        runs_csv << c.key << "," << name << "," << frames << "," << fixed(r->keypoint.mean, 4)
-                 << "," << fixed(r->keypoint.median, 4) << "," << fixed(r->keypoint.p90, 4)
-                 << "," << fixed(r->mean_delta, 4) << "," << fixed(r->median_confidence, 4)
-                 << "," << fixed(r->mean_confidence, 4) << "," << r->tracking_frames << "\n";
+      for (const auto& [name, runs] :
+           {std::pair<const char*, const std::vector<ShapeRun>*>{"default", &def_runs},
+            {"calibrated", &cal_runs},
+            {"true", &true_runs}}) {
+        for (std::size_t k = 0; k < runs->size(); ++k) {
+          const ShapeRun& r = (*runs)[k];
+          runs_csv << c.key << "," << name << "," << frames << "," << k << ","
+                   << (s + k) << "," << fixed(r.keypoint.mean, 4) << ","
+                   << fixed(r.keypoint.median, 4) << "," << fixed(r.keypoint.p90, 4) << ","
+                   << fixed(r.mean_delta, 4) << "," << fixed(r.median_confidence, 4) << ","
+                   << fixed(r.mean_confidence, 4) << "," << r.tracking_frames << "\n";
+        }
       }
       writeOrThrow(runs_csv, runs_path);
       const double gap = cr.keypoint.mean - tr.keypoint.mean;
@@ -616,6 +653,7 @@ int runShapeExperiment(const std::vector<double>& scales, int variants, int fram
         std::round(ht::eval::percentile(calib_seconds, 0.5) * 1000.0) / 1000.0;
     j["frames"] = frames;
     j["calibration_frames"] = calibration_frames;
+    j["tracking_runs"] = tracking_runs;
     j["seed"] = seed;
     j["renderer"] = renderer->info();
     j["csv"] = runs_path;
@@ -689,7 +727,7 @@ int main(int argc, char** argv) {
                  "Plot script (default: docs/figures/plot_reproduce.py of the source tree)");
   app.add_flag("--no-plot", no_plot, "Write the CSVs only");
   std::string shape_scales_text = "0.8,0.9,1.1,1.2";
-  int shape_variants = 4, calibration_frames = 30;
+  int shape_variants = 4, calibration_frames = 30, tracking_runs = 3;
   app.add_option("--scales", shape_scales_text, "shape: comma-separated scales of the true hands")
       ->capture_default_str();
   app.add_option("--variants", shape_variants,
@@ -697,6 +735,9 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--calibration-frames", calibration_frames,
                  "shape: frames the calibration sees, spread over the sequence")
+      ->capture_default_str();
+  app.add_option("--tracking-runs", tracking_runs,
+                 "shape: tracking runs per hand and model (seeds seed..), the median is reported")
       ->capture_default_str();
 
   try {
@@ -716,14 +757,16 @@ int main(int argc, char** argv) {
       return 2;
     }
     const int shape_frames = frames_opt->count() == 0 ? 120 : frames;
-    if (shape_variants < 0 || calibration_frames < 1 || shape_frames < 1 || threads < 0 ||
+    if (shape_variants < 0 || calibration_frames < 1 || tracking_runs < 1 || shape_frames < 1 ||
+        threads < 0 ||
         seed < 0 || output.empty()) {
-      std::cerr << kProgram << ": --variants must be >= 0, --calibration-frames and --frames "
-                << ">= 1, --threads and --seed >= 0, --output not empty\n";
+      std::cerr << kProgram << ": --variants must be >= 0, --calibration-frames, "
+                << "--tracking-runs and --frames >= 1, --threads and --seed >= 0, --output not "
+                << "empty\n";
       return 2;
     }
-    return runShapeExperiment(scales, shape_variants, shape_frames, calibration_frames, threads,
-                              seed, output, plot_script, no_plot);
+    return runShapeExperiment(scales, shape_variants, shape_frames, calibration_frames,
+                              tracking_runs, threads, seed, output, plot_script, no_plot);
   }
   if (experiment == "init") {
     return runInitExperiment(repetitions, frames_opt->count() == 0 ? 45 : frames, threads, seed,

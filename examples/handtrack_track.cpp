@@ -11,6 +11,7 @@
 // stderr and exit code 1 (bad input data) or 2 (bad command line).
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -19,6 +20,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
@@ -53,6 +55,31 @@ ht::HandPose readPose(const std::string& path) {
   pose.validate();
   return pose;
 }
+
+// --calibrate N: fits the model's shape on the first N tracked frames (their observations and
+// the tracker's poses), writes it to DIR/hand_calibrated.json and returns it.
+ht::HandDescription calibrateOnFrames(const ht::HandDescription& base,
+                                      const std::vector<ht::Observation>& observations,
+                                      const std::vector<ht::HandPose>& poses,
+                                      const std::vector<double>& confidences, int threads,
+                                      const std::string& output) {
+  ht::ShapeCalibratorOptions co;
+  co.base = base;
+  co.renderer.threads = threads;
+  ht::ShapeCalibrator calibrator(co);
+  const ht::CalibrationResult result = calibrator.calibrate(observations, poses, confidences);
+  const std::string path = (std::filesystem::path(output) / "hand_calibrated.json").string();
+  result.description.save(path);
+  std::cerr << "handtrack_track: calibrated the hand on " << observations.size()
+            << " frames; wrote " << path << "\n"
+            << result.briefReport() << "\n";
+  return result.description;
+}
+
+// Below this median confidence over the tracked frames the summary suggests calibrating: the
+// default hand tracking hands 0.8-1.2 x its size scores 0.55-0.76 where the true hand scores
+// 0.76-0.79 (docs/calibration.md, "Confidence and mismatch").
+constexpr double kCalibrateHintConfidence = 0.7;
 
 }  // namespace
 
@@ -90,6 +117,11 @@ int main(int argc, char** argv) {
   app.add_option("--skin-model", skin_model, "A skin model JSON (SkinDetector::save)");
   app.add_option("--frames", max_frames, "Stop after this many frames (0 = all)")
       ->capture_default_str();
+  int calibrate = 0;
+  app.add_option("--calibrate", calibrate,
+                 "Calibrate the hand's shape on the first N tracked frames, then track the rest "
+                 "with it (writes DIR/hand_calibrated.json); 0 = off")
+      ->capture_default_str();
   app.add_flag("--csv", csv, "Also write track.csv");
   app.add_flag("--overlay", overlay, "Write overlay_NNNNNN.png images of the fit");
   app.add_option("--overlay-every", overlay_every, "With --overlay: every N-th frame")
@@ -97,6 +129,7 @@ int main(int argc, char** argv) {
   app.add_flag("--video", video, "Write overlay.avi (MJPEG) of the overlays");
   try {
     app.parse(argc, argv);
+    if (calibrate < 0) throw CLI::ValidationError("--calibrate must be >= 0");
     if (particles < 1 || generations < 1 || threads < 0 || overlay_every < 1 || max_frames < 0) {
       throw CLI::ValidationError(
           "--particles, --generations, --overlay-every must be >= 1, "
@@ -119,7 +152,7 @@ int main(int argc, char** argv) {
     std::unique_ptr<ht::io::FrameSource> source = ht::io::openFrameSource(input, fmt, so);
 
     // The hand, the segmentation and the tracker.
-    const ht::HandModel model(!hand_model.empty() ? ht::HandDescription::load(hand_model)
+    ht::HandModel model(!hand_model.empty() ? ht::HandDescription::load(hand_model)
                               : hand == "left"    ? ht::HandDescription::defaultLeft()
                                                   : ht::HandDescription::defaultRight());
     ht::ObservationBuilder builder(
@@ -149,6 +182,9 @@ int main(int argc, char** argv) {
     ht::io::RgbdFrame frame;
     ht::Observation observation;
     std::optional<Eigen::Vector3d> previous_hand;
+    std::vector<ht::Observation> calibration_frames;  // --calibrate: the first N frames
+    std::vector<ht::HandPose> calibration_poses;
+    std::vector<double> calibration_confidences, tracked_confidences;
     long long frames = 0;
     const auto t0 = std::chrono::steady_clock::now();
     while ((max_frames == 0 || frames < max_frames) && source->next(frame)) {
@@ -157,6 +193,23 @@ int main(int argc, char** argv) {
       previous_hand = r.state == ht::TrackerState::kNoHand
                           ? std::nullopt
                           : std::optional<Eigen::Vector3d>(r.pose.position());
+      if (r.state == ht::TrackerState::kTracking) tracked_confidences.push_back(r.confidence);
+      if (calibrate > 0 && calibration_frames.size() < static_cast<std::size_t>(calibrate)) {
+        calibration_frames.push_back(observation);
+        calibration_poses.push_back(r.pose);
+        calibration_confidences.push_back(r.state == ht::TrackerState::kNoHand ? -1.0
+                                                                               : r.confidence);
+        if (calibration_frames.size() == static_cast<std::size_t>(calibrate)) {
+          model = ht::HandModel(calibrateOnFrames(model.description(), calibration_frames,
+                                                  calibration_poses, calibration_confidences,
+                                                  threads, output));
+          const ht::HandPose last = r.pose;
+          tracker = ht::Tracker(model, to);
+          tracker.reset(last);
+          calibration_frames.clear();
+          calibration_frames.shrink_to_fit();
+        }
+      }
       jsonl.write(r, frame.timestamp_s, {{"source_index", static_cast<double>(frame.index)}});
       if (table) table->write(r, frame.timestamp_s);
       if ((overlay && frames % overlay_every == 0) || video) {
@@ -199,6 +252,21 @@ int main(int argc, char** argv) {
     const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     std::printf("tracked %lld frames in %.2f s (%.1f frames/s); wrote %s\n", frames, s,
                 static_cast<double>(frames) / std::max(s, 1e-9), jsonl.path().c_str());
+    if (calibrate > 0 && !calibration_frames.empty()) {
+      std::printf("--calibrate %d: the recording ended after %zu frames; not calibrated\n",
+                  calibrate, calibration_frames.size());
+    }
+    if (!tracked_confidences.empty()) {
+      std::sort(tracked_confidences.begin(), tracked_confidences.end());
+      const double median = tracked_confidences[tracked_confidences.size() / 2];
+      if (median < kCalibrateHintConfidence && calibrate == 0 && hand_model.empty()) {
+        std::printf(
+            "hint: the fit stayed poor (median confidence %.2f < %.2f over the tracked frames); "
+            "the default hand may not match this one: try --calibrate 30, or handtrack_calibrate "
+            "and --hand-model\n",
+            median, kCalibrateHintConfidence);
+      }
+    }
   } catch (const std::exception& e) {
     std::cerr << "handtrack_track: " << e.what() << "\n";
     return 1;

@@ -91,14 +91,16 @@ endif()
 
 # --- example programs ---
 # handtrack_track and handtrack_segment end to end on a recording the test writes.
-if(HANDTRACK_BUILD_TESTS AND TARGET handtrack_track AND TARGET handtrack_segment)
+if(HANDTRACK_BUILD_TESTS AND TARGET handtrack_track AND TARGET handtrack_segment
+   AND TARGET handtrack_calibrate)
   add_executable(handtrack_example_tests test_examples.cpp)
   target_link_libraries(handtrack_example_tests PRIVATE handtrack::handtrack GTest::gtest
     GTest::gtest_main nlohmann_json::nlohmann_json handtrack_warnings)
   target_compile_definitions(handtrack_example_tests PRIVATE
     HANDTRACK_TRACK_EXE="$<TARGET_FILE:handtrack_track>"
-    HANDTRACK_SEGMENT_EXE="$<TARGET_FILE:handtrack_segment>")
-  add_dependencies(handtrack_example_tests handtrack_track handtrack_segment)
+    HANDTRACK_SEGMENT_EXE="$<TARGET_FILE:handtrack_segment>"
+    HANDTRACK_CALIBRATE_EXE="$<TARGET_FILE:handtrack_calibrate>")
+  add_dependencies(handtrack_example_tests handtrack_track handtrack_segment handtrack_calibrate)
   gtest_discover_tests(handtrack_example_tests DISCOVERY_TIMEOUT 60 PROPERTIES RUN_SERIAL TRUE)
 endif()
 # Every example answers --help; the live programs without a sensor say so in one line (exit 1).

@@ -27,6 +27,7 @@ namespace fs = std::filesystem;
 std::string exe(const std::string& variable) {
   if (const char* v = std::getenv(variable.c_str())) return v;
   if (variable == "HANDTRACK_TRACK_EXE") return HANDTRACK_TRACK_EXE;
+  if (variable == "HANDTRACK_CALIBRATE_EXE") return HANDTRACK_CALIBRATE_EXE;
   return HANDTRACK_SEGMENT_EXE;
 }
 
@@ -207,6 +208,81 @@ TEST_F(Examples, HelpAndBadCommandLines) {
     EXPECT_NE(r.err.find("fx"), std::string::npos) << r.err;
   }
   EXPECT_NE(run(exe("HANDTRACK_TRACK_EXE") + " --particles 0 --input x", *dir_).code, 0);
+}
+
+// handtrack_calibrate writes a HandDescription that round-trips and that handtrack_track
+// --hand-model tracks with; handtrack_track --calibrate writes one beside its results.
+TEST_F(Examples, CalibrateWritesAHandThatTrackLoads) {
+  const fs::path hand = *dir_ / "calibrated" / "hand.json";
+  const fs::path report = *dir_ / "calibrated" / "report.json";
+  ProgramRun r = run(exe("HANDTRACK_CALIBRATE_EXE") + " --input " +
+                         (*dir_ / "recording").string() + " --output " + hand.string() +
+                         " --frames " + std::to_string(kFrames) + " --threads 2 --report " +
+                         report.string(),
+                     *dir_);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const HandDescription d = HandDescription::load(hand.string());
+  EXPECT_NO_THROW(HandModel{d});
+  EXPECT_EQ(HandDescription::fromJson(d.toJson()), d);
+  EXPECT_NE(d, HandDescription::defaultRight());  // something was fitted
+  // The frames are the default hand: the fit stays near it.
+  EXPECT_NEAR(d.scale, 1.0, 0.1);
+  std::ifstream rin(report);
+  const nlohmann::json rep = nlohmann::json::parse(rin);
+  EXPECT_EQ(rep["frames"], kFrames);
+  EXPECT_DOUBLE_EQ(rep["scale"].get<double>(), d.scale);
+
+  const fs::path out = *dir_ / "track_calibrated";
+  r = run(exe("HANDTRACK_TRACK_EXE") + " --input " + (*dir_ / "recording").string() +
+              " --output " + out.string() + " --hand-model " + hand.string() +
+              " --particles 16 --generations 6 --threads 2",
+          *dir_);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(readJsonLines(out / "track.jsonl").size(), static_cast<std::size_t>(kFrames));
+
+  const fs::path online = *dir_ / "track_online";
+  r = run(exe("HANDTRACK_TRACK_EXE") + " --input " + (*dir_ / "recording").string() +
+              " --output " + online.string() + " --calibrate 5 --threads 2",
+          *dir_);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(readJsonLines(online / "track.jsonl").size(), static_cast<std::size_t>(kFrames));
+  EXPECT_NO_THROW(HandModel{HandDescription::load((online / "hand_calibrated.json").string())});
+  EXPECT_NE(r.err.find("calibrated the hand on 5 frames"), std::string::npos) << r.err;
+}
+
+TEST_F(Examples, CalibrateRejectsTooFewFramesAndRecordingsWithoutAHand) {
+  // Too few frames: 3 of the at least 5 needed.
+  ProgramRun r = run(exe("HANDTRACK_CALIBRATE_EXE") + " --input " +
+                         (*dir_ / "recording").string() + " --output " +
+                         (*dir_ / "few.json").string() + " --frames 3 --threads 2",
+                     *dir_);
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("at least 5"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(*dir_ / "few.json"));
+  // A recording of the background alone.
+  const fs::path empty = *dir_ / "empty_recording";
+  {
+    const CameraIntrinsics cam = synth::SequenceOptions::kinectCamera();
+    auto writer = io::openFrameWriter(empty.string(), io::FrameFormat::kPairs, cam);
+    for (int i = 0; i < 6; ++i) {
+      io::RgbdFrame f;
+      f.index = i;
+      f.timestamp_s = i / 30.0;
+      f.camera = cam;
+      f.color = cv::Mat(cam.height, cam.width, CV_8UC3, cv::Scalar(120, 80, 60));
+      f.depth = cv::Mat(cam.height, cam.width, CV_32FC1, cv::Scalar(0.0F));
+      writer->write(f);
+    }
+    writer->close();
+  }
+  r = run(exe("HANDTRACK_CALIBRATE_EXE") + " --input " + empty.string() + " --output " +
+              (*dir_ / "none.json").string() + " --frames 6 --threads 2",
+          *dir_);
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("no hand in any of the 6 frames"), std::string::npos) << r.err;
+  EXPECT_EQ(run(exe("HANDTRACK_CALIBRATE_EXE") + " --help", *dir_).code, 0);
+  EXPECT_EQ(run(exe("HANDTRACK_CALIBRATE_EXE") + " --input x --output y --frames 0", *dir_).code,
+            2);
 }
 
 }  // namespace

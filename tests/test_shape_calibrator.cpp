@@ -2,7 +2,9 @@
 // deterministic, and rejects bad input with clear errors.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <iostream>
 #include <string>
 #include <vector>
@@ -135,6 +137,98 @@ TEST(ShapeCalibrator, RecoversAKnownShapeFromSyntheticFrames) {
   EXPECT_LT(r.final_energy, r.initial_energy);
   EXPECT_GE(static_cast<int>(r.frames.size()), o.min_frames);
   EXPECT_LE(static_cast<int>(r.frames.size()), o.max_frames);
+}
+
+// A quick configuration for the tests that check rules rather than accuracy.
+ShapeCalibratorOptions quick() {
+  ShapeCalibratorOptions o;
+  o.rounds = 2;
+  o.pose_particles = 32;
+  o.pose_generations = 8;
+  o.final_pose_generations = 4;
+  o.shape_particles = 16;
+  o.shape_generations = 8;
+  o.max_frames = 6;
+  return o;
+}
+
+// A hand 1.4 × the default, beyond the bounds' 1.3: the scale stops at the bound, says so,
+// and no factor leaves its range.
+TEST(ShapeCalibrator, BoundsHold) {
+  ShapeParameters big;
+  big.scale = 1.4;
+  big.finger_length = {1.3, 1.3, 1.3, 1.3, 1.3};
+  const HandDescription truth = big.apply(HandDescription::defaultRight());
+  const Frames f = renderFrames(truth, 120, 12, 3);
+  ShapeCalibratorOptions o = quick();
+  o.min_confidence = 0.0;  // the default hand fits this one too badly to pass the usual 0.2
+  ShapeCalibrator calibrator(o);
+  const CalibrationResult r = calibrator.calibrate(f.observations, f.truth);
+  const ShapeBounds& b = o.bounds;
+  EXPECT_GE(r.shape.scale, b.scale_lower);
+  EXPECT_LE(r.shape.scale, b.scale_upper);
+  EXPECT_GT(r.shape.scale, 1.2);  // it went as far as it could toward 1.4
+  for (double v : {r.shape.palm_width, r.shape.palm_length}) {
+    EXPECT_GE(v, b.palm_lower);
+    EXPECT_LE(v, b.palm_upper);
+  }
+  for (double v : r.shape.finger_length) {
+    EXPECT_GE(v, b.finger_lower);
+    EXPECT_LE(v, b.finger_upper);
+  }
+  EXPECT_EQ(r.shape.thickness, 1.0);  // not fitted unless asked
+  EXPECT_NO_THROW(HandModel{r.description});
+  bool any = false;
+  for (const std::string& name : r.at_bound) any = any || name == "scale" || name.find("_length") != std::string::npos;
+  EXPECT_TRUE(any) << r.briefReport();
+}
+
+TEST(ShapeCalibrator, IsDeterministicAndSeeded) {
+  const Frames f = renderFrames(variant().apply(HandDescription::defaultRight()), 120, 8, 2);
+  ShapeCalibratorOptions o = quick();
+  const CalibrationResult a = ShapeCalibrator(o).calibrate(f.observations, f.truth);
+  const CalibrationResult b = ShapeCalibrator(o).calibrate(f.observations, f.truth);
+  EXPECT_EQ(a.description, b.description);
+  EXPECT_EQ(a.evaluations, b.evaluations);
+  o.seed = 7;
+  const CalibrationResult c = ShapeCalibrator(o).calibrate(f.observations, f.truth);
+  EXPECT_NE(a.description, c.description);
+}
+
+TEST(ShapeCalibrator, BadInputGetsAClearError) {
+  ShapeCalibrator calibrator(quick());
+  const Frames f = renderFrames(HandDescription::defaultRight(), 120, 8, 2);
+  auto message = [&](auto&& call) -> std::string {
+    try {
+      call();
+    } catch (const std::exception& e) {
+      return e.what();
+    }
+    return "no exception";
+  };
+  // No frames.
+  EXPECT_NE(message([&] { calibrator.calibrate({}); }).find("no frames"), std::string::npos);
+  // No hand in any frame: the same frames with nothing in them.
+  std::vector<Observation> empty = f.observations;
+  for (Observation& o : empty) {
+    std::fill(o.depth.begin(), o.depth.end(), 0.0F);
+    std::fill(o.skin.begin(), o.skin.end(), std::uint8_t{0});
+  }
+  std::string m = message([&] { calibrator.calibrate(empty); });
+  EXPECT_NE(m.find("no hand in any of the 8 frames"), std::string::npos) << m;
+  EXPECT_THROW(calibrator.calibrate(empty), RuntimeError);
+  // Too few frames with a hand: 3 of 8.
+  std::vector<Observation> few = empty;
+  for (int i = 0; i < 3; ++i) few[static_cast<std::size_t>(i)] = f.observations[static_cast<std::size_t>(i)];
+  m = message([&] { calibrator.calibrate(few, f.truth); });
+  EXPECT_NE(m.find("3 of 8 frames"), std::string::npos) << m;
+  EXPECT_NE(m.find("at least 5"), std::string::npos) << m;
+  // One pose per frame.
+  m = message([&] {
+    calibrator.calibrate(f.observations, std::vector<HandPose>(3, HandModel().defaultPose()));
+  });
+  EXPECT_NE(m.find("8 frames, 3 poses"), std::string::npos) << m;
+  EXPECT_THROW(calibrator.calibrate(f.observations, std::vector<HandPose>(3)), InvalidArgument);
 }
 
 }  // namespace

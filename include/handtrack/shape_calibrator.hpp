@@ -126,7 +126,7 @@ struct HANDTRACK_EXPORT ShapeCalibratorOptions {
   /// per-frame energy) during the calibration's pose searches. Without it a finger model that is
   /// too long fits nearly as well as the right one by curling its distal phalanx toward the
   /// camera (docs/calibration.md). 0 = off; >= 0.
-  double dip_pip_coupling = 1.0;
+  double dip_pip_coupling = 4.0;
   /// Spread of the initial shape swarm around the current shape (factor units, > 0).
   double shape_sigma = 0.04;
   int tile_size = 64;

@@ -342,12 +342,12 @@ CalibrationResult ShapeCalibrator::Impl::run(const std::vector<Observation>& fra
                        "segmentation (handtrack_segment) and that the hand is in view");
   }
   if (static_cast<int>(usable.size()) < options.min_frames) {
-    throw RuntimeError("ShapeCalibrator::calibrate: " + std::to_string(usable.size()) + " of " +
-                       std::to_string(n) + " frames show a hand fitted with confidence >= " +
-                       std::to_string(options.min_confidence) + " (" +
-                       std::to_string(with_hand) + " show a hand); at least " +
-                       std::to_string(options.min_frames) +
-                       " are needed (ShapeCalibratorOptions::min_frames): give more frames");
+    std::ostringstream m;
+    m << "ShapeCalibrator::calibrate: " << usable.size() << " of " << n
+      << " frames show a hand fitted with confidence >= " << options.min_confidence << " ("
+      << with_hand << " show a hand); at least " << options.min_frames
+      << " are needed (ShapeCalibratorOptions::min_frames): give more frames that show the hand";
+    throw RuntimeError(m.str());
   }
 
   // Frame choice: the largest silhouette first, then farthest-point sampling over the poses.

@@ -14,6 +14,11 @@ add_executable(handtrack_bench_observation bench_observation.cpp)
 target_link_libraries(handtrack_bench_observation PRIVATE handtrack::handtrack
   benchmark::benchmark benchmark::benchmark_main handtrack_warnings)
 
+# ShapeCalibrator on 30 frames (issue 14's bound: <= 10 s on the 2-core machine).
+add_executable(handtrack_bench_calibration bench_calibration.cpp)
+target_link_libraries(handtrack_bench_calibration PRIVATE handtrack::handtrack
+  benchmark::benchmark benchmark::benchmark_main handtrack_warnings)
+
 # gpu-check.sh itself, so it cannot rot between the rare runs on a GPU: the whole script on
 # llvmpipe (--allow-software, two frames per variant) with a kit made of this build's binaries,
 # through the paths the lent NVIDIA machines take (the kit's libEGL, a vendor file under the

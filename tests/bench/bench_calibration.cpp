@@ -1,0 +1,85 @@
+// Benchmark of ShapeCalibrator (issue 14: calibration from 30 frames in <= 10 s on the 2-core
+// machine), Google Benchmark; medians with --benchmark_repetitions=N
+// --benchmark_report_aggregates_only=true. The frames: 30 consecutive frames of the 120-frame
+// synthetic sequence (open hand, waving, the palm turning) rendered with a hand 0.9 × the
+// default with other finger lengths, as a user would show them to the camera.
+//  - BM_Calibrate30Frames: calibrate(frames) from the frames alone, the initial tracking with
+//    the default model included (what handtrack_calibrate costs, reading the recording aside);
+//  - BM_Calibrate30FramesFromPoses: calibrate(frames, poses, confidences) from the tracker's
+//    poses (what handtrack_track --calibrate 30 adds after the 30 frames).
+// The counters: hypotheses rendered, frames chosen, and the calibrated scale (truth 0.9).
+#include <benchmark/benchmark.h>
+
+#include <vector>
+
+#include <handtrack/hand_model.hpp>
+#include <handtrack/renderer.hpp>
+#include <handtrack/shape_calibrator.hpp>
+#include <handtrack/synth/sequence.hpp>
+#include <handtrack/tracker.hpp>
+
+namespace {
+
+struct Frames {
+  std::vector<handtrack::Observation> observations;
+  std::vector<handtrack::HandPose> poses;
+  std::vector<double> confidences;
+};
+
+const Frames& frames() {
+  static const Frames f = [] {
+    handtrack::ShapeParameters shape;
+    shape.scale = 0.9;
+    shape.finger_length = {1.0, 1.1, 0.92, 1.06, 0.9};
+    const handtrack::HandModel truth(shape.apply(handtrack::HandDescription::defaultRight()));
+    handtrack::RendererOptions ro;
+    ro.backend = "cpu";
+    auto renderer = handtrack::createRenderer(ro);
+    handtrack::synth::SequenceOptions so;
+    so.frames = 120;
+    handtrack::synth::SyntheticSequence sequence(truth, *renderer, so);
+    const handtrack::HandModel def;
+    handtrack::Tracker tracker(def);
+    Frames out;
+    for (int i = 0; i < 30; ++i) {
+      out.observations.push_back(sequence.frame(i).observation);
+      const handtrack::TrackResult r = tracker.track(out.observations.back());
+      out.poses.push_back(r.pose);
+      out.confidences.push_back(r.confidence);
+    }
+    return out;
+  }();
+  return f;
+}
+
+void report(benchmark::State& state, const handtrack::CalibrationResult& r) {
+  state.counters["hypotheses"] = static_cast<double>(r.evaluations);
+  state.counters["chosen_frames"] = static_cast<double>(r.frames.size());
+  state.counters["scale"] = r.shape.scale;
+}
+
+void BM_Calibrate30Frames(benchmark::State& state) {
+  const Frames& f = frames();
+  handtrack::ShapeCalibrator calibrator;
+  handtrack::CalibrationResult r;
+  for (auto _ : state) {
+    r = calibrator.calibrate(f.observations);
+    benchmark::DoNotOptimize(r.shape.scale);
+  }
+  report(state, r);
+}
+BENCHMARK(BM_Calibrate30Frames)->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
+
+void BM_Calibrate30FramesFromPoses(benchmark::State& state) {
+  const Frames& f = frames();
+  handtrack::ShapeCalibrator calibrator;
+  handtrack::CalibrationResult r;
+  for (auto _ : state) {
+    r = calibrator.calibrate(f.observations, f.poses, f.confidences);
+    benchmark::DoNotOptimize(r.shape.scale);
+  }
+  report(state, r);
+}
+BENCHMARK(BM_Calibrate30FramesFromPoses)->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
+
+}  // namespace
