@@ -76,9 +76,10 @@ ht::HandDescription calibrateOnFrames(const ht::HandDescription& base,
   return result.description;
 }
 
-// Below this median confidence over the tracked frames the summary suggests calibrating: the
-// default hand tracking hands 0.8-1.2 x its size scores 0.55-0.76 where the true hand scores
-// 0.76-0.79 (docs/calibration.md, "Confidence and mismatch").
+// Below this median confidence over the tracked frames the summary suggests calibrating: on
+// the synthetic sequence the default hand tracking hands 0.8-1.2 x its size scores 0.51-0.68,
+// the right hand 0.75-0.79 (docs/calibration.md, "Confidence against the mismatch"). Finger
+// proportions alone (each finger x 0.85-1.15) do not show; noise lowers it too.
 constexpr double kCalibrateHintConfidence = 0.7;
 
 }  // namespace

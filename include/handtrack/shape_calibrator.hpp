@@ -112,12 +112,12 @@ struct HANDTRACK_EXPORT ShapeCalibratorOptions {
   int max_frames = 20;         ///< frames the rounds work on (>= min_frames)
   /// A frame is usable when its initial fit's confidence reaches this (in [0, 1)).
   double min_confidence = 0.2;
-  int rounds = 5;  ///< pose search + shape search alternations (>= 1)
+  int rounds = 6;  ///< pose search + shape search alternations (>= 1)
   int pose_particles = 64;
   int pose_generations = 25;
   int final_pose_generations = 25;  ///< the last pose search with the final shape (>= 1)
   int shape_particles = 32;
-  int shape_generations = 20;
+  int shape_generations = 30;
   /// Weight of the prior Σ ((f − 1) / 0.1)² over the relative factors (palm width and length,
   /// finger lengths, thickness), in units of the per-frame energy. >= 0.
   double prior_weight = 0.02;

@@ -437,7 +437,7 @@ CalibrationResult ShapeCalibrator::Impl::run(const std::vector<Observation>& fra
   const int PD = HandPose::kNumParameters;
   std::vector<std::vector<double>> frame_shapes(static_cast<std::size_t>(K));
   Eigen::VectorXd stage_lower = lower, stage_upper = upper;
-  auto jointRound = [&](std::uint64_t round_seed, int generations) {
+  auto jointRound = [&](std::uint64_t round_seed, int generations, bool couple) {
     const HandModel model(ShapeParameters::fromVector(shape_vec.data(), options.fit_thickness)
                               .apply(options.base));
     const TrackerOptions t;
@@ -513,7 +513,8 @@ CalibrationResult ShapeCalibrator::Impl::run(const std::vector<Observation>& fra
         for (std::size_t p = 0; p < count; ++p) {
           costs[p] = degenerate[p] ? std::numeric_limits<double>::infinity()
                                    : base_objective.energyFromSums(sums[p], placed[p]).total() +
-                                         prior(x + p * dimension + PD) + coupling(placed[p]);
+                                         prior(x + p * dimension + PD) +
+                                         (couple ? coupling(placed[p]) : 0.0);
         }
         evaluations += static_cast<std::int64_t>(count);
       };
@@ -534,7 +535,7 @@ CalibrationResult ShapeCalibrator::Impl::run(const std::vector<Observation>& fra
     for (int i = free_dims; i < D; ++i)
       stage_lower[i] = stage_upper[i] = shape_vec[static_cast<std::size_t>(i)];
     jointRound(detail::mixSeed(options.seed, static_cast<std::uint64_t>(2 * round)),
-               options.pose_generations);
+               options.pose_generations, true);
     // The shape over all chosen frames at once, every frame's pose held (the sum of Eq. 1 over
     // the frames), the swarm seeded with the current shape and the frames' own estimates.
     const BatchObjective f = [&](const double* x, std::size_t count, std::size_t dimension,
@@ -583,11 +584,12 @@ CalibrationResult ShapeCalibrator::Impl::run(const std::vector<Observation>& fra
   result.description = result.shape.apply(options.base);
   result.measures = ShapeMeasures::of(result.description);
   const HandModel final_model(result.description);
-  // The last pose search with the shape pinned (the same search, coupling included).
+  // The last pose search with the shape pinned, without the coupling: the shape is settled, and
+  // the reported fits are those of the image alone.
   for (int i = 0; i < D; ++i)
     stage_lower[i] = stage_upper[i] = shape_vec[static_cast<std::size_t>(i)];
   jointRound(detail::mixSeed(options.seed, static_cast<std::uint64_t>(2 * options.rounds)),
-             options.final_pose_generations);
+             options.final_pose_generations, false);
   {
     Objective objective(final_model, *renderer, options.objective);
     double e = 0.0, c = 0.0;
