@@ -8,6 +8,7 @@
 //  - BM_Calibrate30FramesFromPoses: calibrate(frames, poses, confidences) from the tracker's
 //    poses (what handtrack_track --calibrate 30 adds after the 30 frames).
 // The counters: hypotheses rendered, frames chosen, and the calibrated scale (truth 0.9).
+// Run: handtrack_bench_calibration --benchmark_repetitions=3 --benchmark_report_aggregates_only=true
 #include <benchmark/benchmark.h>
 
 #include <vector>
@@ -55,7 +56,8 @@ const Frames& frames() {
 void report(benchmark::State& state, const handtrack::CalibrationResult& r) {
   state.counters["hypotheses"] = static_cast<double>(r.evaluations);
   state.counters["chosen_frames"] = static_cast<double>(r.frames.size());
-  state.counters["scale"] = r.shape.scale;
+  const double scale = r.shape.scale;
+  state.counters["calibrated_scale"] = benchmark::Counter(scale);
 }
 
 void BM_Calibrate30Frames(benchmark::State& state) {
@@ -64,7 +66,7 @@ void BM_Calibrate30Frames(benchmark::State& state) {
   handtrack::CalibrationResult r;
   for (auto _ : state) {
     r = calibrator.calibrate(f.observations);
-    benchmark::DoNotOptimize(r.shape.scale);
+    benchmark::ClobberMemory();
   }
   report(state, r);
 }
@@ -76,7 +78,7 @@ void BM_Calibrate30FramesFromPoses(benchmark::State& state) {
   handtrack::CalibrationResult r;
   for (auto _ : state) {
     r = calibrator.calibrate(f.observations, f.poses, f.confidences);
-    benchmark::DoNotOptimize(r.shape.scale);
+    benchmark::ClobberMemory();
   }
   report(state, r);
 }
