@@ -4,8 +4,9 @@
 // dimensions explain all of them at once, so that the Tracker can then track with the user's
 // own hand instead of the default adult hand.
 //
-// The shape (ShapeParameters), all factors applied to a base HandDescription (by default the
-// default hand of the requested handedness); docs/calibration.md gives the reasons:
+// The shape (ShapeParameters), all factors applied to a base HandDescription
+// (ShapeCalibratorOptions::base: the default right hand unless set; give defaultLeft() for a
+// left hand); docs/calibration.md gives the reasons:
 //   scale          the description's global `scale` (every length, radius, base, the wrist)
 //   palm_width     × palm.half_width and × every finger base's x (the knuckle line widens)
 //   palm_length    × palm.length, palm.cap_length, the wrist's y and every finger base's y
@@ -35,8 +36,8 @@
 //        shape_generations, seeded with the current shape and the frames' own estimates) that
 //        minimises Σ_frames E(h_k(shape), O_k) / frames + prior with every frame's pose held:
 //        the paper's Eq. 1 summed over the frames.
-//  3. A last pose search per frame with the final shape (final_pose_generations) gives the
-//     reported per-frame fits.
+//  3. A last pose search per frame with the final shape pinned (final_pose_generations, without
+//     the coupling) gives the reported per-frame fits.
 // Units: mm, camera frame; factors are dimensionless. Everything random flows from
 // ShapeCalibratorOptions::seed: the same frames, poses and options give the same result.
 // A ShapeCalibrator owns a renderer (threads) and must be used from one thread at a time.
