@@ -374,19 +374,19 @@ CalibrationResult ShapeCalibrator::Impl::run(const std::vector<Observation>& fra
     std::sort(by_fit.begin(), by_fit.end());
     candidates = by_fit;
   }
+  // Among the candidates (never empty: at least min_frames >= 1 usable frames).
   std::vector<int> chosen;
-  {
-    const std::vector<int>& usable = candidates;  // the choice below is among the candidates
-    int first = usable.front();
-    for (int i : usable)
+  if (!candidates.empty()) {
+    int first = candidates.front();
+    for (int i : candidates)
       if (area[static_cast<std::size_t>(i)] > area[static_cast<std::size_t>(first)]) first = i;
     chosen.push_back(first);
     std::vector<double> dist(static_cast<std::size_t>(n), std::numeric_limits<double>::infinity());
-    const int want = std::min<int>(options.max_frames, static_cast<int>(usable.size()));  // candidates
+    const int want = std::min<int>(options.max_frames, static_cast<int>(candidates.size()));
     while (static_cast<int>(chosen.size()) < want) {
       const Eigen::VectorXd last = feature(chosen.back());
       int best = -1;
-      for (int i : usable) {
+      for (int i : candidates) {
         double& d = dist[static_cast<std::size_t>(i)];
         d = std::min(d, (feature(i) - last).norm());
         if (std::find(chosen.begin(), chosen.end(), i) != chosen.end()) continue;
