@@ -16,6 +16,7 @@
 // with depth or combined, their overlays drawn on the depth; skin on them is an error (exit 1).
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -24,6 +25,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
@@ -58,6 +60,32 @@ ht::HandPose readPose(const std::string& path) {
   pose.validate();
   return pose;
 }
+
+// --calibrate N: fits the model's shape on the first N tracked frames (their observations and
+// the tracker's poses), writes it to DIR/hand_calibrated.json and returns it.
+ht::HandDescription calibrateOnFrames(const ht::HandDescription& base,
+                                      const std::vector<ht::Observation>& observations,
+                                      const std::vector<ht::HandPose>& poses,
+                                      const std::vector<double>& confidences, int threads,
+                                      const std::string& output) {
+  ht::ShapeCalibratorOptions co;
+  co.base = base;
+  co.renderer.threads = threads;
+  ht::ShapeCalibrator calibrator(co);
+  const ht::CalibrationResult result = calibrator.calibrate(observations, poses, confidences);
+  const std::string path = (std::filesystem::path(output) / "hand_calibrated.json").string();
+  result.description.save(path);
+  std::cerr << "handtrack_track: calibrated the hand on " << observations.size()
+            << " frames; wrote " << path << "\n"
+            << result.briefReport() << "\n";
+  return result.description;
+}
+
+// Below this median confidence over the tracked frames the summary suggests calibrating: on
+// the synthetic sequence the default hand tracking hands 0.8-1.2 x its size scores 0.51-0.68,
+// the right hand 0.75-0.79 (docs/calibration.md, "Confidence against the mismatch"). Finger
+// proportions alone (each finger x 0.85-1.15) do not show; noise lowers it too.
+constexpr double kCalibrateHintConfidence = 0.7;
 
 }  // namespace
 
@@ -100,6 +128,11 @@ int main(int argc, char** argv) {
   app.add_option("--skin-model", skin_model, "A skin model JSON (SkinDetector::save)");
   app.add_option("--frames", max_frames, "Stop after this many frames (0 = all)")
       ->capture_default_str();
+  int calibrate = 0;
+  app.add_option("--calibrate", calibrate,
+                 "Calibrate the hand's shape on the first N tracked frames, then track the rest "
+                 "with it (writes DIR/hand_calibrated.json); 0 = off")
+      ->capture_default_str();
   app.add_flag("--csv", csv, "Also write track.csv");
   app.add_flag("--overlay", overlay, "Write overlay_NNNNNN.png images of the fit");
   app.add_option("--overlay-every", overlay_every, "With --overlay: every N-th frame")
@@ -113,6 +146,7 @@ int main(int argc, char** argv) {
     } catch (const ht::InvalidArgument& e) {
       throw CLI::ValidationError("--segmentation", e.what());
     }
+    if (calibrate < 0) throw CLI::ValidationError("--calibrate must be >= 0");
     if (particles < 1 || generations < 1 || threads < 0 || overlay_every < 1 || max_frames < 0) {
       throw CLI::ValidationError(
           "--particles, --generations, --overlay-every must be >= 1, "
@@ -135,7 +169,7 @@ int main(int argc, char** argv) {
     std::unique_ptr<ht::io::FrameSource> source = ht::io::openFrameSource(input, fmt, so);
 
     // The hand, the segmentation and the tracker.
-    const ht::HandModel model(!hand_model.empty() ? ht::HandDescription::load(hand_model)
+    ht::HandModel model(!hand_model.empty() ? ht::HandDescription::load(hand_model)
                               : hand == "left"    ? ht::HandDescription::defaultLeft()
                                                   : ht::HandDescription::defaultRight());
     ht::ObservationBuilderOptions bo;
@@ -164,6 +198,9 @@ int main(int argc, char** argv) {
     const bool progress = isatty(STDERR_FILENO) != 0;
     ht::io::RgbdFrame frame;
     ht::Observation observation;
+    std::vector<ht::Observation> calibration_frames;  // --calibrate: the first N frames
+    std::vector<ht::HandPose> calibration_poses;
+    std::vector<double> calibration_confidences, tracked_confidences;
     long long frames = 0;
     const auto t0 = std::chrono::steady_clock::now();
     while ((max_frames == 0 || frames < max_frames) && source->next(frame)) {
@@ -178,6 +215,23 @@ int main(int argc, char** argv) {
       }
       builder.build(frame.color, frame.depth, frame.camera, observation, tracker.handPrior());
       const ht::TrackResult r = tracker.track(observation);
+      if (r.state == ht::TrackerState::kTracking) tracked_confidences.push_back(r.confidence);
+      if (calibrate > 0 && calibration_frames.size() < static_cast<std::size_t>(calibrate)) {
+        calibration_frames.push_back(observation);
+        calibration_poses.push_back(r.pose);
+        calibration_confidences.push_back(r.state == ht::TrackerState::kNoHand ? -1.0
+                                                                               : r.confidence);
+        if (calibration_frames.size() == static_cast<std::size_t>(calibrate)) {
+          model = ht::HandModel(calibrateOnFrames(model.description(), calibration_frames,
+                                                  calibration_poses, calibration_confidences,
+                                                  threads, output));
+          const ht::HandPose last = r.pose;
+          tracker = ht::Tracker(model, to);
+          tracker.reset(last);
+          calibration_frames.clear();
+          calibration_frames.shrink_to_fit();
+        }
+      }
       jsonl.write(r, frame.timestamp_s, {{"source_index", static_cast<double>(frame.index)}});
       if (table) table->write(r, frame.timestamp_s);
       if ((overlay && frames % overlay_every == 0) || video) {
@@ -220,6 +274,21 @@ int main(int argc, char** argv) {
     const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     std::printf("tracked %lld frames in %.2f s (%.1f frames/s); wrote %s\n", frames, s,
                 static_cast<double>(frames) / std::max(s, 1e-9), jsonl.path().c_str());
+    if (calibrate > 0 && !calibration_frames.empty()) {
+      std::printf("--calibrate %d: the recording ended after %zu frames; not calibrated\n",
+                  calibrate, calibration_frames.size());
+    }
+    if (!tracked_confidences.empty()) {
+      std::sort(tracked_confidences.begin(), tracked_confidences.end());
+      const double median = tracked_confidences[tracked_confidences.size() / 2];
+      if (median < kCalibrateHintConfidence && calibrate == 0 && hand_model.empty()) {
+        std::printf(
+            "hint: the fit stayed poor (median confidence %.2f < %.2f over the tracked frames); "
+            "the default hand may not match this one: try --calibrate 30, or handtrack_calibrate "
+            "and --hand-model\n",
+            median, kCalibrateHintConfidence);
+      }
+    }
   } catch (const std::exception& e) {
     std::cerr << "handtrack_track: " << e.what() << "\n";
     return 1;

@@ -24,6 +24,7 @@ if(HANDTRACK_BUILD_TESTS)
     test_observation_builder.cpp
     test_initializer.cpp
     test_overlay.cpp
+    test_shape_calibrator.cpp
   )
   target_link_libraries(handtrack_tests PRIVATE handtrack::handtrack GTest::gtest GTest::gtest_main
     handtrack_warnings)
@@ -77,6 +78,9 @@ if(HANDTRACK_BUILD_TESTS)
   endif()
   if(TARGET handtrack_reproduce)  # examples/ is processed first; its add_test would not register
     add_test(NAME handtrack_reproduce_smoke COMMAND $<TARGET_FILE:handtrack_reproduce> --experiment budget --particles 8 --generations 3 --repetitions 1 --frames 4 --no-plot --output ${CMAKE_CURRENT_BINARY_DIR}/reproduce_smoke)
+    # The shape experiment (docs/calibration.md) on one hand, 24 frames, 8 of them calibrated on.
+    add_test(NAME handtrack_reproduce_shape_smoke COMMAND $<TARGET_FILE:handtrack_reproduce> --experiment shape --scales 0.9 --variants 1 --frames 24 --calibration-frames 8 --tracking-runs 1 --threads 2 --no-plot --output ${CMAKE_CURRENT_BINARY_DIR}/reproduce_shape_smoke)
+    set_tests_properties(handtrack_reproduce_shape_smoke PROPERTIES PASS_REGULAR_EXPRESSION "\"experiment\":\"shape\".*\"variant1\"")
   endif()
   if(TARGET handtrack_reproduce)
     # The realistic-scene experiment (docs/scenes.md) on a few frames with a tiny budget.
@@ -114,14 +118,16 @@ endif()
 
 # --- example programs ---
 # handtrack_track and handtrack_segment end to end on a recording the test writes.
-if(HANDTRACK_BUILD_TESTS AND TARGET handtrack_track AND TARGET handtrack_segment)
+if(HANDTRACK_BUILD_TESTS AND TARGET handtrack_track AND TARGET handtrack_segment
+   AND TARGET handtrack_calibrate)
   add_executable(handtrack_example_tests test_examples.cpp)
   target_link_libraries(handtrack_example_tests PRIVATE handtrack::handtrack GTest::gtest
     GTest::gtest_main nlohmann_json::nlohmann_json handtrack_warnings)
   target_compile_definitions(handtrack_example_tests PRIVATE
     HANDTRACK_TRACK_EXE="$<TARGET_FILE:handtrack_track>"
-    HANDTRACK_SEGMENT_EXE="$<TARGET_FILE:handtrack_segment>")
-  add_dependencies(handtrack_example_tests handtrack_track handtrack_segment)
+    HANDTRACK_SEGMENT_EXE="$<TARGET_FILE:handtrack_segment>"
+    HANDTRACK_CALIBRATE_EXE="$<TARGET_FILE:handtrack_calibrate>")
+  add_dependencies(handtrack_example_tests handtrack_track handtrack_segment handtrack_calibrate)
   gtest_discover_tests(handtrack_example_tests DISCOVERY_TIMEOUT 60 PROPERTIES RUN_SERIAL TRUE)
 endif()
 # handtrack_track on the real depth-only frames of ../shared/realdata (a RealSense SR305, numbered

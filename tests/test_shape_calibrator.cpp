@@ -1,0 +1,300 @@
+// ShapeCalibrator: recovers a known shape from synthetic frames, keeps to its bounds, is
+// deterministic, and rejects bad input with clear errors.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <iostream>
+#include <string>
+#include <vector>
+
+#include <handtrack/errors.hpp>
+#include <handtrack/objective.hpp>
+#include <handtrack/shape_calibrator.hpp>
+#include <handtrack/synth/sequence.hpp>
+#include <handtrack/tracker.hpp>
+
+#include "test_support.hpp"
+
+namespace handtrack {
+namespace {
+
+// Frames of the synthetic sequence rendered with `truth`: every `step`-th of `count` frames of
+// a `length`-frame sequence, with the ground-truth poses.
+struct Frames {
+  std::vector<Observation> observations;
+  std::vector<HandPose> truth;
+};
+
+Frames renderFrames(const HandDescription& truth, int length, int count, int step) {
+  const HandModel model(truth);
+  auto renderer = test::cpuRenderer();
+  synth::SequenceOptions so;
+  so.frames = length;
+  synth::SyntheticSequence seq(model, *renderer, so);
+  Frames f;
+  for (int i = 0; i < count; ++i) {
+    synth::SyntheticFrame fr = seq.frame(i * step);
+    f.observations.push_back(fr.observation);
+    f.truth.push_back(fr.truth);
+  }
+  return f;
+}
+
+ShapeParameters variant() {
+  ShapeParameters s;
+  s.scale = 0.9;
+  s.finger_length = {1.0, 1.1, 0.92, 1.06, 0.9};
+  return s;
+}
+
+TEST(ShapeParameters, ApplyScalesTheDescribedQuantities) {
+  const HandDescription base = HandDescription::defaultRight();
+  ShapeParameters s;
+  s.scale = 0.9;
+  s.palm_width = 1.1;
+  s.palm_length = 0.95;
+  s.finger_length = {1.0, 1.1, 1.0, 1.0, 0.8};
+  s.thickness = 1.2;
+  const HandDescription d = s.apply(base);
+  EXPECT_DOUBLE_EQ(d.scale, 0.9);
+  EXPECT_DOUBLE_EQ(d.palm.half_width, base.palm.half_width * 1.1);
+  EXPECT_DOUBLE_EQ(d.palm.length, base.palm.length * 0.95);
+  EXPECT_DOUBLE_EQ(d.palm.wrist[1], base.palm.wrist[1] * 0.95);
+  EXPECT_DOUBLE_EQ(d.fingers[1].lengths[2], base.fingers[1].lengths[2] * 1.1);
+  EXPECT_DOUBLE_EQ(d.fingers[4].lengths[0], base.fingers[4].lengths[0] * 0.8);
+  EXPECT_DOUBLE_EQ(d.fingers[2].lengths[0], base.fingers[2].lengths[0]);
+  EXPECT_DOUBLE_EQ(d.fingers[1].base[0], base.fingers[1].base[0] * 1.1);
+  EXPECT_DOUBLE_EQ(d.fingers[1].base[1], base.fingers[1].base[1] * 0.95);
+  EXPECT_DOUBLE_EQ(d.fingers[0].radii[3], base.fingers[0].radii[3] * 1.2);
+  EXPECT_DOUBLE_EQ(d.palm.half_thickness, base.palm.half_thickness * 1.2);
+  EXPECT_EQ(d.bounds.lower, base.bounds.lower);
+  const ShapeMeasures m = ShapeMeasures::of(d);
+  EXPECT_NEAR(m.finger_length_mm[2], 0.9 * (51.2 + 31.5 + 20.0), 1e-9);
+  EXPECT_NEAR(m.palm_width_mm, 0.9 * 82.0 * 1.1, 1e-9);
+  // The vector form round-trips.
+  const std::vector<double> v = s.toVector(true);
+  ASSERT_EQ(v.size(), 9U);
+  EXPECT_EQ(ShapeParameters::fromVector(v.data(), true).apply(base), d);
+  s.finger_length[3] = -1.0;
+  try {
+    s.apply(base);
+    FAIL() << "a negative factor was accepted";
+  } catch (const InvalidArgument& e) {
+    EXPECT_NE(std::string(e.what()).find("ring_length"), std::string::npos) << e.what();
+  }
+}
+
+TEST(ShapeCalibrator, OptionsAreValidated) {
+  ShapeCalibratorOptions o;
+  EXPECT_NO_THROW(o.validate());
+  auto expectField = [](ShapeCalibratorOptions bad, const char* field) {
+    try {
+      bad.validate();
+      ADD_FAILURE() << field << " was accepted";
+    } catch (const InvalidArgument& e) {
+      EXPECT_NE(std::string(e.what()).find(field), std::string::npos) << e.what();
+    }
+  };
+  o = {};
+  o.max_frames = 2;
+  expectField(o, "max_frames");
+  o = {};
+  o.bounds.scale_lower = 1.1;
+  expectField(o, "bounds.scale_lower");
+  o = {};
+  o.bounds.finger_upper = 0.9;
+  expectField(o, "bounds.finger_upper");
+  o = {};
+  o.rounds = 0;
+  expectField(o, "rounds");
+  o = {};
+  o.prior_weight = -1.0;
+  expectField(o, "prior_weight");
+  o = {};
+  o.min_confidence = 1.0;
+  expectField(o, "min_confidence");
+  EXPECT_THROW(ShapeCalibrator{o}, InvalidArgument);
+}
+
+// The default model's tracked poses of every frame of a 120-frame sequence of `truth`.
+std::vector<TrackResult> trackWithDefault(const Frames& f) {
+  TrackerOptions to;
+  to.auto_initialize = false;  // started at the truth, as handtrack_reproduce's experiments
+  Tracker tracker(HandModel(), to);
+  tracker.reset(f.truth.front());
+  std::vector<TrackResult> out;
+  for (const Observation& o : f.observations) out.push_back(tracker.track(o));
+  return out;
+}
+
+// The protocol of handtrack_reproduce --experiment shape: 30 frames spread over the sequence
+// (every 4th of 120), starting from the default model's tracked poses.
+CalibrationResult calibrateSpread(const HandDescription& truth) {
+  const Frames all = renderFrames(truth, 120, 120, 1);
+  const std::vector<TrackResult> tracked = trackWithDefault(all);
+  std::vector<Observation> frames;
+  std::vector<HandPose> poses;
+  std::vector<double> confidences;
+  for (int i = 0; i < 120; i += 4) {
+    frames.push_back(all.observations[static_cast<std::size_t>(i)]);
+    poses.push_back(tracked[static_cast<std::size_t>(i)].pose);
+    confidences.push_back(tracked[static_cast<std::size_t>(i)].confidence);
+  }
+  ShapeCalibrator calibrator;
+  CalibrationResult r = calibrator.calibrate(frames, poses, confidences);
+  std::cout << r.briefReport() << "\n";
+  EXPECT_GT(r.final_confidence, r.initial_confidence);
+  EXPECT_LT(r.final_energy, r.initial_energy);
+  EXPECT_GE(static_cast<int>(r.frames.size()), ShapeCalibratorOptions().min_frames);
+  EXPECT_LE(static_cast<int>(r.frames.size()), ShapeCalibratorOptions().max_frames);
+  return r;
+}
+
+// A hand 1.1 × the default: the bounds, scale within 2 %, every finger within 3 mm
+// (the default hand is 10 % and 7.7–10.3 mm off).
+TEST(ShapeCalibrator, RecoversAKnownShapeFromSyntheticFrames) {
+  ShapeParameters truth_shape;
+  truth_shape.scale = 1.1;
+  const HandDescription truth = truth_shape.apply(HandDescription::defaultRight());
+  const CalibrationResult r = calibrateSpread(truth);
+  EXPECT_NEAR(r.shape.scale, 1.1, 0.02 * 1.1);
+  const ShapeMeasures want = ShapeMeasures::of(truth);
+  for (int k = 0; k < kNumFingers; ++k) {
+    const auto i = static_cast<std::size_t>(k);
+    EXPECT_NEAR(r.measures.finger_length_mm[i], want.finger_length_mm[i], 3.0) << "finger " << k;
+  }
+}
+
+// Scale 0.9 with fingers × (1, 1.1, 0.92, 1.06, 0.9): finger proportions are recovered less well
+// than size (measured: scale 0.913, fingers within 7.4 mm, mean 3.7 mm). Bounds: scale within
+// 2 %, the mean finger error at most half the default hand's (9.8 mm).
+TEST(ShapeCalibrator, RecoversMostOfTheFingerProportions) {
+  const HandDescription truth = variant().apply(HandDescription::defaultRight());
+  const CalibrationResult r = calibrateSpread(truth);
+  EXPECT_NEAR(r.shape.scale, 0.9, 0.02 * 0.9);
+  const ShapeMeasures want = ShapeMeasures::of(truth);
+  const ShapeMeasures def = ShapeMeasures::of(HandDescription::defaultRight());
+  double mine = 0.0, theirs = 0.0;
+  for (int k = 0; k < kNumFingers; ++k) {
+    const auto i = static_cast<std::size_t>(k);
+    mine += std::abs(r.measures.finger_length_mm[i] - want.finger_length_mm[i]) / kNumFingers;
+    theirs += std::abs(def.finger_length_mm[i] - want.finger_length_mm[i]) / kNumFingers;
+  }
+  EXPECT_LT(mine, 0.5 * theirs) << "mean finger error " << mine << " mm, default " << theirs;
+}
+
+// What handtrack_track --calibrate sees: consecutive frames (the first 40 of 120: open hand,
+// waving, the palm turning), tracked from scratch inside calibrate(). Measured: scale 0.925
+// (truth 0.9), fingers within 4.1 mm. Bounds here: the scale error at most half the default
+// hand's, every finger within 5 mm (the default is up to 17 mm off).
+TEST(ShapeCalibrator, ImprovesTheShapeFromConsecutiveFrames) {
+  const ShapeParameters truth_shape = variant();
+  const HandDescription truth = truth_shape.apply(HandDescription::defaultRight());
+  const Frames f = renderFrames(truth, 120, 40, 1);
+  ShapeCalibrator calibrator;
+  const CalibrationResult r = calibrator.calibrate(f.observations);
+  std::cout << r.briefReport() << "\n";
+  EXPECT_LT(std::abs(r.shape.scale - truth_shape.scale), 0.5 * (1.0 - truth_shape.scale));
+  const ShapeMeasures want = ShapeMeasures::of(truth);
+  for (int k = 0; k < kNumFingers; ++k) {
+    const auto i = static_cast<std::size_t>(k);
+    EXPECT_NEAR(r.measures.finger_length_mm[i], want.finger_length_mm[i], 5.0) << "finger " << k;
+  }
+}
+
+// A quick configuration for the tests that check rules rather than accuracy.
+ShapeCalibratorOptions quick() {
+  ShapeCalibratorOptions o;
+  o.rounds = 2;
+  o.pose_particles = 32;
+  o.pose_generations = 8;
+  o.final_pose_generations = 4;
+  o.shape_particles = 16;
+  o.shape_generations = 8;
+  o.max_frames = 6;
+  return o;
+}
+
+// A hand 1.4 × the default, beyond the bounds' 1.3: the scale stops at the bound, says so,
+// and no factor leaves its range.
+TEST(ShapeCalibrator, BoundsHold) {
+  ShapeParameters big;
+  big.scale = 1.4;
+  big.finger_length = {1.3, 1.3, 1.3, 1.3, 1.3};
+  const HandDescription truth = big.apply(HandDescription::defaultRight());
+  const Frames f = renderFrames(truth, 120, 12, 3);
+  ShapeCalibratorOptions o = quick();
+  o.min_confidence = 0.0;  // the default hand fits this one too badly to pass the usual 0.2
+  ShapeCalibrator calibrator(o);
+  const CalibrationResult r = calibrator.calibrate(f.observations, f.truth);
+  const ShapeBounds& b = o.bounds;
+  EXPECT_GE(r.shape.scale, b.scale_lower);
+  EXPECT_LE(r.shape.scale, b.scale_upper);
+  EXPECT_GT(r.shape.scale, 1.2);  // it went as far as it could toward 1.4
+  for (double v : {r.shape.palm_width, r.shape.palm_length}) {
+    EXPECT_GE(v, b.palm_lower);
+    EXPECT_LE(v, b.palm_upper);
+  }
+  for (double v : r.shape.finger_length) {
+    EXPECT_GE(v, b.finger_lower);
+    EXPECT_LE(v, b.finger_upper);
+  }
+  EXPECT_EQ(r.shape.thickness, 1.0);  // not fitted unless asked
+  EXPECT_NO_THROW(HandModel{r.description});
+  bool any = false;
+  for (const std::string& name : r.at_bound) any = any || name == "scale" || name.find("_length") != std::string::npos;
+  EXPECT_TRUE(any) << r.briefReport();
+}
+
+TEST(ShapeCalibrator, IsDeterministicAndSeeded) {
+  const Frames f = renderFrames(variant().apply(HandDescription::defaultRight()), 120, 8, 2);
+  ShapeCalibratorOptions o = quick();
+  const CalibrationResult a = ShapeCalibrator(o).calibrate(f.observations, f.truth);
+  const CalibrationResult b = ShapeCalibrator(o).calibrate(f.observations, f.truth);
+  EXPECT_EQ(a.description, b.description);
+  EXPECT_EQ(a.evaluations, b.evaluations);
+  o.seed = 7;
+  const CalibrationResult c = ShapeCalibrator(o).calibrate(f.observations, f.truth);
+  EXPECT_NE(a.description, c.description);
+}
+
+TEST(ShapeCalibrator, BadInputGetsAClearError) {
+  ShapeCalibrator calibrator(quick());
+  const Frames f = renderFrames(HandDescription::defaultRight(), 120, 8, 2);
+  auto message = [&](auto&& call) -> std::string {
+    try {
+      call();
+    } catch (const std::exception& e) {
+      return e.what();
+    }
+    return "no exception";
+  };
+  // No frames.
+  EXPECT_NE(message([&] { calibrator.calibrate({}); }).find("no frames"), std::string::npos);
+  // No hand in any frame: the same frames with nothing in them.
+  std::vector<Observation> empty = f.observations;
+  for (Observation& o : empty) {
+    std::fill(o.depth.begin(), o.depth.end(), 0.0F);
+    std::fill(o.skin.begin(), o.skin.end(), std::uint8_t{0});
+  }
+  std::string m = message([&] { calibrator.calibrate(empty); });
+  EXPECT_NE(m.find("no hand in any of the 8 frames"), std::string::npos) << m;
+  EXPECT_THROW(calibrator.calibrate(empty), RuntimeError);
+  // Too few frames with a hand: 3 of 8.
+  std::vector<Observation> few = empty;
+  for (int i = 0; i < 3; ++i) few[static_cast<std::size_t>(i)] = f.observations[static_cast<std::size_t>(i)];
+  m = message([&] { calibrator.calibrate(few, f.truth); });
+  EXPECT_NE(m.find("3 of 8 frames"), std::string::npos) << m;
+  EXPECT_NE(m.find("at least 5"), std::string::npos) << m;
+  // One pose per frame.
+  m = message([&] {
+    calibrator.calibrate(f.observations, std::vector<HandPose>(3, HandModel().defaultPose()));
+  });
+  EXPECT_NE(m.find("8 frames, 3 poses"), std::string::npos) << m;
+  EXPECT_THROW(calibrator.calibrate(f.observations, std::vector<HandPose>(3)), InvalidArgument);
+}
+
+}  // namespace
+}  // namespace handtrack
