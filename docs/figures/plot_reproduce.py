@@ -173,10 +173,9 @@ def plot_scene(summary_csv, png):
         raise SystemExit(f"{summary_csv}: no rows")
     cells = []
     for r in rows:
-        if r["series"] == "skin":
-            cells.append(f"{r['cell']}, skin (paper)")
-        elif r["cell"] not in cells:
-            cells.append(r["cell"])
+        name = f"{r['cell']}, skin (paper)" if r["series"] == "skin" else r["cell"]
+        if name not in cells:  # one row per cell, whatever the number of distances
+            cells.append(name)
     distances = sorted({float(r["distance_mm"]) for r in rows})
     fig, axes = plt.subplots(1, len(distances), figsize=(4.2 * len(distances) + 1.5, 0.42 * len(cells) + 2.2),
                              sharey=True, squeeze=False)
@@ -184,7 +183,7 @@ def plot_scene(summary_csv, png):
     for ax, d in zip(axes[0], distances):
         mine = [r for r in rows if float(r["distance_mm"]) == d]
         for k, (series, label, colour) in enumerate(SCENE_SERIES):
-            ys, med, err, notes = [], [], [], []
+            ys, med, err, notes, p90s = [], [], [], [], []
             for r in mine:
                 if r["series"] != series:
                     continue
@@ -195,14 +194,15 @@ def plot_scene(summary_csv, png):
                 ys.append(cells.index(name) + offset)
                 med.append(m)
                 err.append(max(0.0, p90 - m))
+                p90s.append(p90)
                 notes.append(f"{float(r['found_pct']):.0f}/{float(r['tracking_pct']):.0f}%")
             if not ys:
                 continue
             ax.barh(ys, med, height=height, color=colour, label=label,
                     xerr=[[0] * len(err), err], capsize=2, error_kw={"elinewidth": 0.8})
             for y, m, note in zip(ys, med, notes):
-                if m == m:
-                    ax.text(m * 1.08, y, note, va="center", fontsize=6, color="dimgrey")
+                if m == m and series != "depth_only":  # one label per row pair
+                    ax.text(max(m, p90s[len(p90s) - len(ys) + ys.index(y)]) * 1.15, y + (0.5 * height if series == "colour_depth" else 0), note, va="center", fontsize=6, color="dimgrey")
         ax.axvline(8.0, color="C0", linestyle="--", linewidth=0.8, label="goal colour + depth: 8 mm")
         ax.axvline(10.0, color="C1", linestyle=":", linewidth=0.8, label="goal depth only: 10 mm")
         ax.set_xscale("log")
