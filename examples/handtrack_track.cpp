@@ -4,9 +4,11 @@
 //                   [--segmentation skin|depth|combined] [--intrinsics FILE]
 //                   [--overlay] [--video] [--csv] [--particles 64 --generations 25] ...
 //
-// Every frame goes frame source → ObservationBuilder (skin, largest blob, depth window around
-// the previous hand) → Tracker (which initialises by itself on the first frame with a hand and
-// after a loss; --init POSE.json starts from a pose instead) → DIR/track.jsonl (and track.csv
+// Every frame goes frame source → ObservationBuilder (depth surfaces with skin evidence and a
+// wrist cut by default, told the tracker's prior) → Tracker (which initialises by itself on the
+// first frame with a hand and after a loss; --init POSE.json starts from a pose instead;
+// --init every estimates every frame from that frame alone, for recordings whose frames are not
+// consecutive, e.g. every 20th frame of a video or a set of stills) → DIR/track.jsonl (and track.csv
 // with --csv; schema in docs/output.md), overlay PNGs with --overlay, DIR/overlay.avi (MJPEG)
 // with --video. A progress line goes to stderr when it is a terminal. Errors: one line on
 // stderr and exit code 1 (bad input data) or 2 (bad command line).
@@ -123,7 +125,8 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--hand-model", hand_model, "A HandDescription JSON (your hand's dimensions)");
   app.add_option("--init", init,
-                 "auto (estimate from the first frame) or a pose JSON file to start from")
+                 "auto (estimate from the first frame), every (estimate every frame from itself "
+                 "alone: frames that are not consecutive) or a pose JSON file to start from")
       ->capture_default_str();
   app.add_option("--skin-model", skin_model, "A skin model JSON (SkinDetector::save)");
   app.add_option("--frames", max_frames, "Stop after this many frames (0 = all)")
@@ -182,7 +185,8 @@ int main(int argc, char** argv) {
     to.renderer.backend = backend;
     to.renderer.threads = threads;
     ht::Tracker tracker(model, to);
-    if (init != "auto") tracker.reset(readPose(init));
+    const bool init_every = init == "every";
+    if (init != "auto" && !init_every) tracker.reset(readPose(init));
 
     fs::create_directories(output);
     ht::io::ResultWriter jsonl((fs::path(output) / "track.jsonl").string(),
@@ -213,8 +217,10 @@ int main(int argc, char** argv) {
         std::cerr << "handtrack_track: " << source->description() << "; renderer "
                   << tracker.renderer().info() << "\n";
       }
+      if (init_every) tracker.reset();  // no prior, and the frame initialises
       builder.build(frame.color, frame.depth, frame.camera, observation, tracker.handPrior());
-      const ht::TrackResult r = tracker.track(observation);
+      ht::TrackResult r = tracker.track(observation);
+      if (init_every) r.frame = frames;  // reset() restarts the tracker's own count
       if (r.state == ht::TrackerState::kTracking) tracked_confidences.push_back(r.confidence);
       if (calibrate > 0 && calibration_frames.size() < static_cast<std::size_t>(calibrate)) {
         calibration_frames.push_back(observation);
