@@ -156,7 +156,6 @@ int main(int argc, char** argv) {
                                                 so.camera);
     }
     handtrack::Observation observation;
-    std::optional<Eigen::Vector3d> previous_hand;
     double init_seconds = 0.0;
     handtrack::io::ResultWriter jsonl(out("track.jsonl"), handtrack::io::ResultFormat::kJsonLines);
     const bool progress = isatty(STDERR_FILENO) != 0;
@@ -171,7 +170,8 @@ int main(int argc, char** argv) {
       const cv::Mat color(cam.height, cam.width, CV_8UC3, frame.color_bgr.data());
       const cv::Mat depth(cam.height, cam.width, CV_32FC1, frame.observation.depth.data());
       handtrack::BuildReport report;
-      builder.build(color, depth, cam, observation, previous_hand, &report);
+      // The tracker's prior: its hand and wrist plane while tracking, none when it initialises.
+      builder.build(color, depth, cam, observation, tracker.handPrior(), &report);
       if (recorder) {
         handtrack::io::RgbdFrame rgbd;
         rgbd.index = i;
@@ -187,9 +187,6 @@ int main(int argc, char** argv) {
       } else {
         track_seconds += r.seconds;
       }
-      previous_hand = r.state == handtrack::TrackerState::kNoHand
-                          ? std::nullopt
-                          : std::optional<Eigen::Vector3d>(r.pose.position());
       const double delta = handtrack::eval::phalanxEndpointError(model, r.pose, frame.truth);
       errors.push_back(delta);
       states.push_back(r.state);

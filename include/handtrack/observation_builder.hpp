@@ -132,7 +132,7 @@ struct HANDTRACK_EXPORT ObservationBuilderOptions {
   double prior_gate_mm = 120.0;
   /// With a prior: the hand is the part of that surface within this geodesic distance (along
   /// the surface) of the previous palm centre (> 0).
-  double hand_radius_mm = 200.0;
+  double hand_radius_mm = 250.0;
   /// Without a prior: a surface's candidate part is within this geodesic distance of its nearest
   /// reading (> 0). Geodesic, so a forearm that joins the torso far from the hand does not bring
   /// the torso in.
@@ -162,6 +162,9 @@ struct HANDTRACK_EXPORT ObservationBuilderOptions {
   int min_skin_pixels = 50;
   /// Combined: skin evidence is weighed for at most this many candidates, nearest first (>= 1).
   int max_skin_candidates = 4;
+  /// Combined: candidates further than this behind the nearest one are not looked at (> 0): a
+  /// skin-coloured wall or table far behind is not the hand held up to the camera.
+  double skin_search_depth_mm = 300.0;
   /// Cut the region at the wrist (depth and combined methods).
   bool cut_wrist = true;
   /// While tracking: the cut is the narrowest slice within this of the previous wrist plane,

@@ -54,11 +54,8 @@ void DepthSegmenter::neighbours8(int cx, int cy, int* out) const {
   }
 }
 
-Eigen::Vector3d DepthSegmenter::cellPoint(int cell, const CameraIntrinsics& camera) const {
-  const int cx = cell % cols_;
-  const int cy = cell / cols_;
-  return camera.backProject(cellCentre(cx, camera.width), cellCentre(cy, camera.height),
-                            cell_z_[static_cast<std::size_t>(cell)]);
+Eigen::Vector3d DepthSegmenter::cellPoint(int cell, const CameraIntrinsics& /*camera*/) const {
+  return cell_xyz_[static_cast<std::size_t>(cell)].cast<double>();
 }
 
 double DepthSegmenter::grow(int start, double radius, const CameraIntrinsics& camera,
@@ -141,6 +138,8 @@ void DepthSegmenter::attachOccluders(int start, double radius, const CameraIntri
       if ((cellPoint(n, camera) - seed).squaredNorm() > r2) continue;
       dist_[static_cast<std::size_t>(n)] = dist_[static_cast<std::size_t>(c)];
       reached_.push_back(n);
+      frontier_[static_cast<std::size_t>(n)] = 1;
+      marked_.push_back(n);
       const int nx = n % cols_;
       const int ny = n / cols_;
       cell_box |= cv::Rect(nx, ny, 1, 1);
@@ -241,6 +240,16 @@ void DepthSegmenter::segment(const cv::Mat& depth_mm, const cv::Mat& color, bool
   }
   for (std::size_t i = 0; i < cells; ++i) {
     if (cell_count_[i] == 0) cell_z_[i] = 0.0F;
+  }
+  // Each cell's centre in 3D, once: the growth visits every cell up to eight times.
+  cell_xyz_.resize(cells);
+  for (std::size_t i = 0; i < cells; ++i) {
+    const int cx = static_cast<int>(i % static_cast<std::size_t>(cols_));
+    const int cy = static_cast<int>(i / static_cast<std::size_t>(cols_));
+    cell_xyz_[i] = camera
+                       .backProject(cellCentre(cx, camera.width), cellCentre(cy, camera.height),
+                                    cell_z_[i])
+                       .cast<float>();
   }
 
   // 2. Surfaces: union-find over 4-neighbouring cells within the surface jump.
@@ -351,9 +360,17 @@ void DepthSegmenter::segment(const cv::Mat& depth_mm, const cv::Mat& color, bool
     int best_rank = -1;
     double best_fraction = -1.0;
     int grown = 0;
+    float first_candidate_z = 0.0F;
     for (const int seed : order_) {
       if (covered_[static_cast<std::size_t>(seed)] != 0) continue;
       if (grown++ >= options.max_seeds) break;
+      // Past the first candidate, only seeds within skin_search_depth_mm behind it: a skin
+      // candidate further back (a wall, a table) would not be the hand held up to the camera.
+      if (best_seed >= 0 &&
+          static_cast<double>(cell_z_[static_cast<std::size_t>(seed)] - first_candidate_z) >
+              options.skin_search_depth_mm) {
+        break;
+      }
       const double area = grow(seed, radius, camera, nullptr);
       for (const int c : reached_) covered_[static_cast<std::size_t>(c)] = 1;
       // A hand (with a little forearm) is an extremity of its surface: the surface goes on
@@ -366,6 +383,7 @@ void DepthSegmenter::segment(const cv::Mat& depth_mm, const cv::Mat& color, bool
         continue;
       }
       ++choice.candidates;
+      if (best_seed < 0) first_candidate_z = cell_z_[static_cast<std::size_t>(seed)];
       int rank = open_distance_ >= 2.0 * options.min_seed_depth_mm ? 1 : 0;
       double fraction = -1.0;
       if (weigh_skin && choice.candidates <= options.max_skin_candidates) {
@@ -383,8 +401,12 @@ void DepthSegmenter::segment(const cv::Mat& depth_mm, const cv::Mat& color, bool
         best_seed = seed;
         best_fraction = fraction;
       }
-      if (best_rank == (weigh_skin ? 3 : 1)) break;  // nothing nearer can rank higher
-      if (weigh_skin && choice.candidates >= options.max_skin_candidates && best_rank >= 2) break;
+      if (best_rank == (weigh_skin ? 3 : 1)) break;  // nothing further can rank higher
+      // Skin is weighed for the nearest max_skin_candidates candidates only: past them, the
+      // next ones rank at most 1 (fully in view), and nearer ones of equal rank win.
+      if (weigh_skin && choice.candidates >= options.max_skin_candidates && best_rank >= 1) {
+        break;
+      }
     }
     if (best_seed >= 0) {
       start = best_seed;
@@ -397,9 +419,11 @@ void DepthSegmenter::segment(const cv::Mat& depth_mm, const cv::Mat& color, bool
   choice.found = true;
   choice.centre = cellPoint(start, camera);
   choice.radius_mm = radius;
+  // The frontier is the grown part's own (where its surface goes on: the forearm's end); cells
+  // attached to it next are inside the hand by construction.
+  frontierLength(camera);
   attachOccluders(start, radius, camera, options, cell_box);
 
-  frontierLength(camera);  // marks frontier_ for the chosen part
 
   // 4. Region at full resolution: the readings of the reached cells near their cell's depth.
   const int x_begin = cell_box.x * kCellPx;

@@ -113,6 +113,7 @@ class DepthSegmenter {
 
   int cols_ = 0, rows_ = 0;
   std::vector<float> cell_z_;
+  std::vector<Eigen::Vector3f> cell_xyz_;  // cell centres in 3D (mm)
   std::vector<std::uint16_t> cell_count_;
   std::vector<int> parent_;
   std::vector<int> label_of_root_;

@@ -157,6 +157,7 @@ void ObservationBuilderOptions::validate() const {
     fail("min_seed_depth_mm", min_seed_depth_mm, "finite and >= 0");
   }
   if (max_seeds < 1) fail("max_seeds", max_seeds, ">= 1");
+  positive("skin_search_depth_mm", skin_search_depth_mm);
   if (max_skin_candidates < 1) fail("max_skin_candidates", max_skin_candidates, ">= 1");
   if (!(wrist_search_mm >= 0.0) || !std::isfinite(wrist_search_mm)) {
     fail("wrist_search_mm", wrist_search_mm, "finite and >= 0");
