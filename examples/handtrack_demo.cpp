@@ -1,7 +1,7 @@
 // handtrack_demo: the README's first Quick start command. Tracks the built-in synthetic
 // sequence (360 frames of everyday hand motion, rendered with ground truth) the way a camera's
-// frames are tracked: each colour + depth frame goes through the ObservationBuilder (skin
-// detection, largest blob, depth window around the previous hand), and the tracker starts by
+// frames are tracked: each colour + depth frame goes through the ObservationBuilder (depth
+// surfaces with skin evidence, told the tracker's prior), and the tracker starts by
 // itself (single-frame initialisation on the first frame; --init truth starts it from the
 // ground truth instead). Writes
 //   out/track.jsonl        one JSON object per frame: state, confidence, pose (27 named

@@ -290,9 +290,10 @@ int main(int argc, char** argv) {
       if (median < kCalibrateHintConfidence && calibrate == 0 && hand_model.empty()) {
         std::printf(
             "hint: the fit stayed poor (median confidence %.2f < %.2f over the tracked frames); "
-            "the default hand may not match this one: try --calibrate 30, or handtrack_calibrate "
-            "and --hand-model\n",
-            median, kCalibrateHintConfidence);
+            "the default hand may not match this one (try --calibrate %lld, or "
+            "handtrack_calibrate and --hand-model), or the frames are not consecutive (try "
+            "--init every)\n",
+            median, kCalibrateHintConfidence, std::min(30LL, std::max(1LL, frames)));
       }
     }
   } catch (const std::exception& e) {
