@@ -37,6 +37,28 @@ void checkSize(const cv::Mat& image, const char* what, const CameraIntrinsics& c
   }
 }
 
+// The end of every method: with at least min_depth_pixels kept readings (r.depth_pixels), the
+// hand is found, its centroid is sum / readings and the ROI the box [x0, x1] x [y0, y1] grown by
+// the margin; with fewer, the observation is cleared (no hand). Returns whether a hand was found.
+bool acceptRegion(const ObservationBuilderOptions& o, const Eigen::Vector3d& sum, int x0, int y0,
+                  int x1, int y1, Observation& out, BuildReport& r) {
+  if (r.depth_pixels < o.min_depth_pixels) {
+    std::fill(out.depth.begin(), out.depth.end(), 0.0F);
+    std::fill(out.skin.begin(), out.skin.end(), std::uint8_t{0});
+    r.depth_pixels = 0;
+    return false;
+  }
+  r.hand_found = true;
+  r.centroid_mm = sum / static_cast<double>(r.depth_pixels);
+  const int m = o.roi_margin_px;
+  const int left = std::max(0, x0 - m);
+  const int top = std::max(0, y0 - m);
+  const int right = std::min(out.camera.width, x1 + 1 + m);
+  const int bottom = std::min(out.camera.height, y1 + 1 + m);
+  out.roi = {left, top, right - left, bottom - top};
+  return true;
+}
+
 }  // namespace
 
 const char* toString(SegmentationMethod method) {
@@ -434,21 +456,7 @@ void ObservationBuilder::segment(const cv::Mat& candidates, bool hysteresis, con
       }
     }
   }
-  if (r.depth_pixels < options_.min_depth_pixels) {
-    std::fill(out.depth.begin(), out.depth.end(), 0.0F);
-    std::fill(out.skin.begin(), out.skin.end(), std::uint8_t{0});
-    r.depth_pixels = 0;
-    finish();
-    return;
-  }
-  r.hand_found = true;
-  r.centroid_mm = sum / static_cast<double>(r.depth_pixels);
-  const int m = options_.roi_margin_px;
-  const int left = std::max(0, x0 - m);
-  const int top = std::max(0, y0 - m);
-  const int right = std::min(w, x1 + 1 + m);
-  const int bottom = std::min(h, y1 + 1 + m);
-  out.roi = {left, top, right - left, bottom - top};
+  acceptRegion(options_, sum, x0, y0, x1, y1, out, r);
   finish();
 }
 
@@ -533,23 +541,10 @@ void ObservationBuilder::segmentDepth(const cv::Mat& color, const CameraIntrinsi
       y1 = std::max(y1, y);
     }
   }
-  if (r.depth_pixels < options_.min_depth_pixels) {
-    std::fill(out.depth.begin(), out.depth.end(), 0.0F);
-    std::fill(out.skin.begin(), out.skin.end(), std::uint8_t{0});
-    r.depth_pixels = 0;
-    finish();
-    return;
+  if (acceptRegion(options_, sum, x0, y0, x1, y1, out, r)) {
+    r.skin_pixels = color.empty() ? 0 : cv::countNonZero(skin_(box));
+    r.reference_depth_mm = choice.from_prior ? prior->position_mm.z() : choice.centre.z();
   }
-  r.skin_pixels = color.empty() ? 0 : cv::countNonZero(skin_(box));
-  r.hand_found = true;
-  r.centroid_mm = sum / static_cast<double>(r.depth_pixels);
-  r.reference_depth_mm = choice.from_prior ? prior->position_mm.z() : choice.centre.z();
-  const int m = options_.roi_margin_px;
-  const int left = std::max(0, x0 - m);
-  const int top = std::max(0, y0 - m);
-  const int right = std::min(w, x1 + 1 + m);
-  const int bottom = std::min(h, y1 + 1 + m);
-  out.roi = {left, top, right - left, bottom - top};
   finish();
 }
 

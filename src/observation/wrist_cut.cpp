@@ -20,6 +20,31 @@ constexpr double kEndMarginMm = 40.0;
 constexpr double kForearmEvidenceMm = 15.0;
 }  // namespace
 
+void WristCutter::resetProfile(int slices) {
+  lo_.assign(static_cast<std::size_t>(slices), std::numeric_limits<float>::infinity());
+  hi_.assign(static_cast<std::size_t>(slices), -std::numeric_limits<float>::infinity());
+  count_.assign(static_cast<std::size_t>(slices), 0);
+}
+
+void WristCutter::addToProfile(int k, float across) {
+  if (k < 0 || k >= static_cast<int>(count_.size())) return;
+  const auto i = static_cast<std::size_t>(k);
+  lo_[i] = std::min(lo_[i], across);
+  hi_[i] = std::max(hi_[i], across);
+  ++count_[i];
+}
+
+double WristCutter::smoothedWidth(int k) const {
+  auto width = [&](int j) -> double {
+    if (j < 0 || j >= static_cast<int>(count_.size()) ||
+        count_[static_cast<std::size_t>(j)] < 3) {
+      return std::numeric_limits<double>::infinity();
+    }
+    return static_cast<double>(hi_[static_cast<std::size_t>(j)] - lo_[static_cast<std::size_t>(j)]);
+  };
+  return (width(k - 1) + width(k) + width(k + 1)) / 3.0;
+}
+
 void WristCutter::cut(const cv::Mat& depth_mm, const CameraIntrinsics& camera,
                       const std::optional<HandPrior>& prior, bool use_prior,
                       const ObservationBuilderOptions& options, cv::Mat& region,
@@ -69,9 +94,7 @@ void WristCutter::cut(const cv::Mat& depth_mm, const CameraIntrinsics& camera,
     constexpr float kSlice = 5.0F;
     const auto reach = static_cast<float>(options.wrist_search_mm);
     const int slices = 2 * static_cast<int>(std::ceil(reach / kSlice)) + 1;
-    lo_.assign(static_cast<std::size_t>(slices), std::numeric_limits<float>::infinity());
-    hi_.assign(static_cast<std::size_t>(slices), -std::numeric_limits<float>::infinity());
-    count_.assign(static_cast<std::size_t>(slices), 0);
+    resetProfile(slices);
     const int middle = slices / 2;
     // Nothing to cut when the region ends at the previous wrist: no forearm in view.
     float reach_back = 0.0F;
@@ -80,20 +103,9 @@ void WristCutter::cut(const cv::Mat& depth_mm, const CameraIntrinsics& camera,
     for (const auto& p : points_) {
       const float along = (p - wp).dot(n);
       const int k = middle + static_cast<int>(std::floor(along / kSlice + 0.5F));
-      if (k < 0 || k >= slices) continue;
-      const float t = (p - wp).dot(across);
-      lo_[static_cast<std::size_t>(k)] = std::min(lo_[static_cast<std::size_t>(k)], t);
-      hi_[static_cast<std::size_t>(k)] = std::max(hi_[static_cast<std::size_t>(k)], t);
-      ++count_[static_cast<std::size_t>(k)];
+      addToProfile(k, (p - wp).dot(across));
     }
-    auto width = [&](int k) -> double {
-      if (k < 0 || k >= slices || count_[static_cast<std::size_t>(k)] < 3) {
-        return std::numeric_limits<double>::infinity();
-      }
-      return static_cast<double>(hi_[static_cast<std::size_t>(k)] -
-                                 lo_[static_cast<std::size_t>(k)]);
-    };
-    auto smoothed = [&](int k) { return (width(k - 1) + width(k) + width(k + 1)) / 3.0; };
+    auto smoothed = [&](int k) { return smoothedWidth(k); };
     int best = middle;
     double best_width = std::numeric_limits<double>::infinity();
     for (int k = 0; k < slices; ++k) {
@@ -164,29 +176,17 @@ void WristCutter::cut(const cv::Mat& depth_mm, const CameraIntrinsics& camera,
   constexpr double kSlice = 5.0;
   const double reach = std::min(extent, 1.3 * L);
   const int slices = static_cast<int>(std::ceil(reach / kSlice)) + 1;
-  lo_.assign(static_cast<std::size_t>(slices), std::numeric_limits<float>::infinity());
-  hi_.assign(static_cast<std::size_t>(slices), -std::numeric_limits<float>::infinity());
-  count_.assign(static_cast<std::size_t>(slices), 0);
+  resetProfile(slices);
   for (const auto& p : points_) {
     const auto s = static_cast<double>((p - mf).dot(af));
     const double from_tip = sign * (s - tip);
     const int k = static_cast<int>(from_tip / kSlice);
-    if (k < 0 || k >= slices) continue;
-    const float t = (p - mf).dot(bf);
-    lo_[static_cast<std::size_t>(k)] = std::min(lo_[static_cast<std::size_t>(k)], t);
-    hi_[static_cast<std::size_t>(k)] = std::max(hi_[static_cast<std::size_t>(k)], t);
-    ++count_[static_cast<std::size_t>(k)];
+    addToProfile(k, (p - mf).dot(bf));
   }
-  auto width = [&](int k) -> double {
-    if (k < 0 || k >= slices || count_[static_cast<std::size_t>(k)] < 3) {
-      return std::numeric_limits<double>::infinity();
-    }
-    return static_cast<double>(hi_[static_cast<std::size_t>(k)] - lo_[static_cast<std::size_t>(k)]);
-  };
   const int k_first = static_cast<int>(0.45 * L / kSlice);
   const int k_last = std::min(static_cast<int>(1.15 * L / kSlice),
                               static_cast<int>((extent - kEndMarginMm) / kSlice));
-  auto smoothed = [&](int k) { return (width(k - 1) + width(k) + width(k + 1)) / 3.0; };
+  auto smoothed = [&](int k) { return smoothedWidth(k); };
   int best = -1;
   double best_width = std::numeric_limits<double>::infinity();
   for (int k = k_first; k <= k_last; ++k) {

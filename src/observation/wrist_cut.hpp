@@ -42,6 +42,12 @@ class WristCutter {
            WristCutResult& result);
 
  private:
+  // The width profile: per 5 mm slice along an axis, the extent of the readings across it.
+  void resetProfile(int slices);
+  void addToProfile(int slice, float across);
+  // Width of a slice averaged with its two neighbours; infinite where a slice has < 3 readings.
+  double smoothedWidth(int slice) const;
+
   std::vector<Eigen::Vector3f> points_;
   std::vector<int> pixels_;
   std::vector<float> lo_, hi_;
