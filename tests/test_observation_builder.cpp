@@ -387,8 +387,13 @@ TEST(ObservationBuilder, BadInputGivesClearErrors) {
     ObservationBuilder surfaces(o);
     EXPECT_NO_THROW(surfaces.build(cv::Mat(), depth, cam));
     expectMessage([&] { surfaces.build(color, cv::Mat(), cam); }, "depth image is empty");
-    expectMessage([&] { surfaces.build(cv::Mat(kH, kW + 1, CV_8UC3), depth, cam); }, "161x120");
-    expectMessage([&] { surfaces.build(cv::Mat(kH, kW, CV_8UC1), depth, cam); }, "8UC3");
+    if (m == SegmentationMethod::kCombined) {
+      expectMessage([&] { surfaces.build(cv::Mat(kH, kW + 1, CV_8UC3), depth, cam); }, "161x120");
+      expectMessage([&] { surfaces.build(cv::Mat(kH, kW, CV_8UC1), depth, cam); }, "8UC3");
+    } else {  // kDepth ignores the colour image, whatever it is
+      EXPECT_NO_THROW(surfaces.build(cv::Mat(kH, kW + 1, CV_8UC3), depth, cam));
+      EXPECT_NO_THROW(surfaces.build(cv::Mat(kH, kW, CV_8UC1), depth, cam));
+    }
     expectMessage([&] { surfaces.build(cv::Mat(), nan_depth, cam); }, "-5");
     expectMessage([&] { surfaces.build(cv::Mat(), depth, cam, Eigen::Vector3d(0, 0, -1)); },
                   "z > 0");
@@ -659,6 +664,65 @@ TEST(ObservationBuilderScenes, CombinedSeesTheOverExposedHandAndFallsBackToDepth
   const Observation none = builder.build(cv::Mat(), depth, cam, {}, &depth_only);
   EXPECT_EQ(none.skin, obs.skin);
   EXPECT_TRUE(depth_only.fell_back_to_depth);
+}
+
+TEST(ObservationBuilderScenes, AWallJustBehindTheHandStaysOutAndBuffersFollowTheImageSize) {
+  // A wall 70 mm behind the palm: further than the surface jump, nearer than attach_behind_mm,
+  // and far larger than a hand, so it must not join the hand.
+  const HandModel model;
+  auto renderer = test::cpuRenderer();
+  synth::SequenceOptions so;
+  so.frames = 10;
+  synth::SyntheticSequence sequence(model, *renderer, so);
+  const synth::SyntheticFrame frame = sequence.frame(0);
+  const CameraIntrinsics& cam = frame.observation.camera;
+  cv::Mat depth(cam.height, cam.width, CV_32FC1);
+  const auto wall = static_cast<float>(frame.truth.position().z() + 70.0);
+  std::int64_t hand = 0;
+  for (int y = 0; y < cam.height; ++y) {
+    for (int x = 0; x < cam.width; ++x) {
+      const float z = frame.observation.depth[static_cast<std::size_t>(y) * cam.width + x];
+      depth.at<float>(y, x) = z > 0.0F ? std::min(z, wall) : wall;
+      hand += z > 0.0F;
+    }
+  }
+  for (const bool with_prior : {false, true}) {
+    SCOPED_TRACE(with_prior ? "with a prior" : "without a prior");
+    ObservationBuilderOptions o;
+    o.method = SegmentationMethod::kDepth;
+    ObservationBuilder builder(o);
+    std::optional<HandPrior> prior;
+    if (with_prior) prior = HandPrior::fromPose(model, frame.truth);
+    BuildReport report;
+    const Observation obs = builder.build(cv::Mat(), depth, cam, prior, &report);
+    const auto kept = std::count(obs.skin.begin(), obs.skin.end(), std::uint8_t{1});
+    if (report.hand_found) {
+      EXPECT_LE(static_cast<double>(kept), 1.2 * static_cast<double>(hand))
+          << "the wall joined the hand";
+    }
+  }
+  // The same builder on a smaller image after a larger one (its buffers are per image size),
+  // and a moved-from builder is usable again.
+  ObservationBuilder builder;
+  const cv::Mat big_depth(cam.height, cam.width, CV_32FC1,
+                          const_cast<float*>(frame.observation.depth.data()));
+  BuildReport report;
+  builder.build(cv::Mat(), big_depth, cam, {}, &report);
+  ASSERT_TRUE(report.hand_found);
+  CameraIntrinsics small = cam;
+  small.width = 160;
+  small.height = 120;
+  small.cx = 79.5;
+  small.cy = 59.5;
+  cv::Mat small_depth(120, 160, CV_32FC1, cv::Scalar(0));
+  cv::circle(small_depth, {80, 60}, 45, cv::Scalar(500), cv::FILLED);  // ~4800 mm²: hand-sized
+  EXPECT_NO_THROW(builder.build(cv::Mat(), small_depth, small, {}, &report));
+  EXPECT_TRUE(report.hand_found);
+  ObservationBuilder moved = std::move(builder);
+  EXPECT_NO_THROW(moved.build(cv::Mat(), small_depth, small, {}, &report));
+  EXPECT_NO_THROW(builder.build(cv::Mat(), small_depth, small, {}, &report));  // NOLINT: reuse
+  EXPECT_TRUE(report.hand_found);
+  EXPECT_TRUE(builder.lastSurfaceCells().empty() || builder.lastSurfaceCells().cols == 40);
 }
 
 }  // namespace

@@ -9,8 +9,9 @@
 //     it; without a prior, the nearest surface whose part within search_radius_mm of its
 //     nearest reading has the metric area of a hand with some forearm. kCombined weighs the
 //     colour: the nearest such surface that shows skin wins (saturated, near-white and very dark
-//     pixels are unknown, not non-skin, so bad exposure does not hide the hand), and the nearest
-//     one when none does or no colour image is given (BuildReport::fell_back_to_depth). A skin
+//     pixels are unknown, not non-skin, so bad exposure does not hide the hand), and when none
+//     does or no colour image is given the best by depth alone (fully in view, then nearest;
+//     BuildReport::fell_back_to_depth). A skin
 //     region spanning two surfaces (the face behind the hand) is thereby split by depth.
 //  3. The region is cut at the wrist (WristCut): at the previous pose's wrist plane while
 //     tracking, else where it narrows to a wrist along its principal axis.
@@ -79,7 +80,9 @@ HANDTRACK_EXPORT SegmentationMethod parseSegmentationMethod(const std::string& t
 /// working; fromPose() also gives the wrist plane, which cuts the forearm off while tracking.
 struct HANDTRACK_EXPORT HandPrior {
   HandPrior() = default;
-  HandPrior(const Eigen::Vector3d& position) : position_mm(position) {}  // NOLINT: implicit
+  template <typename Derived>
+  HandPrior(const Eigen::MatrixBase<Derived>& position)  // NOLINT: implicit, from any 3-vector
+      : position_mm(position) {}
 
   /// The previous hand's palm centre (HandPose::position()).
   Eigen::Vector3d position_mm = Eigen::Vector3d::Zero();
@@ -131,7 +134,8 @@ struct HANDTRACK_EXPORT ObservationBuilderOptions {
   /// image is searched as without one (> 0).
   double prior_gate_mm = 120.0;
   /// With a prior: the hand is the part of that surface within this geodesic distance (along
-  /// the surface) of the previous palm centre (> 0).
+  /// the surface) of the cell nearest the previous palm centre, plus that cell's distance from
+  /// it (> 0).
   double hand_radius_mm = 250.0;
   /// Without a prior: a surface's candidate part is within this geodesic distance of its nearest
   /// reading (> 0). Geodesic, so a forearm that joins the torso far from the hand does not bring
@@ -148,9 +152,11 @@ struct HANDTRACK_EXPORT ObservationBuilderOptions {
   /// the fingers are far from where the forearm leaves, while a chunk of a body cut off by the
   /// image border starts at the border (>= 0).
   double min_seed_depth_mm = 80.0;
-  /// Cells of smaller surfaces touching the hand's part join it when they lie at most this far
-  /// behind the cell they touch (any amount in front): fingers separated from the palm by a
-  /// depth jump (a fist, the thumb across the palm) stay with the hand (>= 0).
+  /// Cells of surfaces no larger than max_hand_area_mm2 touching the hand's part join it when
+  /// they lie at most this far behind the cell they touch (any amount in front): fingers
+  /// separated from the palm by a depth jump (a fist, the thumb across the palm) stay with the
+  /// hand. A reading is kept when at most max(surface jump, this) behind its cell's nearest
+  /// reading (the palm behind a finger in one cell) (>= 0).
   double attach_behind_mm = 90.0;
   /// Without a prior: at most this many seeds (local depth minima, nearest first) are grown
   /// before giving up (>= 1).
@@ -167,13 +173,13 @@ struct HANDTRACK_EXPORT ObservationBuilderOptions {
   double skin_search_depth_mm = 300.0;
   /// Cut the region at the wrist (depth and combined methods).
   bool cut_wrist = true;
-  /// While tracking: the cut is the narrowest slice within this of the previous wrist plane,
-  /// along the previous pose's long axis (>= 0; 0 = at the plane itself) ...
+  /// While tracking: the cut is at the narrowest 5 mm slice within this of the previous wrist
+  /// plane, along the previous pose's long axis (in [0, 200]; 0 = the slice at the plane) ...
   double wrist_search_mm = 30.0;
   /// ... and readings up to this far behind the cut are kept (>= 0).
   double wrist_margin_mm = 0.0;
-  /// The hand's length, wrist to the middle fingertip, for the shape-based cut (> 0; the
-  /// default model's is 185 mm times its scale).
+  /// The hand's length, wrist to the middle fingertip, for the shape-based cut (in (0, 500];
+  /// the default model's is 185 mm times its scale).
   double hand_length_mm = 185.0;
   /// Shape-based cut: the forearm's end is where at least this many readings lie at the
   /// frontier of the grown part or on the image border (>= 1).
@@ -186,9 +192,11 @@ struct HANDTRACK_EXPORT ObservationBuilderOptions {
 /// What the builder found, for diagnostics (handtrack_segment prints it).
 struct HANDTRACK_EXPORT BuildReport {
   bool hand_found = false;        ///< false: no blob of min_blob_pixels or more
-  std::int64_t skin_pixels = 0;   ///< pixels the detector (or the caller's mask) marked skin
+  /// Pixels the detector (or the caller's mask) marked skin; kCombined: within the kept
+  /// region's box only (P(skin) >= skin.high on informative pixels), 0 without colour.
+  std::int64_t skin_pixels = 0;
   std::int64_t blob_pixels = 0;   ///< pixels of the largest blob, before dilation
-  std::int64_t blobs = 0;         ///< 8-connected skin blobs found
+  std::int64_t blobs = 0;         ///< kSkin: 8-connected skin blobs; else = surfaces
   std::int64_t depth_pixels = 0;  ///< readings kept in o_d
   double reference_depth_mm = 0;  ///< centre of the depth window
   /// 3D centroid (mm, camera frame) of the kept readings; zero when there are none.
@@ -248,8 +256,9 @@ class HANDTRACK_EXPORT ObservationBuilder {
 
   /// The intermediate images of the last build (8UC1, 0/1), for handtrack_segment and
   /// docs/observation.md. kSkin: the skin mask, the kept blob before dilation, the dilated
-  /// blob. kDepth / kCombined: the skin mask (empty without colour or for kDepth), the hand's
-  /// surface region before the wrist cut, the region after it.
+  /// blob. kDepth / kCombined: the skin mask (inside the kept region's box only; empty
+  /// without colour or for kDepth), the hand's surface region before the wrist cut, the region
+  /// after it.
   const cv::Mat& lastSkinMask() const { return skin_; }
   const cv::Mat& lastBlob() const { return blob_; }
   const cv::Mat& lastDilatedBlob() const { return dilated_; }

@@ -135,7 +135,8 @@ class HANDTRACK_EXPORT Tracker {
   /// What the next frame's ObservationBuilder::build should be told about the hand: the
   /// current pose's position and wrist plane while tracking, nothing when the next frame with a
   /// hand initialises (first frame, after no_hand or lost), so that the builder searches the
-  /// whole image again.
+  /// whole image again. With auto_initialize off the tracker never initialises: this is then
+  /// always the current pose's prior (the default pose before the first frame).
   std::optional<HandPrior> handPrior() const;
 
   /// Solves one frame. Throws InvalidArgument for an invalid observation (images that do not

@@ -172,7 +172,8 @@ Renderer& Tracker::renderer() { return *impl_->renderer; }
 const HandPose& Tracker::current() const { return impl_->previous; }
 
 std::optional<HandPrior> Tracker::handPrior() const {
-  if (impl_->need_init) return std::nullopt;
+  // Also none for a pose a builder would reject (a model whose bounds allow z <= 0).
+  if (impl_->need_init || !(impl_->previous.position().z() > 0.0)) return std::nullopt;
   return HandPrior::fromPose(impl_->model, impl_->previous);
 }
 

@@ -117,7 +117,7 @@ void DepthSegmenter::attachOccluders(int start, double radius, const CameraIntri
                                      const ObservationBuilderOptions& options, cv::Rect& cell_box) {
   // Fingers in front of the palm (a fist, a grasp, the thumb across the palm) or just behind the
   // knuckles are separate surfaces when the depth jumps between them exceed the surface jump.
-  // Cells of other surfaces that touch the part (8-neighbours), lie at most
+  // Cells of other surfaces no larger than a hand that touch the part (8-neighbours), lie at most
   // attach_behind_mm behind the cell they touch (any amount in front) and within `radius` of
   // the seed in 3D join it; breadth-first, so a finger joins through the finger next to it.
   const int* labels = cell_labels_.ptr<int>(0);
@@ -130,6 +130,8 @@ void DepthSegmenter::attachOccluders(int start, double radius, const CameraIntri
     neighbours8(c % cols_, c / cols_, next);
     for (const int n : next) {
       if (n < 0 || labels[n] < 0 || labels[n] == surface) continue;
+      // Never a surface larger than a hand (a wall, a desk, the chest just behind the hand).
+      if (surface_area_[static_cast<std::size_t>(labels[n])] > options.max_hand_area_mm2) continue;
       if (dist_[static_cast<std::size_t>(n)] != kUnreached) continue;  // already in
       if (static_cast<double>(cell_z_[static_cast<std::size_t>(n)] -
                               cell_z_[static_cast<std::size_t>(c)]) > options.attach_behind_mm) {
@@ -150,7 +152,10 @@ void DepthSegmenter::attachOccluders(int start, double radius, const CameraIntri
 double DepthSegmenter::frontierLength(const CameraIntrinsics& camera) {
   // Frontier cells: reached, with a neighbour of the same surface that was not reached, or on the
   // image border (the surface may go on outside the image).
-  if (frontier_.size() != cell_z_.size()) frontier_.assign(cell_z_.size(), 0);
+  if (frontier_.size() != cell_z_.size()) {
+    frontier_.assign(cell_z_.size(), 0);
+    marked_.clear();
+  }
   for (const int c : marked_) frontier_[static_cast<std::size_t>(c)] = 0;
   marked_.assign(reached_.begin(), reached_.end());
   for (const int c : reached_) frontier_[static_cast<std::size_t>(c)] = 1;
@@ -276,6 +281,8 @@ void DepthSegmenter::segment(const cv::Mat& depth_mm, const cv::Mat& color, bool
   label_of_root_.assign(cells, -1);
   cell_labels_.create(rows_, cols_, CV_32SC1);
   surface_cells_.clear();
+  surface_area_.clear();
+  const double inv_f = 1.0 / (camera.fx * camera.fy);
   int* labels = cell_labels_.ptr<int>(0);
   for (std::size_t i = 0; i < cells; ++i) {
     if (cell_z_[i] <= 0.0F) {
@@ -287,9 +294,12 @@ void DepthSegmenter::segment(const cv::Mat& depth_mm, const cv::Mat& color, bool
     if (label < 0) {
       label = static_cast<int>(surface_cells_.size());
       surface_cells_.push_back(0);
+      surface_area_.push_back(0.0);
     }
     labels[i] = label;
     ++surface_cells_[static_cast<std::size_t>(label)];
+    const double z = cell_z_[i];
+    surface_area_[static_cast<std::size_t>(label)] += cell_count_[i] * z * z * inv_f;
   }
   const std::size_t surfaces = surface_cells_.size();
   for (std::size_t s = 0; s < surfaces; ++s) {
@@ -297,9 +307,11 @@ void DepthSegmenter::segment(const cv::Mat& depth_mm, const cv::Mat& color, bool
   }
 
   // 3. Selection: a start cell and a geodesic radius.
-  if (dist_.size() != cells) {
+  if (dist_.size() != cells) {  // a new image size: no index of the last frame is valid
     dist_.assign(cells, kUnreached);
     reached_.clear();
+    frontier_.assign(cells, 0);
+    marked_.clear();
   }
   int start = -1;
   double radius = 0.0;

@@ -11,7 +11,8 @@
 //     one surface, edges weighted by 3D distance), so that a forearm joining the torso far from
 //     the hand does not bring the torso in. With a prior (the previous hand), the part within
 //     hand_radius_mm of the cell nearest the previous palm centre, when that cell is within
-//     prior_gate_mm of it. Otherwise seeds are the local depth minima of solid cells (most pixels
+//     prior_gate_mm of it (the radius grows by that cell's distance from the centre).
+//     Otherwise seeds are the local depth minima of solid cells (most pixels
 //     read), nearest first; a seed's part within search_radius_mm is a candidate when it looks
 //     like a hand with a little forearm: its metric area (Σ readings × z² / (fx fy)) lies in
 //     [min_hand_area_mm2, max_hand_area_mm2], the surface leaves it (or the image) along at most
@@ -21,8 +22,9 @@
 //     then by being fully in view (seed at least twice min_seed_depth_mm from the frontier),
 //     then by nearness.
 //  4. Region. At full resolution, a reading belongs to the hand when its cell is in the grown
-//     part and it lies within the surface jump of its cell's depth (which drops the background
-//     pixels of edge cells). Readings of frontier cells are marked 2 (the forearm's end for the
+//     part and it lies at most max(surface jump, attach_behind_mm) behind its cell's nearest
+//     reading (the palm behind a finger in one cell stays; the background beyond an edge cell,
+//     further behind, goes). Readings of frontier cells are marked 2 (the forearm's end for the
 //     wrist cut).
 //  5. Wrist cut (wrist_cut.hpp): the region is cut at the previous pose's wrist plane, or, with
 //     no prior, where its width narrows to a wrist along its principal axis.
@@ -91,10 +93,10 @@ class DepthSegmenter {
   int find(int i);
   double jump(float z, const ObservationBuilderOptions& o) const;
   // Grows the part of a surface within geodesic distance `radius` (along the surface, through
-  // 4-neighbouring cells) of `start`: reached_ lists its cells, dist_ holds their distances.
+  // 8-neighbouring cells) of `start`: reached_ lists its cells, dist_ holds their distances.
   // Returns its metric area; cell_box is its bounding box in cells.
   double grow(int start, double radius, const CameraIntrinsics& camera, cv::Rect* cell_box);
-  // Adds to reached_ the cells of smaller surfaces that touch it and are not far behind it
+  // Adds to reached_ the cells of surfaces no larger than a hand that touch it and are not far behind it
   // (fingers separated from the palm by a depth jump), within radius of the start in 3D.
   void attachOccluders(int start, double radius, const CameraIntrinsics& camera,
                        const ObservationBuilderOptions& options, cv::Rect& cell_box);
@@ -118,7 +120,8 @@ class DepthSegmenter {
   std::vector<int> parent_;
   std::vector<int> label_of_root_;
   cv::Mat cell_labels_;
-  std::vector<int> surface_cells_;  // cells per surface
+  std::vector<int> surface_cells_;      // cells per surface
+  std::vector<double> surface_area_;    // metric area per surface, mm²
   std::vector<int> order_;          // seeds, nearest first
   std::vector<float> dist_;          // geodesic distance per cell (inf = not reached)
   std::vector<int> reached_;         // cells of the last grow()

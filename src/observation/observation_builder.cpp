@@ -181,13 +181,15 @@ void ObservationBuilderOptions::validate() const {
   if (max_seeds < 1) fail("max_seeds", max_seeds, ">= 1");
   positive("skin_search_depth_mm", skin_search_depth_mm);
   if (max_skin_candidates < 1) fail("max_skin_candidates", max_skin_candidates, ">= 1");
-  if (!(wrist_search_mm >= 0.0) || !std::isfinite(wrist_search_mm)) {
-    fail("wrist_search_mm", wrist_search_mm, "finite and >= 0");
+  if (!(wrist_search_mm >= 0.0 && wrist_search_mm <= 200.0)) {
+    fail("wrist_search_mm", wrist_search_mm, "in [0, 200]");
   }
   if (!(wrist_margin_mm >= 0.0) || !std::isfinite(wrist_margin_mm)) {
     fail("wrist_margin_mm", wrist_margin_mm, "finite and >= 0");
   }
-  positive("hand_length_mm", hand_length_mm);
+  if (!(hand_length_mm > 0.0 && hand_length_mm <= 500.0)) {
+    fail("hand_length_mm", hand_length_mm, "in (0, 500]");
+  }
   if (min_truncation_pixels < 1) fail("min_truncation_pixels", min_truncation_pixels, ">= 1");
 }
 
@@ -229,8 +231,9 @@ ObservationBuilder& ObservationBuilder::operator=(const ObservationBuilder& othe
 }
 
 const cv::Mat& ObservationBuilder::lastSurfaceCells() const {
-  return options_.method == SegmentationMethod::kSkin ? depth_state_->empty
-                                                      : depth_state_->segmenter.cellLabels();
+  static const cv::Mat kEmpty;
+  if (!depth_state_ || options_.method == SegmentationMethod::kSkin) return kEmpty;
+  return depth_state_->segmenter.cellLabels();
 }
 
 void ObservationBuilder::build(const cv::Mat& color, const cv::Mat& depth,
@@ -244,7 +247,7 @@ void ObservationBuilder::build(const cv::Mat& color, const cv::Mat& depth,
         "ObservationBuilder::build: the skin method needs a colour image; for depth-only frames "
         "use the depth or combined method");
   }
-  if (!color.empty()) {
+  if (!color.empty() && options_.method != SegmentationMethod::kDepth) {  // kDepth ignores it
     checkSize(color, "colour image", camera, "ObservationBuilder::build");
     if (color.type() != CV_8UC3) {
       throw InvalidArgument(
@@ -255,6 +258,7 @@ void ObservationBuilder::build(const cv::Mat& color, const cv::Mat& depth,
   checkSize(depth, "depth image", camera, "ObservationBuilder::build");
   if (!skin_method) {
     if (previous_hand_mm) previous_hand_mm->validate();
+    if (!depth_state_) depth_state_ = std::make_unique<DepthState>();  // a moved-from builder
     convertDepth(depth);
     segmentDepth(options_.method == SegmentationMethod::kCombined ? color : depth_state_->empty,
                  camera, out, previous_hand_mm, report);

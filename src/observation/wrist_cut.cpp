@@ -102,6 +102,7 @@ void WristCutter::cut(const cv::Mat& depth_mm, const CameraIntrinsics& camera,
     if (reach_back > -static_cast<float>(kForearmEvidenceMm)) return;
     for (const auto& p : points_) {
       const float along = (p - wp).dot(n);
+      if (std::abs(along) > reach + kSlice) continue;  // (also keeps the cast below in range)
       const int k = middle + static_cast<int>(std::floor(along / kSlice + 0.5F));
       addToProfile(k, (p - wp).dot(across));
     }
@@ -114,6 +115,7 @@ void WristCutter::cut(const cv::Mat& depth_mm, const CameraIntrinsics& camera,
         best = k;
       }
     }
+    if (!std::isfinite(best_width)) return;  // no slice near the previous wrist: no cut
     // A forearm narrows only slowly toward the wrist: of the slices as narrow as the narrowest
     // (within kWidthTolerance), the cut is at the one nearest the hand, where the palm begins.
     while (best + 1 < slices && smoothed(best + 1) <= best_width + kWidthTolerance) ++best;
