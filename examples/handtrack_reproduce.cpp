@@ -823,12 +823,35 @@ struct ShapeRun {
   std::vector<double> confidences;
 };
 
+// The hand's length, wrist keypoint to middle fingertip at the rest pose, in the convention of
+// ObservationBuilderOptions::hand_length_mm (185 mm for the default hand).
+double handLengthMm(const handtrack::HandModel& model) {
+  static const double default_length = [] {
+    const handtrack::HandModel d;
+    const auto k = d.keypoints(handtrack::HandPose());
+    return static_cast<double>((k[12] - k[0]).norm());
+  }();
+  const auto k = model.keypoints(handtrack::HandPose());
+  return 185.0 * static_cast<double>((k[12] - k[0]).norm()) / default_length;
+}
+
+/// How a shape case's frames reach the tracker: the clean observation, or (scene.any()) the
+/// realistic scene's colour and scene_depth through ObservationBuilder (combined segmentation,
+/// the tracker's hand prior, hand_length_mm of the true hand), as runSceneOnce does.
+struct ShapeScene {
+  std::string key;  ///< "" for the clean frames, else the scene row's key ("all", ...)
+  handtrack::synth::SceneOptions scene;
+  double hand_length_mm = 185.0;
+};
+
 ShapeRun trackShapeCase(const handtrack::HandModel& true_model,
                         const handtrack::HandModel& track_model, handtrack::Renderer& renderer,
-                        int frames, int threads, std::uint64_t seed) {
+                        int frames, int threads, std::uint64_t seed, const ShapeScene& scene,
+                        int keep_step = 0, std::vector<handtrack::Observation>* kept = nullptr) {
   handtrack::synth::SequenceOptions so;
   so.frames = frames;
   so.seed = seed;
+  so.scene = scene.scene;
   handtrack::synth::SyntheticSequence sequence(true_model, renderer, so);
   handtrack::TrackerOptions to;
   to.renderer.threads = threads;
@@ -836,12 +859,25 @@ ShapeRun trackShapeCase(const handtrack::HandModel& true_model,
   to.auto_initialize = false;  // the paper's protocol, as the other experiments
   handtrack::Tracker tracker(track_model, to);
   tracker.reset(sequence.groundTruth(0));
+  handtrack::ObservationBuilderOptions bo;
+  bo.hand_length_mm = scene.hand_length_mm;
+  handtrack::ObservationBuilder builder(bo);
+  const handtrack::CameraIntrinsics& cam = so.camera;
   handtrack::synth::SyntheticFrame frame;
+  handtrack::Observation built;
   ShapeRun run;
   std::vector<double> kp, delta;
   for (int i = 0; i < sequence.size(); ++i) {
     sequence.frame(i, frame);
-    const handtrack::TrackResult r = tracker.track(frame.observation);
+    const handtrack::Observation* obs = &frame.observation;
+    if (scene.scene.any()) {
+      const cv::Mat color(cam.height, cam.width, CV_8UC3, frame.color_bgr.data());
+      const cv::Mat depth(cam.height, cam.width, CV_32FC1, frame.scene_depth.data());
+      builder.build(color, depth, cam, built, tracker.handPrior(), nullptr);
+      obs = &built;
+    }
+    if (kept != nullptr && keep_step > 0 && i % keep_step == 0) kept->push_back(*obs);
+    const handtrack::TrackResult r = tracker.track(*obs);
     kp.push_back(handtrack::eval::keypointError(track_model, r.pose, true_model, frame.truth));
     delta.push_back(
         handtrack::eval::phalanxEndpointError(track_model, r.pose, true_model, frame.truth));
@@ -871,18 +907,22 @@ const ShapeRun& medianRun(const std::vector<ShapeRun>& runs) {
 std::vector<ShapeRun> trackShapeRuns(const handtrack::HandModel& true_model,
                                      const handtrack::HandModel& track_model,
                                      handtrack::Renderer& renderer, int frames, int threads,
-                                     std::uint64_t seed, int runs) {
+                                     std::uint64_t seed, int runs, const ShapeScene& scene,
+                                     int keep_step = 0,
+                                     std::vector<handtrack::Observation>* kept = nullptr) {
   std::vector<ShapeRun> out;
-  for (int r = 0; r < runs; ++r) {
+  for (int r = 0; r < runs; ++r) {  // the first run keeps the calibration's observations
     out.push_back(trackShapeCase(true_model, track_model, renderer, frames, threads,
-                                 seed + static_cast<std::uint64_t>(r)));
+                                 seed + static_cast<std::uint64_t>(r), scene,
+                                 r == 0 ? keep_step : 0, r == 0 ? kept : nullptr));
   }
   return out;
 }
 
 int runShapeExperiment(const std::vector<double>& scales, int variants, int frames,
                        int calibration_frames, int tracking_runs, int threads, long long seed,
-                       const std::string& output, const std::string& plot_script, bool no_plot) {
+                       const std::string& output, const std::string& plot_script, bool no_plot,
+                       const std::string& scene_key, bool calibration_only) {
   namespace ht = handtrack;
   try {
     const auto start = std::chrono::steady_clock::now();
@@ -896,9 +936,9 @@ int runShapeExperiment(const std::vector<double>& scales, int variants, int fram
       throw std::runtime_error("cannot write " + runs_path + ": " + std::strerror(errno));
     if (!calib_csv)
       throw std::runtime_error("cannot write " + calib_path + ": " + std::strerror(errno));
-    runs_csv << "case,model,frames,run,seed,mean_keypoint_mm,median_keypoint_mm,p90_keypoint_mm,"
+    runs_csv << "case,scene,model,frames,run,seed,mean_keypoint_mm,median_keypoint_mm,p90_keypoint_mm,"
                 "mean_delta_mm,median_confidence,mean_confidence,tracking_frames\n";
-    calib_csv << "case,true_scale,scale,scale_error_pct,thumb_mm,index_mm,middle_mm,ring_mm,"
+    calib_csv << "case,scene,true_scale,scale,scale_error_pct,thumb_mm,index_mm,middle_mm,ring_mm,"
                  "pinky_mm,thumb_error_mm,index_error_mm,middle_error_mm,ring_error_mm,"
                  "pinky_error_mm,max_finger_error_mm,palm_width_error_mm,"
                  "palm_length_error_mm,calibration_frames,chosen_frames,final_confidence,"
@@ -929,35 +969,52 @@ int runShapeExperiment(const std::vector<double>& scales, int variants, int fram
     auto renderer = ht::createRenderer(ro);
     const ht::HandModel default_model;
     const int step = std::max(1, frames / calibration_frames);
-    std::cerr << kProgram << ": shape, " << cases.size() << " hands x " << frames
+    // The frames each hand is seen in: the clean ones and, with --scene, that realistic scene.
+    std::vector<ShapeScene> scenes{ShapeScene{}};
+    if (!scene_key.empty() && scene_key != "none") {
+      const std::vector<SceneRow> rows = sceneRows();
+      const auto it = std::find_if(rows.begin(), rows.end(),
+                                   [&](const SceneRow& r) { return r.key == scene_key; });
+      if (it == rows.end()) {
+        std::string known;
+        for (const SceneRow& r : rows) known += (known.empty() ? "" : ", ") + r.key;
+        throw std::runtime_error("--scene: unknown scene '" + scene_key + "' (none, " + known +
+                                 ")");
+      }
+      scenes.push_back(ShapeScene{it->key, it->scene, 185.0});
+    }
+    std::cerr << kProgram << ": shape, " << cases.size() * scenes.size() << " cases ("
+              << cases.size() << " hands x " << scenes.size() << " scenes) x " << frames
               << " frames; calibration on " << calibration_frames << " frames (every " << step
               << "-th); renderer " << renderer->info() << "\n";
 
     nlohmann::ordered_json results = nlohmann::ordered_json::object();
     bool all_within = true;
     std::vector<double> calib_seconds;
-    for (const ShapeCase& c : cases) {
+    for (const ShapeCase& hand : cases) for (ShapeScene scene : scenes) {
+      ShapeCase c = hand;
+      if (!scene.key.empty()) c.key += "+" + scene.key;
       const ht::HandDescription true_desc = c.shape.apply(ht::HandDescription::defaultRight());
       const ht::HandModel true_model(true_desc);
+      // The observation builder's wrist cut is told the true hand's length (the experiment
+      // knows it; ObservationBuilderOptions::hand_length_mm).
+      scene.hand_length_mm = handLengthMm(true_model);
       const std::uint64_t s = static_cast<std::uint64_t>(seed);
-      const std::vector<ShapeRun> def_runs =
-          trackShapeRuns(true_model, default_model, *renderer, frames, threads, s, tracking_runs);
+      // Calibration frames: every step-th frame, as the default model's first run saw them
+      // (the scene's frames as built for that tracker), with that run's poses.
+      std::vector<ht::Observation> obs;
+      const std::vector<ShapeRun> def_runs = trackShapeRuns(
+          true_model, default_model, *renderer, frames, threads, s, tracking_runs, scene, step,
+          &obs);
       const ShapeRun& def0 = def_runs.front();  // the calibration starts from this run's poses
       const ShapeRun& def = medianRun(def_runs);
-
-      // Calibration frames: every step-th frame, with the default model's poses.
-      ht::synth::SequenceOptions so;
-      so.frames = frames;
-      so.seed = s;
-      ht::synth::SyntheticSequence sequence(true_model, *renderer, so);
-      std::vector<ht::Observation> obs;
+      if (static_cast<int>(obs.size()) > calibration_frames)
+        obs.resize(static_cast<std::size_t>(calibration_frames));
       std::vector<ht::HandPose> poses;
       std::vector<double> conf;
-      for (int i = 0; i < frames && static_cast<int>(obs.size()) < calibration_frames;
-           i += step) {
-        obs.push_back(sequence.frame(i).observation);
-        poses.push_back(def0.poses[static_cast<std::size_t>(i)]);
-        conf.push_back(def0.confidences[static_cast<std::size_t>(i)]);
+      for (std::size_t k = 0; k < obs.size(); ++k) {
+        poses.push_back(def0.poses[k * static_cast<std::size_t>(step)]);
+        conf.push_back(def0.confidences[k * static_cast<std::size_t>(step)]);
       }
       ht::ShapeCalibratorOptions co;
       co.renderer.threads = threads;
@@ -966,18 +1023,20 @@ int runShapeExperiment(const std::vector<double>& scales, int variants, int fram
       const ht::CalibrationResult cal = calibrator.calibrate(obs, poses, conf);
       calib_seconds.push_back(cal.seconds);
       const ht::HandModel calibrated(cal.description);
+      const int model_runs = calibration_only ? 0 : tracking_runs;
       const std::vector<ShapeRun> cal_runs =
-          trackShapeRuns(true_model, calibrated, *renderer, frames, threads, s, tracking_runs);
+          trackShapeRuns(true_model, calibrated, *renderer, frames, threads, s, model_runs, scene);
       const std::vector<ShapeRun> true_runs =
-          trackShapeRuns(true_model, true_model, *renderer, frames, threads, s, tracking_runs);
-      const ShapeRun& cr = medianRun(cal_runs);
-      const ShapeRun& tr = medianRun(true_runs);
+          trackShapeRuns(true_model, true_model, *renderer, frames, threads, s, model_runs, scene);
+      const ShapeRun& cr = calibration_only ? def : medianRun(cal_runs);
+      const ShapeRun& tr = calibration_only ? def : medianRun(true_runs);
 
       const ht::ShapeMeasures want = ht::ShapeMeasures::of(true_desc);
       const ht::ShapeMeasures got = cal.measures;
       double max_finger = 0.0;
       std::ostringstream row;
-      row << c.key << "," << num(want.scale) << "," << fixed(got.scale, 4) << ","
+      const std::string scene_name = scene.key.empty() ? "none" : scene.key;
+      row << c.key << "," << scene_name << "," << num(want.scale) << "," << fixed(got.scale, 4) << ","
           << fixed(100.0 * (got.scale - want.scale) / want.scale, 2);
       for (double l : got.finger_length_mm) row << "," << fixed(l, 2);
       for (int f = 0; f < ht::kNumFingers; ++f) {
@@ -1000,7 +1059,7 @@ int runShapeExperiment(const std::vector<double>& scales, int variants, int fram
             {"true", &true_runs}}) {
         for (std::size_t k = 0; k < runs->size(); ++k) {
           const ShapeRun& r = (*runs)[k];
-          runs_csv << c.key << "," << name << "," << frames << "," << k << ","
+          runs_csv << c.key << "," << scene_name << "," << name << "," << frames << "," << k << ","
                    << (s + k) << "," << fixed(r.keypoint.mean, 4) << ","
                    << fixed(r.keypoint.median, 4) << "," << fixed(r.keypoint.p90, 4) << ","
                    << fixed(r.mean_delta, 4) << "," << fixed(r.median_confidence, 4) << ","
@@ -1009,7 +1068,8 @@ int runShapeExperiment(const std::vector<double>& scales, int variants, int fram
       }
       writeOrThrow(runs_csv, runs_path);
       const double gap = cr.keypoint.mean - tr.keypoint.mean;
-      const bool within = gap <= 1.5 && max_finger <= 3.0 && std::abs(scale_err) <= 2.0;
+      const bool within = (calibration_only || gap <= 1.5) && max_finger <= 3.0 &&
+                          std::abs(scale_err) <= 2.0;
       all_within = all_within && within;
       std::cerr << "shape " << c.key << ": keypoint error default " << fixed(def.keypoint.mean, 2)
                 << " / calibrated " << fixed(cr.keypoint.mean, 2) << " / true "
@@ -1017,11 +1077,19 @@ int runShapeExperiment(const std::vector<double>& scales, int variants, int fram
                 << fixed(scale_err, 1) << " %), worst finger " << fixed(max_finger, 1)
                 << " mm; confidence " << fixed(def.median_confidence, 2) << " / "
                 << fixed(cr.median_confidence, 2) << " / " << fixed(tr.median_confidence, 2)
-                << "; calibration " << fixed(cal.seconds, 2) << " s\n";
+                << "; palm " << fixed(got.palm_width_mm - want.palm_width_mm, 1) << " / "
+                << fixed(got.palm_length_mm - want.palm_length_mm, 1) << " mm; fingers";
+      for (int f = 0; f < ht::kNumFingers; ++f)
+        std::cerr << " " << fixed(got.finger_length_mm[static_cast<std::size_t>(f)] -
+                                      want.finger_length_mm[static_cast<std::size_t>(f)], 1);
+      std::cerr << "; calibration " << fixed(cal.seconds, 2) << " s\n";
       nlohmann::ordered_json j;
+      j["scene"] = scene_name;
       j["default_mm"] = std::round(def.keypoint.mean * 100.0) / 100.0;
-      j["calibrated_mm"] = std::round(cr.keypoint.mean * 100.0) / 100.0;
-      j["true_mm"] = std::round(tr.keypoint.mean * 100.0) / 100.0;
+      if (!calibration_only) {
+        j["calibrated_mm"] = std::round(cr.keypoint.mean * 100.0) / 100.0;
+        j["true_mm"] = std::round(tr.keypoint.mean * 100.0) / 100.0;
+      }
       j["scale_error_pct"] = std::round(scale_err * 100.0) / 100.0;
       j["max_finger_error_mm"] = std::round(max_finger * 100.0) / 100.0;
       j["within"] = within;
@@ -1032,7 +1100,7 @@ int runShapeExperiment(const std::vector<double>& scales, int variants, int fram
     std::cerr << kProgram << ": wrote " << runs_path << " and " << calib_path << "\n";
 
     nlohmann::ordered_json png = nullptr;
-    if (!no_plot) {
+    if (!no_plot && !calibration_only) {
       std::string script = plot_script;
       if (script.empty() && kSourceDir[0] != '\0')
         script = (std::filesystem::path(kSourceDir) / "docs" / "figures" / "plot_shape.py").string();
@@ -1053,6 +1121,8 @@ int runShapeExperiment(const std::vector<double>& scales, int variants, int fram
     j["frames"] = frames;
     j["calibration_frames"] = calibration_frames;
     j["tracking_runs"] = tracking_runs;
+    j["scene"] = scenes.size() > 1 ? scenes.back().key : "none";
+    j["calibration_only"] = calibration_only;
     j["seed"] = seed;
     j["renderer"] = renderer->info();
     j["csv"] = runs_path;
@@ -1141,6 +1211,14 @@ int main(int argc, char** argv) {
                "scene: leave the forearm in the observation (to measure what the wrist cut gains)");
   std::string shape_scales_text = "0.8,0.9,1.1,1.2";
   int shape_variants = 4, calibration_frames = 30, tracking_runs = 3;
+  std::string shape_scene;
+  bool calibration_only = false;
+  app.add_option("--scene", shape_scene,
+                 "shape: also run every hand in this realistic scene (a row of the scene "
+                 "experiment, e.g. all), one more case per hand, frames through ObservationBuilder");
+  app.add_flag("--calibration-only", calibration_only,
+               "shape: calibrate and report the shape's errors only (no tracking with the "
+               "calibrated and the true model)");
   app.add_option("--scales", shape_scales_text, "shape: comma-separated scales of the true hands")
       ->capture_default_str();
   app.add_option("--variants", shape_variants,
@@ -1219,7 +1297,8 @@ int main(int argc, char** argv) {
       return 2;
     }
     return runShapeExperiment(scales, shape_variants, shape_frames, calibration_frames,
-                              tracking_runs, threads, seed, output, plot_script, no_plot);
+                              tracking_runs, threads, seed, output, plot_script, no_plot,
+                              shape_scene, calibration_only);
   }
   if (experiment == "init") {
     return runInitExperiment(repetitions, frames_opt->count() == 0 ? 45 : frames, threads, seed,

@@ -81,6 +81,10 @@ if(HANDTRACK_BUILD_TESTS)
     # The shape experiment (docs/calibration.md) on one hand, 24 frames, 8 of them calibrated on.
     add_test(NAME handtrack_reproduce_shape_smoke COMMAND $<TARGET_FILE:handtrack_reproduce> --experiment shape --scales 0.9 --variants 1 --frames 24 --calibration-frames 8 --tracking-runs 1 --threads 2 --no-plot --output ${CMAKE_CURRENT_BINARY_DIR}/reproduce_shape_smoke)
     set_tests_properties(handtrack_reproduce_shape_smoke PROPERTIES PASS_REGULAR_EXPRESSION "\"experiment\":\"shape\".*\"variant1\"")
+    # The same on the realistic scene (every element of the scene experiment): one more case per
+    # hand, its frames through ObservationBuilder.
+    add_test(NAME handtrack_reproduce_shape_scene_smoke COMMAND $<TARGET_FILE:handtrack_reproduce> --experiment shape --scales 0.9 --variants 0 --frames 24 --calibration-frames 8 --tracking-runs 1 --scene all --threads 2 --no-plot --output ${CMAKE_CURRENT_BINARY_DIR}/reproduce_shape_scene_smoke)
+    set_tests_properties(handtrack_reproduce_shape_scene_smoke PROPERTIES PASS_REGULAR_EXPRESSION "\"experiment\":\"shape\".*\"scale0.9[+]all\":[{]\"scene\":\"all\".*\"scene\":\"all\"")
   endif()
   if(TARGET handtrack_reproduce)
     # The realistic-scene experiment (docs/scenes.md) on a few frames with a tiny budget.
