@@ -807,7 +807,11 @@ int runSceneExperiment(const SceneArgs& a) {
 // model, eval::keypointError's four-model form). Writes DIR/shape.csv (one row per case and
 // model and tracking run), DIR/shape_calibration.csv (one row per case: the shape's errors),
 // DIR/shape.png. Each model tracks each hand --tracking-runs times (seeds seed, seed + 1, ...);
-// the figures are those of the median run.
+// the figures are those of the median run. With --scene ROW (a row of the scene experiment,
+// e.g. all) every hand is a second case, "<hand>+ROW", seen in that realistic scene: each frame's
+// colour and scene_depth go through ObservationBuilder (combined segmentation, the tracker's
+// hand prior, hand_length_mm of the true hand) before every tracker and the calibration.
+// --calibration-only skips the tracking with the calibrated and the true model.
 struct ShapeCase {
   std::string key;  ///< "scale0.8", "variant1", ...
   handtrack::ShapeParameters shape;
@@ -1082,6 +1086,8 @@ int runShapeExperiment(const std::vector<double>& scales, int variants, int fram
       for (int f = 0; f < ht::kNumFingers; ++f)
         std::cerr << " " << fixed(got.finger_length_mm[static_cast<std::size_t>(f)] -
                                       want.finger_length_mm[static_cast<std::size_t>(f)], 1);
+      std::cerr << "; frames";
+      for (const auto& fr : cal.frames) std::cerr << " " << fr.index;
       std::cerr << "; calibration " << fixed(cal.seconds, 2) << " s\n";
       nlohmann::ordered_json j;
       j["scene"] = scene_name;

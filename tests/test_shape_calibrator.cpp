@@ -113,6 +113,12 @@ TEST(ShapeCalibrator, OptionsAreValidated) {
   o.prior_weight = -1.0;
   expectField(o, "prior_weight");
   o = {};
+  o.candidate_fraction = 0.0;
+  expectField(o, "candidate_fraction");
+  o = {};
+  o.candidate_area_exponent = -1.0;
+  expectField(o, "candidate_area_exponent");
+  o = {};
   o.min_confidence = 1.0;
   expectField(o, "min_confidence");
   EXPECT_THROW(ShapeCalibrator{o}, InvalidArgument);

@@ -113,6 +113,12 @@ struct HANDTRACK_EXPORT ShapeCalibratorOptions {
   int max_frames = 20;         ///< frames the rounds work on (>= min_frames)
   /// A frame is usable when its initial fit's confidence reaches this (in [0, 1)).
   double min_confidence = 0.2;
+  /// Share of the usable frames, the best-fitting first, that are candidates for the frame
+  /// choice (at least min_frames), in (0, 1].
+  double candidate_fraction = 0.5;
+  /// The candidates are ranked by confidence × (silhouette area / the largest one's)^this: 0
+  /// ranks by fit alone; larger values prefer open hands facing the camera (>= 0).
+  double candidate_area_exponent = 0.0;
   int rounds = 6;  ///< pose search + shape search alternations (>= 1)
   int pose_particles = 64;
   int pose_generations = 25;

@@ -110,6 +110,10 @@ void ShapeCalibratorOptions::validate() const {
   if (max_frames < min_frames) fail("max_frames", max_frames, ">= min_frames");
   if (!(min_confidence >= 0.0 && min_confidence < 1.0))
     fail("min_confidence", min_confidence, "in [0, 1)");
+  if (!(candidate_fraction > 0.0 && candidate_fraction <= 1.0))
+    fail("candidate_fraction", candidate_fraction, "in (0, 1]");
+  if (!std::isfinite(candidate_area_exponent) || candidate_area_exponent < 0.0)
+    fail("candidate_area_exponent", candidate_area_exponent, "finite and >= 0");
   if (rounds < 1) fail("rounds", rounds, ">= 1");
   if (pose_particles < 1) fail("pose_particles", pose_particles, ">= 1");
   if (pose_generations < 1) fail("pose_generations", pose_generations, ">= 1");
@@ -362,14 +366,25 @@ CalibrationResult ShapeCalibrator::Impl::run(const std::vector<Observation>& fra
   // Only the better-fitting half of the usable frames (at least min_frames) is a candidate: an
   // unusual pose of the initial fit is more often a tracking failure than an informative pose.
   std::vector<double> fit(static_cast<std::size_t>(n), 0.0);
-  for (int i : usable) fit[static_cast<std::size_t>(i)] = usableConfidence[static_cast<std::size_t>(i)];
+  long long max_area = 1;
+  for (int i : usable) max_area = std::max(max_area, area[static_cast<std::size_t>(i)]);
+  for (int i : usable) {
+    const std::size_t ii = static_cast<std::size_t>(i);
+    fit[ii] = usableConfidence[ii];
+    if (options.candidate_area_exponent > 0.0) {
+      fit[ii] *= std::pow(static_cast<double>(area[ii]) / static_cast<double>(max_area),
+                          options.candidate_area_exponent);
+    }
+  }
   {
     std::vector<int> by_fit = usable;
     std::stable_sort(by_fit.begin(), by_fit.end(), [&](int a, int b) {
       return fit[static_cast<std::size_t>(a)] > fit[static_cast<std::size_t>(b)];
     });
     const std::size_t keep = std::max<std::size_t>(
-        static_cast<std::size_t>(options.min_frames), (by_fit.size() + 1) / 2);
+        static_cast<std::size_t>(options.min_frames),
+        static_cast<std::size_t>(std::ceil(options.candidate_fraction *
+                                           static_cast<double>(by_fit.size()) - 1e-9)));
     by_fit.resize(std::min(keep, by_fit.size()));
     std::sort(by_fit.begin(), by_fit.end());
     candidates = by_fit;
