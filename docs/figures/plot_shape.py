@@ -39,7 +39,9 @@ def main():
             values.append(errs[(len(errs) - 1) // 2])
         ax.bar([i + (m - 1) * width for i in range(len(cases))], values, width, label=model)
     ax.set_xticks(range(len(cases)))
-    ax.set_xticklabels(cases)
+    # With --scene every hand has a second case ("scale0.8+all"): slant the labels.
+    ax.set_xticklabels(cases, rotation=30 if len(cases) > 8 else 0,
+                       ha="right" if len(cases) > 8 else "center")
     ax.set_ylabel("mean keypoint error (mm)")
     runs = len({r["run"] for r in rows})
     ax.set_title("Hands of other shapes tracked with the default, the calibrated and the true model\n"
