@@ -811,7 +811,9 @@ int runSceneExperiment(const SceneArgs& a) {
 // e.g. all) every hand is a second case, "<hand>+ROW", seen in that realistic scene: each frame's
 // colour and scene_depth go through ObservationBuilder (combined segmentation, the tracker's
 // hand prior, hand_length_mm of the true hand) before every tracker and the calibration.
-// --calibration-only skips the tracking with the calibrated and the true model.
+// --calibration-only skips the tracking with the calibrated and the true model. --passes N
+// calibrates N times: each further pass starts from the poses of a tracking run of the last
+// pass's model and uses that model as its base.
 struct ShapeCase {
   std::string key;  ///< "scale0.8", "variant1", ...
   handtrack::ShapeParameters shape;
@@ -926,7 +928,7 @@ std::vector<ShapeRun> trackShapeRuns(const handtrack::HandModel& true_model,
 int runShapeExperiment(const std::vector<double>& scales, int variants, int frames,
                        int calibration_frames, int tracking_runs, int threads, long long seed,
                        const std::string& output, const std::string& plot_script, bool no_plot,
-                       const std::string& scene_key, bool calibration_only) {
+                       const std::string& scene_key, bool calibration_only, int passes) {
   namespace ht = handtrack;
   try {
     const auto start = std::chrono::steady_clock::now();
@@ -946,7 +948,7 @@ int runShapeExperiment(const std::vector<double>& scales, int variants, int fram
                  "pinky_mm,thumb_error_mm,index_error_mm,middle_error_mm,ring_error_mm,"
                  "pinky_error_mm,max_finger_error_mm,palm_width_error_mm,"
                  "palm_length_error_mm,calibration_frames,chosen_frames,final_confidence,"
-                 "calibration_seconds\n";
+                 "calibration_seconds,passes\n";
 
     // The cases: uniform scales, then seeded finger-proportion variants (each finger ±15 %).
     std::vector<ShapeCase> cases;
@@ -1024,8 +1026,25 @@ int runShapeExperiment(const std::vector<double>& scales, int variants, int fram
       co.renderer.threads = threads;
       co.seed = s;
       ht::ShapeCalibrator calibrator(co);
-      const ht::CalibrationResult cal = calibrator.calibrate(obs, poses, conf);
-      calib_seconds.push_back(cal.seconds);
+      ht::CalibrationResult cal = calibrator.calibrate(obs, poses, conf);
+      double cal_seconds = cal.seconds;
+      // Further passes (--passes): the model of the last pass tracks the sequence once (seed s,
+      // the same frames), and the calibration starts again from that run's poses with that
+      // model as its base: better poses, a better shape (docs/calibration.md).
+      for (int pass = 2; pass <= passes; ++pass) {
+        const ShapeRun again = trackShapeCase(true_model, ht::HandModel(cal.description),
+                                              *renderer, frames, threads, s, scene);
+        for (std::size_t k = 0; k < obs.size(); ++k) {
+          poses[k] = again.poses[k * static_cast<std::size_t>(step)];
+          conf[k] = again.confidences[k * static_cast<std::size_t>(step)];
+        }
+        ht::ShapeCalibratorOptions next = co;
+        next.base = cal.description;
+        ht::ShapeCalibrator recalibrator(next);
+        cal = recalibrator.calibrate(obs, poses, conf);
+        cal_seconds += cal.seconds;
+      }
+      calib_seconds.push_back(cal_seconds);
       const ht::HandModel calibrated(cal.description);
       const int model_runs = calibration_only ? 0 : tracking_runs;
       const std::vector<ShapeRun> cal_runs =
@@ -1054,7 +1073,7 @@ int runShapeExperiment(const std::vector<double>& scales, int variants, int fram
           << fixed(got.palm_width_mm - want.palm_width_mm, 2) << ","
           << fixed(got.palm_length_mm - want.palm_length_mm, 2) << "," << obs.size() << ","
           << cal.frames.size() << "," << fixed(cal.final_confidence, 4) << ","
-          << fixed(cal.seconds, 3);
+          << fixed(cal_seconds, 3) << "," << passes;
       calib_csv << row.str() << "\n";
       writeOrThrow(calib_csv, calib_path);
       for (const auto& [name, runs] :
@@ -1088,7 +1107,8 @@ int runShapeExperiment(const std::vector<double>& scales, int variants, int fram
                                       want.finger_length_mm[static_cast<std::size_t>(f)], 1);
       std::cerr << "; frames";
       for (const auto& fr : cal.frames) std::cerr << " " << fr.index;
-      std::cerr << "; calibration " << fixed(cal.seconds, 2) << " s\n";
+      std::cerr << "; calibration " << fixed(cal_seconds, 2) << " s (" << passes << " pass"
+                << (passes > 1 ? "es" : "") << ")\n";
       nlohmann::ordered_json j;
       j["scene"] = scene_name;
       j["default_mm"] = std::round(def.keypoint.mean * 100.0) / 100.0;
@@ -1129,6 +1149,7 @@ int runShapeExperiment(const std::vector<double>& scales, int variants, int fram
     j["tracking_runs"] = tracking_runs;
     j["scene"] = scenes.size() > 1 ? scenes.back().key : "none";
     j["calibration_only"] = calibration_only;
+    j["passes"] = passes;
     j["seed"] = seed;
     j["renderer"] = renderer->info();
     j["csv"] = runs_path;
@@ -1219,6 +1240,11 @@ int main(int argc, char** argv) {
   int shape_variants = 4, calibration_frames = 30, tracking_runs = 3;
   std::string shape_scene;
   bool calibration_only = false;
+  int calibration_passes = 1;
+  app.add_option("--passes", calibration_passes,
+                 "shape: calibration passes; each further pass tracks the sequence with the last "
+                 "pass's model and calibrates again from those poses, with that model as the base")
+      ->capture_default_str();
   app.add_option("--scene", shape_scene,
                  "shape: also run every hand in this realistic scene (a row of the scene "
                  "experiment, e.g. all), one more case per hand, frames through ObservationBuilder");
@@ -1295,16 +1321,17 @@ int main(int argc, char** argv) {
     }
     const int shape_frames = frames_opt->count() == 0 ? 120 : frames;
     if (shape_variants < 0 || calibration_frames < 1 || tracking_runs < 1 || shape_frames < 1 ||
+        calibration_passes < 1 ||
         threads < 0 ||
         seed < 0 || output.empty()) {
       std::cerr << kProgram << ": --variants must be >= 0, --calibration-frames, "
-                << "--tracking-runs and --frames >= 1, --threads and --seed >= 0, --output not "
+                << "--tracking-runs, --passes and --frames >= 1, --threads and --seed >= 0, --output not "
                 << "empty\n";
       return 2;
     }
     return runShapeExperiment(scales, shape_variants, shape_frames, calibration_frames,
                               tracking_runs, threads, seed, output, plot_script, no_plot,
-                              shape_scene, calibration_only);
+                              shape_scene, calibration_only, calibration_passes);
   }
   if (experiment == "init") {
     return runInitExperiment(repetitions, frames_opt->count() == 0 ? 45 : frames, threads, seed,

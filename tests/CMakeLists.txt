@@ -78,9 +78,10 @@ if(HANDTRACK_BUILD_TESTS)
   endif()
   if(TARGET handtrack_reproduce)  # examples/ is processed first; its add_test would not register
     add_test(NAME handtrack_reproduce_smoke COMMAND $<TARGET_FILE:handtrack_reproduce> --experiment budget --particles 8 --generations 3 --repetitions 1 --frames 4 --no-plot --output ${CMAKE_CURRENT_BINARY_DIR}/reproduce_smoke)
-    # The shape experiment (docs/calibration.md) on one hand, 24 frames, 8 of them calibrated on.
-    add_test(NAME handtrack_reproduce_shape_smoke COMMAND $<TARGET_FILE:handtrack_reproduce> --experiment shape --scales 0.9 --variants 1 --frames 24 --calibration-frames 8 --tracking-runs 1 --threads 2 --no-plot --output ${CMAKE_CURRENT_BINARY_DIR}/reproduce_shape_smoke)
-    set_tests_properties(handtrack_reproduce_shape_smoke PROPERTIES PASS_REGULAR_EXPRESSION "\"experiment\":\"shape\".*\"variant1\"")
+    # The shape experiment (docs/calibration.md) on two hands, 24 frames, 8 of them calibrated on,
+    # two calibration passes.
+    add_test(NAME handtrack_reproduce_shape_smoke COMMAND $<TARGET_FILE:handtrack_reproduce> --experiment shape --scales 0.9 --variants 1 --frames 24 --calibration-frames 8 --tracking-runs 1 --passes 2 --threads 2 --no-plot --output ${CMAKE_CURRENT_BINARY_DIR}/reproduce_shape_smoke)
+    set_tests_properties(handtrack_reproduce_shape_smoke PROPERTIES PASS_REGULAR_EXPRESSION "\"experiment\":\"shape\".*\"variant1\".*\"passes\":2")
     # The same on the realistic scene (every element of the scene experiment): one more case per
     # hand, its frames through ObservationBuilder.
     add_test(NAME handtrack_reproduce_shape_scene_smoke COMMAND $<TARGET_FILE:handtrack_reproduce> --experiment shape --scales 0.9 --variants 0 --frames 24 --calibration-frames 8 --tracking-runs 1 --scene all --threads 2 --no-plot --output ${CMAKE_CURRENT_BINARY_DIR}/reproduce_shape_scene_smoke)
