@@ -8,9 +8,9 @@
 // wrist cut by default, told the tracker's prior) → Tracker (which initialises by itself on the
 // first frame with a hand and after a loss; --init POSE.json starts from a pose instead;
 // --init every estimates every frame from that frame alone, for recordings whose frames are not
-// consecutive, e.g. every 20th frame of a video or a set of stills) → DIR/track.jsonl (and track.csv
-// with --csv; schema in docs/output.md), overlay PNGs with --overlay, DIR/overlay.avi (MJPEG)
-// with --video. A progress line goes to stderr when it is a terminal. Errors: one line on
+// consecutive, e.g. every 20th frame of a video or a set of stills) → DIR/track.jsonl (and
+// track.csv with --csv; schema in docs/output.md), overlay PNGs with --overlay, DIR/overlay.avi
+// (MJPEG) with --video. A progress line goes to stderr when it is a terminal. Errors: one line on
 // stderr and exit code 1 (bad input data) or 2 (bad command line).
 //
 // --segmentation picks the builder's method (skin, depth or combined, the default), which is
@@ -173,8 +173,8 @@ int main(int argc, char** argv) {
 
     // The hand, the segmentation and the tracker.
     ht::HandModel model(!hand_model.empty() ? ht::HandDescription::load(hand_model)
-                              : hand == "left"    ? ht::HandDescription::defaultLeft()
-                                                  : ht::HandDescription::defaultRight());
+                        : hand == "left"    ? ht::HandDescription::defaultLeft()
+                                            : ht::HandDescription::defaultRight());
     ht::ObservationBuilderOptions bo;
     bo.method = method;
     ht::ObservationBuilder builder(

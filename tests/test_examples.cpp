@@ -295,10 +295,9 @@ TEST_F(Examples, HelpAndBadCommandLines) {
 TEST_F(Examples, CalibrateWritesAHandThatTrackLoads) {
   const fs::path hand = *dir_ / "calibrated" / "hand.json";
   const fs::path report = *dir_ / "calibrated" / "report.json";
-  ProgramRun r = run(exe("HANDTRACK_CALIBRATE_EXE") + " --input " +
-                         (*dir_ / "recording").string() + " --output " + hand.string() +
-                         " --frames " + std::to_string(kFrames) + " --threads 2 --report " +
-                         report.string(),
+  ProgramRun r = run(exe("HANDTRACK_CALIBRATE_EXE") + " --input " + (*dir_ / "recording").string() +
+                         " --output " + hand.string() + " --frames " + std::to_string(kFrames) +
+                         " --threads 2 --report " + report.string(),
                      *dir_);
   ASSERT_EQ(r.code, 0) << r.err;
   const HandDescription d = HandDescription::load(hand.string());
@@ -313,16 +312,16 @@ TEST_F(Examples, CalibrateWritesAHandThatTrackLoads) {
   EXPECT_DOUBLE_EQ(rep["scale"].get<double>(), d.scale);
 
   const fs::path out = *dir_ / "track_calibrated";
-  r = run(exe("HANDTRACK_TRACK_EXE") + " --input " + (*dir_ / "recording").string() +
-              " --output " + out.string() + " --hand-model " + hand.string() +
+  r = run(exe("HANDTRACK_TRACK_EXE") + " --input " + (*dir_ / "recording").string() + " --output " +
+              out.string() + " --hand-model " + hand.string() +
               " --particles 16 --generations 6 --threads 2",
           *dir_);
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_EQ(readJsonLines(out / "track.jsonl").size(), static_cast<std::size_t>(kFrames));
 
   const fs::path online = *dir_ / "track_online";
-  r = run(exe("HANDTRACK_TRACK_EXE") + " --input " + (*dir_ / "recording").string() +
-              " --output " + online.string() + " --calibrate 5 --threads 2",
+  r = run(exe("HANDTRACK_TRACK_EXE") + " --input " + (*dir_ / "recording").string() + " --output " +
+              online.string() + " --calibrate 5 --threads 2",
           *dir_);
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_EQ(readJsonLines(online / "track.jsonl").size(), static_cast<std::size_t>(kFrames));
@@ -332,9 +331,8 @@ TEST_F(Examples, CalibrateWritesAHandThatTrackLoads) {
 
 TEST_F(Examples, CalibrateRejectsTooFewFramesAndRecordingsWithoutAHand) {
   // Too few frames: 3 of the at least 5 needed.
-  ProgramRun r = run(exe("HANDTRACK_CALIBRATE_EXE") + " --input " +
-                         (*dir_ / "recording").string() + " --output " +
-                         (*dir_ / "few.json").string() + " --frames 3 --threads 2",
+  ProgramRun r = run(exe("HANDTRACK_CALIBRATE_EXE") + " --input " + (*dir_ / "recording").string() +
+                         " --output " + (*dir_ / "few.json").string() + " --frames 3 --threads 2",
                      *dir_);
   EXPECT_EQ(r.code, 1);
   EXPECT_NE(r.err.find("at least 5"), std::string::npos) << r.err;

@@ -151,8 +151,8 @@ TEST(Overlay, ADepthOnlyFrameIsDrawnOverAGreyScaleViewOfItsDepth) {
       if (z <= 0.0F) {
         ASSERT_EQ(v[0], 0) << "no reading must be black at " << x << "," << y;
       } else {
-        const double expected =
-            std::clamp(255.0 - (255.0 - 48.0) * (static_cast<double>(z) - 400.0) / 100.0, 48.0, 255.0);
+        const double expected = std::clamp(
+            255.0 - (255.0 - 48.0) * (static_cast<double>(z) - 400.0) / 100.0, 48.0, 255.0);
         ASSERT_NEAR(v[0], expected, 1.0) << "pixel " << x << "," << y;
         ++grey_readings;
       }

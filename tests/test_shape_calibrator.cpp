@@ -250,7 +250,8 @@ TEST(ShapeCalibrator, BoundsHold) {
   EXPECT_EQ(r.shape.thickness, 1.0);  // not fitted unless asked
   EXPECT_NO_THROW(HandModel{r.description});
   bool any = false;
-  for (const std::string& name : r.at_bound) any = any || name == "scale" || name.find("_length") != std::string::npos;
+  for (const std::string& name : r.at_bound)
+    any = any || name == "scale" || name.find("_length") != std::string::npos;
   EXPECT_TRUE(any) << r.briefReport();
 }
 
@@ -290,7 +291,8 @@ TEST(ShapeCalibrator, BadInputGetsAClearError) {
   EXPECT_THROW(calibrator.calibrate(empty), RuntimeError);
   // Too few frames with a hand: 3 of 8.
   std::vector<Observation> few = empty;
-  for (int i = 0; i < 3; ++i) few[static_cast<std::size_t>(i)] = f.observations[static_cast<std::size_t>(i)];
+  for (int i = 0; i < 3; ++i)
+    few[static_cast<std::size_t>(i)] = f.observations[static_cast<std::size_t>(i)];
   m = message([&] { calibrator.calibrate(few, f.truth); });
   EXPECT_NE(m.find("3 of 8 frames"), std::string::npos) << m;
   EXPECT_NE(m.find("at least 5"), std::string::npos) << m;

@@ -191,7 +191,7 @@ struct HANDTRACK_EXPORT ObservationBuilderOptions {
 
 /// What the builder found, for diagnostics (handtrack_segment prints it).
 struct HANDTRACK_EXPORT BuildReport {
-  bool hand_found = false;        ///< false: no blob of min_blob_pixels or more
+  bool hand_found = false;  ///< false: no blob of min_blob_pixels or more
   /// Pixels the detector (or the caller's mask) marked skin; kCombined: within the kept
   /// region's box only (P(skin) >= skin.high on informative pixels), 0 without colour.
   std::int64_t skin_pixels = 0;
@@ -205,13 +205,13 @@ struct HANDTRACK_EXPORT BuildReport {
 
   // Depth and combined methods:
   SegmentationMethod method = SegmentationMethod::kSkin;  ///< the method that ran
-  bool from_prior = false;     ///< the surface was chosen as the one nearest the previous hand
-  bool skin_seen = false;      ///< combined: the chosen surface showed skin
+  bool from_prior = false;          ///< the surface was chosen as the one nearest the previous hand
+  bool skin_seen = false;           ///< combined: the chosen surface showed skin
   bool fell_back_to_depth = false;  ///< combined: no candidate showed skin (or no colour given)
-  std::int64_t surfaces = 0;   ///< depth surfaces of min_surface_cells or more
-  std::int64_t candidates = 0; ///< hand-sized candidate surfaces (no prior)
-  double area_mm2 = 0.0;       ///< metric area of the chosen part of the surface
-  double skin_fraction = -1.0; ///< combined: skin share of its informative pixels; -1 unmeasured
+  std::int64_t surfaces = 0;        ///< depth surfaces of min_surface_cells or more
+  std::int64_t candidates = 0;      ///< hand-sized candidate surfaces (no prior)
+  double area_mm2 = 0.0;            ///< metric area of the chosen part of the surface
+  double skin_fraction = -1.0;  ///< combined: skin share of its informative pixels; -1 unmeasured
   WristCut wrist_cut = WristCut::kNone;
   /// The wrist plane the region was cut at (mm, camera frame) and its normal toward the hand.
   Eigen::Vector3d wrist_mm = Eigen::Vector3d::Zero();

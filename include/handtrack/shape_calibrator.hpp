@@ -98,8 +98,8 @@ struct HANDTRACK_EXPORT ShapeBounds {
   /// 0.7–1.3 × the default's 185 mm hand length is 130–240 mm: past both ends of the adult
   /// range (Greiner 1991: 1st–99th percentile about 165–215 mm), older children included.
   double scale_lower = 0.7, scale_upper = 1.3;
-  double palm_lower = 0.85, palm_upper = 1.15;      ///< palm width and length, relative
-  double finger_lower = 0.8, finger_upper = 1.2;    ///< each finger's length, relative
+  double palm_lower = 0.85, palm_upper = 1.15;    ///< palm width and length, relative
+  double finger_lower = 0.8, finger_upper = 1.2;  ///< each finger's length, relative
   double thickness_lower = 0.8, thickness_upper = 1.2;
 };
 
@@ -152,19 +152,19 @@ struct HANDTRACK_EXPORT ShapeCalibratorOptions {
 
 /// One chosen frame's fit with the final shape.
 struct HANDTRACK_EXPORT CalibrationFrame {
-  int index = 0;                ///< index into the frames given to calibrate()
-  HandPose pose;                ///< the pose with the final shape
-  double energy = 0.0;          ///< E of that pose with the final shape
-  double confidence = 0.0;      ///< Objective::confidence with the final shape
+  int index = 0;                    ///< index into the frames given to calibrate()
+  HandPose pose;                    ///< the pose with the final shape
+  double energy = 0.0;              ///< E of that pose with the final shape
+  double confidence = 0.0;          ///< Objective::confidence with the final shape
   double initial_confidence = 0.0;  ///< the same with the base shape and the initial pose
 };
 
 struct HANDTRACK_EXPORT CalibrationResult {
   HandDescription description;  ///< the base with `shape` applied (validated)
   ShapeParameters shape;
-  ShapeMeasures measures;       ///< of `description`, mm
+  ShapeMeasures measures;                ///< of `description`, mm
   std::vector<CalibrationFrame> frames;  ///< the chosen frames, in the order chosen
-  int usable_frames = 0;        ///< frames with a hand whose fit reached min_confidence
+  int usable_frames = 0;                 ///< frames with a hand whose fit reached min_confidence
   /// Mean energy / confidence over the chosen frames: with the base shape and the initial
   /// poses, and with the final shape and poses.
   double initial_energy = 0.0, final_energy = 0.0;

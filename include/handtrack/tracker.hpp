@@ -29,8 +29,8 @@
 #include <handtrack/export.hpp>
 #include <handtrack/hand_model.hpp>
 #include <handtrack/objective.hpp>
-#include <handtrack/observation_builder.hpp>
 #include <handtrack/observation.hpp>
+#include <handtrack/observation_builder.hpp>
 #include <handtrack/pose_initializer.hpp>
 #include <handtrack/pso_optimizer.hpp>
 #include <handtrack/renderer.hpp>

@@ -337,7 +337,8 @@ CalibrationResult ShapeCalibrator::Impl::run(const std::vector<Observation>& fra
     }
     usableConfidence[static_cast<std::size_t>(i)] = c;
     if (c < options.min_confidence) continue;
-    for (std::size_t p = 0; p < obs.skin.size(); ++p) area[static_cast<std::size_t>(i)] += obs.skin[p] != 0;
+    for (std::size_t p = 0; p < obs.skin.size(); ++p)
+      area[static_cast<std::size_t>(i)] += obs.skin[p] != 0;
     usable.push_back(i);
   }
   if (with_hand == 0) {
@@ -383,8 +384,8 @@ CalibrationResult ShapeCalibrator::Impl::run(const std::vector<Observation>& fra
     });
     const std::size_t keep = std::max<std::size_t>(
         static_cast<std::size_t>(options.min_frames),
-        static_cast<std::size_t>(std::ceil(options.candidate_fraction *
-                                           static_cast<double>(by_fit.size()) - 1e-9)));
+        static_cast<std::size_t>(
+            std::ceil(options.candidate_fraction * static_cast<double>(by_fit.size()) - 1e-9)));
     by_fit.resize(std::min(keep, by_fit.size()));
     std::sort(by_fit.begin(), by_fit.end());
     candidates = by_fit;
@@ -413,8 +414,8 @@ CalibrationResult ShapeCalibrator::Impl::run(const std::vector<Observation>& fra
   const int K = static_cast<int>(chosen.size());
   std::vector<HandPose> current(static_cast<std::size_t>(K));
   for (int k = 0; k < K; ++k)
-    current[static_cast<std::size_t>(k)] =
-        base_model.clamp(detail::normalised(poses[static_cast<std::size_t>(chosen[static_cast<std::size_t>(k)])]));
+    current[static_cast<std::size_t>(k)] = base_model.clamp(
+        detail::normalised(poses[static_cast<std::size_t>(chosen[static_cast<std::size_t>(k)])]));
 
   CalibrationResult result;
   result.usable_frames = static_cast<int>(usable.size());
@@ -423,13 +424,15 @@ CalibrationResult ShapeCalibrator::Impl::run(const std::vector<Observation>& fra
   {
     double e = 0.0, c = 0.0;
     for (int k = 0; k < K; ++k) {
-      base_objective.setObservation(tiles[static_cast<std::size_t>(chosen[static_cast<std::size_t>(k)])]);
+      base_objective.setObservation(
+          tiles[static_cast<std::size_t>(chosen[static_cast<std::size_t>(k)])]);
       EnergyTerms terms;
       base_objective.evaluateTerms(&current[static_cast<std::size_t>(k)], 1, &terms);
       ++evaluations;
       e += terms.total();
       c += base_objective.confidence(terms);
-      result.frames[static_cast<std::size_t>(k)].initial_confidence = base_objective.confidence(terms);
+      result.frames[static_cast<std::size_t>(k)].initial_confidence =
+          base_objective.confidence(terms);
     }
     result.initial_energy = e / K;
     result.initial_confidence = c / K;
@@ -453,8 +456,8 @@ CalibrationResult ShapeCalibrator::Impl::run(const std::vector<Observation>& fra
   std::vector<std::vector<double>> frame_shapes(static_cast<std::size_t>(K));
   Eigen::VectorXd stage_lower = lower, stage_upper = upper;
   auto jointRound = [&](std::uint64_t round_seed, int generations, bool couple) {
-    const HandModel model(ShapeParameters::fromVector(shape_vec.data(), options.fit_thickness)
-                              .apply(options.base));
+    const HandModel model(
+        ShapeParameters::fromVector(shape_vec.data(), options.fit_thickness).apply(options.base));
     const TrackerOptions t;
     PSOOptions po = pose_pso.options();
     po.generations = generations;
@@ -481,9 +484,7 @@ CalibrationResult ShapeCalibrator::Impl::run(const std::vector<Observation>& fra
       Eigen::MatrixXd population(PD + D, P);
       population.topRows(PD) = pose_population;
       std::mt19937_64 proposals(seed ^ 0xF1A6E5ULL);
-      auto uniform = [&proposals]() {
-        return static_cast<double>(proposals() >> 11) * 0x1.0p-53;
-      };
+      auto uniform = [&proposals]() { return static_cast<double>(proposals() >> 11) * 0x1.0p-53; };
       for (int j = 0; j < P; ++j) {
         for (int i = 0; i < D; ++i) {
           double v = shape_vec[static_cast<std::size_t>(i)];
@@ -526,16 +527,16 @@ CalibrationResult ShapeCalibrator::Impl::run(const std::vector<Observation>& fra
         }
         renderer->score(instances.data(), HandModel::kNumPrimitives, count, sums.data());
         for (std::size_t p = 0; p < count; ++p) {
-          costs[p] = degenerate[p] ? std::numeric_limits<double>::infinity()
-                                   : base_objective.energyFromSums(sums[p], placed[p]).total() +
-                                         prior(x + p * dimension + PD) +
-                                         (couple ? coupling(placed[p]) : 0.0);
+          costs[p] = degenerate[p]
+                         ? std::numeric_limits<double>::infinity()
+                         : base_objective.energyFromSums(sums[p], placed[p]).total() +
+                               prior(x + p * dimension + PD) + (couple ? coupling(placed[p]) : 0.0);
         }
         evaluations += static_cast<std::int64_t>(count);
       };
       const PSOSummary summary = pso.minimize(f, lo, hi, &population, seed);
-      current[kk] = detail::normalised(HandPose::fromData(summary.best_position.data(),
-                                                          static_cast<std::size_t>(PD)));
+      current[kk] = detail::normalised(
+          HandPose::fromData(summary.best_position.data(), static_cast<std::size_t>(PD)));
       frame_shapes[kk].assign(summary.best_position.data() + PD,
                               summary.best_position.data() + PD + D);
     }
@@ -565,8 +566,8 @@ CalibrationResult ShapeCalibrator::Impl::run(const std::vector<Observation>& fra
       sums.resize(count);
       for (int k = 0; k < K; ++k) {
         const HandPose& pose = current[static_cast<std::size_t>(k)];
-        renderer->setObservation(tiles[static_cast<std::size_t>(chosen[static_cast<std::size_t>(k)])],
-                                 thresholds);
+        renderer->setObservation(
+            tiles[static_cast<std::size_t>(chosen[static_cast<std::size_t>(k)])], thresholds);
         for (std::size_t p = 0; p < count; ++p)
           models[p]->computePrimitives(&pose, 1, instances.data() + p * HandModel::kNumPrimitives);
         renderer->score(instances.data(), HandModel::kNumPrimitives, count, sums.data());

@@ -174,7 +174,8 @@ double DepthSegmenter::frontierLength(const CameraIntrinsics& camera) {
     }
     if (open) {
       frontier_[static_cast<std::size_t>(c)] = 2;
-      open_distance_ = std::min(open_distance_, static_cast<double>(dist_[static_cast<std::size_t>(c)]));
+      open_distance_ =
+          std::min(open_distance_, static_cast<double>(dist_[static_cast<std::size_t>(c)]));
       length += static_cast<double>(cell_z_[static_cast<std::size_t>(c)]) * kCellPx / camera.fx;
     }
   }
@@ -213,8 +214,7 @@ void DepthSegmenter::skinEvidence(const cv::Mat& depth_mm, const cv::Mat& color,
 
 void DepthSegmenter::segment(const cv::Mat& depth_mm, const cv::Mat& color, bool use_skin,
                              const SkinDetector& skin, const SkinThresholds& thresholds,
-                             const CameraIntrinsics& camera,
-                             const std::optional<HandPrior>& prior,
+                             const CameraIntrinsics& camera, const std::optional<HandPrior>& prior,
                              const ObservationBuilderOptions& options, cv::Mat& region_out,
                              cv::Rect& box_out, SurfaceChoice& choice) {
   choice = SurfaceChoice();
@@ -251,10 +251,9 @@ void DepthSegmenter::segment(const cv::Mat& depth_mm, const cv::Mat& color, bool
   for (std::size_t i = 0; i < cells; ++i) {
     const int cx = static_cast<int>(i % static_cast<std::size_t>(cols_));
     const int cy = static_cast<int>(i / static_cast<std::size_t>(cols_));
-    cell_xyz_[i] = camera
-                       .backProject(cellCentre(cx, camera.width), cellCentre(cy, camera.height),
-                                    cell_z_[i])
-                       .cast<float>();
+    cell_xyz_[i] =
+        camera.backProject(cellCentre(cx, camera.width), cellCentre(cy, camera.height), cell_z_[i])
+            .cast<float>();
   }
 
   // 2. Surfaces: union-find over 4-neighbouring cells within the surface jump.
@@ -317,7 +316,8 @@ void DepthSegmenter::segment(const cv::Mat& depth_mm, const cv::Mat& color, bool
   double radius = 0.0;
   cv::Rect cell_box;
   auto big_enough = [&](int label) {
-    return label >= 0 && surface_cells_[static_cast<std::size_t>(label)] >= options.min_surface_cells;
+    return label >= 0 &&
+           surface_cells_[static_cast<std::size_t>(label)] >= options.min_surface_cells;
   };
   if (prior) {
     double best = std::numeric_limits<double>::infinity();
@@ -378,9 +378,8 @@ void DepthSegmenter::segment(const cv::Mat& depth_mm, const cv::Mat& color, bool
       if (grown++ >= options.max_seeds) break;
       // Past the first candidate, only seeds within skin_search_depth_mm behind it: a skin
       // candidate further back (a wall, a table) would not be the hand held up to the camera.
-      if (best_seed >= 0 &&
-          static_cast<double>(cell_z_[static_cast<std::size_t>(seed)] - first_candidate_z) >
-              options.skin_search_depth_mm) {
+      if (best_seed >= 0 && static_cast<double>(cell_z_[static_cast<std::size_t>(seed)] -
+                                                first_candidate_z) > options.skin_search_depth_mm) {
         break;
       }
       const double area = grow(seed, radius, camera, nullptr);
@@ -401,9 +400,8 @@ void DepthSegmenter::segment(const cv::Mat& depth_mm, const cv::Mat& color, bool
       if (weigh_skin && choice.candidates <= options.max_skin_candidates) {
         std::int64_t skin_px = 0, informative = 0;
         skinEvidence(depth_mm, color, skin, thresholds, camera, options, skin_px, informative);
-        fraction = informative > 0
-                       ? static_cast<double>(skin_px) / static_cast<double>(informative)
-                       : 0.0;
+        fraction =
+            informative > 0 ? static_cast<double>(skin_px) / static_cast<double>(informative) : 0.0;
         if (informative >= options.min_skin_pixels && fraction >= options.min_skin_fraction) {
           rank += 2;
         }
@@ -435,7 +433,6 @@ void DepthSegmenter::segment(const cv::Mat& depth_mm, const cv::Mat& color, bool
   // attached to it next are inside the hand by construction.
   frontierLength(camera);
   attachOccluders(start, radius, camera, options, cell_box);
-
 
   // 4. Region at full resolution: the readings of the reached cells near their cell's depth.
   const int x_begin = cell_box.x * kCellPx;

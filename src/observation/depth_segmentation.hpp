@@ -61,15 +61,15 @@ inline bool colorIsInformative(std::uint8_t b, std::uint8_t g, std::uint8_t r) {
 /// How the hand region was chosen.
 struct SurfaceChoice {
   bool found = false;
-  bool from_prior = false;     ///< chosen as the surface nearest the previous hand
-  bool skin_checked = false;   ///< colour evidence was weighed (combined with a colour image)
-  bool skin_seen = false;      ///< the chosen surface showed skin (combined)
-  int surfaces = 0;            ///< surfaces of at least min cells
-  int candidates = 0;          ///< hand-sized candidates (no prior)
-  double area_mm2 = 0.0;       ///< metric area of the kept part of the surface
-  double skin_fraction = -1.0; ///< skin / informative pixels of the chosen part; -1: not measured
+  bool from_prior = false;      ///< chosen as the surface nearest the previous hand
+  bool skin_checked = false;    ///< colour evidence was weighed (combined with a colour image)
+  bool skin_seen = false;       ///< the chosen surface showed skin (combined)
+  int surfaces = 0;             ///< surfaces of at least min cells
+  int candidates = 0;           ///< hand-sized candidates (no prior)
+  double area_mm2 = 0.0;        ///< metric area of the kept part of the surface
+  double skin_fraction = -1.0;  ///< skin / informative pixels of the chosen part; -1: not measured
   Eigen::Vector3d centre = Eigen::Vector3d::Zero();  ///< centre of the ball
-  double radius_mm = 0.0;       ///< geodesic radius of the grown part
+  double radius_mm = 0.0;                            ///< geodesic radius of the grown part
 };
 
 /// The steps 1–4 above, with their scratch buffers (reused: no allocation once warm).
@@ -96,8 +96,8 @@ class DepthSegmenter {
   // 8-neighbouring cells) of `start`: reached_ lists its cells, dist_ holds their distances.
   // Returns its metric area; cell_box is its bounding box in cells.
   double grow(int start, double radius, const CameraIntrinsics& camera, cv::Rect* cell_box);
-  // Adds to reached_ the cells of surfaces no larger than a hand that touch it and are not far behind it
-  // (fingers separated from the palm by a depth jump), within radius of the start in 3D.
+  // Adds to reached_ the cells of surfaces no larger than a hand that touch it and are not far
+  // behind it (fingers separated from the palm by a depth jump), within radius of the start in 3D.
   void attachOccluders(int start, double radius, const CameraIntrinsics& camera,
                        const ObservationBuilderOptions& options, cv::Rect& cell_box);
   // Marks frontier_ for the cells of reached_ (1 = inside, 2 = frontier: a same-surface
@@ -120,11 +120,11 @@ class DepthSegmenter {
   std::vector<int> parent_;
   std::vector<int> label_of_root_;
   cv::Mat cell_labels_;
-  std::vector<int> surface_cells_;      // cells per surface
-  std::vector<double> surface_area_;    // metric area per surface, mm²
-  std::vector<int> order_;          // seeds, nearest first
-  std::vector<float> dist_;          // geodesic distance per cell (inf = not reached)
-  std::vector<int> reached_;         // cells of the last grow()
+  std::vector<int> surface_cells_;    // cells per surface
+  std::vector<double> surface_area_;  // metric area per surface, mm²
+  std::vector<int> order_;            // seeds, nearest first
+  std::vector<float> dist_;           // geodesic distance per cell (inf = not reached)
+  std::vector<int> reached_;          // cells of the last grow()
   std::vector<std::pair<float, int>> heap_;
   std::vector<std::uint8_t> frontier_;  // per cell: 1 = reached, 2 = reached at the frontier
   double open_distance_ = 0.0;          // geodesic distance of the nearest frontier cell

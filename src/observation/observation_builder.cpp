@@ -250,9 +250,8 @@ void ObservationBuilder::build(const cv::Mat& color, const cv::Mat& depth,
   if (!color.empty() && options_.method != SegmentationMethod::kDepth) {  // kDepth ignores it
     checkSize(color, "colour image", camera, "ObservationBuilder::build");
     if (color.type() != CV_8UC3) {
-      throw InvalidArgument(
-          "ObservationBuilder::build: the colour image must be 8UC3 (BGR), got " +
-          typeName(color));
+      throw InvalidArgument("ObservationBuilder::build: the colour image must be 8UC3 (BGR), got " +
+                            typeName(color));
     }
   }
   checkSize(depth, "depth image", camera, "ObservationBuilder::build");
@@ -531,8 +530,9 @@ void ObservationBuilder::segmentDepth(const cv::Mat& color, const CameraIntrinsi
     for (int x = box.x; x < box.x + box.width; ++x) {
       if (sk != nullptr) {
         const std::uint8_t* p = c + 3 * x;
-        sk[x] = detail::colorIsInformative(p[0], p[1], p[2]) &&
-                static_cast<double>(detector_.probabilityOfBgr(p[0], p[1], p[2])) >= options_.skin.high;
+        sk[x] =
+            detail::colorIsInformative(p[0], p[1], p[2]) &&
+            static_cast<double>(detector_.probabilityOfBgr(p[0], p[1], p[2])) >= options_.skin.high;
       }
       if (k[x] == 0) continue;
       out.depth[row + static_cast<std::size_t>(x)] = d[x];

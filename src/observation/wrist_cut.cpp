@@ -36,8 +36,7 @@ void WristCutter::addToProfile(int k, float across) {
 
 double WristCutter::smoothedWidth(int k) const {
   auto width = [&](int j) -> double {
-    if (j < 0 || j >= static_cast<int>(count_.size()) ||
-        count_[static_cast<std::size_t>(j)] < 3) {
+    if (j < 0 || j >= static_cast<int>(count_.size()) || count_[static_cast<std::size_t>(j)] < 3) {
       return std::numeric_limits<double>::infinity();
     }
     return static_cast<double>(hi_[static_cast<std::size_t>(j)] - lo_[static_cast<std::size_t>(j)]);
@@ -166,7 +165,9 @@ void WristCutter::cut(const cv::Mat& depth_mm, const CameraIntrinsics& camera,
   if (extent < 0.8 * L) return;  // shorter than a hand: nothing to cut
   double sign;                   // +1: the arm is at the s_max end
   if (trunc_count >= options.min_truncation_pixels) {
-    sign = trunc_sum / static_cast<double>(trunc_count) > 0.5 * static_cast<double>(s_min + s_max) ? 1.0 : -1.0;
+    sign = trunc_sum / static_cast<double>(trunc_count) > 0.5 * static_cast<double>(s_min + s_max)
+               ? 1.0
+               : -1.0;
   } else {
     if (extent <= 1.2 * L) return;
     // The deeper end is the arm's (it goes back toward the body).

@@ -6,11 +6,11 @@
 //    dropped.
 //  - shape: without a prior, along the region's principal axis (PCA of its 3D readings). The
 //    forearm's end is the end where the region was truncated (readings at the frontier of the
-//    grown part of the surface, or at the image border: the arm goes on there); with no truncation, a region no longer
-//    than 1.2 hand lengths is left whole, a longer one loses its deeper end. From the other end
-//    (the fingertips), the wrist is the narrowest 5 mm slice (width across the second principal
-//    axis, smoothed over three slices) between 0.45 and 1.15 hand lengths: the palm and the
-//    fingers are wider than the wrist, and the forearm widens toward the elbow.
+//    grown part of the surface, or at the image border: the arm goes on there); with no truncation,
+//    a region no longer than 1.2 hand lengths is left whole, a longer one loses its deeper end.
+//    From the other end (the fingertips), the wrist is the narrowest 5 mm slice (width across the
+//    second principal axis, smoothed over three slices) between 0.45 and 1.15 hand lengths: the
+//    palm and the fingers are wider than the wrist, and the forearm widens toward the elbow.
 #pragma once
 
 #include <optional>

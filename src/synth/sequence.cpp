@@ -408,8 +408,7 @@ void SyntheticSequence::frame(int i, SyntheticFrame& out) {
   if (own_scene_depth) clean_depth_.assign(obs.depth.begin(), obs.depth.end());
   if (scene.hasGeometry()) {
     detail::composeScene(scene, cam, model_, out.truth, renderer_, static_depth_, static_labels_,
-                         static_bgr_, object_depth_, clean_depth_, out.scene_labels,
-                         out.color_bgr);
+                         static_bgr_, object_depth_, clean_depth_, out.scene_labels, out.color_bgr);
   }
   detail::applyColourGains(scene, out.color_bgr);
 

@@ -8,7 +8,8 @@
 //  - BM_Calibrate30FramesFromPoses: calibrate(frames, poses, confidences) from the tracker's
 //    poses (what handtrack_track --calibrate 30 adds after the 30 frames).
 // The counters: hypotheses rendered, frames chosen, and the calibrated scale (truth 0.9).
-// Run: handtrack_bench_calibration --benchmark_repetitions=3 --benchmark_report_aggregates_only=true
+// Run: handtrack_bench_calibration --benchmark_repetitions=3
+// --benchmark_report_aggregates_only=true
 #include <benchmark/benchmark.h>
 
 #include <vector>

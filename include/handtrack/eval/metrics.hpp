@@ -36,8 +36,8 @@ HANDTRACK_EXPORT double keypointError(const HandModel& model, const HandPose& es
 /// with `estimate_model` and of `truth` posed with `truth_model`. Equals the one-model form
 /// when both models are the same. Throws InvalidArgument as the one-model form.
 HANDTRACK_EXPORT double phalanxEndpointError(const HandModel& estimate_model,
-                                             const HandPose& estimate,
-                                             const HandModel& truth_model, const HandPose& truth);
+                                             const HandPose& estimate, const HandModel& truth_model,
+                                             const HandPose& truth);
 
 /// Mean distance (mm) between the 21 keypoints of `estimate` posed with `estimate_model` and
 /// of `truth` posed with `truth_model`.

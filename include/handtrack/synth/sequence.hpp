@@ -160,8 +160,8 @@ class HANDTRACK_EXPORT SyntheticSequence {
   std::vector<float> static_depth_;           // scene: the static objects, rendered once
   std::vector<std::uint8_t> static_labels_;
   std::vector<std::uint8_t> static_bgr_;
-  std::vector<float> clean_depth_;            // scene: the noise-free composite
-  std::vector<std::uint8_t> drop_;            // scene: readings the sensor model drops
+  std::vector<float> clean_depth_;  // scene: the noise-free composite
+  std::vector<std::uint8_t> drop_;  // scene: readings the sensor model drops
 };
 
 }  // namespace handtrack::synth
