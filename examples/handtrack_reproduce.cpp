@@ -275,17 +275,41 @@ void writeOrThrow(std::ofstream& out, const std::string& path) {
 
 // Runs the plot script on a summary CSV; returns "" or why there is no plot.
 std::string plot(const std::string& plot_script, const std::string& csv, const std::string& png,
-                 const std::string& experiment) {
+                 const std::string& experiment, const char* default_script = "plot_reproduce.py") {
   const std::string python = "/usr/bin/python3";
   std::string script = plot_script;
   if (script.empty() && kSourceDir[0] != '\0') {
-    script =
-        (std::filesystem::path(kSourceDir) / "docs" / "figures" / "plot_reproduce.py").string();
+    script = (std::filesystem::path(kSourceDir) / "docs" / "figures" / default_script).string();
   }
   if (script.empty()) return "no plot script known (give --plot-script)";
   if (!std::filesystem::exists(script)) return "plot script " + script + " not found";
   if (access(python.c_str(), X_OK) != 0) return python + " not available";
   return runProcess({python, script, csv, png, experiment});
+}
+
+/// plot() unless `skip`, saying what became of it; the PNG's path for the JSON line, or null.
+nlohmann::ordered_json plotAndSay(bool skip, const std::string& plot_script, const std::string& csv,
+                                  const std::string& png, const std::string& experiment,
+                                  const char* default_script = "plot_reproduce.py") {
+  if (skip) return nullptr;
+  const std::string why = plot(plot_script, csv, png, experiment, default_script);
+  if (!why.empty()) {
+    std::cerr << kProgram << ": no plot: " << why << "; the CSVs are complete\n";
+    return nullptr;
+  }
+  std::cerr << kProgram << ": wrote " << png << "\n";
+  return png;
+}
+
+/// Ends an experiment's JSON line with the plot and the wall time since `start`, and prints it.
+void printJsonLine(nlohmann::ordered_json& j, const nlohmann::ordered_json& png,
+                   std::chrono::steady_clock::time_point start) {
+  j["plot"] = png;
+  j["seconds"] =
+      std::round(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() *
+                 10.0) /
+      10.0;
+  std::cout << j.dump() << std::endl;
 }
 
 // Fig. 4: single-frame pose estimation on frames spread over the sequence.
@@ -373,16 +397,8 @@ int runInitExperiment(int repetitions, int frames, int threads, long long seed,
                                                           [](double e) { return e <= 40.0; })) /
                         static_cast<double>(errors.size());
     std::cerr << kProgram << ": wrote " << runs_path << " and " << hist_path << "\n";
-    nlohmann::ordered_json png = nullptr;
-    if (!no_plot) {
-      const std::string why = plot(plot_script, hist_path, png_path, "init");
-      if (why.empty()) {
-        std::cerr << kProgram << ": wrote " << png_path << "\n";
-        png = png_path;
-      } else {
-        std::cerr << kProgram << ": no plot: " << why << "; the CSVs are complete\n";
-      }
-    }
+    const nlohmann::ordered_json png =
+        plotAndSay(no_plot, plot_script, hist_path, png_path, "init");
     nlohmann::ordered_json j;
     j["experiment"] = "init";
     j["within_40mm"] = std::round(within * 1e4) / 1e4;
@@ -399,12 +415,7 @@ int runInitExperiment(int repetitions, int frames, int threads, long long seed,
     j["renderer"] = renderer->info();
     j["csv"] = runs_path;
     j["histogram_csv"] = hist_path;
-    j["plot"] = png;
-    j["seconds"] =
-        std::round(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() *
-                   10.0) /
-        10.0;
-    std::cout << j.dump() << std::endl;
+    printJsonLine(j, png, start);
   } catch (const std::exception& e) {
     std::cerr << kProgram << ": " << e.what() << "\n";
     return 1;
@@ -756,16 +767,8 @@ int runSceneExperiment(const SceneArgs& a) {
                 << " depth-only frames were rejected by the builder and count as no hand: "
                 << builder_error << "\n";
     }
-    nlohmann::ordered_json png = nullptr;
-    if (!a.no_plot) {
-      const std::string why = plot(a.plot_script, summary_path, png_path, "scene");
-      if (why.empty()) {
-        std::cerr << kProgram << ": wrote " << png_path << "\n";
-        png = png_path;
-      } else {
-        std::cerr << kProgram << ": no plot: " << why << "; the CSVs are complete\n";
-      }
-    }
+    const nlohmann::ordered_json png =
+        plotAndSay(a.no_plot, a.plot_script, summary_path, png_path, "scene");
     nlohmann::ordered_json j;
     j["experiment"] = "scene";
     j["median_delta_mm"] = median;
@@ -783,12 +786,7 @@ int runSceneExperiment(const SceneArgs& a) {
     j["csv"] = runs_path;
     j["summary_csv"] = summary_path;
     j["frames_csv"] = frames_path;
-    j["plot"] = png;
-    j["seconds"] =
-        std::round(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() *
-                   10.0) /
-        10.0;
-    std::cout << j.dump() << std::endl;
+    printJsonLine(j, png, start);
   } catch (const UsageError& e) {
     std::cerr << kProgram << ": " << e.what() << "\n";
     return 2;
@@ -798,7 +796,6 @@ int runSceneExperiment(const SceneArgs& a) {
   }
   return 0;
 }
-
 
 // The shape experiment (issue 14): hands of other shapes than the model's, tracked with the
 // default model, with a model calibrated by ShapeCalibrator on `calibration_frames` frames
@@ -942,8 +939,9 @@ int runShapeExperiment(const std::vector<double>& scales, int variants, int fram
       throw std::runtime_error("cannot write " + runs_path + ": " + std::strerror(errno));
     if (!calib_csv)
       throw std::runtime_error("cannot write " + calib_path + ": " + std::strerror(errno));
-    runs_csv << "case,scene,model,frames,run,seed,mean_keypoint_mm,median_keypoint_mm,p90_keypoint_mm,"
-                "mean_delta_mm,median_confidence,mean_confidence,tracking_frames\n";
+    runs_csv
+        << "case,scene,model,frames,run,seed,mean_keypoint_mm,median_keypoint_mm,p90_keypoint_mm,"
+           "mean_delta_mm,median_confidence,mean_confidence,tracking_frames\n";
     calib_csv << "case,scene,true_scale,scale,scale_error_pct,thumb_mm,index_mm,middle_mm,ring_mm,"
                  "pinky_mm,thumb_error_mm,index_error_mm,middle_error_mm,ring_error_mm,"
                  "pinky_error_mm,max_finger_error_mm,palm_width_error_mm,"
@@ -997,147 +995,139 @@ int runShapeExperiment(const std::vector<double>& scales, int variants, int fram
     nlohmann::ordered_json results = nlohmann::ordered_json::object();
     bool all_within = true;
     std::vector<double> calib_seconds;
-    for (const ShapeCase& hand : cases) for (ShapeScene scene : scenes) {
-      ShapeCase c = hand;
-      if (!scene.key.empty()) c.key += "+" + scene.key;
-      const ht::HandDescription true_desc = c.shape.apply(ht::HandDescription::defaultRight());
-      const ht::HandModel true_model(true_desc);
-      // The observation builder's wrist cut is told the true hand's length (the experiment
-      // knows it; ObservationBuilderOptions::hand_length_mm).
-      scene.hand_length_mm = handLengthMm(true_model);
-      const std::uint64_t s = static_cast<std::uint64_t>(seed);
-      // Calibration frames: every step-th frame, as the default model's first run saw them
-      // (the scene's frames as built for that tracker), with that run's poses.
-      std::vector<ht::Observation> obs;
-      const std::vector<ShapeRun> def_runs = trackShapeRuns(
-          true_model, default_model, *renderer, frames, threads, s, tracking_runs, scene, step,
-          &obs);
-      const ShapeRun& def0 = def_runs.front();  // the calibration starts from this run's poses
-      const ShapeRun& def = medianRun(def_runs);
-      if (static_cast<int>(obs.size()) > calibration_frames)
-        obs.resize(static_cast<std::size_t>(calibration_frames));
-      std::vector<ht::HandPose> poses;
-      std::vector<double> conf;
-      for (std::size_t k = 0; k < obs.size(); ++k) {
-        poses.push_back(def0.poses[k * static_cast<std::size_t>(step)]);
-        conf.push_back(def0.confidences[k * static_cast<std::size_t>(step)]);
-      }
-      ht::ShapeCalibratorOptions co;
-      co.renderer.threads = threads;
-      co.seed = s;
-      ht::ShapeCalibrator calibrator(co);
-      ht::CalibrationResult cal = calibrator.calibrate(obs, poses, conf);
-      double cal_seconds = cal.seconds;
-      // Further passes (--passes): the model of the last pass tracks the sequence once (seed s,
-      // the same frames), and the calibration starts again from that run's poses with that
-      // model as its base: better poses, a better shape (docs/calibration.md).
-      for (int pass = 2; pass <= passes; ++pass) {
-        const ShapeRun again = trackShapeCase(true_model, ht::HandModel(cal.description),
-                                              *renderer, frames, threads, s, scene);
+    for (const ShapeCase& hand : cases)
+      for (ShapeScene scene : scenes) {
+        ShapeCase c = hand;
+        if (!scene.key.empty()) c.key += "+" + scene.key;
+        const ht::HandDescription true_desc = c.shape.apply(ht::HandDescription::defaultRight());
+        const ht::HandModel true_model(true_desc);
+        // The observation builder's wrist cut is told the true hand's length (the experiment
+        // knows it; ObservationBuilderOptions::hand_length_mm).
+        scene.hand_length_mm = handLengthMm(true_model);
+        const std::uint64_t s = static_cast<std::uint64_t>(seed);
+        // Calibration frames: every step-th frame, as the default model's first run saw them
+        // (the scene's frames as built for that tracker), with that run's poses.
+        std::vector<ht::Observation> obs;
+        const std::vector<ShapeRun> def_runs =
+            trackShapeRuns(true_model, default_model, *renderer, frames, threads, s, tracking_runs,
+                           scene, step, &obs);
+        const ShapeRun& def0 = def_runs.front();  // the calibration starts from this run's poses
+        const ShapeRun& def = medianRun(def_runs);
+        if (static_cast<int>(obs.size()) > calibration_frames)
+          obs.resize(static_cast<std::size_t>(calibration_frames));
+        std::vector<ht::HandPose> poses;
+        std::vector<double> conf;
         for (std::size_t k = 0; k < obs.size(); ++k) {
-          poses[k] = again.poses[k * static_cast<std::size_t>(step)];
-          conf[k] = again.confidences[k * static_cast<std::size_t>(step)];
+          poses.push_back(def0.poses[k * static_cast<std::size_t>(step)]);
+          conf.push_back(def0.confidences[k * static_cast<std::size_t>(step)]);
         }
-        ht::ShapeCalibratorOptions next = co;
-        next.base = cal.description;
-        ht::ShapeCalibrator recalibrator(next);
-        cal = recalibrator.calibrate(obs, poses, conf);
-        cal_seconds += cal.seconds;
-      }
-      calib_seconds.push_back(cal_seconds);
-      const ht::HandModel calibrated(cal.description);
-      const int model_runs = calibration_only ? 0 : tracking_runs;
-      const std::vector<ShapeRun> cal_runs =
-          trackShapeRuns(true_model, calibrated, *renderer, frames, threads, s, model_runs, scene);
-      const std::vector<ShapeRun> true_runs =
-          trackShapeRuns(true_model, true_model, *renderer, frames, threads, s, model_runs, scene);
-      const ShapeRun& cr = calibration_only ? def : medianRun(cal_runs);
-      const ShapeRun& tr = calibration_only ? def : medianRun(true_runs);
+        ht::ShapeCalibratorOptions co;
+        co.renderer.threads = threads;
+        co.seed = s;
+        ht::ShapeCalibrator calibrator(co);
+        ht::CalibrationResult cal = calibrator.calibrate(obs, poses, conf);
+        double cal_seconds = cal.seconds;
+        // Further passes (--passes): the model of the last pass tracks the sequence once (seed s,
+        // the same frames), and the calibration starts again from that run's poses with that
+        // model as its base: better poses, a better shape (docs/calibration.md).
+        for (int pass = 2; pass <= passes; ++pass) {
+          const ShapeRun again = trackShapeCase(true_model, ht::HandModel(cal.description),
+                                                *renderer, frames, threads, s, scene);
+          for (std::size_t k = 0; k < obs.size(); ++k) {
+            poses[k] = again.poses[k * static_cast<std::size_t>(step)];
+            conf[k] = again.confidences[k * static_cast<std::size_t>(step)];
+          }
+          ht::ShapeCalibratorOptions next = co;
+          next.base = cal.description;
+          ht::ShapeCalibrator recalibrator(next);
+          cal = recalibrator.calibrate(obs, poses, conf);
+          cal_seconds += cal.seconds;
+        }
+        calib_seconds.push_back(cal_seconds);
+        const ht::HandModel calibrated(cal.description);
+        const int model_runs = calibration_only ? 0 : tracking_runs;
+        const std::vector<ShapeRun> cal_runs = trackShapeRuns(
+            true_model, calibrated, *renderer, frames, threads, s, model_runs, scene);
+        const std::vector<ShapeRun> true_runs = trackShapeRuns(
+            true_model, true_model, *renderer, frames, threads, s, model_runs, scene);
+        const ShapeRun& cr = calibration_only ? def : medianRun(cal_runs);
+        const ShapeRun& tr = calibration_only ? def : medianRun(true_runs);
 
-      const ht::ShapeMeasures want = ht::ShapeMeasures::of(true_desc);
-      const ht::ShapeMeasures got = cal.measures;
-      double max_finger = 0.0;
-      std::ostringstream row;
-      const std::string scene_name = scene.key.empty() ? "none" : scene.key;
-      row << c.key << "," << scene_name << "," << num(want.scale) << "," << fixed(got.scale, 4) << ","
-          << fixed(100.0 * (got.scale - want.scale) / want.scale, 2);
-      for (double l : got.finger_length_mm) row << "," << fixed(l, 2);
-      for (int f = 0; f < ht::kNumFingers; ++f) {
-        const double e = got.finger_length_mm[static_cast<std::size_t>(f)] -
-                         want.finger_length_mm[static_cast<std::size_t>(f)];
-        max_finger = std::max(max_finger, std::abs(e));
-        row << "," << fixed(e, 2);
-      }
-      const double scale_err = 100.0 * (got.scale - want.scale) / want.scale;
-      row << "," << fixed(max_finger, 2) << ","
-          << fixed(got.palm_width_mm - want.palm_width_mm, 2) << ","
-          << fixed(got.palm_length_mm - want.palm_length_mm, 2) << "," << obs.size() << ","
-          << cal.frames.size() << "," << fixed(cal.final_confidence, 4) << ","
-          << fixed(cal_seconds, 3) << "," << passes;
-      calib_csv << row.str() << "\n";
-      writeOrThrow(calib_csv, calib_path);
-      for (const auto& [name, runs] :
-           {std::pair<const char*, const std::vector<ShapeRun>*>{"default", &def_runs},
-            {"calibrated", &cal_runs},
-            {"true", &true_runs}}) {
-        for (std::size_t k = 0; k < runs->size(); ++k) {
-          const ShapeRun& r = (*runs)[k];
-          runs_csv << c.key << "," << scene_name << "," << name << "," << frames << "," << k << ","
-                   << (s + k) << "," << fixed(r.keypoint.mean, 4) << ","
-                   << fixed(r.keypoint.median, 4) << "," << fixed(r.keypoint.p90, 4) << ","
-                   << fixed(r.mean_delta, 4) << "," << fixed(r.median_confidence, 4) << ","
-                   << fixed(r.mean_confidence, 4) << "," << r.tracking_frames << "\n";
+        const ht::ShapeMeasures want = ht::ShapeMeasures::of(true_desc);
+        const ht::ShapeMeasures got = cal.measures;
+        double max_finger = 0.0;
+        std::ostringstream row;
+        const std::string scene_name = scene.key.empty() ? "none" : scene.key;
+        row << c.key << "," << scene_name << "," << num(want.scale) << "," << fixed(got.scale, 4)
+            << "," << fixed(100.0 * (got.scale - want.scale) / want.scale, 2);
+        for (double l : got.finger_length_mm) row << "," << fixed(l, 2);
+        for (int f = 0; f < ht::kNumFingers; ++f) {
+          const double e = got.finger_length_mm[static_cast<std::size_t>(f)] -
+                           want.finger_length_mm[static_cast<std::size_t>(f)];
+          max_finger = std::max(max_finger, std::abs(e));
+          row << "," << fixed(e, 2);
         }
+        const double scale_err = 100.0 * (got.scale - want.scale) / want.scale;
+        row << "," << fixed(max_finger, 2) << ","
+            << fixed(got.palm_width_mm - want.palm_width_mm, 2) << ","
+            << fixed(got.palm_length_mm - want.palm_length_mm, 2) << "," << obs.size() << ","
+            << cal.frames.size() << "," << fixed(cal.final_confidence, 4) << ","
+            << fixed(cal_seconds, 3) << "," << passes;
+        calib_csv << row.str() << "\n";
+        writeOrThrow(calib_csv, calib_path);
+        for (const auto& [name, runs] :
+             {std::pair<const char*, const std::vector<ShapeRun>*>{"default", &def_runs},
+              {"calibrated", &cal_runs},
+              {"true", &true_runs}}) {
+          for (std::size_t k = 0; k < runs->size(); ++k) {
+            const ShapeRun& r = (*runs)[k];
+            runs_csv << c.key << "," << scene_name << "," << name << "," << frames << "," << k
+                     << "," << (s + k) << "," << fixed(r.keypoint.mean, 4) << ","
+                     << fixed(r.keypoint.median, 4) << "," << fixed(r.keypoint.p90, 4) << ","
+                     << fixed(r.mean_delta, 4) << "," << fixed(r.median_confidence, 4) << ","
+                     << fixed(r.mean_confidence, 4) << "," << r.tracking_frames << "\n";
+          }
+        }
+        writeOrThrow(runs_csv, runs_path);
+        const double gap = cr.keypoint.mean - tr.keypoint.mean;
+        const bool within =
+            (calibration_only || gap <= 1.5) && max_finger <= 3.0 && std::abs(scale_err) <= 2.0;
+        all_within = all_within && within;
+        std::cerr << "shape " << c.key << ": keypoint error default " << fixed(def.keypoint.mean, 2)
+                  << " / calibrated " << fixed(cr.keypoint.mean, 2) << " / true "
+                  << fixed(tr.keypoint.mean, 2) << " mm; scale " << fixed(got.scale, 3) << " ("
+                  << fixed(scale_err, 1) << " %), worst finger " << fixed(max_finger, 1)
+                  << " mm; confidence " << fixed(def.median_confidence, 2) << " / "
+                  << fixed(cr.median_confidence, 2) << " / " << fixed(tr.median_confidence, 2)
+                  << "; palm " << fixed(got.palm_width_mm - want.palm_width_mm, 1) << " / "
+                  << fixed(got.palm_length_mm - want.palm_length_mm, 1) << " mm; fingers";
+        for (int f = 0; f < ht::kNumFingers; ++f)
+          std::cerr << " "
+                    << fixed(got.finger_length_mm[static_cast<std::size_t>(f)] -
+                                 want.finger_length_mm[static_cast<std::size_t>(f)],
+                             1);
+        std::cerr << "; frames";
+        for (const auto& fr : cal.frames) std::cerr << " " << fr.index;
+        std::cerr << "; calibration " << fixed(cal_seconds, 2) << " s (" << passes << " pass"
+                  << (passes > 1 ? "es" : "") << ")\n";
+        nlohmann::ordered_json j;
+        j["scene"] = scene_name;
+        j["default_mm"] = std::round(def.keypoint.mean * 100.0) / 100.0;
+        if (!calibration_only) {
+          j["calibrated_mm"] = std::round(cr.keypoint.mean * 100.0) / 100.0;
+          j["true_mm"] = std::round(tr.keypoint.mean * 100.0) / 100.0;
+        }
+        j["scale_error_pct"] = std::round(scale_err * 100.0) / 100.0;
+        j["max_finger_error_mm"] = std::round(max_finger * 100.0) / 100.0;
+        j["within"] = within;
+        results[c.key] = j;
       }
-      writeOrThrow(runs_csv, runs_path);
-      const double gap = cr.keypoint.mean - tr.keypoint.mean;
-      const bool within = (calibration_only || gap <= 1.5) && max_finger <= 3.0 &&
-                          std::abs(scale_err) <= 2.0;
-      all_within = all_within && within;
-      std::cerr << "shape " << c.key << ": keypoint error default " << fixed(def.keypoint.mean, 2)
-                << " / calibrated " << fixed(cr.keypoint.mean, 2) << " / true "
-                << fixed(tr.keypoint.mean, 2) << " mm; scale " << fixed(got.scale, 3) << " ("
-                << fixed(scale_err, 1) << " %), worst finger " << fixed(max_finger, 1)
-                << " mm; confidence " << fixed(def.median_confidence, 2) << " / "
-                << fixed(cr.median_confidence, 2) << " / " << fixed(tr.median_confidence, 2)
-                << "; palm " << fixed(got.palm_width_mm - want.palm_width_mm, 1) << " / "
-                << fixed(got.palm_length_mm - want.palm_length_mm, 1) << " mm; fingers";
-      for (int f = 0; f < ht::kNumFingers; ++f)
-        std::cerr << " " << fixed(got.finger_length_mm[static_cast<std::size_t>(f)] -
-                                      want.finger_length_mm[static_cast<std::size_t>(f)], 1);
-      std::cerr << "; frames";
-      for (const auto& fr : cal.frames) std::cerr << " " << fr.index;
-      std::cerr << "; calibration " << fixed(cal_seconds, 2) << " s (" << passes << " pass"
-                << (passes > 1 ? "es" : "") << ")\n";
-      nlohmann::ordered_json j;
-      j["scene"] = scene_name;
-      j["default_mm"] = std::round(def.keypoint.mean * 100.0) / 100.0;
-      if (!calibration_only) {
-        j["calibrated_mm"] = std::round(cr.keypoint.mean * 100.0) / 100.0;
-        j["true_mm"] = std::round(tr.keypoint.mean * 100.0) / 100.0;
-      }
-      j["scale_error_pct"] = std::round(scale_err * 100.0) / 100.0;
-      j["max_finger_error_mm"] = std::round(max_finger * 100.0) / 100.0;
-      j["within"] = within;
-      results[c.key] = j;
-    }
     runs_csv.close();
     calib_csv.close();
     std::cerr << kProgram << ": wrote " << runs_path << " and " << calib_path << "\n";
 
-    nlohmann::ordered_json png = nullptr;
-    if (!no_plot && !calibration_only) {
-      std::string script = plot_script;
-      if (script.empty() && kSourceDir[0] != '\0')
-        script = (std::filesystem::path(kSourceDir) / "docs" / "figures" / "plot_shape.py").string();
-      const std::string why = plot(script, runs_path, png_path, "shape");
-      if (why.empty()) {
-        std::cerr << kProgram << ": wrote " << png_path << "\n";
-        png = png_path;
-      } else {
-        std::cerr << kProgram << ": no plot: " << why << "; the CSVs are complete\n";
-      }
-    }
+    const nlohmann::ordered_json png = plotAndSay(no_plot || calibration_only, plot_script,
+                                                  runs_path, png_path, "shape", "plot_shape.py");
     nlohmann::ordered_json j;
     j["experiment"] = "shape";
     j["cases"] = results;
@@ -1154,12 +1144,7 @@ int runShapeExperiment(const std::vector<double>& scales, int variants, int fram
     j["renderer"] = renderer->info();
     j["csv"] = runs_path;
     j["calibration_csv"] = calib_path;
-    j["plot"] = png;
-    j["seconds"] =
-        std::round(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() *
-                   10.0) /
-        10.0;
-    std::cout << j.dump() << std::endl;
+    printJsonLine(j, png, start);
   } catch (const std::exception& e) {
     std::cerr << kProgram << ": " << e.what() << "\n";
     return 1;
@@ -1194,10 +1179,11 @@ int main(int argc, char** argv) {
                  "(realistic synthetic scenes, docs/scenes.md), shape (hands of other shapes, "
                  "docs/calibration.md)")
       ->required();
-  CLI::Option* repetitions_opt = app.add_option("-r,--repetitions", repetitions,
-                 "Runs per cell, each the whole sequence with another tracker seed (paper: 20; "
-                 "scene: default 1)")
-      ->capture_default_str();
+  CLI::Option* repetitions_opt =
+      app.add_option("-r,--repetitions", repetitions,
+                     "Runs per cell, each the whole sequence with another tracker seed (paper: 20; "
+                     "scene: default 1)")
+          ->capture_default_str();
   CLI::Option* particles_opt = app.add_option(
       "-p,--particles", particles_text,
       "Comma-separated particle counts; budget default 8,16,32,64, others 64 (one value)");
@@ -1245,9 +1231,10 @@ int main(int argc, char** argv) {
                  "shape: calibration passes; each further pass tracks the sequence with the last "
                  "pass's model and calibrates again from those poses, with that model as the base")
       ->capture_default_str();
-  app.add_option("--scene", shape_scene,
-                 "shape: also run every hand in this realistic scene (a row of the scene "
-                 "experiment, e.g. all), one more case per hand, frames through ObservationBuilder");
+  app.add_option(
+      "--scene", shape_scene,
+      "shape: also run every hand in this realistic scene (a row of the scene "
+      "experiment, e.g. all), one more case per hand, frames through ObservationBuilder");
   app.add_flag("--calibration-only", calibration_only,
                "shape: calibrate and report the shape's errors only (no tracking with the "
                "calibrated and the true model)");
@@ -1321,12 +1308,11 @@ int main(int argc, char** argv) {
     }
     const int shape_frames = frames_opt->count() == 0 ? 120 : frames;
     if (shape_variants < 0 || calibration_frames < 1 || tracking_runs < 1 || shape_frames < 1 ||
-        calibration_passes < 1 ||
-        threads < 0 ||
-        seed < 0 || output.empty()) {
-      std::cerr << kProgram << ": --variants must be >= 0, --calibration-frames, "
-                << "--tracking-runs, --passes and --frames >= 1, --threads and --seed >= 0, --output not "
-                << "empty\n";
+        calibration_passes < 1 || threads < 0 || seed < 0 || output.empty()) {
+      std::cerr
+          << kProgram << ": --variants must be >= 0, --calibration-frames, "
+          << "--tracking-runs, --passes and --frames >= 1, --threads and --seed >= 0, --output not "
+          << "empty\n";
       return 2;
     }
     return runShapeExperiment(scales, shape_variants, shape_frames, calibration_frames,
@@ -1348,7 +1334,8 @@ int main(int argc, char** argv) {
                        "' (budget, distance, noise, viewpoint, init, scene or shape)");
     }
     if (!scene_rows_text.empty()) throw UsageError("--rows: only the scene experiment has rows");
-    if (no_wrist_cut) throw UsageError("--no-wrist-cut: only the scene experiment builds observations");
+    if (no_wrist_cut)
+      throw UsageError("--no-wrist-cut: only the scene experiment builds observations");
     if (repetitions <= 0)
       throw UsageError("--repetitions must be positive, got " + std::to_string(repetitions));
     if (frames <= 0) throw UsageError("--frames must be positive, got " + std::to_string(frames));

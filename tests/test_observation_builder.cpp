@@ -205,6 +205,17 @@ ObservationBuilderOptions skinMethod() {
   return o;
 }
 
+// A synthetic frame's images as a camera gives them (views, no copies): its colour, and its
+// scene depth (the hand-only sequence's scene depth is its observation's depth).
+cv::Mat colorOf(const synth::SyntheticFrame& f) {
+  const CameraIntrinsics& c = f.observation.camera;
+  return cv::Mat(c.height, c.width, CV_8UC3, const_cast<std::uint8_t*>(f.color_bgr.data()));
+}
+cv::Mat sceneDepthOf(const synth::SyntheticFrame& f) {
+  const CameraIntrinsics& c = f.observation.camera;
+  return cv::Mat(c.height, c.width, CV_32FC1, const_cast<float*>(f.scene_depth.data()));
+}
+
 // Draws a skin disc of radius r at (x, y) with depth z (mm) into colour + 16-bit depth.
 void drawDisc(cv::Mat& color, cv::Mat& depth, cv::Point centre, int radius, std::uint16_t z) {
   cv::circle(color, centre, radius, cv::Scalar(105, 150, 210), cv::FILLED);  // BGR skin
@@ -428,51 +439,51 @@ TEST(ObservationBuilder, SyntheticFrameGivesTheGroundTruthEnergy) {
   Objective objective(model, *renderer);
   for (const SegmentationMethod method :
        {SegmentationMethod::kSkin, SegmentationMethod::kCombined, SegmentationMethod::kDepth}) {
-  SCOPED_TRACE(toString(method));
-  ObservationBuilderOptions options;
-  options.method = method;
-  ObservationBuilder builder(options);
-  for (int i : {0, 12, 25, 39}) {
-    const synth::SyntheticFrame frame = sequence.frame(i);
-    const CameraIntrinsics& cam = frame.observation.camera;
-    const cv::Mat color(cam.height, cam.width, CV_8UC3,
-                        const_cast<std::uint8_t*>(frame.color_bgr.data()));
-    const cv::Mat depth(cam.height, cam.width, CV_32FC1,
-                        const_cast<float*>(frame.observation.depth.data()));
-    BuildReport report;
-    const Observation built = builder.build(color, depth, cam, {}, &report);
-    ASSERT_TRUE(report.hand_found) << "frame " << i;
-    EXPECT_EQ(built.roi, frame.observation.roi)
-        << "frame " << i << ", wrist cut " << toString(report.wrist_cut) << " removing "
-        << report.forearm_pixels << ", area " << report.area_mm2;
-    std::int64_t skin_diff = 0;
-    for (std::size_t p = 0; p < built.skin.size(); ++p) {
-      skin_diff += built.skin[p] != frame.observation.skin[p];
-    }
-    EXPECT_LE(static_cast<double>(skin_diff), 0.005 * static_cast<double>(report.blob_pixels))
-        << "frame " << i;
-    double e_tolerance = 0.02;
-    if (method == SegmentationMethod::kSkin) {
-      EXPECT_EQ(built.depth, frame.observation.depth) << "frame " << i;
-    } else {
-      // Depth surfaces lose a reading that lies more than attach_behind_mm behind a nearer one of
-      // its 4 x 4 cell (a few at the edges of a finger over the palm): at most 0.5 % of them.
-      std::int64_t depth_diff = 0, readings = 0;
-      for (std::size_t p = 0; p < built.depth.size(); ++p) {
-        readings += frame.observation.depth[p] > 0.0F;
-        depth_diff += built.depth[p] != frame.observation.depth[p];
+    SCOPED_TRACE(toString(method));
+    ObservationBuilderOptions options;
+    options.method = method;
+    ObservationBuilder builder(options);
+    for (int i : {0, 12, 25, 39}) {
+      const synth::SyntheticFrame frame = sequence.frame(i);
+      const CameraIntrinsics& cam = frame.observation.camera;
+      const cv::Mat color(cam.height, cam.width, CV_8UC3,
+                          const_cast<std::uint8_t*>(frame.color_bgr.data()));
+      const cv::Mat depth(cam.height, cam.width, CV_32FC1,
+                          const_cast<float*>(frame.observation.depth.data()));
+      BuildReport report;
+      const Observation built = builder.build(color, depth, cam, {}, &report);
+      ASSERT_TRUE(report.hand_found) << "frame " << i;
+      EXPECT_EQ(built.roi, frame.observation.roi)
+          << "frame " << i << ", wrist cut " << toString(report.wrist_cut) << " removing "
+          << report.forearm_pixels << ", area " << report.area_mm2;
+      std::int64_t skin_diff = 0;
+      for (std::size_t p = 0; p < built.skin.size(); ++p) {
+        skin_diff += built.skin[p] != frame.observation.skin[p];
       }
-      EXPECT_LE(static_cast<double>(depth_diff), 0.005 * static_cast<double>(readings))
+      EXPECT_LE(static_cast<double>(skin_diff), 0.005 * static_cast<double>(report.blob_pixels))
           << "frame " << i;
-      e_tolerance = 0.15;
+      double e_tolerance = 0.02;
+      if (method == SegmentationMethod::kSkin) {
+        EXPECT_EQ(built.depth, frame.observation.depth) << "frame " << i;
+      } else {
+        // Depth surfaces lose a reading that lies more than attach_behind_mm behind a nearer one of
+        // its 4 x 4 cell (a few at the edges of a finger over the palm): at most 0.5 % of them.
+        std::int64_t depth_diff = 0, readings = 0;
+        for (std::size_t p = 0; p < built.depth.size(); ++p) {
+          readings += frame.observation.depth[p] > 0.0F;
+          depth_diff += built.depth[p] != frame.observation.depth[p];
+        }
+        EXPECT_LE(static_cast<double>(depth_diff), 0.005 * static_cast<double>(readings))
+            << "frame " << i;
+        e_tolerance = 0.15;
+      }
+      double e_truth = 0.0, e_built = 0.0;
+      objective.setObservation(makeTile(frame.observation, 64, 64));
+      objective.evaluate(&frame.truth, 1, &e_truth);
+      objective.setObservation(makeTile(built, 64, 64));
+      objective.evaluate(&frame.truth, 1, &e_built);
+      EXPECT_NEAR(e_built, e_truth, e_tolerance * e_truth + 0.01) << "frame " << i;
     }
-    double e_truth = 0.0, e_built = 0.0;
-    objective.setObservation(makeTile(frame.observation, 64, 64));
-    objective.evaluate(&frame.truth, 1, &e_truth);
-    objective.setObservation(makeTile(built, 64, 64));
-    objective.evaluate(&frame.truth, 1, &e_built);
-    EXPECT_NEAR(e_built, e_truth, e_tolerance * e_truth + 0.01) << "frame " << i;
-  }
   }
 }
 
@@ -562,10 +573,8 @@ TEST(ObservationBuilderScenes, EachMethodChoosesTheHandOverEachDistractor) {
                      std::to_string(i));
         const synth::SyntheticFrame frame = sequence.frame(i);
         const CameraIntrinsics& cam = frame.observation.camera;
-        const cv::Mat color(cam.height, cam.width, CV_8UC3,
-                            const_cast<std::uint8_t*>(frame.color_bgr.data()));
-        const cv::Mat depth(cam.height, cam.width, CV_32FC1,
-                            const_cast<float*>(frame.scene_depth.data()));
+        const cv::Mat color = colorOf(frame);
+        const cv::Mat depth = sceneDepthOf(frame);
         const HandPose previous = sequence.groundTruth(std::max(0, i - 1));
         for (const bool with_prior : {false, true}) {
           SCOPED_TRACE(with_prior ? "with a prior" : "without a prior");
@@ -601,10 +610,8 @@ TEST(ObservationBuilderScenes, TheWristCutLandsWithin15mmOfTheTrueWrist) {
     for (int i = 0; i < so.frames; i += 3) {
       const synth::SyntheticFrame frame = sequence.frame(i);
       const CameraIntrinsics& cam = frame.observation.camera;
-      const cv::Mat color(cam.height, cam.width, CV_8UC3,
-                          const_cast<std::uint8_t*>(frame.color_bgr.data()));
-      const cv::Mat depth(cam.height, cam.width, CV_32FC1,
-                          const_cast<float*>(frame.scene_depth.data()));
+      const cv::Mat color = colorOf(frame);
+      const cv::Mat depth = sceneDepthOf(frame);
       const std::vector<Eigen::Vector3f> k = model.keypoints(frame.truth);
       const Eigen::Vector3d wrist = k[0].cast<double>();
       const Eigen::Vector3d axis = (k[9] - k[0]).cast<double>().normalized();
@@ -612,7 +619,8 @@ TEST(ObservationBuilderScenes, TheWristCutLandsWithin15mmOfTheTrueWrist) {
         SCOPED_TRACE(std::string(toString(forearm)) + ", frame " + std::to_string(i) +
                      (with_prior ? ", with a prior" : ", without a prior"));
         std::optional<HandPrior> prior;
-        if (with_prior) prior = HandPrior::fromPose(model, sequence.groundTruth(std::max(0, i - 1)));
+        if (with_prior)
+          prior = HandPrior::fromPose(model, sequence.groundTruth(std::max(0, i - 1)));
         BuildReport report;
         builder.build(color, depth, cam, prior, &report);
         ASSERT_TRUE(report.hand_found);
@@ -638,9 +646,8 @@ TEST(ObservationBuilderScenes, CombinedSeesTheOverExposedHandAndFallsBackToDepth
   synth::SyntheticSequence sequence(model, *renderer, so);
   const synth::SyntheticFrame frame = sequence.frame(0);
   const CameraIntrinsics& cam = frame.observation.camera;
-  cv::Mat color(cam.height, cam.width, CV_8UC3, const_cast<std::uint8_t*>(frame.color_bgr.data()));
-  const cv::Mat depth(cam.height, cam.width, CV_32FC1,
-                      const_cast<float*>(frame.scene_depth.data()));
+  cv::Mat color = colorOf(frame);
+  const cv::Mat depth = sceneDepthOf(frame);
   ObservationBuilder builder;
   BuildReport report;
   Observation obs = builder.build(color, depth, cam, {}, &report);
