@@ -13,6 +13,7 @@ option(HANDTRACK_BUILD_EXAMPLES "Build the example programs" ${HANDTRACK_IS_TOP_
 option(HANDTRACK_BUILD_BENCHMARKS "Build the benchmarks" ${HANDTRACK_IS_TOP_LEVEL})
 option(HANDTRACK_INSTALL "Generate install rules" ${HANDTRACK_IS_TOP_LEVEL})
 option(HANDTRACK_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(HANDTRACK_TSAN "Build with ThreadSanitizer (tests/reliability/ci.sh runs the threaded tests so)" OFF)
 option(HANDTRACK_WERROR "Treat compiler warnings as errors" OFF)
 option(BUILD_SHARED_LIBS "Build shared libraries" OFF)
 

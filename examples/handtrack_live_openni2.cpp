@@ -57,7 +57,8 @@ bool readFrame(openni::VideoStream& stream, openni::VideoFrameRef& frame) {
 handtrack::CameraIntrinsics cameraOf(const openni::VideoStream& stream) {
   const openni::VideoMode mode = stream.getVideoMode();
   const int w = mode.getResolutionX(), h = mode.getResolutionY();
-  const double hfov = stream.getHorizontalFieldOfView(), vfov = stream.getVerticalFieldOfView();
+  const double hfov = static_cast<double>(stream.getHorizontalFieldOfView()),
+               vfov = static_cast<double>(stream.getVerticalFieldOfView());
   return {w / (2.0 * std::tan(hfov / 2.0)),
           h / (2.0 * std::tan(vfov / 2.0)),
           (w - 1) / 2.0,

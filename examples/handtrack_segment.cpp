@@ -37,7 +37,7 @@ namespace {
 // A depth-only frame's picture: nearest reading white, farthest dark grey, no reading black.
 cv::Mat greyDepth(const cv::Mat& depth_mm) {
   double lo = 0.0, hi = 0.0;
-  const cv::Mat valid = depth_mm > 0.0F;
+  const cv::Mat valid = depth_mm > 0.0;
   cv::minMaxLoc(depth_mm, &lo, &hi, nullptr, nullptr, valid);
   cv::Mat grey;
   const double range = std::max(hi - lo, 1.0);

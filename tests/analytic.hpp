@@ -56,7 +56,8 @@ inline double analyticDepth(const PrimitiveInstance& p, const CameraIntrinsics& 
     if (disc >= 0) consider((-b - std::sqrt(disc)) / a, true);
     return best;
   }
-  const double rx = p.dims[0], ry = p.dims[1], len = p.dims[2], taper = p.dims[3];
+  const double rx = static_cast<double>(p.dims[0]), ry = static_cast<double>(p.dims[1]),
+               len = static_cast<double>(p.dims[2]), taper = static_cast<double>(p.dims[3]);
   const double k = (taper - 1) / len;
   const double oxs = o.x() / rx, vxs = v.x() / rx, oys = o.y() / ry, vys = v.y() / ry;
   const double g = 1 + k * o.z(), h = k * v.z();

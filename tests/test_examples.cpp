@@ -348,7 +348,7 @@ TEST_F(Examples, CalibrateRejectsTooFewFramesAndRecordingsWithoutAHand) {
       f.timestamp_s = i / 30.0;
       f.camera = cam;
       f.color = cv::Mat(cam.height, cam.width, CV_8UC3, cv::Scalar(120, 80, 60));
-      f.depth = cv::Mat(cam.height, cam.width, CV_32FC1, cv::Scalar(0.0F));
+      f.depth = cv::Mat(cam.height, cam.width, CV_32FC1, cv::Scalar(0.0));
       writer->write(f);
     }
     writer->close();

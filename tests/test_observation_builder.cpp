@@ -529,7 +529,7 @@ void keptAgainstTruth(const HandModel& model, const synth::SyntheticFrame& frame
       const bool is_hand = label == synth::SceneLabel::kHand;
       bool near_wrist = false;
       if (label == synth::SceneLabel::kForearm && frame.scene_depth[p] > 0.0F) {
-        const Eigen::Vector3d X = cam.backProject(x, y, frame.scene_depth[p]);
+        const Eigen::Vector3d X = cam.backProject(x, y, static_cast<double>(frame.scene_depth[p]));
         near_wrist = (X - wrist).dot(axis) >= -forearm_mm;
       }
       const bool reading = frame.scene_depth[p] > 0.0F;

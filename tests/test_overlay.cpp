@@ -54,13 +54,12 @@ TEST(Overlay, PartsAreDrawnExactlyWhereTheModelIsAndTheDepthViewBesideIt) {
   ASSERT_EQ(image.type(), CV_8UC3);
   ASSERT_EQ(image.cols, 2 * w);
   ASSERT_EQ(image.rows, h);
-  int drawn = 0, covered = 0;
+  int covered = 0;
   for (int y = 0; y < h; ++y) {
     for (int x = 0; x < w; ++x) {
       const bool model = s.model_depth[static_cast<std::size_t>(y * w + x)] > 0.0F;
       const bool coloured = image.at<cv::Vec3b>(y, x) != cv::Vec3b(0, 0, 0);
       covered += model;
-      drawn += coloured;
       ASSERT_EQ(coloured, model) << "pixel " << x << "," << y;
     }
   }
@@ -162,7 +161,7 @@ TEST(Overlay, ADepthOnlyFrameIsDrawnOverAGreyScaleViewOfItsDepth) {
   // behind and in front of the hand show their grey levels, holes stay black.
   EXPECT_EQ(grey_readings, 0);
   cv::Mat scene = s.depth.clone();
-  scene.setTo(cv::Scalar(800.0F), scene == 0.0F);
+  scene.setTo(cv::Scalar(800.0), scene == 0.0);
   scene.at<float>(6, 5) = 400.0F;  // near: white
   scene.at<float>(7, 5) = 450.0F;  // halfway: (255 + 48) / 2
   scene.at<float>(8, 5) = 0.0F;    // a hole

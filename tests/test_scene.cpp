@@ -348,7 +348,7 @@ TEST(Scene, ForearmJoinsTheHandAtTheWrist) {
         for (int u = 0; u < kW; ++u) {
           if (labelAt(f, px(u, v)) != SceneLabel::kForearm) continue;
           const float z = f.scene_depth[px(u, v)];
-          far = std::max(far, (so.camera.backProject(u, v, z) - wrist).norm());
+          far = std::max(far, (so.camera.backProject(u, v, static_cast<double>(z)) - wrist).norm());
           if (std::abs(u - cu) > 12 || std::abs(v - cv) > 12) continue;
           for (const auto& [du, dv] :
                std::array<std::pair<int, int>, 4>{{{1, 0}, {-1, 0}, {0, 1}, {0, -1}}}) {

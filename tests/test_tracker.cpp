@@ -201,7 +201,7 @@ TEST(TrackerScenes, AFitToTheFaceIsDeclaredLostAndReinitialisedOnTheHand) {
       const std::size_t p = static_cast<std::size_t>(y) * cam.width + x;
       if (frame.scene_labels[p] == static_cast<std::uint8_t>(synth::SceneLabel::kHead) &&
           frame.scene_depth[p] > 0.0F) {
-        face += cam.backProject(x, y, frame.scene_depth[p]);
+        face += cam.backProject(x, y, static_cast<double>(frame.scene_depth[p]));
         ++head;
       }
     }

@@ -150,7 +150,7 @@ InitializerResult PoseInitializer::estimate(const Observation& observation, std:
     for (int x = x0; x < x1; ++x) {
       const float z = observation.depth[static_cast<std::size_t>(y) * cam.width + x];
       if (!(z > 0.0F) || !std::isfinite(z)) continue;
-      sum += cam.backProject(x, y, z);
+      sum += cam.backProject(x, y, static_cast<double>(z));
       ++readings;
     }
   }

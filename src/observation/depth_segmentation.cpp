@@ -98,7 +98,7 @@ double DepthSegmenter::grow(int start, double radius, const CameraIntrinsics& ca
   double area = 0.0;
   int x0 = cols_, y0 = rows_, x1 = -1, y1 = -1;
   for (const int c : reached_) {
-    const double z = cell_z_[static_cast<std::size_t>(c)];
+    const double z = static_cast<double>(cell_z_[static_cast<std::size_t>(c)]);
     area += cell_count_[static_cast<std::size_t>(c)] * z * z * inv_f;
     const int cx = c % cols_;
     const int cy = c / cols_;
@@ -252,7 +252,7 @@ void DepthSegmenter::segment(const cv::Mat& depth_mm, const cv::Mat& color, bool
     const int cx = static_cast<int>(i % static_cast<std::size_t>(cols_));
     const int cy = static_cast<int>(i / static_cast<std::size_t>(cols_));
     cell_xyz_[i] =
-        camera.backProject(cellCentre(cx, camera.width), cellCentre(cy, camera.height), cell_z_[i])
+        camera.backProject(cellCentre(cx, camera.width), cellCentre(cy, camera.height), static_cast<double>(cell_z_[i]))
             .cast<float>();
   }
 
@@ -297,7 +297,7 @@ void DepthSegmenter::segment(const cv::Mat& depth_mm, const cv::Mat& color, bool
     }
     labels[i] = label;
     ++surface_cells_[static_cast<std::size_t>(label)];
-    const double z = cell_z_[i];
+    const double z = static_cast<double>(cell_z_[i]);
     surface_area_[static_cast<std::size_t>(label)] += cell_count_[i] * z * z * inv_f;
   }
   const std::size_t surfaces = surface_cells_.size();

@@ -422,7 +422,7 @@ void ObservationBuilder::segment(const cv::Mat& candidates, bool hysteresis, con
   } else if (!depths_.empty()) {
     const auto mid = depths_.begin() + static_cast<std::ptrdiff_t>(depths_.size() / 2);
     std::nth_element(depths_.begin(), mid, depths_.end());
-    r.reference_depth_mm = *mid;
+    r.reference_depth_mm = static_cast<double>(*mid);
   } else {
     finish();  // a skin blob without a single depth reading: nothing to fit
     return;
@@ -447,7 +447,7 @@ void ObservationBuilder::segment(const cv::Mat& candidates, bool hysteresis, con
       if (in_window) {
         out.depth[row + static_cast<std::size_t>(x)] = z;
         ++r.depth_pixels;
-        sum += camera.backProject(x, y, z);
+        sum += camera.backProject(x, y, static_cast<double>(z));
       }
       const bool skin = b[x] != 0 && (!reading || in_window);
       if (skin) out.skin[row + static_cast<std::size_t>(x)] = 1;
@@ -538,7 +538,7 @@ void ObservationBuilder::segmentDepth(const cv::Mat& color, const CameraIntrinsi
       out.depth[row + static_cast<std::size_t>(x)] = d[x];
       out.skin[row + static_cast<std::size_t>(x)] = 1;
       ++r.depth_pixels;
-      sum += camera.backProject(x, y, d[x]);
+      sum += camera.backProject(x, y, static_cast<double>(d[x]));
       x0 = std::min(x0, x);
       x1 = std::max(x1, x);
       y0 = std::min(y0, y);

@@ -259,7 +259,7 @@ void SkinDetector::classify(const cv::Mat& bgr, const SkinThresholds& thresholds
   thresholds.validate();
   std::uint8_t cls[kTableSize];
   for (std::size_t b = 0; b < kTableSize; ++b) {
-    const double p = table_[b];
+    const double p = static_cast<double>(table_[b]);
     cls[b] = p >= thresholds.high && p > 0.0 ? 2 : (p >= thresholds.low && p > 0.0 ? 1 : 0);
   }
   classes_out.create(bgr.rows, bgr.cols, CV_8UC1);

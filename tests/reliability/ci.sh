@@ -1,0 +1,119 @@
+#!/usr/bin/env bash
+# The reliability half of CI (issue 15, docs/reliability.md). .ci/run calls it after the README's
+# test command; run it yourself from the root of the clone after ./cmake/install-deps.sh:
+#
+#   tests/reliability/ci.sh                      # every step, as CI runs them
+#   tests/reliability/ci.sh --steps asan,fuzz    # some of them
+#   tests/reliability/ci.sh --fuzz-seconds 600   # the long fuzzing campaign
+#
+# Steps (each in its own build folder beside build/, all with clang and warnings as errors):
+#   asan    build-asan: the whole suite built with AddressSanitizer + UndefinedBehaviorSanitizer
+#           (halt on the first error; leak checking on except where Mesa / OpenNI2 are loaded,
+#           see tests/CMakeLists.txt) and the fuzz targets; runs the suite (ctest), which replays
+#           the fuzz regression corpus.
+#   fuzz    the fuzz targets of build-asan, each for --fuzz-seconds (tests/fuzz/run.sh).
+#   tsan    build-tsan: ThreadSanitizer, shared libraries; runs the threaded tests (renderer
+#           pool, tracker, two trackers at once, overlay buffers, the renderer conformance suite).
+#   shared  the same seeded handtrack_track run from build/ (static) and build-tsan (shared):
+#           byte-identical track.jsonl (tests/determinism/compare_builds.sh).
+#   tidy    clang-tidy with the project's .clang-tidy on every source of src/ and examples/
+#           (any finding fails).
+# Prints each step's wall time; exits non-zero at the first step that fails.
+set -euo pipefail
+cd "$(dirname "${BASH_SOURCE[0]}")/../.."
+
+steps="asan,fuzz,tsan,shared,tidy"
+fuzz_seconds=30
+jobs=2
+main_build=build
+
+usage() {
+  sed -n '2,/^set -euo/p' "${BASH_SOURCE[0]}" | sed '$d' | sed 's/^# \{0,1\}//'
+}
+
+while [[ $# -gt 0 ]]; do
+  case "$1" in
+    --steps) steps="$2"; shift 2 ;;
+    --fuzz-seconds) fuzz_seconds="$2"; shift 2 ;;
+    --jobs) jobs="$2"; shift 2 ;;
+    --main-build) main_build="$2"; shift 2 ;;
+    -h | --help) usage; exit 0 ;;
+    *) echo "ci.sh: unknown argument '$1' (see --help)" >&2; exit 2 ;;
+  esac
+done
+for s in ${steps//,/ }; do
+  case "${s}" in
+    asan | fuzz | tsan | shared | tidy) ;;
+    *) echo "ci.sh: unknown step '${s}' in --steps (asan, fuzz, tsan, shared, tidy)" >&2; exit 2 ;;
+  esac
+done
+if ! [[ "${fuzz_seconds}" =~ ^[0-9]+$ ]] || [[ "${fuzz_seconds}" -lt 1 ]]; then
+  echo "ci.sh: --fuzz-seconds must be a whole number of seconds >= 1, not '${fuzz_seconds}'" >&2
+  exit 2
+fi
+want() { [[ ",${steps}," == *",$1,"* ]]; }
+
+for tool in clang clang++ clang-tidy run-clang-tidy; do
+  if ! command -v "${tool}" >/dev/null 2>&1; then
+    echo "ci.sh: ${tool} not found (apt-get install clang clang-tidy libclang-rt-14-dev, or ./cmake/install-deps.sh)" >&2
+    exit 1
+  fi
+done
+
+launcher=()
+if command -v ccache >/dev/null 2>&1; then launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache); fi
+common=(-DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=Release "-DCMAKE_CXX_FLAGS=-gline-tables-only"
+        -DHANDTRACK_WERROR=ON -DHANDTRACK_BUILD_BENCHMARKS=OFF "${launcher[@]}")
+
+summary=()
+step() {  # step NAME COMMAND...: runs and times one step
+  local name="$1"; shift
+  local t0; t0=$(date +%s)
+  echo "=== ci.sh: ${name} ==="
+  "$@"
+  local t1; t1=$(date +%s)
+  summary+=("${name}: $((t1 - t0)) s")
+  echo "=== ci.sh: ${name} passed in $((t1 - t0)) s ==="
+}
+
+export ASAN_OPTIONS="halt_on_error=1:abort_on_error=1:detect_stack_use_after_return=1:strict_string_checks=1"
+export UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1"
+export TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1"
+
+asan() {
+  cmake -S . -B build-asan "${common[@]}" -DHANDTRACK_SANITIZE=ON -DHANDTRACK_FUZZ=ON
+  cmake --build build-asan -j"${jobs}"
+  ctest --test-dir build-asan --output-on-failure -j"${jobs}"
+}
+
+fuzz() {
+  tests/fuzz/run.sh --build build-asan --seconds "${fuzz_seconds}" --jobs "${jobs}" --out build-asan/fuzz-run
+}
+
+# The tests that start threads: the CPU renderer's pool (every test that renders with threads >
+# 1, the default on this machine), the tracker, two trackers at once, the overlay's buffers, the
+# conformance suite's thread bindings.
+tsan_tests=(handtrack_tests handtrack_conformance_tests handtrack_allocation_tests)
+tsan() {
+  cmake -S . -B build-tsan "${common[@]}" -DHANDTRACK_TSAN=ON -DBUILD_SHARED_LIBS=ON
+  cmake --build build-tsan -j"${jobs}" --target "${tsan_tests[@]}" handtrack_track
+  ctest --test-dir build-tsan --output-on-failure -j"${jobs}" \
+    -R '^(Renderer|Conformance|Backends|Tracker|TrackerScenes|Overlay|Allocations|Objective|PSO|Pso|Initializer|TrackerStates|Threads)'
+}
+
+shared() {
+  tests/determinism/compare_builds.sh "${main_build}" build-tsan
+}
+
+tidy() {
+  # The compile database of build-asan (clang's flags); headers are checked through the sources
+  # (.clang-tidy's HeaderFilterRegex).
+  [[ -f build-asan/compile_commands.json ]] || cmake -S . -B build-asan "${common[@]}" -DHANDTRACK_SANITIZE=ON -DHANDTRACK_FUZZ=ON
+  run-clang-tidy -p build-asan -j "${jobs}" -quiet -warnings-as-errors='*' \
+    "$(pwd)/(src|examples)/.*\\.cpp$"
+}
+
+for s in asan fuzz tsan shared tidy; do
+  if want "${s}"; then step "${s}" "${s}"; fi
+done
+printf 'ci.sh: all steps passed (%s)\n' "$(IFS=';'; echo "${summary[*]}")"
