@@ -55,5 +55,10 @@ struct HANDTRACK_EXPORT ObservationTile {
 /// Throws InvalidArgument for a tile size < 1 or an invalid observation.
 HANDTRACK_EXPORT ObservationTile makeTile(const Observation& observation, int tile_width,
                                           int tile_height);
+/// The same into `tile`, reusing its buffers; `scratch` holds the readings under one tile pixel.
+/// Once both have grown to the sizes of a loop's frames, a call allocates nothing (the Tracker
+/// keeps one of each).
+HANDTRACK_EXPORT void makeTile(const Observation& observation, int tile_width, int tile_height,
+                               ObservationTile& tile, std::vector<float>& scratch);
 
 }  // namespace handtrack

@@ -41,7 +41,8 @@
 // give bit-identical results on every platform with IEEE doubles.
 //
 // A PSOOptimizer keeps no state between calls except its buffers (reused, so after the first
-// call of a given size a run allocates only its PSOSummary, nothing per generation). It is
+// call of a given size a run allocates only its PSOSummary, nothing per generation, and nothing
+// at all when minimize() writes into the caller's summary). It is
 // therefore not thread-safe and not re-entrant: do not call minimize() concurrently or from
 // inside the objective; use one optimizer per thread.
 #pragma once
@@ -135,6 +136,12 @@ class HANDTRACK_EXPORT PSOOptimizer {
   PSOSummary minimize(const BatchObjective& f, const Eigen::VectorXd& lower,
                       const Eigen::VectorXd& upper, const Eigen::MatrixXd* initial_population,
                       std::uint64_t seed);
+
+  /// The same into `summary`, reusing its buffers: once they have the sizes of a run, a call
+  /// allocates nothing (the Tracker keeps one summary for every frame). Every field of
+  /// `summary` is overwritten.
+  void minimize(const BatchObjective& f, const Eigen::VectorXd& lower, const Eigen::VectorXd& upper,
+                const Eigen::MatrixXd* initial_population, std::uint64_t seed, PSOSummary& summary);
 
  private:
   PSOOptions options_;

@@ -142,6 +142,10 @@ class HANDTRACK_EXPORT Tracker {
   /// Solves one frame. Throws InvalidArgument for an invalid observation (images that do not
   /// match the camera); an observation without a hand is valid and gives state no_hand.
   TrackResult track(const Observation& observation);
+  /// The same into `result`, reusing its keypoint buffer: with the tracker's own buffers reused
+  /// too, a frame tracked from the previous one allocates nothing once warm (the initialiser's
+  /// frames may). Every field of `result` is overwritten.
+  void track(const Observation& observation, TrackResult& result);
 
  private:
   struct Impl;

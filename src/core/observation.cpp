@@ -59,13 +59,20 @@ void footprint(double start, double end, int& first, int& last) {
 }  // namespace
 
 ObservationTile makeTile(const Observation& obs, int tile_width, int tile_height) {
+  ObservationTile tile;
+  std::vector<float> valid;
+  makeTile(obs, tile_width, tile_height, tile, valid);
+  return tile;
+}
+
+void makeTile(const Observation& obs, int tile_width, int tile_height, ObservationTile& tile,
+              std::vector<float>& valid) {
   if (tile_width < 1 || tile_height < 1) {
     std::ostringstream msg;
     msg << "makeTile: tile size must be at least 1x1, got " << tile_width << "x" << tile_height;
     throw InvalidArgument(msg.str());
   }
   obs.validate();
-  ObservationTile tile;
   tile.camera = obs.camera.tileCamera(obs.roi, tile_width, tile_height);
   const std::size_t n =
       static_cast<std::size_t>(tile_width) * static_cast<std::size_t>(tile_height);
@@ -76,7 +83,6 @@ ObservationTile makeTile(const Observation& obs, int tile_width, int tile_height
   const double sy = static_cast<double>(obs.roi.height) / tile_height;
   const int w = obs.camera.width;
   const int h = obs.camera.height;
-  std::vector<float> valid;
   for (int ty = 0; ty < tile_height; ++ty) {
     int y0 = 0, y1 = 0;
     footprint(obs.roi.y - 0.5 + ty * sy, obs.roi.y - 0.5 + (ty + 1) * sy, y0, y1);
@@ -106,7 +112,6 @@ ObservationTile makeTile(const Observation& obs, int tile_width, int tile_height
       }
     }
   }
-  return tile;
 }
 
 }  // namespace handtrack

@@ -103,6 +103,14 @@ PSOSummary PSOOptimizer::minimize(const BatchObjective& f, const Eigen::VectorXd
 PSOSummary PSOOptimizer::minimize(const BatchObjective& f, const Eigen::VectorXd& lower,
                                   const Eigen::VectorXd& upper,
                                   const Eigen::MatrixXd* initial_population, std::uint64_t seed) {
+  PSOSummary summary;
+  minimize(f, lower, upper, initial_population, seed, summary);
+  return summary;
+}
+
+void PSOOptimizer::minimize(const BatchObjective& f, const Eigen::VectorXd& lower,
+                            const Eigen::VectorXd& upper, const Eigen::MatrixXd* initial_population,
+                            std::uint64_t seed, PSOSummary& summary) {
   // --- Contract checks ---------------------------------------------------------------------
   if (!f) throw InvalidArgument("PSOOptimizer::minimize: f is an empty BatchObjective");
   if (lower.size() < 1) {
@@ -157,7 +165,11 @@ PSOSummary PSOOptimizer::minimize(const BatchObjective& f, const Eigen::VectorXd
                           static_cast<long long>(n - 1)));
   const bool randomize = !eligible.empty() && n_randomized > 0;
 
-  PSOSummary summary;
+  // The caller's summary, reset; clear() keeps the vectors' capacity.
+  summary.best_cost = 0.0;
+  summary.evaluations = 0;
+  summary.best_cost_per_generation.clear();
+  summary.randomizations.clear();
   summary.particles = options_.particles;
   summary.generations = generations;
   summary.best_cost_per_generation.reserve(static_cast<std::size_t>(generations));
@@ -265,7 +277,6 @@ PSOSummary PSOOptimizer::minimize(const BatchObjective& f, const Eigen::VectorXd
 
   summary.best_position = personal_best_.col(best);
   summary.best_cost = personal_best_cost_[best];
-  return summary;
 }
 
 }  // namespace handtrack

@@ -77,6 +77,11 @@ struct Tracker::Impl {
   bool need_init = true;  // the next frame with a hand initialises
   int poor_fits = 0;      // consecutive frames below lost_confidence
   Eigen::MatrixXd population;
+  // Per-frame buffers, reused so that a tracked frame allocates nothing once warm.
+  ObservationTile frame_tile;
+  std::vector<float> tile_scratch;
+  Eigen::VectorXd lower, upper;
+  PSOSummary summary;
 
   Impl(const HandModel& m, const TrackerOptions& o)
       : model(m),
@@ -107,7 +112,8 @@ struct Tracker::Impl {
     objective.setObservation(tile);
     // Search box: anatomical bounds, and a window around the previous position.
     const PoseBounds& b = model.bounds();
-    Eigen::VectorXd lower = b.lower, upper = b.upper;
+    lower = b.lower;
+    upper = b.upper;
     for (int i = 0; i < 3; ++i) {
       lower[i] = std::max(lower[i], previous[i] - options.position_window_mm);
       upper[i] = std::min(upper[i], previous[i] + options.position_window_mm);
@@ -121,8 +127,7 @@ struct Tracker::Impl {
     detail::seedPopulation(previous, options.particles, options.sigma_position_mm,
                            options.sigma_quaternion, options.sigma_angle, normal, lower, upper,
                            population);
-    const PSOSummary summary =
-        pso.minimize(scorer.function(), lower, upper, &population, frame_seed);
+    pso.minimize(scorer.function(), lower, upper, &population, frame_seed, summary);
     r.pose = normalised(HandPose::fromData(summary.best_position.data(),
                                            static_cast<std::size_t>(summary.best_position.size())));
     EnergyTerms terms;
@@ -193,19 +198,31 @@ void Tracker::reset() {
 }
 
 TrackResult Tracker::track(const Observation& observation) {
+  TrackResult r;
+  track(observation, r);
+  return r;
+}
+
+void Tracker::track(const Observation& observation, TrackResult& r) {
   const auto t0 = std::chrono::steady_clock::now();
   Impl& s = *impl_;
-  TrackResult r;
+  // Every field reset as a fresh TrackResult has it; the keypoints keep their capacity.
   r.frame = s.frame;
+  r.state = TrackerState::kNoHand;
+  r.confidence = 0.0;
+  r.pose = HandPose();
+  r.energy = 0.0;
+  r.evaluations = 0;
+  r.seconds = 0.0;
   // One binding of the renderer for the frame's G score() calls (the GL context stays current).
   const RendererBinding binding = s.renderer->bindThread();
 
   // A frame without a hand: an empty ROI, or too few skin and depth pixels in the tile.
   bool hand = observation.roi.width > 0 && observation.roi.height > 0;
-  ObservationTile tile;
+  ObservationTile& tile = s.frame_tile;
   if (hand) {
     const int T = s.options.tile_size;
-    tile = makeTile(observation, T, T);  // validates the observation
+    makeTile(observation, T, T, tile, s.tile_scratch);  // validates the observation
     int skin = 0, depth = 0;
     countHandPixels(tile, skin, depth);
     hand = skin >= s.options.min_hand_pixels || depth >= s.options.min_hand_pixels;
@@ -243,10 +260,10 @@ TrackResult Tracker::track(const Observation& observation) {
       r.state = TrackerState::kTracking;
     }
   }
-  r.keypoints = s.model.keypoints(r.pose);
+  r.keypoints.resize(HandModel::kNumKeypoints);
+  s.model.computeKeypoints(&r.pose, 1, r.keypoints.data());
   ++s.frame;
   r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  return r;
 }
 
 }  // namespace handtrack

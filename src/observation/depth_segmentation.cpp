@@ -58,6 +58,35 @@ Eigen::Vector3d DepthSegmenter::cellPoint(int cell, const CameraIntrinsics& /*ca
   return cell_xyz_[static_cast<std::size_t>(cell)].cast<double>();
 }
 
+void DepthSegmenter::minFilter(const cv::Mat& src, int k, cv::Mat& row_min, cv::Mat& dst) {
+  // What cv::erode(src, dst, a (2k+1)² rectangle, BORDER_REPLICATE) gives, the minimum being
+  // exact whatever the order: rows, then columns. cv::erode builds its filter (and the
+  // structuring element) anew on every call; this reuses the two images.
+  const int rows = src.rows;
+  const int cols = src.cols;
+  row_min.create(rows, cols, CV_32FC1);
+  dst.create(rows, cols, CV_32FC1);
+  for (int y = 0; y < rows; ++y) {
+    const float* s = src.ptr<float>(y);
+    float* r = row_min.ptr<float>(y);
+    for (int x = 0; x < cols; ++x) {
+      float m = s[x];
+      for (int dx = -k; dx <= k; ++dx) m = std::min(m, s[std::clamp(x + dx, 0, cols - 1)]);
+      r[x] = m;
+    }
+  }
+  for (int y = 0; y < rows; ++y) {
+    float* d = dst.ptr<float>(y);
+    for (int x = 0; x < cols; ++x) {
+      float m = row_min.ptr<float>(y)[x];
+      for (int dy = -k; dy <= k; ++dy) {
+        m = std::min(m, row_min.ptr<float>(std::clamp(y + dy, 0, rows - 1))[x]);
+      }
+      d[x] = m;
+    }
+  }
+}
+
 double DepthSegmenter::grow(int start, double radius, const CameraIntrinsics& camera,
                             cv::Rect* cell_box) {
   // Dijkstra over the surface's cells; edges join 8-neighbours of the same surface (4-neighbours
@@ -221,7 +250,7 @@ void DepthSegmenter::segment(const cv::Mat& depth_mm, const cv::Mat& color, bool
   const int w = camera.width;
   const int h = camera.height;
   region_out.create(h, w, CV_8UC1);
-  region_out.setTo(0);
+  zeroImage(region_out);
   box_out = cv::Rect();
 
   // 1. Cells: nearest reading and number of readings.
@@ -230,6 +259,17 @@ void DepthSegmenter::segment(const cv::Mat& depth_mm, const cv::Mat& color, bool
   const std::size_t cells = static_cast<std::size_t>(cols_) * static_cast<std::size_t>(rows_);
   cell_z_.assign(cells, std::numeric_limits<float>::infinity());
   cell_count_.assign(cells, 0);
+  // The lists below hold at most one entry per cell (the heap: stale entries aside, which stay
+  // far fewer): reserved for the image size, so that a frame with more surfaces or a larger
+  // region than any before does not allocate in the middle of a run.
+  if (reached_.capacity() < cells) {
+    reached_.reserve(cells);
+    marked_.reserve(cells);
+    heap_.reserve(cells);
+    surface_cells_.reserve(cells);
+    surface_area_.reserve(cells);
+    order_.reserve(cells);
+  }
   for (int y = 0; y < h; ++y) {
     const float* d = depth_mm.ptr<float>(y);
     float* cz = cell_z_.data() + static_cast<std::size_t>(y / kCellPx) * cols_;
@@ -346,10 +386,7 @@ void DepthSegmenter::segment(const cv::Mat& depth_mm, const cv::Mat& color, bool
                                      ? cell_z_[i]
                                      : std::numeric_limits<float>::max();
     }
-    cv::erode(seed_z_, seed_min_,
-              cv::getStructuringElement(cv::MORPH_RECT,
-                                        cv::Size(2 * kSeedWindow + 1, 2 * kSeedWindow + 1)),
-              cv::Point(-1, -1), 1, cv::BORDER_REPLICATE);
+    minFilter(seed_z_, kSeedWindow, seed_row_min_, seed_min_);
     order_.clear();
     for (std::size_t i = 0; i < cells; ++i) {
       const float z = seed_z_.ptr<float>(0)[i];

@@ -35,6 +35,7 @@
 #pragma once
 
 #include <cstdint>
+#include <cstring>
 #include <optional>
 #include <vector>
 
@@ -49,6 +50,14 @@ namespace handtrack::detail {
 
 /// Side of a cell in pixels.
 inline constexpr int kCellPx = 4;
+
+// Sets every pixel of `image` to zero, as setTo(0) does, without its allocation: with OpenCV
+// 4.6, cv::Mat::setTo(scalar) calls new[] on every call (seen by handtrack_bench --mode soak
+// --trace-allocations), and the builder clears whole images every frame.
+inline void zeroImage(cv::Mat& image) {
+  const std::size_t row_bytes = static_cast<std::size_t>(image.cols) * image.elemSize();
+  for (int y = 0; y < image.rows; ++y) std::memset(image.ptr(y), 0, row_bytes);
+}
 
 /// Whether a colour tells anything about skin: saturated (a channel >= 250), near-white (all
 /// channels >= 230) and very dark (all channels < 40) pixels do not.
@@ -130,7 +139,10 @@ class DepthSegmenter {
   double open_distance_ = 0.0;          // geodesic distance of the nearest frontier cell
   std::vector<int> marked_;             // cells frontier_ marks
   std::vector<std::uint8_t> covered_;   // cells of rejected parts (no seed there)
-  cv::Mat seed_z_, seed_min_;
+  cv::Mat seed_z_, seed_min_, seed_row_min_;
+
+  // dst = the minimum of src over the (2k+1)² cells around each cell, the border replicated.
+  static void minFilter(const cv::Mat& src, int k, cv::Mat& row_min, cv::Mat& dst);
 };
 
 }  // namespace handtrack::detail

@@ -12,6 +12,7 @@
 #include "observation/wrist_cut.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <sstream>
 
@@ -96,7 +97,9 @@ const char* toString(WristCut cut) {
 
 HandPrior HandPrior::fromPose(const HandModel& model, const HandPose& pose) {
   HandPrior prior(pose.position());
-  const std::vector<Eigen::Vector3f> k = model.keypoints(pose);
+  // On the stack: the tracker asks for a prior every frame, and a frame must not allocate.
+  std::array<Eigen::Vector3f, HandModel::kNumKeypoints> k;
+  model.computeKeypoints(&pose, 1, k.data());
   const Eigen::Vector3d wrist = k[0].cast<double>();
   const Eigen::Vector3d axis = k[9].cast<double>() - wrist;  // wrist -> middle finger MCP
   if (axis.norm() > 0.0) {
@@ -375,9 +378,9 @@ void ObservationBuilder::segment(const cv::Mat& candidates, bool hysteresis, con
     for (int x = 0; x < w; ++x) s[x] = seeded_[static_cast<std::size_t>(l[x])];
   }
   blob_.create(h, w, CV_8UC1);
-  blob_.setTo(0);
+  detail::zeroImage(blob_);
   dilated_.create(h, w, CV_8UC1);
-  dilated_.setTo(0);
+  detail::zeroImage(dilated_);
 
   auto finish = [&] {
     r.roi = out.roi;
@@ -499,7 +502,7 @@ void ObservationBuilder::segmentDepth(const cv::Mat& color, const CameraIntrinsi
     skin_.release();
   } else {
     skin_.create(h, w, CV_8UC1);
-    skin_.setTo(0);
+    detail::zeroImage(skin_);
   }
   if (!choice.found) {
     finish();
