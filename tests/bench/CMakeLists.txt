@@ -5,9 +5,20 @@ target_link_libraries(handtrack_bench_model PRIVATE handtrack::handtrack benchma
   benchmark::benchmark_main handtrack_warnings)
 
 find_package(CLI11 REQUIRED)
-add_executable(handtrack_bench handtrack_bench.cpp)
+# allocation_counter.cpp replaces operator new and the malloc family (for --mode soak): only
+# this program links it.
+add_executable(handtrack_bench handtrack_bench.cpp soak.cpp allocation_counter.cpp)
 target_link_libraries(handtrack_bench PRIVATE handtrack::handtrack CLI11::CLI11
   nlohmann_json::nlohmann_json handtrack_warnings)
+
+# The soak's scenario on 600 frames (two occlusion bursts, an exit and a return, six corrupt
+# frames): passes only when the program's own checks pass (every frame accounted for, corrupt
+# frames rejected, no allocation in a steady-state frame, resident memory flat).
+if(HANDTRACK_BUILD_TESTS)
+  add_test(NAME handtrack_bench.soak_short
+    COMMAND handtrack_bench --mode soak --frames 600 --report-every 100 --camera 320x240)
+  set_tests_properties(handtrack_bench.soak_short PROPERTIES TIMEOUT 120)
+endif()
 
 # The observation stage (skin detection, blob, dilation, depth window) on 640 x 480 frames.
 add_executable(handtrack_bench_observation bench_observation.cpp)

@@ -7,6 +7,10 @@
 // main variant, the same for every backend (--backend cpu, gl, reference or auto). The
 // deliberately naive reference backend is timed in the same run on a few generations so the
 // speed-up is a ratio measured on the same machine at the same moment.
+//
+// --mode track times the whole tracking loop on the synthetic sequence; --mode soak runs the
+// long reliability soak (soak.hpp, docs/reliability_soak.md): exits from the view, occlusion,
+// corrupt frames, allocations per frame and resident memory, with its own pass/fail checks.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -23,6 +27,7 @@
 #include <handtrack/handtrack.hpp>
 
 #include "../test_support.hpp"
+#include "soak.hpp"
 
 namespace {
 
@@ -204,10 +209,13 @@ int main(int argc, char** argv) {
   unsigned seed = 1;
   bool compare_isas = true;
   std::string mode = "objective";
+  bench::SoakOptions soak;
+  std::string soak_camera = "640x480";
   app.add_option("--mode", mode,
                  "objective: score P x G hypotheses per frame around ground truths; track: the "
-                 "whole tracking loop on the default synthetic sequence")
-      ->check(CLI::IsMember({"objective", "track"}))
+                 "whole tracking loop on the default synthetic sequence; soak: the long "
+                 "reliability run (exits, occlusion, corrupt frames, allocations, memory)")
+      ->check(CLI::IsMember({"objective", "track", "soak"}))
       ->capture_default_str();
   app.add_option("--backend", backend, "Renderer backend: cpu, gl, reference, auto")
       ->check(CLI::IsMember({"cpu", "gl", "reference", "auto"}))
@@ -234,8 +242,30 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--frames", frames,
                  "Distinct frames (objective: ground-truth poses, default 20; track: sequence "
-                 "frames, default 360)")
-      ->check(CLI::Range(1, 100000));
+                 "frames, default 360; soak: frames of the run, default 10000)")
+      ->check(CLI::Range(1, 10000000));
+  app.add_option("--report-every", soak.report_every,
+                 "soak: a table row (and an --output record) every K frames")
+      ->check(CLI::Range(1, 10000000))
+      ->capture_default_str();
+  app.add_option("--output", soak.output,
+                 "soak: write the per-interval figures to this file (JSON Lines; CSV if it ends "
+                 "in .csv)");
+  app.add_option("--warmup", soak.warmup,
+                 "soak: frames before the steady state and the resident-memory baseline")
+      ->check(CLI::Range(0, 10000000))
+      ->capture_default_str();
+  app.add_option("--camera", soak_camera, "soak: camera size, 640x480 or 320x240 (the same halved)")
+      ->check(CLI::IsMember({"640x480", "320x240"}))
+      ->capture_default_str();
+  app.add_option("--max-rss-growth-kb", soak.max_rss_growth_kb,
+                 "soak: fail when resident memory grows by this much after the warm-up")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  app.add_option("--trace-allocations", soak.trace_allocations,
+                 "soak: print the call stacks of the first N allocations in steady-state frames")
+      ->check(CLI::Range(0, 1000000))
+      ->capture_default_str();
   app.add_option("--repeats", repeats, "Passes over the frames")
       ->check(CLI::Range(1, 1000))
       ->capture_default_str();
@@ -255,6 +285,14 @@ int main(int argc, char** argv) {
     opts.threads = threads;
     opts.gl_geometry = gl_geometry;
     opts.gl_mesh_segments = gl_mesh_segments;
+    if (mode == "soak") {
+      soak.frames = frames > 0 ? frames : 10000;
+      soak.seed = seed;
+      soak.threads = threads;
+      soak.width = soak_camera == "320x240" ? 320 : 640;
+      soak.height = soak_camera == "320x240" ? 240 : 480;
+      return bench::runSoak(soak);
+    }
     if (mode == "track") {
       return runTrack(opts, tile, particles, generations, frames > 0 ? frames : 360, seed);
     }
