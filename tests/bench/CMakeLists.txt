@@ -11,12 +11,12 @@ add_executable(handtrack_bench handtrack_bench.cpp soak.cpp allocation_counter.c
 target_link_libraries(handtrack_bench PRIVATE handtrack::handtrack CLI11::CLI11
   nlohmann_json::nlohmann_json handtrack_warnings)
 
-# The soak's scenario on 600 frames (two occlusion bursts, an exit and a return, six corrupt
+# The soak's scenario on 700 frames (an occlusion burst, an exit and a return, seven corrupt
 # frames): passes only when the program's own checks pass (every frame accounted for, corrupt
 # frames rejected, no allocation in a steady-state frame, resident memory flat).
 if(HANDTRACK_BUILD_TESTS)
   add_test(NAME handtrack_bench.soak_short
-    COMMAND handtrack_bench --mode soak --frames 600 --report-every 100 --camera 320x240)
+    COMMAND handtrack_bench --mode soak --frames 700 --report-every 100)
   set_tests_properties(handtrack_bench.soak_short PROPERTIES TIMEOUT 120)
 endif()
 
