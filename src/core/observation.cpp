@@ -83,6 +83,15 @@ void makeTile(const Observation& obs, int tile_width, int tile_height, Observati
   const double sy = static_cast<double>(obs.roi.height) / tile_height;
   const int w = obs.camera.width;
   const int h = obs.camera.height;
+  // The readings under one tile pixel: at most its footprint (clipped to the image), which for
+  // an ROI within the image is at most a whole-image ROI's. Reserved for that, so that an ROI
+  // larger than any before does not allocate in the middle of a run.
+  const auto span = [](double scale, int image) {
+    return static_cast<std::size_t>(std::min(std::ceil(scale) + 1.0, static_cast<double>(image)));
+  };
+  const std::size_t most = span(std::max(sx, static_cast<double>(w) / tile_width), w) *
+                           span(std::max(sy, static_cast<double>(h) / tile_height), h);
+  if (valid.capacity() < most) valid.reserve(most);
   for (int ty = 0; ty < tile_height; ++ty) {
     int y0 = 0, y1 = 0;
     footprint(obs.roi.y - 0.5 + ty * sy, obs.roi.y - 0.5 + (ty + 1) * sy, y0, y1);

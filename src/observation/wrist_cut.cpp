@@ -53,7 +53,14 @@ void WristCutter::cut(const cv::Mat& depth_mm, const CameraIntrinsics& camera,
   const int w = camera.width;
   const int h = camera.height;
 
-  // The region's readings as 3D points (mm) and pixel indices.
+  // The region's readings as 3D points (mm) and pixel indices. Reserved for the whole image
+  // once per image size (address space only: untouched pages stay out of resident memory), so
+  // that a region larger than any before does not allocate in the middle of a run.
+  const auto image_pixels = static_cast<std::size_t>(w) * static_cast<std::size_t>(h);
+  if (points_.capacity() < image_pixels) {
+    points_.reserve(image_pixels);
+    pixels_.reserve(image_pixels);
+  }
   points_.clear();
   pixels_.clear();
   for (int y = box.y; y < box.y + box.height; ++y) {
