@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # Installs the Debian 12 packages that libhandtrack needs to build, test and run its examples.
 #
-#   ./cmake/install-deps.sh   # build, test and example dependencies, sensor libraries included
+#   ./cmake/install-deps.sh                     # build, test and example dependencies, sensors included
+#   ./cmake/install-deps.sh --with-reliability  # and clang, libFuzzer, clang-tidy, llvm-symbolizer
+#                                               # (tests/reliability/ci.sh: sanitizers, fuzzing, tidy)
 #
 # The sensor libraries (OpenNI2, libfreenect and its fakenect replay) are installed too: the
 # .oni reader and the live examples are built and tested against them. --with-sensors is
@@ -21,13 +23,16 @@ packages=(
   libopenni2-dev libfreenect-dev libfreenect-bin
 )
 
+reliability_packages=(clang clang-tidy libclang-rt-14-dev llvm)
+
 usage() {
-  echo "usage: $0 [--with-sensors]" >&2
+  echo "usage: $0 [--with-sensors] [--with-reliability]" >&2
 }
 
 for arg in "$@"; do
   case "${arg}" in
     --with-sensors) ;;
+    --with-reliability) packages+=("${reliability_packages[@]}") ;;
     -h | --help) usage; exit 0 ;;
     *) usage; exit 2 ;;
   esac

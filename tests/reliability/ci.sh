@@ -53,7 +53,9 @@ if ! [[ "${fuzz_seconds}" =~ ^[0-9]+$ ]] || [[ "${fuzz_seconds}" -lt 1 ]]; then
 fi
 want() { [[ ",${steps}," == *",$1,"* ]]; }
 
-for tool in clang clang++ clang-tidy run-clang-tidy; do
+# clang, libFuzzer, clang-tidy and llvm-symbolizer (idempotent: nothing to do when installed).
+./cmake/install-deps.sh --with-reliability
+for tool in clang clang++ clang-tidy run-clang-tidy llvm-symbolizer; do
   if ! command -v "${tool}" >/dev/null 2>&1; then
     echo "ci.sh: ${tool} not found (apt-get install clang clang-tidy libclang-rt-14-dev, or ./cmake/install-deps.sh)" >&2
     exit 1
