@@ -15,3 +15,6 @@ if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
 elseif(MSVC)
   target_compile_options(handtrack_warnings INTERFACE /W4 /permissive-)
 endif()
+
+# The libFuzzer instrumentation (HANDTRACK_FUZZ), which adds its flags to handtrack_warnings.
+include(HandtrackFuzz)

@@ -36,32 +36,11 @@
 
 #include <handtrack/handtrack.hpp>
 
+#include "pose_file.hpp"
+
 namespace {
 
 namespace ht = handtrack;
-
-// A pose file: a JSON object of the 27 named parameters, or a track.jsonl record (its "pose").
-ht::HandPose readPose(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw ht::RuntimeError("--init: cannot read '" + path + "'");
-  nlohmann::json j;
-  try {
-    in >> j;
-  } catch (const nlohmann::json::exception& e) {
-    throw ht::InvalidArgument("--init: '" + path + "' is not JSON: " + e.what());
-  }
-  if (j.contains("pose")) j = j["pose"];
-  ht::HandPose pose;
-  for (int i = 0; i < ht::HandPose::kNumParameters; ++i) {
-    const std::string& name = ht::HandPose::parameterName(i);
-    if (!j.contains(name) || !j[name].is_number()) {
-      throw ht::InvalidArgument("--init: '" + path + "' has no number \"" + name + "\"");
-    }
-    pose[i] = j[name].get<double>();
-  }
-  pose.validate();
-  return pose;
-}
 
 // --calibrate N: fits the model's shape on the first N tracked frames (their observations and
 // the tracker's poses), writes it to DIR/hand_calibrated.json and returns it.
@@ -186,7 +165,7 @@ int main(int argc, char** argv) {
     to.renderer.threads = threads;
     ht::Tracker tracker(model, to);
     const bool init_every = init == "every";
-    if (init != "auto" && !init_every) tracker.reset(readPose(init));
+    if (init != "auto" && !init_every) tracker.reset(ht::examples::readPoseFile(init));
 
     fs::create_directories(output);
     ht::io::ResultWriter jsonl((fs::path(output) / "track.jsonl").string(),

@@ -232,3 +232,9 @@ if(HANDTRACK_BUILD_TESTS)
     PROPERTIES ${HANDTRACK_DRIVER_TEST_ENV})
 endif()
 # --- end of OpenNI2 recording ---
+
+# --- fuzzing ---
+# The fuzz targets' replay drivers (every build) and the libFuzzer binaries (HANDTRACK_FUZZ).
+if(HANDTRACK_BUILD_TESTS)
+  add_subdirectory(fuzz)
+endif()
