@@ -82,7 +82,7 @@ IntrinsicsFile readIntrinsicsFile(const std::string& path) {
   Json j;
   try {
     j = Json::parse(in);
-  } catch (const Json::parse_error& e) {
+  } catch (const Json::exception& e) {  // parse_error, or out_of_range for a number like 1e400
     bad(path, std::string("not valid JSON: ") + e.what());
   }
   if (!j.is_object()) bad(path, "must hold a JSON object, got " + std::string(j.type_name()));

@@ -233,7 +233,7 @@ HandDescription HandDescription::fromJson(const std::string& text) {
   Json j;
   try {
     j = Json::parse(text);
-  } catch (const Json::parse_error& e) {
+  } catch (const Json::exception& e) {  // parse_error, or out_of_range for a number like 1e400
     throw InvalidArgument(std::string("HandDescription::fromJson: malformed JSON: ") + e.what());
   }
   if (!j.is_object()) {
