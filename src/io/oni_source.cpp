@@ -20,6 +20,9 @@ namespace handtrack::io::detail {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
+// How long next() waits for OpenNI2's player to deliver a recorded frame (it reads from the file
+// at once in manual playback; only a broken recording makes it wait).
+constexpr int kFrameTimeoutMs = 2000;
 
 std::string openNiError() {
   std::string text = openni::OpenNI::getExtendedError();
@@ -113,10 +116,8 @@ class OniSource final : public FrameSource {
     const std::string context = frameContext("OpenNI2 recording " + path_, index);
     openni::VideoFrameRef depth_frame;
     openni::VideoFrameRef color_frame;
-    if (depth_.readFrame(&depth_frame) != openni::STATUS_OK ||
-        (has_color_ && color_.readFrame(&color_frame) != openni::STATUS_OK)) {
-      throw RuntimeError(context + ": OpenNI2 cannot read the frame: " + openNiError());
-    }
+    readFrame(depth_, depth_frame, "depth", context);
+    if (has_color_) readFrame(color_, color_frame, "colour", context);
     cv::Mat depth = convertDepth(depth_frame, context);
     cv::Mat color;  // stays empty for a depth-only recording
     if (has_color_) color = convertColor(color_frame, context);
@@ -155,6 +156,25 @@ class OniSource final : public FrameSource {
         throw RuntimeError(path_ + ": OpenNI2 cannot register depth to colour: " + openNiError());
       }
       registered_ = true;
+    }
+  }
+
+  // VideoStream::readFrame() waits without end for a frame that OpenNI2's file player never
+  // delivers (a recording whose frame records are cut short or corrupt), so wait for it at most
+  // kFrameTimeoutMs first; readFrame() then returns the frame at once.
+  static void readFrame(openni::VideoStream& stream, openni::VideoFrameRef& frame,
+                        const char* which, const std::string& context) {
+    openni::VideoStream* streams[] = {&stream};
+    int ready = -1;
+    const openni::Status waited =
+        openni::OpenNI::waitForAnyStream(streams, 1, &ready, kFrameTimeoutMs);
+    if (waited == openni::STATUS_TIME_OUT) {
+      throw RuntimeError(context + ": OpenNI2 delivered no " + which + " frame within " +
+                         std::to_string(kFrameTimeoutMs / 1000) +
+                         " s; is the recording cut short or corrupt?");
+    }
+    if (waited != openni::STATUS_OK || stream.readFrame(&frame) != openni::STATUS_OK) {
+      throw RuntimeError(context + ": OpenNI2 cannot read the frame: " + openNiError());
     }
   }
 

@@ -16,6 +16,8 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <optional>
 #include <string>
@@ -73,6 +75,10 @@ void checkObservation(const Observation& out, const CameraIntrinsics& camera,
   }
   check(report.depth_pixels == readings, "BuildReport::depth_pixels is not the kept readings");
   if (!report.hand_found) check(readings == 0, "readings kept without a hand");
+  if (std::getenv("HANDTRACK_FUZZ_VERBOSE") != nullptr) {
+    std::fprintf(stderr, "  %s: hand %s, %lld readings kept\n", toString(report.method),
+                 report.hand_found ? "found" : "not found", static_cast<long long>(readings));
+  }
 }
 
 }  // namespace

@@ -1,7 +1,8 @@
 // Fuzz target: the OpenNI2 .oni reader, openFrameSource(kOni), through OpenNI2's own file player
-// (libOniFile), on the input as take.oni: open, then up to 4 frames (a frame's error moves past
-// it). Every frame read must have CV_32FC1 depth, finite and >= 0, of the camera's size, and
-// empty or 8UC3 colour of that size. In a build without OpenNI2 every input is a RuntimeError.
+// (libOniFile), on the input as take.oni: open, then up to 4 frames, until the first that
+// throws (each waits up to 2 s for a frame that a broken recording never delivers). Every frame
+// read must have CV_32FC1 depth, finite and >= 0, of the camera's size, and empty or 8UC3 colour of
+// that size. In a build without OpenNI2 every input is a RuntimeError.
 #include <cstddef>
 #include <cstdint>
 #include <memory>
@@ -22,7 +23,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   for (int i = 0; i < 4; ++i) {
     io::RgbdFrame frame;
     bool more = true;
-    if (!ownErrorsOnly([&] { more = source->next(frame); })) continue;
+    if (!ownErrorsOnly([&] { more = source->next(frame); })) break;
     if (!more) break;
     checkDepthMap(frame.depth, frame.camera.width, frame.camera.height, ".oni depth");
     check(frame.color.empty() ||
