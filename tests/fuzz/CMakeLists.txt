@@ -46,11 +46,10 @@ foreach(name ${HANDTRACK_FUZZ_TARGETS})
     endif()
   endforeach()
 
-  set(folders ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${name})
-  if(IS_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/regressions/${name})
-    list(APPEND folders ${CMAKE_CURRENT_SOURCE_DIR}/regressions/${name})
-  endif()
-  add_test(NAME fuzz.replay.${name} COMMAND fuzz_${name}_replay ${folders})
+  # The seeds must be there; regressions/<name>/ is read when it exists (checked when the test
+  # runs, so a new folder of regression inputs needs no re-configure).
+  add_test(NAME fuzz.replay.${name} COMMAND fuzz_${name}_replay
+    ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${name} --optional ${CMAKE_CURRENT_SOURCE_DIR}/regressions/${name})
   set_tests_properties(fuzz.replay.${name} PROPERTIES TIMEOUT 120 LABELS fuzz)
 endforeach()
 # OpenNI2 dlopen()s its drivers, whose own leaks LeakSanitizer reports (see tests/CMakeLists.txt).

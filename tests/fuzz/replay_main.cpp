@@ -17,13 +17,19 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
 int main(int argc, char** argv) {
   namespace fs = std::filesystem;
   if (argc < 2) {
-    std::fprintf(stderr, "usage: %s FOLDER_OR_FILE...\n", argv[0]);
+    std::fprintf(stderr, "usage: %s FOLDER_OR_FILE... [--optional FOLDER...]\n", argv[0]);
     return 2;
   }
   std::size_t replayed = 0;
+  bool optional = false;  // after --optional: a missing folder is no error (no regressions yet)
   for (int i = 1; i < argc; ++i) {
+    if (std::string(argv[i]) == "--optional") {
+      optional = true;
+      continue;
+    }
     std::vector<fs::path> files;
     std::error_code ec;
+    if (optional && !fs::exists(argv[i], ec)) continue;
     if (fs::is_regular_file(argv[i], ec)) {
       files.emplace_back(argv[i]);
     } else if (fs::is_directory(argv[i], ec)) {
