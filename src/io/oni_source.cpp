@@ -4,8 +4,14 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <fstream>
+#include <iterator>
 #include <sstream>
+#include <string>
 #include <utility>
+#include <vector>
 
 #include <OpenNI.h>
 #include <opencv2/core.hpp>
@@ -254,10 +260,70 @@ class OniSource final : public FrameSource {
   std::string details_;
 };
 
+// OpenNI2's file player (libOniFile) crashes on a property record whose name holds a byte >= 0x80
+// (found by tests/fuzz/fuzz_oni; property names are ASCII, XnPropNames.h), so the property
+// records are checked before it sees the file: InvalidArgument naming the record. The walk follows
+// the layout tests/make_oni_recording.hpp documents (a 24-byte file header, then records of a
+// 28-byte header "NIR\0", type, node id, fields size with the header, payload size, undo
+// position, the fields, the payload); where the layout breaks it stops and leaves the file to
+// OpenNI2, which rejects it.
+void checkPropertyNames(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw RuntimeError(path + ": cannot be opened for reading");
+  const std::vector<unsigned char> bytes((std::istreambuf_iterator<char>(in)),
+                                         std::istreambuf_iterator<char>());
+  const auto u32 = [&](std::size_t at) {
+    return std::uint32_t{bytes[at]} | (std::uint32_t{bytes[at + 1]} << 8) |
+           (std::uint32_t{bytes[at + 2]} << 16) | (std::uint32_t{bytes[at + 3]} << 24);
+  };
+  constexpr std::size_t kFileHeader = 24, kRecordHeader = 28;
+  std::size_t pos = kFileHeader;
+  while (bytes.size() >= pos + kRecordHeader && std::memcmp(&bytes[pos], "NIR", 4) == 0) {
+    const std::uint32_t type = u32(pos + 4);
+    const std::size_t fields = u32(pos + 12);
+    const std::size_t payload = u32(pos + 16);
+    if (fields < kRecordHeader || fields > bytes.size() - pos ||
+        payload > bytes.size() - pos - fields) {
+      return;
+    }
+    // INT, REAL, STRING and GENERAL property records start with the name: u32 length with the
+    // NUL, then the characters.
+    if (type >= 0x03 && type <= 0x06 && fields >= kRecordHeader + 4) {
+      const std::size_t length = u32(pos + kRecordHeader);
+      const std::size_t room = fields - kRecordHeader - 4;
+      if (length > room) {
+        throw InvalidArgument(path + ": the property record at byte " + std::to_string(pos) +
+                              " declares a name of " + std::to_string(length) +
+                              " bytes but has room for " + std::to_string(room) +
+                              ": the recording is corrupt");
+      }
+      // A byte >= 0x80 before the name's NUL crashes the player.
+      const auto begin = bytes.begin() + static_cast<std::ptrdiff_t>(pos + kRecordHeader + 4);
+      const auto end = std::find(begin, begin + static_cast<std::ptrdiff_t>(length), 0);
+      if (std::any_of(begin, end, [](unsigned char c) { return c >= 0x80; })) {
+        std::string name;
+        for (auto it = begin; it != end; ++it) {
+          if (*it >= 0x20 && *it < 0x7F) {
+            name += static_cast<char>(*it);
+          } else {
+            constexpr char kHex[] = "0123456789abcdef";
+            name += std::string("\\x") + kHex[*it >> 4] + kHex[*it & 0xF];
+          }
+        }
+        throw InvalidArgument(path + ": the property record at byte " + std::to_string(pos) +
+                              " is named '" + name +
+                              "', which is not ASCII: the recording is corrupt");
+      }
+    }
+    pos += fields + payload;
+  }
+}
+
 }  // namespace
 
 std::unique_ptr<FrameSource> openOniSource(const std::string& file,
                                            const FrameSourceOptions& options) {
+  checkPropertyNames(file);
   return std::make_unique<OniSource>(file, options);
 }
 

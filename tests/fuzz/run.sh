@@ -76,16 +76,19 @@ run_one() {
               -artifact_prefix="$dir/artifacts/")
   [[ -f "$here/dict/$name.dict" ]] && args+=(-dict="$here/dict/$name.dict")
   case "$name" in
-    # OpenNI2 dlopen()s its drivers, whose own leaks LeakSanitizer reports (tests/CMakeLists.txt).
-    oni) args+=(-detect_leaks=0) ;;
+    oni) args+=(-detect_leaks=0) ;;  # and ASAN_OPTIONS below
     # A skin model of 4096 numbers is ~10-20 KB; images of the builder up to 96 x 96 x 7 bytes.
     skin_model_json) args+=(-max_len=65536) ;;
     observation_builder) args+=(-max_len=65536) ;;
   esac
+  # OpenNI2's drivers, dlopen()ed per input, leak on their own (LeakSanitizer's report at exit
+  # cannot even name them once unloaded): no leak checking for oni, as in tests/CMakeLists.txt.
+  local asan="${ASAN_OPTIONS:-}"
+  [[ "$name" == oni ]] && asan="${asan:+$asan:}detect_leaks=0"
   local start end status=0
   start=$(date +%s)
-  (cd "$dir" && "$build/tests/fuzz/fuzz_$name" "${args[@]}" "$dir/corpus" > "$dir/log.txt" 2>&1) \
-    || status=$?
+  (cd "$dir" && ASAN_OPTIONS="$asan" "$build/tests/fuzz/fuzz_$name" "${args[@]}" "$dir/corpus" \
+    > "$dir/log.txt" 2>&1) || status=$?
   end=$(date +%s)
   local log="$dir/log.txt"
   local execs rate cov ft last crashes reproducers
