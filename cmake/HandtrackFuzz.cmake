@@ -12,14 +12,14 @@ if(HANDTRACK_FUZZ)
       "folder with -DCMAKE_CXX_COMPILER=clang++ (Debian: apt-get install clang "
       "libclang-rt-dev), or leave HANDTRACK_FUZZ OFF")
   endif()
-  if(HANDTRACK_SANITIZE)
-    message(FATAL_ERROR "HANDTRACK_FUZZ=ON already builds with AddressSanitizer and "
-      "UndefinedBehaviorSanitizer: leave HANDTRACK_SANITIZE OFF in a fuzz build")
+  # With HANDTRACK_SANITIZE (tests/reliability/ci.sh builds so: one build for the sanitized suite
+  # and the fuzzers) that option brings the sanitizers and their test settings; alone, this does.
+  target_compile_options(handtrack_warnings INTERFACE -fsanitize=fuzzer-no-link)
+  if(NOT HANDTRACK_SANITIZE)
+    target_compile_options(handtrack_warnings INTERFACE
+      -fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
+    target_link_options(handtrack_warnings INTERFACE -fsanitize=address,undefined)
   endif()
-  target_compile_options(handtrack_warnings INTERFACE
-    -fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined
-    -fno-omit-frame-pointer -g)
-  target_link_options(handtrack_warnings INTERFACE -fsanitize=address,undefined)
   # The flags a fuzz target itself is compiled and linked with (tests/fuzz/CMakeLists.txt).
   set(HANDTRACK_FUZZER_FLAGS -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined
     -fno-omit-frame-pointer -g)

@@ -251,6 +251,7 @@ RunResult runOnce(const handtrack::HandModel& model, handtrack::Renderer& frame_
 /// Runs `program args...` without a shell; returns "" on success, else the reason.
 std::string runProcess(const std::vector<std::string>& args) {
   std::vector<char*> argv;
+  argv.reserve(args.size() + 1);
   for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
   argv.push_back(nullptr);
   pid_t pid = 0;
@@ -914,6 +915,7 @@ std::vector<ShapeRun> trackShapeRuns(const handtrack::HandModel& true_model,
                                      int keep_step = 0,
                                      std::vector<handtrack::Observation>* kept = nullptr) {
   std::vector<ShapeRun> out;
+  out.reserve(static_cast<std::size_t>(runs));
   for (int r = 0; r < runs; ++r) {  // the first run keeps the calibration's observations
     out.push_back(trackShapeCase(true_model, track_model, renderer, frames, threads,
                                  seed + static_cast<std::uint64_t>(r), scene,

@@ -77,7 +77,7 @@ struct HANDTRACK_EXPORT HandDescription {
   std::string toJson() const;
   /// Parses JSON as written by toJson(); throws InvalidArgument naming the missing or malformed
   /// field. The result is not validated here; HandModel's constructor validates.
-  static HandDescription fromJson(const std::string& json);
+  static HandDescription fromJson(const std::string& text);
   /// Reads/writes a JSON file; throws RuntimeError if the file cannot be read or written.
   static HandDescription load(const std::string& path);
   void save(const std::string& path) const;

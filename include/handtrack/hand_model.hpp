@@ -44,7 +44,7 @@ class HANDTRACK_EXPORT HandModel {
 
   /// Builds the model; throws InvalidArgument (from HandDescription::validate) if the
   /// description is inconsistent.
-  explicit HandModel(const HandDescription& description = HandDescription::defaultRight());
+  explicit HandModel(HandDescription description = HandDescription::defaultRight());
 
   const HandDescription& description() const { return description_; }
   Handedness handedness() const { return description_.handedness; }

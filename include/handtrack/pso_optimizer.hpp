@@ -117,7 +117,7 @@ struct HANDTRACK_EXPORT PSOSummary {
 class HANDTRACK_EXPORT PSOOptimizer {
  public:
   /// Validates the options (throws InvalidArgument naming the bad field).
-  explicit PSOOptimizer(const PSOOptions& options = {});
+  explicit PSOOptimizer(PSOOptions options = {});
 
   const PSOOptions& options() const { return options_; }
 

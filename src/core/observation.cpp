@@ -66,7 +66,7 @@ ObservationTile makeTile(const Observation& obs, int tile_width, int tile_height
 }
 
 void makeTile(const Observation& obs, int tile_width, int tile_height, ObservationTile& tile,
-              std::vector<float>& valid) {
+              std::vector<float>& scratch) {
   if (tile_width < 1 || tile_height < 1) {
     std::ostringstream msg;
     msg << "makeTile: tile size must be at least 1x1, got " << tile_width << "x" << tile_height;
@@ -91,7 +91,7 @@ void makeTile(const Observation& obs, int tile_width, int tile_height, Observati
   };
   const std::size_t most = span(std::max(sx, static_cast<double>(w) / tile_width), w) *
                            span(std::max(sy, static_cast<double>(h) / tile_height), h);
-  if (valid.capacity() < most) valid.reserve(most);
+  if (scratch.capacity() < most) scratch.reserve(most);
   for (int ty = 0; ty < tile_height; ++ty) {
     int y0 = 0, y1 = 0;
     footprint(obs.roi.y - 0.5 + ty * sy, obs.roi.y - 0.5 + (ty + 1) * sy, y0, y1);
@@ -100,23 +100,23 @@ void makeTile(const Observation& obs, int tile_width, int tile_height, Observati
       footprint(obs.roi.x - 0.5 + tx * sx, obs.roi.x - 0.5 + (tx + 1) * sx, x0, x1);
       const int total = (x1 - x0 + 1) * (y1 - y0 + 1);
       int skin = 0;
-      valid.clear();
+      scratch.clear();
       for (int y = std::max(y0, 0); y <= std::min(y1, h - 1); ++y) {
         const std::size_t row = static_cast<std::size_t>(y) * static_cast<std::size_t>(w);
         for (int x = std::max(x0, 0); x <= std::min(x1, w - 1); ++x) {
           const std::size_t i = row + static_cast<std::size_t>(x);
           skin += obs.skin[i] != 0 ? 1 : 0;
           const float d = obs.depth[i];
-          if (std::isfinite(d) && d > 0.0F) valid.push_back(d);
+          if (std::isfinite(d) && d > 0.0F) scratch.push_back(d);
         }
       }
       const std::size_t t = static_cast<std::size_t>(ty) * static_cast<std::size_t>(tile_width) +
                             static_cast<std::size_t>(tx);
       tile.skin[t] = 2 * skin >= total ? 1 : 0;
-      if (2 * static_cast<int>(valid.size()) >= total && !valid.empty()) {
+      if (2 * static_cast<int>(scratch.size()) >= total && !scratch.empty()) {
         // Lower median: always one of the readings.
-        const auto mid = valid.begin() + static_cast<std::ptrdiff_t>((valid.size() - 1) / 2);
-        std::nth_element(valid.begin(), mid, valid.end());
+        const auto mid = scratch.begin() + static_cast<std::ptrdiff_t>((scratch.size() - 1) / 2);
+        std::nth_element(scratch.begin(), mid, scratch.end());
         tile.depth[t] = *mid;
       }
     }

@@ -6,6 +6,7 @@
 #include <limits>
 #include <random>
 #include <sstream>
+#include <utility>
 
 namespace handtrack {
 namespace {
@@ -89,7 +90,7 @@ std::string PSOSummary::briefReport() const {
   return s.str();
 }
 
-PSOOptimizer::PSOOptimizer(const PSOOptions& options) : options_(options) {
+PSOOptimizer::PSOOptimizer(PSOOptions options) : options_(std::move(options)) {
   options_.validate();
   w_ = options_.constrictionFactor();
 }

@@ -284,7 +284,7 @@ CalibrationResult ShapeCalibrator::calibrate(const std::vector<Observation>& fra
         std::to_string(frames.size()) + " frames, " + std::to_string(confidences.size()) +
         " confidences");
   }
-  for (std::size_t i = 0; i < poses.size(); ++i) poses[i].validate();
+  for (const auto& pose : poses) pose.validate();
   return impl_->run(frames, poses, confidences, 0, t0);
 }
 
@@ -337,8 +337,7 @@ CalibrationResult ShapeCalibrator::Impl::run(const std::vector<Observation>& fra
     }
     usableConfidence[static_cast<std::size_t>(i)] = c;
     if (c < options.min_confidence) continue;
-    for (std::size_t p = 0; p < obs.skin.size(); ++p)
-      area[static_cast<std::size_t>(i)] += obs.skin[p] != 0;
+    for (unsigned char p : obs.skin) area[static_cast<std::size_t>(i)] += p != 0;
     usable.push_back(i);
   }
   if (with_hand == 0) {
@@ -520,7 +519,7 @@ CalibrationResult ShapeCalibrator::Impl::run(const std::vector<Observation>& fra
           models[p].emplace(
               ShapeParameters::fromVector(xp + PD, options.fit_thickness).apply(options.base));
           placed[p] = HandPose::fromData(xp, static_cast<std::size_t>(PD));
-          degenerate[p] = !(placed[p].quaternion().norm() > 1e-9);
+          degenerate[p] = static_cast<char>(!(placed[p].quaternion().norm() > 1e-9));
           if (degenerate[p]) placed[p].setOrientation(Eigen::Quaterniond::Identity());
           models[p]->computePrimitives(&placed[p], 1,
                                        instances.data() + p * HandModel::kNumPrimitives);

@@ -67,7 +67,7 @@ class PoseScorer {
       if (degenerate_.size() < count) degenerate_.resize(count);
       for (std::size_t p = 0; p < count; ++p) {
         poses_[p] = HandPose::fromData(x + p * dim, dim);
-        degenerate_[p] = !(poses_[p].quaternion().norm() > 1e-9);
+        degenerate_[p] = static_cast<char>(!(poses_[p].quaternion().norm() > 1e-9));
         if (degenerate_[p]) poses_[p].setOrientation(Eigen::Quaterniond::Identity());
       }
       objective_.evaluate(poses_.data(), count, costs);

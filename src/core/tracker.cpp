@@ -9,6 +9,7 @@
 #include <limits>
 #include <random>
 #include <sstream>
+#include <utility>
 
 namespace handtrack {
 
@@ -83,8 +84,8 @@ struct Tracker::Impl {
   Eigen::VectorXd lower, upper;
   PSOSummary summary;
 
-  Impl(const HandModel& m, const TrackerOptions& o)
-      : model(m),
+  Impl(HandModel m, const TrackerOptions& o)
+      : model(std::move(m)),
         options((o.validate(), o)),
         renderer(createRenderer(options.renderer)),
         objective(model, *renderer, options.objective),

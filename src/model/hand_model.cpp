@@ -3,6 +3,7 @@
 
 #include <cmath>
 #include <sstream>
+#include <utility>
 
 #include <Eigen/Geometry>
 
@@ -86,7 +87,7 @@ void throwBadParameter(const HandPose& pose, int i) {
 
 }  // namespace
 
-HandModel::HandModel(const HandDescription& description) : description_(description) {
+HandModel::HandModel(HandDescription description) : description_(std::move(description)) {
   description_.validate();
   const auto s = static_cast<float>(description_.scale);
   for (int f = 0; f < kNumFingers; ++f) {

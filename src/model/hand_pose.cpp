@@ -42,6 +42,7 @@ std::array<std::string, HandPose::kNumParameters> makeParameterNames() {
 
 HandPose::HandPose() : params_(Vector::Zero()) { params_[kQuaternionW] = 1.0; }
 
+// NOLINTNEXTLINE(modernize-pass-by-value): Eigen objects go by reference (Eigen's own rule).
 HandPose::HandPose(const Vector& parameters) : params_(parameters) {}
 
 HandPose HandPose::fromData(const double* data, std::size_t count) {

@@ -241,8 +241,7 @@ const cv::Mat& ObservationBuilder::lastSurfaceCells() const {
 
 void ObservationBuilder::build(const cv::Mat& color, const cv::Mat& depth,
                                const CameraIntrinsics& camera, Observation& out,
-                               const std::optional<HandPrior>& previous_hand_mm,
-                               BuildReport* report) {
+                               const std::optional<HandPrior>& prior, BuildReport* report) {
   camera.validate();
   const bool skin_method = options_.method == SegmentationMethod::kSkin;
   if (color.empty() && skin_method) {
@@ -259,32 +258,30 @@ void ObservationBuilder::build(const cv::Mat& color, const cv::Mat& depth,
   }
   checkSize(depth, "depth image", camera, "ObservationBuilder::build");
   if (!skin_method) {
-    if (previous_hand_mm) previous_hand_mm->validate();
+    if (prior) prior->validate();
     if (!depth_state_) depth_state_ = std::make_unique<DepthState>();  // a moved-from builder
     convertDepth(depth);
     segmentDepth(options_.method == SegmentationMethod::kCombined ? color : depth_state_->empty,
-                 camera, out, previous_hand_mm, report);
+                 camera, out, prior, report);
     return;
   }
   // Classes 0 / 1 / 2 (below low, between, above high): the candidates are the non-zero
   // pixels, and the components holding a 2 are the skin regions (hysteresis).
   detector_.classify(color, options_.skin, classes_);
-  segment(classes_, /*hysteresis=*/true, depth, camera, out, previous_hand_mm, report);
+  segment(classes_, /*hysteresis=*/true, depth, camera, out, prior, report);
 }
 
 Observation ObservationBuilder::build(const cv::Mat& color, const cv::Mat& depth,
                                       const CameraIntrinsics& camera,
-                                      const std::optional<HandPrior>& previous_hand_mm,
-                                      BuildReport* report) {
+                                      const std::optional<HandPrior>& prior, BuildReport* report) {
   Observation out;
-  build(color, depth, camera, out, previous_hand_mm, report);
+  build(color, depth, camera, out, prior, report);
   return out;
 }
 
 void ObservationBuilder::buildFromMask(const cv::Mat& hand_mask, const cv::Mat& depth,
                                        const CameraIntrinsics& camera, Observation& out,
-                                       const std::optional<HandPrior>& previous_hand_mm,
-                                       BuildReport* report) {
+                                       const std::optional<HandPrior>& prior, BuildReport* report) {
   camera.validate();
   checkSize(hand_mask, "hand mask", camera, "ObservationBuilder::buildFromMask");
   if (hand_mask.type() != CV_8UC1) {
@@ -292,7 +289,7 @@ void ObservationBuilder::buildFromMask(const cv::Mat& hand_mask, const cv::Mat& 
                           typeName(hand_mask));
   }
   checkSize(depth, "depth image", camera, "ObservationBuilder::buildFromMask");
-  segment(hand_mask, /*hysteresis=*/false, depth, camera, out, previous_hand_mm, report);
+  segment(hand_mask, /*hysteresis=*/false, depth, camera, out, prior, report);
 }
 
 void ObservationBuilder::convertDepth(const cv::Mat& depth) {
@@ -333,9 +330,8 @@ void ObservationBuilder::convertDepth(const cv::Mat& depth) {
 
 void ObservationBuilder::segment(const cv::Mat& candidates, bool hysteresis, const cv::Mat& depth,
                                  const CameraIntrinsics& camera, Observation& out,
-                                 const std::optional<HandPrior>& previous_hand_mm,
-                                 BuildReport* report) {
-  if (previous_hand_mm) previous_hand_mm->validate();
+                                 const std::optional<HandPrior>& prior, BuildReport* report) {
+  if (prior) prior->validate();
   convertDepth(depth);
   const int w = camera.width;
   const int h = camera.height;
@@ -420,8 +416,8 @@ void ObservationBuilder::segment(const cv::Mat& candidates, bool hysteresis, con
   }
 
   // The depth window's centre: the previous hand's depth, else the median of the blob's readings.
-  if (previous_hand_mm) {
-    r.reference_depth_mm = previous_hand_mm->position_mm.z();
+  if (prior) {
+    r.reference_depth_mm = prior->position_mm.z();
   } else if (!depths_.empty()) {
     const auto mid = depths_.begin() + static_cast<std::ptrdiff_t>(depths_.size() / 2);
     std::nth_element(depths_.begin(), mid, depths_.end());

@@ -29,8 +29,8 @@ const float kDefaultTable[kTableSize] = {
 // Y = 0.299 R + 0.587 G + 0.114 B, rounded and clamped to [0, 255]. Linear in R, G, B, so three
 // small tables per output give it with adds only.
 struct ChromaTables {
-  int cr[3][256];  // [channel B, G, R][value]
-  int cb[3][256];
+  int cr[3][256]{};  // [channel B, G, R][value]
+  int cb[3][256]{};
   ChromaTables() {
     constexpr double kScale = 65536.0;
     const double wy[3] = {0.114, 0.587, 0.299};  // B, G, R weights of Y

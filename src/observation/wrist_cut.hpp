@@ -44,9 +44,9 @@ class WristCutter {
  private:
   // The width profile: per 5 mm slice along an axis, the extent of the readings across it.
   void resetProfile(int slices);
-  void addToProfile(int slice, float across);
+  void addToProfile(int k, float across);
   // Width of a slice averaged with its two neighbours; infinite where a slice has < 3 readings.
-  double smoothedWidth(int slice) const;
+  double smoothedWidth(int k) const;
 
   std::vector<Eigen::Vector3f> points_;
   std::vector<int> pixels_;

@@ -20,11 +20,11 @@ void preparePrimitive(const PrimitiveInstance& instance, const CameraIntrinsics&
 cpu::KernelCamera kernelCamera(const CameraIntrinsics& camera);
 
 /// Validates one instance (type, finite transform, positive dimensions, taper > 0).
-void validateInstance(const PrimitiveInstance& instance, std::size_t index);
+void validateInstance(const PrimitiveInstance& p, std::size_t index);
 
 /// The argument checks every backend's renderDepth() makes: a valid camera, non-null buffers,
 /// valid instances. Throws InvalidArgument naming the problem.
-void validateRenderDepth(const CameraIntrinsics& camera, const PrimitiveInstance* primitives,
+void validateRenderDepth(const CameraIntrinsics& camera, const PrimitiveInstance* prims,
                          std::size_t count, const float* depth_out);
 
 }  // namespace handtrack::render

@@ -30,11 +30,13 @@ void RendererBinding::reset() noexcept { state_.reset(); }
 RendererBinding Renderer::bindThread() { return {}; }
 InstanceSource::~InstanceSource() = default;
 
-void Renderer::score(const InstanceSource& source, std::size_t per, std::size_t count,
-                     HypothesisSums* out) {
-  if (produced_.size() < per * count) produced_.resize(per * count);
-  for (std::size_t h = 0; h < count; ++h) source.produce(h, produced_.data() + h * per);
-  score(produced_.data(), per, count, out);
+void Renderer::score(const InstanceSource& source, std::size_t primitives_per_hypothesis,
+                     std::size_t count, HypothesisSums* out) {
+  if (produced_.size() < primitives_per_hypothesis * count)
+    produced_.resize(primitives_per_hypothesis * count);
+  for (std::size_t h = 0; h < count; ++h)
+    source.produce(h, produced_.data() + h * primitives_per_hypothesis);
+  score(produced_.data(), primitives_per_hypothesis, count, out);
 }
 
 void RendererOptions::validate() const {

@@ -196,6 +196,7 @@ void composite(const CameraIntrinsics& cam, const std::vector<float>& object_dep
     if (z <= 0.0F || (clean[p] > 0.0F && clean[p] <= z)) continue;
     clean[p] = z;
     const double k = 1.0 - 0.35 * std::min(static_cast<double>(z - nearest) / kShadeDepth, 1.0);
+    // NOLINTNEXTLINE(bugprone-integer-division): p / width is the pixel's row, on purpose.
     const Vec3 point = cam.backProject(static_cast<double>(p % width),
                                        static_cast<double>(p / width), static_cast<double>(z));
     SceneLabel l = label;
@@ -210,11 +211,11 @@ void composite(const CameraIntrinsics& cam, const std::vector<float>& object_dep
 
 void renderStaticScene(const SceneOptions& scene, const CameraIntrinsics& cam, double distance_mm,
                        Renderer& renderer, std::vector<float>& object_depth,
-                       std::vector<float>& clean, std::vector<std::uint8_t>& labels,
+                       std::vector<float>& depth, std::vector<std::uint8_t>& labels,
                        std::vector<std::uint8_t>& color) {
   const std::size_t n = static_cast<std::size_t>(cam.width) * static_cast<std::size_t>(cam.height);
   object_depth.resize(n);
-  clean.assign(n, 0.0F);
+  depth.assign(n, 0.0F);
   labels.assign(n, static_cast<std::uint8_t>(SceneLabel::kNone));
   color.resize(3 * n);
   const Layout l = layout(scene, distance_mm);
@@ -226,7 +227,7 @@ void renderStaticScene(const SceneOptions& scene, const CameraIntrinsics& cam, d
                  kHeadSemiAxes.x(), kHeadSemiAxes.y(), kHeadSemiAxes.z(), 0.0);
     renderer.renderDepth(cam, &head, 1, object_depth.data());
     const double hairline = l.head_y - 0.45 * kHeadSemiAxes.y();
-    composite(cam, object_depth, SceneLabel::kHead, clean, labels, color,
+    composite(cam, object_depth, SceneLabel::kHead, depth, labels, color,
               [&](const Vec3& p, SceneLabel&) { return p.y() < hairline ? kHair : kFaceSkin; });
 
     // A vertical elliptic cylinder: local z down the image (+y), local x = camera x, local y
@@ -241,7 +242,7 @@ void renderStaticScene(const SceneOptions& scene, const CameraIntrinsics& cam, d
     renderer.renderDepth(cam, &torso, 1, object_depth.data());
     const double print_top = l.torso_top + kPrintTop;
     composite(
-        cam, object_depth, SceneLabel::kTorso, clean, labels, color,
+        cam, object_depth, SceneLabel::kTorso, depth, labels, color,
         [&](const Vec3& p, SceneLabel& label) {
           const double dy = p.y() - print_top;
           if (std::abs(p.x() - l.head_x) > kPrintHalfWidth || dy < 0.0 || dy >= kPrintHeight) {
@@ -257,7 +258,7 @@ void renderStaticScene(const SceneOptions& scene, const CameraIntrinsics& cam, d
         instance(PrimitiveType::kEllipsoid, identity, l.distractor, kDistractorSemiAxes.x(),
                  kDistractorSemiAxes.y(), kDistractorSemiAxes.z(), 0.0);
     renderer.renderDepth(cam, &blob, 1, object_depth.data());
-    composite(cam, object_depth, SceneLabel::kDistractor, clean, labels, color,
+    composite(cam, object_depth, SceneLabel::kDistractor, depth, labels, color,
               [&](const Vec3&, SceneLabel&) { return kDistractorSkin; });
   }
 
@@ -272,8 +273,8 @@ void renderStaticScene(const SceneOptions& scene, const CameraIntrinsics& cam, d
       const auto z = static_cast<float>(table ? table_z : l.wall_z);
       for (int u = 0; u < cam.width; ++u) {
         const std::size_t p = static_cast<std::size_t>(v) * width + static_cast<std::size_t>(u);
-        if (clean[p] > 0.0F && clean[p] <= z) continue;
-        clean[p] = z;
+        if (depth[p] > 0.0F && depth[p] <= z) continue;
+        depth[p] = z;
         const double x = (static_cast<double>(u) - cam.cx) / cam.fx * static_cast<double>(z);
         Bgr c{};
         if (table) {
@@ -476,7 +477,8 @@ void kinectDepth(const CameraIntrinsics& cam, std::uint64_t seed, int frame,
       continue;
     }
     const float d = d0 + sigma_d * normal[static_cast<std::size_t>(rng.next() >> 52)];
-    const int k = static_cast<int>(d * steps + 0.5F);  // round half up (d > 0 in practice)
+    // NOLINTNEXTLINE(bugprone-incorrect-roundings): d > 0 here; half up is the rounding meant.
+    const int k = static_cast<int>(d * steps + 0.5F);
     out[p] = k > 0 ? step_depth / static_cast<float>(k) : 0.0F;
   }
 }

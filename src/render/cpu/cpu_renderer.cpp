@@ -158,7 +158,7 @@ class CpuRenderer final : public Renderer {
     std::vector<PreparedPrimitive> prims;
     std::vector<PrimitiveInstance> instances;
     RendererStats stats;  // this worker's share
-    char pad[64];         // keep workers' counters on separate cache lines
+    char pad[64]{};       // keep workers' counters on separate cache lines
   };
 
   // Scores `count` hypotheses whose instances `get(h, scratch)` returns, each hypothesis wholly

@@ -86,7 +86,7 @@ std::vector<Device> enumerateDevices(const char* client_extensions, std::string*
   query_devices(n, handles.data(), &n);
   std::vector<Device> out;
   for (EGLint i = 0; i < n; ++i) {
-    const EGLDeviceEXT d = handles[static_cast<std::size_t>(i)];
+    EGLDeviceEXT d = handles[static_cast<std::size_t>(i)];
     const char* ext = query_string(d, EGL_EXTENSIONS);
     Device dev{d, hasExtension(ext, "EGL_MESA_device_software"), ""};
     std::ostringstream label;
@@ -215,7 +215,7 @@ Context::Context() {
                 "Mesa surfaceless platform", false))
       return;
   } else {
-    attempts.push_back("Mesa surfaceless platform: EGL_MESA_platform_surfaceless not supported");
+    attempts.emplace_back("Mesa surfaceless platform: EGL_MESA_platform_surfaceless not supported");
   }
   for (const Device& d : devices) {
     if (!d.software) continue;
@@ -266,7 +266,7 @@ bool Context::tryDisplay(EGLDisplay display, const std::string& label, std::stri
                                EGL_TRUE,
 #endif
                                EGL_NONE};
-  const EGLContext context = eglCreateContext(display, config, EGL_NO_CONTEXT, attributes);
+  EGLContext context = eglCreateContext(display, config, EGL_NO_CONTEXT, attributes);
   if (context == EGL_NO_CONTEXT) {
     *failure = "eglCreateContext(OpenGL 4.3 core) failed (" + eglErrorName(eglGetError()) + ")";
     releaseDisplay(display);

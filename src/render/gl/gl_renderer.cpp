@@ -397,7 +397,7 @@ class GlRenderer final : public Renderer {
   }
 
   // The unit meshes and their buffers (gl_geometry = "meshes").
-  void buildMeshes(Resources& r) {
+  void buildMeshes(Resources& r) const {
     const Api& gl = api();
     r.m_base = uniformLocation(r.draw_program, "uListBase");
     const UnitMeshes m = makeUnitMeshes(mesh_segments_);
