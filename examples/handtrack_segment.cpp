@@ -163,10 +163,14 @@ int main(int argc, char** argv) {
       j["depth_pixels"] = report.depth_pixels;
       j["reference_depth_mm"] = report.reference_depth_mm;
       j["centroid_mm"] = {report.centroid_mm.x(), report.centroid_mm.y(), report.centroid_mm.z()};
-      jsonl << j.dump() << "\n" << std::flush;
+      const std::string line = j.dump() + "\n";  // one write of a whole line, flushed
+      jsonl.write(line.data(), static_cast<std::streamsize>(line.size()));
+      jsonl.flush();
       if (!jsonl) throw ht::RuntimeError("writing " + jsonl_path + " failed");
       ++n;
     }
+    jsonl.close();
+    if (!jsonl) throw ht::RuntimeError("closing " + jsonl_path + " failed");
     std::printf("segmented %lld frames; wrote %s and the images beside it\n", n,
                 jsonl_path.c_str());
   } catch (const std::exception& e) {

@@ -11,7 +11,14 @@
 // consecutive, e.g. every 20th frame of a video or a set of stills) → DIR/track.jsonl (and
 // track.csv with --csv; schema in docs/output.md), overlay PNGs with --overlay, DIR/overlay.avi
 // (MJPEG) with --video. A progress line goes to stderr when it is a terminal. Errors: one line on
-// stderr and exit code 1 (bad input data) or 2 (bad command line).
+// stderr and exit code 1 (bad input data) or 2 (bad command line). A recording that fails
+// mid-run (a frame's file missing or cut short, an .oni that ends early) stops the run at that
+// frame with exit code 1 and one line naming the frame and how many records were written: each
+// record is one whole line, written and flushed per frame, so every frame before it is on disk
+// (and a run killed by SIGKILL loses at most the frame in flight).
+//
+// Determinism: the same input, options and --seed give byte-identical track.jsonl / track.csv
+// (no timings are written), whatever --threads and --cpu-isa (tests/determinism/).
 //
 // --segmentation picks the builder's method (skin, depth or combined, the default), which is
 // told the tracker's prior (Tracker::handPrior()). Depth-only recordings (no colour) are tracked
@@ -20,6 +27,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdint>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -97,7 +105,9 @@ int main(int argc, char** argv) {
       "write its pose and keypoints per frame"};
   std::string input, format = "auto", intrinsics, output = "out/track", backend = "cpu";
   std::string hand = "right", init = "auto", skin_model, hand_model, segmentation = "combined";
+  std::string cpu_isa = "auto";
   int threads = 0, particles = 64, generations = 25, overlay_every = 1;
+  std::uint64_t seed = ht::TrackerOptions().seed;
   long long max_frames = 0;
   bool overlay = false, video = false, csv = false;
   double depth_scale = 5000.0;
@@ -118,6 +128,13 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"cpu", "gl", "auto"}))
       ->capture_default_str();
   app.add_option("--threads", threads, "Renderer threads (0 = all cores)")->capture_default_str();
+  app.add_option("--cpu-isa", cpu_isa,
+                 "CPU renderer's kernels: auto (the widest this CPU runs), avx512, avx2 or sse2 "
+                 "(the results are the same)")
+      ->check(CLI::IsMember({"auto", "avx512", "avx2", "sse2"}))
+      ->capture_default_str();
+  app.add_option("--seed", seed, "Seed of the tracker's random draws (same seed, same results)")
+      ->capture_default_str();
   app.add_option("--particles", particles, "PSO particles")->capture_default_str();
   app.add_option("--generations", generations, "PSO generations")->capture_default_str();
   app.add_option("--hand", hand, "Which hand: right or left")
@@ -161,6 +178,9 @@ int main(int argc, char** argv) {
     return 2;
   }
 
+  // What a failure mid-run reports: how far the run got and where its records are.
+  long long frames = 0;
+  std::string written_to;
   try {
     namespace fs = std::filesystem;
     // The recording.
@@ -184,6 +204,8 @@ int main(int argc, char** argv) {
     to.generations = generations;
     to.renderer.backend = backend;
     to.renderer.threads = threads;
+    to.renderer.cpu_isa = cpu_isa;
+    to.seed = seed;
     ht::Tracker tracker(model, to);
     const bool init_every = init == "every";
     if (init != "auto" && !init_every) tracker.reset(readPose(init));
@@ -196,6 +218,7 @@ int main(int argc, char** argv) {
       table = std::make_unique<ht::io::ResultWriter>((fs::path(output) / "track.csv").string(),
                                                      ht::io::ResultFormat::kCsv);
     }
+    written_to = jsonl.path() + (table ? " and " + table->path() : std::string());
     cv::VideoWriter movie;
     cv::Mat picture;  // the overlay, drawn into the same image every frame
 
@@ -205,7 +228,6 @@ int main(int argc, char** argv) {
     std::vector<ht::Observation> calibration_frames;  // --calibrate: the first N frames
     std::vector<ht::HandPose> calibration_poses;
     std::vector<double> calibration_confidences, tracked_confidences;
-    long long frames = 0;
     const auto t0 = std::chrono::steady_clock::now();
     while ((max_frames == 0 || frames < max_frames) && source->next(frame)) {
       if (frame.color.empty() && method == ht::SegmentationMethod::kSkin) {
@@ -297,7 +319,14 @@ int main(int argc, char** argv) {
       }
     }
   } catch (const std::exception& e) {
-    std::cerr << "handtrack_track: " << e.what() << "\n";
+    // Mid-run, the writers' destructors have closed their files: the records of the frames
+    // before this one are whole lines on disk.
+    std::cerr << "handtrack_track: " << e.what();
+    if (frames > 0) {
+      std::cerr << " (stopped after " << frames << " frames; their records are in " << written_to
+                << ")";
+    }
+    std::cerr << "\n";
     return 1;
   }
   return 0;

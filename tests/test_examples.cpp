@@ -4,20 +4,32 @@
 // tests/CMakeLists.txt (environment variables of the same names override them).
 #include <gtest/gtest.h>
 
+#include <fcntl.h>
+#include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <csignal>
+
 #include <handtrack/handtrack.hpp>
 
+#include <algorithm>
+#include <chrono>
+#include <cmath>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <optional>
+#include <random>
 #include <sstream>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include <nlohmann/json.hpp>
+
+#include "make_oni_recording.hpp"
 
 namespace handtrack {
 namespace {
@@ -361,6 +373,444 @@ TEST_F(Examples, CalibrateRejectsTooFewFramesAndRecordingsWithoutAHand) {
   EXPECT_EQ(run(exe("HANDTRACK_CALIBRATE_EXE") + " --help", *dir_).code, 0);
   EXPECT_EQ(run(exe("HANDTRACK_CALIBRATE_EXE") + " --input x --output y --frames 0", *dir_).code,
             2);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Faults in a run and determinism (docs/reliability_faults.md): a run killed with SIGKILL leaves
+// only whole records; a recording that fails mid-run stops the run at that frame with one line
+// and every record before it on disk; the same seed gives byte-identical track.jsonl whatever
+// the renderer's threads and kernels.
+
+// A running program: started with posix_spawn (stdout and stderr to files in `dir`), so that
+// the test knows its pid and can kill it.
+class Child {
+ public:
+  Child(const std::vector<std::string>& args, const fs::path& dir)
+      : out_(dir / "stdout.txt"), err_(dir / "stderr.txt") {
+    std::vector<char*> argv;
+    for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+    argv.push_back(nullptr);
+    posix_spawn_file_actions_t actions;
+    posix_spawn_file_actions_init(&actions);
+    posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, out_.c_str(),
+                                     O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    posix_spawn_file_actions_addopen(&actions, STDERR_FILENO, err_.c_str(),
+                                     O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    const int rc = posix_spawn(&pid_, argv[0], &actions, nullptr, argv.data(), environ);
+    posix_spawn_file_actions_destroy(&actions);
+    if (rc != 0) throw RuntimeError("posix_spawn " + args[0] + ": " + std::strerror(rc));
+  }
+  ~Child() {
+    if (pid_ > 0) {
+      ::kill(pid_, SIGKILL);
+      wait();
+    }
+  }
+  Child(const Child&) = delete;
+  Child& operator=(const Child&) = delete;
+
+  bool running() {
+    if (pid_ <= 0) return false;
+    int status = 0;
+    const pid_t r = ::waitpid(pid_, &status, WNOHANG);
+    if (r == 0) return true;
+    status_ = status;
+    pid_ = -1;
+    return false;
+  }
+  void kill(int signal) {
+    if (pid_ > 0) ::kill(pid_, signal);
+  }
+  // Waits for the end; the raw wait status.
+  int wait() {
+    if (pid_ > 0) {
+      int status = 0;
+      ::waitpid(pid_, &status, 0);
+      status_ = status;
+      pid_ = -1;
+    }
+    return status_;
+  }
+  std::string err() const { return readText(err_); }
+  std::string out() const { return readText(out_); }
+
+  static std::string readText(const fs::path& path) {
+    std::ifstream in(path, std::ios::binary);
+    std::stringstream s;
+    s << in.rdbuf();
+    return s.str();
+  }
+
+ private:
+  fs::path out_, err_;
+  pid_t pid_ = -1;
+  int status_ = 0;
+};
+
+// Newlines in a file (0 when it does not exist yet).
+std::size_t lineCount(const fs::path& path) {
+  const std::string text = Child::readText(path);
+  return static_cast<std::size_t>(std::count(text.begin(), text.end(), '\n'));
+}
+
+// Waits (up to `limit`) until `path` has at least `lines` lines or the child ended.
+bool waitForLines(Child& child, const fs::path& path, std::size_t lines,
+                  std::chrono::seconds limit = std::chrono::seconds(60)) {
+  const auto end = std::chrono::steady_clock::now() + limit;
+  while (std::chrono::steady_clock::now() < end) {
+    if (lineCount(path) >= lines) return true;
+    if (!child.running()) return lineCount(path) >= lines;
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+  return false;
+}
+
+// Every line of a JSONL file must be a whole record: it ends with a newline, parses, and has
+// the schema's fields, frames 0, 1, 2, ... Returns the records.
+std::vector<nlohmann::json> wholeRecords(const fs::path& path) {
+  const std::string text = Child::readText(path);
+  std::vector<nlohmann::json> records;
+  if (text.empty()) return records;
+  EXPECT_EQ(text.back(), '\n') << path << " ends in a torn line: ..."
+                               << text.substr(text.size() - std::min<std::size_t>(80, text.size()));
+  std::istringstream in(text);
+  for (std::string line; std::getline(in, line);) {
+    nlohmann::json j;
+    try {
+      j = nlohmann::json::parse(line);
+    } catch (const nlohmann::json::exception& e) {
+      ADD_FAILURE() << path << " line " << records.size() << " is not whole JSON (" << e.what()
+                    << "): " << line.substr(0, 120) << "...";
+      break;
+    }
+    EXPECT_EQ(j["frame"], records.size()) << path;
+    EXPECT_EQ(j["pose"].size(), static_cast<std::size_t>(HandPose::kNumParameters)) << path;
+    EXPECT_EQ(j["keypoints"].size(), static_cast<std::size_t>(HandModel::kNumKeypoints)) << path;
+    EXPECT_TRUE(j.contains("units")) << path;  // the last field: the record is complete
+    records.push_back(std::move(j));
+  }
+  return records;
+}
+
+// Every row of a CSV file is whole: the header, then rows of its column count, each ending with
+// a newline. Returns the number of data rows.
+std::size_t wholeCsvRows(const fs::path& path) {
+  const std::string text = Child::readText(path);
+  if (text.empty()) return 0;
+  EXPECT_EQ(text.back(), '\n') << path << " ends in a torn row";
+  std::istringstream in(text);
+  std::string line;
+  std::getline(in, line);
+  EXPECT_EQ(line, io::ResultWriter::csvHeader());
+  const auto columns = std::count(line.begin(), line.end(), ',');
+  std::size_t rows = 0;
+  while (std::getline(in, line)) {
+    EXPECT_EQ(std::count(line.begin(), line.end(), ','), columns) << path << " row " << rows;
+    EXPECT_EQ(line.rfind(std::to_string(rows) + ",", 0), 0U) << path << " row " << rows;
+    ++rows;
+  }
+  return rows;
+}
+
+class ExampleFaults : public ::testing::Test {
+ protected:
+  static constexpr int kFrames = 40;
+
+  static void SetUpTestSuite() {
+    dir_ = new fs::path(fs::temp_directory_path() /
+                        ("handtrack_example_faults_" + std::to_string(::getpid())));
+    fs::remove_all(*dir_);
+    fs::create_directories(*dir_);
+    const HandModel model;
+    RendererOptions ro;
+    ro.backend = "cpu";
+    auto renderer = createRenderer(ro);
+    synth::SyntheticSequence sequence(model, *renderer);
+    auto writer = io::openFrameWriter(recording().string(), io::FrameFormat::kPairs,
+                                      sequence.options().camera);
+    for (int i = 0; i < kFrames; ++i) {
+      synth::SyntheticFrame f = sequence.frame(i);
+      io::RgbdFrame rgbd;
+      rgbd.index = i;
+      rgbd.timestamp_s = f.timestamp_s;
+      rgbd.camera = f.observation.camera;
+      rgbd.color = cv::Mat(rgbd.camera.height, rgbd.camera.width, CV_8UC3, f.color_bgr.data());
+      rgbd.depth =
+          cv::Mat(rgbd.camera.height, rgbd.camera.width, CV_32FC1, f.observation.depth.data());
+      writer->write(rgbd);
+      if (i < 6) {  // the first frames, for the .oni recording
+        cv::Mat depth16;
+        rgbd.depth.convertTo(depth16, CV_16UC1);
+        oni_colors().push_back(rgbd.color.clone());
+        oni_depths().push_back(depth16);
+      }
+    }
+    writer->close();
+  }
+  static void TearDownTestSuite() {
+    fs::remove_all(*dir_);
+    delete dir_;
+  }
+  static fs::path recording() { return *dir_ / "recording"; }
+  static std::vector<cv::Mat>& oni_colors() {
+    static std::vector<cv::Mat> v;
+    return v;
+  }
+  static std::vector<cv::Mat>& oni_depths() {
+    static std::vector<cv::Mat> v;
+    return v;
+  }
+  // A copy of the recording, to damage.
+  static fs::path copyOfRecording(const std::string& name) {
+    const fs::path copy = *dir_ / name;
+    fs::remove_all(copy);
+    fs::copy(recording(), copy, fs::copy_options::recursive);
+    return copy;
+  }
+  // handtrack_track's command line: small PSO budgets unless `extra` names them.
+  static std::vector<std::string> track(const fs::path& input, const fs::path& output,
+                                        const std::vector<std::string>& extra = {}) {
+    std::vector<std::string> args = {exe("HANDTRACK_TRACK_EXE"), "--input", input.string(),
+                                     "--output", output.string()};
+    for (const auto& [option, value] : {std::pair<std::string, std::string>{"--particles", "16"},
+                                        {"--generations", "6"},
+                                        {"--threads", "2"}}) {
+      if (std::find(extra.begin(), extra.end(), option) == extra.end()) {
+        args.insert(args.end(), {option, value});
+      }
+    }
+    args.insert(args.end(), extra.begin(), extra.end());
+    return args;
+  }
+  static fs::path* dir_;
+};
+fs::path* ExampleFaults::dir_ = nullptr;
+
+// SIGKILL at seeded moments, from the first record on: every line of track.jsonl and track.csv
+// that is left is a whole record, frames 0..n-1, and the CSV holds the same frames as the JSONL
+// or one fewer (the kill fell between the two writes).
+TEST_F(ExampleFaults, AKilledTrackLeavesOnlyWholeRecords) {
+  std::mt19937 rng(15);
+  std::uniform_int_distribution<int> delay_ms(0, 600);
+  int killed_mid_run = 0;
+  for (int attempt = 0; attempt < 6; ++attempt) {
+    const int delay = delay_ms(rng);
+    SCOPED_TRACE("attempt " + std::to_string(attempt) + ", SIGKILL " + std::to_string(delay) +
+                 " ms after the first record");
+    const fs::path out = *dir_ / ("killed_" + std::to_string(attempt));
+    fs::create_directories(out);
+    Child child(track(recording(), out, {"--csv", "--particles", "32", "--generations", "10"}),
+                out);
+    ASSERT_TRUE(waitForLines(child, out / "track.jsonl", 1)) << child.err();
+    std::this_thread::sleep_for(std::chrono::milliseconds(delay));
+    child.kill(SIGKILL);
+    const int status = child.wait();
+    const std::vector<nlohmann::json> records = wholeRecords(out / "track.jsonl");
+    const std::size_t rows = wholeCsvRows(out / "track.csv");
+    EXPECT_GE(records.size(), 1U);
+    EXPECT_TRUE(rows == records.size() || rows + 1 == records.size())
+        << rows << " CSV rows, " << records.size() << " JSONL records";
+    if (WIFSIGNALED(status) && WTERMSIG(status) == SIGKILL) {
+      ++killed_mid_run;
+      EXPECT_LT(records.size(), static_cast<std::size_t>(kFrames));
+    } else {  // it finished first: then it wrote every frame
+      EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << child.err();
+      EXPECT_EQ(records.size(), static_cast<std::size_t>(kFrames));
+    }
+  }
+  // The run takes seconds, the delays at most 0.6 s: most attempts must have hit it mid-run.
+  EXPECT_GE(killed_mid_run, 4);
+}
+
+// A frame whose file is cut short (a copy interrupted, a full disk): the run stops at that
+// frame with exit code 1 and one line naming the frame and its file, and the frames before it
+// are on disk, exactly as an uninterrupted run writes them.
+TEST_F(ExampleFaults, TrackStopsAtAFrameCutShortWithTheRecordsBeforeIt) {
+  const fs::path input = copyOfRecording("cut_short");
+  const fs::path depth = input / "depth_000005.png";
+  fs::resize_file(depth, fs::file_size(depth) / 2);
+  const fs::path out = *dir_ / "cut_short_out";
+  fs::create_directories(out);
+  Child child(track(input, out, {"--csv"}), out);
+  const int status = child.wait();
+  ASSERT_TRUE(WIFEXITED(status)) << "ended by a signal: " << child.err();
+  EXPECT_EQ(WEXITSTATUS(status), 1) << child.err();
+  const std::string err = child.err();
+  // The last line is the error: the frame, the file, how many records were written.
+  const std::string last = err.substr(err.rfind('\n', err.size() - 2) + 1);
+  EXPECT_NE(last.find("frame 5"), std::string::npos) << last;
+  EXPECT_NE(last.find(depth.string()), std::string::npos) << last;
+  EXPECT_NE(last.find("stopped after 5 frames"), std::string::npos) << last;
+  EXPECT_EQ(std::count(last.begin(), last.end(), '\n'), 1) << last;
+  const std::vector<nlohmann::json> records = wholeRecords(out / "track.jsonl");
+  EXPECT_EQ(records.size(), 5U);
+  EXPECT_EQ(wholeCsvRows(out / "track.csv"), 5U);
+
+  // The same five frames of the whole recording, byte for byte.
+  const fs::path whole = *dir_ / "cut_short_reference";
+  fs::create_directories(whole);
+  Child reference(track(recording(), whole, {"--frames", "5"}), whole);
+  ASSERT_EQ(reference.wait(), 0) << reference.err();
+  EXPECT_EQ(Child::readText(out / "track.jsonl"), Child::readText(whole / "track.jsonl"));
+}
+
+// A frame that goes away while the run is under way (a recording on a disk that was unplugged,
+// a folder being cleaned up): the run stops at that frame, one line, exit code 1, no crash, and
+// every frame before it has its record.
+TEST_F(ExampleFaults, TrackStopsAtAFrameDeletedMidRun) {
+  const fs::path input = copyOfRecording("deleted");
+  const fs::path out = *dir_ / "deleted_out";
+  fs::create_directories(out);
+  constexpr int kGone = 30;
+  Child child(track(input, out), out);
+  ASSERT_TRUE(waitForLines(child, out / "track.jsonl", 1)) << child.err();
+  ASSERT_LT(lineCount(out / "track.jsonl"), static_cast<std::size_t>(kGone));
+  fs::remove(input / "color_000030.png");
+  const int status = child.wait();
+  ASSERT_TRUE(WIFEXITED(status)) << "ended by a signal: " << child.err();
+  EXPECT_EQ(WEXITSTATUS(status), 1) << child.err();
+  const std::string err = child.err();
+  EXPECT_NE(err.find("frame 30: " + (input / "color_000030.png").string() +
+                     ": file does not exist (stopped after 30 frames"),
+            std::string::npos)
+      << err;
+  EXPECT_EQ(wholeRecords(out / "track.jsonl").size(), static_cast<std::size_t>(kGone));
+}
+
+// An .oni recording cut short (a copy interrupted) or damaged in the middle: OpenNI2's player
+// refuses it at open, or the run stops at the first frame it cannot read; either way one line
+// naming the file, exit code 1, no crash, and whole records for the frames read.
+TEST_F(ExampleFaults, TrackOnAnOniCutShortOrDamagedEndsWithOneLine) {
+  if (!io::formatAvailable(io::FrameFormat::kOni)) {
+    GTEST_SKIP() << "libhandtrack was built without OpenNI2";
+  }
+  const fs::path oni = *dir_ / "whole.oni";
+  // The synthetic camera (fx = fy = 575.8, 640x480) as fields of view.
+  test::writeOniRecording(oni.string(), oni_colors(), oni_depths(), 2 * std::atan(320 / 575.8),
+                          2 * std::atan(240 / 575.8), 30.0);
+  const auto size = fs::file_size(oni);
+  const auto fraction = [&](double f) {
+    return static_cast<std::uintmax_t>(static_cast<double>(size) * f);
+  };
+  struct Damage {
+    std::string what;
+    std::uintmax_t cut_to;      // 0 = not cut
+    std::uintmax_t zeros_from;  // 0 = no zeros
+  };
+  for (const Damage& d :
+       {Damage{"cut to 95 %", fraction(0.95), 0}, Damage{"cut to 60 %", fraction(0.6), 0},
+        Damage{"cut to 20 %", fraction(0.2), 0}, Damage{"zeros over 60-70 %", 0, fraction(0.6)},
+        Damage{"zeros over 30-40 %", 0, fraction(0.3)}}) {
+    SCOPED_TRACE(d.what);
+    const fs::path damaged = *dir_ / "damaged.oni";
+    fs::copy_file(oni, damaged, fs::copy_options::overwrite_existing);
+    if (d.cut_to > 0) fs::resize_file(damaged, d.cut_to);
+    if (d.zeros_from > 0) {
+      std::fstream f(damaged, std::ios::in | std::ios::out | std::ios::binary);
+      f.seekp(static_cast<std::streamoff>(d.zeros_from));
+      const std::string zeros(size / 10, '\0');
+      f.write(zeros.data(), static_cast<std::streamsize>(zeros.size()));
+      ASSERT_TRUE(f.good());
+    }
+    const fs::path out = *dir_ / "oni_out";
+    fs::remove_all(out);
+    fs::create_directories(out);
+    Child child(track(damaged, out), out);
+    const int status = child.wait();
+    const std::string err = child.err();
+    ASSERT_TRUE(WIFEXITED(status)) << "ended by a signal: " << err;
+    const std::vector<nlohmann::json> records = wholeRecords(out / "track.jsonl");
+    const std::string last = err.substr(err.rfind('\n', err.size() - 2) + 1);
+    if (WEXITSTATUS(status) == 0) {  // the player ended the stream early without an error
+      EXPECT_LT(records.size(), oni_depths().size()) << err;
+    } else {
+      EXPECT_EQ(WEXITSTATUS(status), 1) << err;
+      EXPECT_NE(last.find(damaged.string()), std::string::npos) << err;
+      if (!records.empty()) {
+        EXPECT_NE(last.find("stopped after " + std::to_string(records.size()) + " frames"),
+                  std::string::npos)
+            << err;
+      }
+    }
+    std::printf("%s: exit %d, %zu records; %s", d.what.c_str(), WEXITSTATUS(status), records.size(),
+                last.c_str());
+  }
+}
+
+// The determinism matrix of handtrack_track: the same seed gives the same bytes (track.jsonl
+// holds no timings) across runs and renderer threads 1 / 2 / 4, within each CPU kernel; another
+// seed gives other bytes (so the comparison can fail). Across the kernels (AVX-512 / AVX2 /
+// SSE2) the depth term is summed in lanes of 16 / 8 / 4 floats, so its sums differ in the last
+// bits (the renderer promises 1e-5 relative, Renderer.SumsEqualTheNaiveReference): energies and
+// confidences agree to that bound, everything else (states, poses, keypoints) is identical.
+TEST_F(ExampleFaults, TrackIsByteIdenticalAcrossRunsAndThreadsAndBoundedAcrossKernels) {
+  const auto jsonlOf = [&](const std::string& name, std::vector<std::string> extra) {
+    const fs::path out = *dir_ / ("determinism_" + name);
+    fs::create_directories(out);
+    extra.insert(extra.end(), {"--frames", "10"});
+    Child child(track(recording(), out, extra), out);
+    EXPECT_EQ(child.wait(), 0) << name << ": " << child.err();
+    return Child::readText(out / "track.jsonl");
+  };
+  std::vector<std::string> kernels;
+  for (const char* isa : {"avx512", "avx2", "sse2"}) {
+    RendererOptions ro;
+    ro.backend = "cpu";
+    ro.cpu_isa = isa;
+    try {
+      (void)createRenderer(ro);
+      kernels.emplace_back(isa);
+    } catch (const RuntimeError& e) {
+      std::printf("this CPU lacks %s, not compared: %s\n", isa, e.what());
+    }
+  }
+  ASSERT_FALSE(kernels.empty());
+  std::vector<std::string> per_kernel;
+  for (const std::string& isa : kernels) {
+    SCOPED_TRACE(isa + " kernels");
+    const std::string reference = jsonlOf(isa + "_1", {"--cpu-isa", isa, "--threads", "1"});
+    ASSERT_EQ(std::count(reference.begin(), reference.end(), '\n'), 10);
+    EXPECT_TRUE(jsonlOf(isa + "_again", {"--cpu-isa", isa, "--threads", "1"}) == reference)
+        << "a second run differs";
+    for (const char* threads : {"2", "4"}) {
+      EXPECT_TRUE(jsonlOf(isa + "_" + threads, {"--cpu-isa", isa, "--threads", threads}) ==
+                  reference)
+          << threads << " renderer threads differ from 1";
+    }
+    per_kernel.push_back(reference);
+  }
+  EXPECT_FALSE(jsonlOf("seed_2", {"--cpu-isa", kernels[0], "--threads", "1", "--seed", "2"}) ==
+               per_kernel[0])
+      << "another seed gives the same bytes";
+
+  // Across kernels: equal but for energy and confidence, and those within 1e-5 relative.
+  const auto records = [](const std::string& text) {
+    std::vector<nlohmann::json> out;
+    std::istringstream in(text);
+    for (std::string line; std::getline(in, line);) out.push_back(nlohmann::json::parse(line));
+    return out;
+  };
+  const std::vector<nlohmann::json> base = records(per_kernel[0]);
+  for (std::size_t k = 1; k < kernels.size(); ++k) {
+    SCOPED_TRACE(kernels[k] + " against " + kernels[0]);
+    const std::vector<nlohmann::json> other = records(per_kernel[k]);
+    ASSERT_EQ(other.size(), base.size());
+    double worst = 0.0;
+    for (std::size_t i = 0; i < base.size(); ++i) {
+      nlohmann::json a = base[i], b = other[i];
+      for (const char* field : {"energy", "confidence"}) {
+        const double x = a[field].get<double>(), y = b[field].get<double>();
+        const double relative = std::abs(x - y) / std::max(std::abs(x), 1e-12);
+        worst = std::max(worst, relative);
+        EXPECT_LE(relative, 1e-5) << "frame " << i << " " << field << ": " << x << " vs " << y;
+        a.erase(field);
+        b.erase(field);
+      }
+      EXPECT_EQ(a, b) << "frame " << i << " differs beyond energy and confidence";
+    }
+    std::printf("%s vs %s: largest relative energy / confidence difference %.2e\n",
+                kernels[k].c_str(), kernels[0].c_str(), worst);
+  }
 }
 
 }  // namespace

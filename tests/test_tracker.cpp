@@ -4,7 +4,9 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <random>
+#include <thread>
 
 #include <handtrack/errors.hpp>
 #include <handtrack/eval/metrics.hpp>
@@ -164,6 +166,60 @@ TEST(Tracker, IsDeterministic) {
   const auto a = run(1), b = run(1), c = run(2);
   EXPECT_EQ(a, b);
   EXPECT_NE(a, c);
+}
+
+// Thread rule (tracker.hpp): one Tracker per thread, distinct Trackers concurrently, sharing
+// one HandModel. Two Trackers run in two threads at once give bit-identical results (states,
+// poses, energies, confidences, keypoints) to the same two run one after the other: no hidden
+// shared state (a static scratch buffer, a global random engine) couples them. One of them
+// initialises by itself (PoseInitializer), the other starts from the truth.
+TEST(Tracker, TwoTrackersInTwoThreadsMatchTheSameTwoInSequence) {
+  const HandModel model;
+  auto renderer = createRenderer();
+  const Clip clip = makeClip(model, *renderer);
+  struct Run {
+    std::uint64_t seed;
+    bool from_truth;
+    std::vector<TrackResult> results;
+  };
+  const auto track = [&](Run& run) {
+    TrackerOptions o;
+    o.particles = 16;
+    o.generations = 6;
+    o.seed = run.seed;
+    o.renderer.threads = 2;
+    Tracker t(model, o);
+    if (run.from_truth) t.reset(clip.truth.front());
+    run.results.clear();
+    for (std::size_t i = 0; i < 12; ++i) run.results.push_back(t.track(clip.frames[i]));
+  };
+  std::vector<Run> in_sequence = {{3, false, {}}, {11, true, {}}};
+  for (Run& r : in_sequence) track(r);
+  std::vector<Run> concurrent = in_sequence;
+  {
+    std::thread a([&] { track(concurrent[0]); });
+    std::thread b([&] { track(concurrent[1]); });
+    a.join();
+    b.join();
+  }
+  for (std::size_t k = 0; k < in_sequence.size(); ++k) {
+    SCOPED_TRACE("tracker " + std::to_string(k));
+    ASSERT_EQ(concurrent[k].results.size(), in_sequence[k].results.size());
+    for (std::size_t i = 0; i < in_sequence[k].results.size(); ++i) {
+      const TrackResult& want = in_sequence[k].results[i];
+      const TrackResult& got = concurrent[k].results[i];
+      EXPECT_EQ(got.state, want.state) << "frame " << i;
+      EXPECT_EQ(got.pose, want.pose) << "frame " << i;
+      // Bit-identical, not merely close.
+      EXPECT_EQ(std::memcmp(&got.energy, &want.energy, sizeof want.energy), 0) << "frame " << i;
+      EXPECT_EQ(std::memcmp(&got.confidence, &want.confidence, sizeof want.confidence), 0)
+          << "frame " << i;
+      EXPECT_EQ(got.keypoints, want.keypoints) << "frame " << i;
+    }
+  }
+  // The two trackers differ from each other, so the comparison above could fail.
+  EXPECT_NE(in_sequence[0].results.back().pose, in_sequence[1].results.back().pose);
+  EXPECT_EQ(in_sequence[0].results.front().state, TrackerState::kInitialising);
 }
 
 TEST(Tracker, BadObservationsThrow) {

@@ -1,6 +1,7 @@
 // Writers of the TUM RGB-D layout and of the image-pair folder, so that any frame source can be
-// recorded and replayed: images first, then the index line, so an interrupted recording's index
-// only lists frames whose images are whole.
+// recorded and replayed: images first, then the index line (one write, flushed per frame), so an
+// interrupted recording's index only lists frames whose images are whole, and a killed one
+// loses at most the frame in flight.
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -30,10 +31,20 @@ void writeImage(const std::string& path, const cv::Mat& image) {
   if (!ok) throw RuntimeError(path + ": cannot write the image");
 }
 
+// Appends `line` (with its newline) to an index file in one write and flushes it, so that a
+// recording killed at any moment leaves only whole index lines, each naming images that were
+// written before it (the stream's buffer is empty between lines: see ResultWriter::writeLine).
+void appendLine(std::ofstream& out, std::string line) {
+  line += '\n';
+  out.write(line.data(), static_cast<std::streamsize>(line.size()));
+  out.flush();
+}
+
 std::ofstream openIndex(const std::string& path, const std::string& header) {
   std::ofstream out(path);
   if (!out) throw RuntimeError(path + ": cannot be opened for writing");
   out << header;
+  out.flush();
   if (!out) throw RuntimeError(path + ": write error");
   return out;
 }
@@ -181,8 +192,8 @@ class TumWriter final : public FileWriter {
     }
     if (!frame.color.empty()) writeImage((dir_ / color_name).string(), frame.color);
     writeImage((dir_ / depth_name).string(), depth_units);
-    if (!frame.color.empty()) rgb_ << stamp << " " << color_name << "\n";
-    depth_ << stamp << " " << depth_name << "\n";
+    if (!frame.color.empty()) appendLine(rgb_, stamp + " " + color_name);
+    appendLine(depth_, stamp + " " + depth_name);
     if ((rgb_.is_open() && !rgb_) || !depth_) {
       throw RuntimeError(dir_.string() + ": write error in rgb.txt/depth.txt");
     }
@@ -237,7 +248,7 @@ class PairsWriter final : public FileWriter {
       writeImage((dir_ / ("color_" + std::string(digits) + ".png")).string(), frame.color);
     }
     writeImage((dir_ / ("depth_" + std::string(digits) + ".png")).string(), depth_units);
-    frames_ << digits << " " << formatNumber(frame.timestamp_s) << "\n";
+    appendLine(frames_, std::string(digits) + " " + formatNumber(frame.timestamp_s));
     if (!frames_) throw RuntimeError(framesPath() + ": write error");
   }
 

@@ -21,6 +21,17 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
+// How long next() waits for the player's next frame. The player delivers a whole frame in
+// milliseconds; on a record it cannot parse (an .oni damaged in the middle) it never delivers
+// one and VideoStream::readFrame() would block for ever.
+constexpr int kFrameTimeoutMs = 5000;
+
+bool frameArrives(openni::VideoStream& stream) {
+  openni::VideoStream* streams[] = {&stream};
+  int ready = -1;
+  return openni::OpenNI::waitForAnyStream(streams, 1, &ready, kFrameTimeoutMs) == openni::STATUS_OK;
+}
+
 std::string openNiError() {
   std::string text = openni::OpenNI::getExtendedError();
   while (!text.empty() && std::isspace(static_cast<unsigned char>(text.back()))) text.pop_back();
@@ -113,6 +124,12 @@ class OniSource final : public FrameSource {
     const std::string context = frameContext("OpenNI2 recording " + path_, index);
     openni::VideoFrameRef depth_frame;
     openni::VideoFrameRef color_frame;
+    // readFrame() itself would wait for ever where the player cannot parse a damaged record.
+    if (!frameArrives(depth_) || (has_color_ && !frameArrives(color_))) {
+      throw RuntimeError(context + ": OpenNI2 delivers no frame within " +
+                         std::to_string(kFrameTimeoutMs / 1000) +
+                         " s (is the recording damaged or cut short?): " + openNiError());
+    }
     if (depth_.readFrame(&depth_frame) != openni::STATUS_OK ||
         (has_color_ && color_.readFrame(&color_frame) != openni::STATUS_OK)) {
       throw RuntimeError(context + ": OpenNI2 cannot read the frame: " + openNiError());

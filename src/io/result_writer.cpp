@@ -95,9 +95,19 @@ ResultWriter::ResultWriter(const std::string& path, ResultFormat format)
     throw RuntimeError("ResultWriter: cannot write '" + path + "': " + std::strerror(errno));
   }
   if (format_ == ResultFormat::kCsv) {
-    out_ << csvHeader() << '\n';
-    out_.flush();
+    writeLine(csvHeader());
+    if (!out_) throw RuntimeError("ResultWriter: writing '" + path_ + "' failed");
   }
+}
+
+// The line and its newline are handed to the file in one piece and flushed at once: the stream
+// is flushed after every line, so its buffer is empty here and the whole line leaves in one
+// write (libstdc++ writes a chunk of 1 KiB or more straight through, a shorter one from the
+// buffer on flush). A process killed at any moment leaves only whole lines on disk.
+void ResultWriter::writeLine(std::string line) {
+  line += '\n';
+  out_.write(line.data(), static_cast<std::streamsize>(line.size()));
+  out_.flush();
 }
 
 ResultWriter::~ResultWriter() {
@@ -110,10 +120,8 @@ ResultWriter::~ResultWriter() {
 void ResultWriter::write(const TrackResult& result, double timestamp_s,
                          const std::map<std::string, double>& extra) {
   if (closed_) throw RuntimeError("ResultWriter: '" + path_ + "' is already closed");
-  out_ << (format_ == ResultFormat::kCsv ? csvRow(result, timestamp_s)
-                                         : jsonLine(result, timestamp_s, extra))
-       << '\n';
-  out_.flush();
+  writeLine(format_ == ResultFormat::kCsv ? csvRow(result, timestamp_s)
+                                          : jsonLine(result, timestamp_s, extra));
   if (!out_) throw RuntimeError("ResultWriter: writing '" + path_ + "' failed");
   ++records_;
 }

@@ -35,7 +35,9 @@ class HANDTRACK_EXPORT ResultWriter {
   ResultWriter(const ResultWriter&) = delete;
   ResultWriter& operator=(const ResultWriter&) = delete;
 
-  /// Appends one frame's record and flushes it (a crash loses no written frame). `extra` adds
+  /// Appends one frame's record as one complete line, in one write, and flushes it: a process
+  /// killed (even by SIGKILL) leaves whole lines only and loses at most the frame in flight;
+  /// the tests kill handtrack_track and parse what is left (docs/reliability.md). `extra` adds
   /// numeric fields (JSON Lines only; CSV rows keep the fixed columns). RuntimeError on a write
   /// failure.
   void write(const TrackResult& result, double timestamp_s,
@@ -55,6 +57,8 @@ class HANDTRACK_EXPORT ResultWriter {
   static std::string csvRow(const TrackResult& result, double timestamp_s);
 
  private:
+  void writeLine(std::string line);  // line + '\n' in one write, flushed
+
   std::string path_;
   ResultFormat format_;
   std::ofstream out_;
