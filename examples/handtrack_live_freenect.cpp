@@ -14,6 +14,11 @@
 // camera, whose intrinsics apply). The window shows the fit when a
 // display exists (q or Esc quits), Ctrl-C stops cleanly, files are closed and flushed.
 //
+// The stream ending (the Kinect unplugged, the end of a fakenect replay) ends the run cleanly:
+// the summary line and track.jsonl flushed (a whole record per tracked frame), then exit code 0
+// without --frames, or 1 with one line "stopped sending frames after K of N" when --frames N
+// were asked for and fewer came; no frames for 5 s mid-run is exit code 1 as well.
+//
 // Without a Kinect, libfreenect's replay library plays a recording instead:
 //   fakenect RECORDING_DIR handtrack_live_freenect --headless -o out/replay
 // fakenect 0.5 (Debian 12) replays only raw 11-bit disparity (FREENECT_DEPTH_11BIT): that is
@@ -174,6 +179,7 @@ int main(int argc, char** argv) {
     const auto start = std::chrono::steady_clock::now();
     auto waiting_since = start;
     bool ended = false;
+    std::string stream_error;  // no frames for 5 s mid-run
     while (!live::stopRequested() && (options.frames == 0 || tracker.frames() < options.frames)) {
       {
         std::unique_lock<std::mutex> lock(latest.mutex);
@@ -189,7 +195,9 @@ int main(int argc, char** argv) {
         }
         if (!complete()) {  // woken by the timeout: check Ctrl-C
           if (std::chrono::steady_clock::now() - waiting_since > std::chrono::seconds(5)) {
-            throw handtrack::RuntimeError("no frames from the Kinect for 5 s");
+            stream_error = "no frames from the Kinect for 5 s after " +
+                           std::to_string(tracker.frames()) + " frames tracked";
+            break;
           }
           continue;
         }
@@ -210,8 +218,11 @@ int main(int argc, char** argv) {
       if (!tracker.process(color, depth, t)) break;
       waiting_since = std::chrono::steady_clock::now();
     }
-    tracker.finish();
-    if (ended && options.frames > 0 && tracker.frames() < options.frames) {
+    tracker.finish();  // the summary line; track.jsonl closed
+    if (!stream_error.empty()) {
+      std::cerr << kProgram << ": " << stream_error << "\n";
+      rc = 1;
+    } else if (ended && options.frames > 0 && tracker.frames() < options.frames) {
       std::cerr << kProgram << ": the Kinect stopped sending frames after " << tracker.frames()
                 << " of " << options.frames << "\n";
       rc = 1;

@@ -12,6 +12,11 @@
 // is tracked as it comes; the window shows the fit when a display exists (q or Esc quits),
 // Ctrl-C stops cleanly, files are closed and flushed. --depth-only opens the depth stream alone
 // (no registration) and takes the depth camera's intrinsics from its fields of view.
+//
+// A device that goes away (no frame for 2 s) ends the run: the summary line, then one line
+// naming the last frame tracked, exit code 1; track.jsonl holds a whole record for every frame
+// tracked (each is written and flushed per frame). --device also takes an .oni file (OpenNI2
+// plays it as a device, in a loop), which is how the tests exercise that path.
 #include <cmath>
 #include <iostream>
 #include <string>
@@ -32,8 +37,14 @@ struct OpenNiRuntime {
   bool ok = false;
 };
 
-// Sets the stream's mode to `format` at 640×480, 30 frames/s, when the sensor lists it.
+// Sets the stream's mode to `format` at 640×480, 30 frames/s, when the sensor lists it. A stream
+// already in that mode is kept as it is (an .oni file opened as the device lists no modes).
 bool selectMode(openni::VideoStream& stream, openni::PixelFormat format) {
+  const openni::VideoMode current = stream.getVideoMode();
+  if (current.getPixelFormat() == format && current.getResolutionX() == 640 &&
+      current.getResolutionY() == 480 && current.getFps() == 30) {
+    return true;
+  }
   const auto& modes = stream.getSensorInfo().getSupportedVideoModes();
   for (int i = 0; i < modes.getSize(); ++i) {
     const openni::VideoMode& m = modes[i];
@@ -154,11 +165,16 @@ int main(int argc, char** argv) {
     const handtrack::CameraIntrinsics& camera = tracker.camera();
     openni::VideoFrameRef depth_frame, color_frame;
     cv::Mat color, depth;
+    std::string stream_error;  // the device went away or its stream stopped mid-run
     while (!live::stopRequested() && (options.frames == 0 || tracker.frames() < options.frames)) {
       if (!readFrame(depth_stream, depth_frame) ||
           (with_color && !readFrame(color_stream, color_frame))) {
         if (live::stopRequested()) break;
-        throw handtrack::RuntimeError("no frames from '" + uri + "' for 2 s");
+        stream_error =
+            "no frames from '" + uri + "' for 2 s after frame " +
+            std::to_string(tracker.frames() - 1) + " (" + std::to_string(tracker.frames()) +
+            " frames tracked; the device went away or its stream stopped): " + lastError();
+        break;
       }
       if (depth_frame.getWidth() != camera.width || depth_frame.getHeight() != camera.height ||
           (with_color &&
@@ -179,7 +195,8 @@ int main(int argc, char** argv) {
       const double t = static_cast<double>(depth_frame.getTimestamp()) * 1e-6;  // µs → s
       if (!tracker.process(color, depth, t)) break;
     }
-    tracker.finish();
+    tracker.finish();  // the summary line; track.jsonl closed
+    if (!stream_error.empty()) rc = fail(stream_error);
   } catch (const std::exception& e) {
     rc = fail(e.what());
   }

@@ -88,6 +88,12 @@ inline int parseOptions(CLI::App& app, Options& o, int argc, char** argv, const 
                  "How the hand is found: skin (colour), depth, or combined (both; depth alone "
                  "without colour)")
       ->capture_default_str();
+  app.footer(
+      "Exit status: 0 when the run ended as asked (--frames reached, Ctrl-C, q or Esc, or the "
+      "sensor's stream ended without --frames); 1 when the sensor cannot be opened, sends no "
+      "frames mid-run (the device went away), ends before --frames were tracked, or a file "
+      "cannot be written; 2 for a bad command line. Once the sensor runs, every exit prints the "
+      "summary line, and track.jsonl holds one whole, flushed line per tracked frame.");
   try {
     app.parse(argc, argv);
     try {

@@ -133,6 +133,11 @@ if(HANDTRACK_BUILD_TESTS AND TARGET handtrack_track AND TARGET handtrack_segment
     HANDTRACK_SEGMENT_EXE="$<TARGET_FILE:handtrack_segment>"
     HANDTRACK_CALIBRATE_EXE="$<TARGET_FILE:handtrack_calibrate>")
   add_dependencies(handtrack_example_tests handtrack_track handtrack_segment handtrack_calibrate)
+  if(TARGET handtrack_live_openni2)  # its stream-fault test (a damaged .oni as the device)
+    target_compile_definitions(handtrack_example_tests PRIVATE
+      HANDTRACK_LIVE_OPENNI2_EXE="$<TARGET_FILE:handtrack_live_openni2>")
+    add_dependencies(handtrack_example_tests handtrack_live_openni2)
+  endif()
   gtest_discover_tests(handtrack_example_tests DISCOVERY_TIMEOUT 60 PROPERTIES RUN_SERIAL TRUE)
 endif()
 # handtrack_track on the real depth-only frames of ../shared/realdata (a RealSense SR305, numbered
@@ -214,6 +219,15 @@ if(HANDTRACK_BUILD_TESTS)
         -P ${CMAKE_CURRENT_SOURCE_DIR}/LiveFreenectTest.cmake)
     set_tests_properties(handtrack_live_freenect_fakenect_depth_only PROPERTIES
       SKIP_REGULAR_EXPRESSION "SKIPPED:" TIMEOUT 120 RUN_SERIAL TRUE)
+    # The recording ends mid-run (fakenect running out, a Kinect unplugged): a clean end.
+    add_test(NAME handtrack_live_freenect_fakenect_ends
+      COMMAND ${CMAKE_COMMAND} -DFAKENECT=${HANDTRACK_FAKENECT}
+        -DPROGRAM=$<TARGET_FILE:handtrack_live_freenect>
+        -DMAKE_RECORDING=$<TARGET_FILE:make_fakenect_recording>
+        -DOUT=${CMAKE_CURRENT_BINARY_DIR}/live_freenect_ends
+        -P ${CMAKE_CURRENT_SOURCE_DIR}/LiveFreenectEndsTest.cmake)
+    set_tests_properties(handtrack_live_freenect_fakenect_ends PROPERTIES
+      SKIP_REGULAR_EXPRESSION "SKIPPED:" TIMEOUT 240 RUN_SERIAL TRUE)
   endif()
 endif()
 # --- end of live sensors ---

@@ -737,6 +737,79 @@ TEST_F(ExampleFaults, TrackOnAnOniCutShortOrDamagedEndsWithOneLine) {
   }
 }
 
+// The live OpenNI2 program's loop when its device goes away: OpenNI2 opens an .oni file as a
+// device (played in real time, in a loop), so a damaged one stops delivering frames mid-run as
+// an unplugged sensor does. The program must print its summary, then one line naming the last
+// frame tracked, exit with 1, and leave a whole record per tracked frame; a whole recording runs
+// to --frames and exits with 0.
+TEST_F(ExampleFaults, LiveOpenNi2EndsCleanlyWhenItsDeviceStopsSendingFrames) {
+#ifndef HANDTRACK_LIVE_OPENNI2_EXE
+  GTEST_SKIP() << "handtrack_live_openni2 was not built (OpenNI2 not found)";
+#else
+  const fs::path oni = *dir_ / "live.oni";
+  // Depth only: OpenNI2's file device cannot register depth to colour.
+  test::writeOniRecording(oni.string(), {}, oni_depths(), 2 * std::atan(320 / 575.8),
+                          2 * std::atan(240 / 575.8), 30.0);
+  const auto size = fs::file_size(oni);
+  const auto live = [&](const fs::path& device, const fs::path& out, const char* frames) {
+    fs::remove_all(out);
+    fs::create_directories(out);
+    return std::vector<std::string>{HANDTRACK_LIVE_OPENNI2_EXE,
+                                    "--device",
+                                    device.string(),
+                                    "--depth-only",
+                                    "--segmentation",
+                                    "depth",
+                                    "--headless",
+                                    "--frames",
+                                    frames,
+                                    "--particles",
+                                    "16",
+                                    "--generations",
+                                    "6",
+                                    "--threads",
+                                    "2",
+                                    "--output",
+                                    out.string()};
+  };
+  {  // The whole recording: --frames reached, exit 0.
+    const fs::path out = *dir_ / "live_whole";
+    Child child(live(oni, out, "4"), out);
+    const int status = child.wait();
+    ASSERT_TRUE(WIFEXITED(status)) << "ended by a signal: " << child.err();
+    ASSERT_EQ(WEXITSTATUS(status), 0) << child.err();
+    EXPECT_NE(child.out().find("tracked 4 frames"), std::string::npos) << child.out();
+    EXPECT_EQ(wholeRecords(out / "track.jsonl").size(), 4U);
+  }
+  // Damaged in the middle: the player stops delivering frames.
+  const fs::path damaged = *dir_ / "live_damaged.oni";
+  fs::copy_file(oni, damaged, fs::copy_options::overwrite_existing);
+  {
+    std::fstream f(damaged, std::ios::in | std::ios::out | std::ios::binary);
+    f.seekp(static_cast<std::streamoff>(size * 6 / 10));
+    const std::string zeros(size / 10, '\0');
+    f.write(zeros.data(), static_cast<std::streamsize>(zeros.size()));
+    ASSERT_TRUE(f.good());
+  }
+  const fs::path out = *dir_ / "live_damaged";
+  Child child(live(damaged, out, "1000"), out);
+  const int status = child.wait();
+  const std::string err = child.err(), summary = child.out();
+  ASSERT_TRUE(WIFEXITED(status)) << "ended by a signal: " << err;
+  EXPECT_EQ(WEXITSTATUS(status), 1) << err;
+  const std::vector<nlohmann::json> records = wholeRecords(out / "track.jsonl");
+  ASSERT_GE(records.size(), 1U) << err;
+  const std::string n = std::to_string(records.size());
+  EXPECT_NE(summary.find("tracked " + n + " frames"), std::string::npos) << summary;
+  EXPECT_NE(err.find("no frames from '" + damaged.string() + "' for 2 s after frame " +
+                     std::to_string(records.size() - 1) + " (" + n + " frames tracked"),
+            std::string::npos)
+      << err;
+  std::printf("damaged .oni as a live device: exit %d, %s records; %s", WEXITSTATUS(status),
+              n.c_str(), err.substr(err.rfind('\n', err.size() - 2) + 1).c_str());
+#endif
+}
+
 // The determinism matrix of handtrack_track: the same seed gives the same bytes (track.jsonl
 // holds no timings) across runs and renderer threads 1 / 2 / 4, within each CPU kernel; another
 // seed gives other bytes (so the comparison can fail). Across the kernels (AVX-512 / AVX2 /
