@@ -170,9 +170,11 @@ int main(int argc, char** argv) {
       if (!readFrame(depth_stream, depth_frame) ||
           (with_color && !readFrame(color_stream, color_frame))) {
         if (live::stopRequested()) break;
+        const long long n = tracker.frames();
         stream_error =
-            "no frames from '" + uri + "' for 2 s after frame " +
-            std::to_string(tracker.frames() - 1) + " (" + std::to_string(tracker.frames()) +
+            "no frames from '" + uri + "' for 2 s " +
+            (n > 0 ? "after frame " + std::to_string(n - 1) : "before the first frame") + " (" +
+            std::to_string(n) +
             " frames tracked; the device went away or its stream stopped): " + lastError();
         break;
       }
