@@ -24,6 +24,7 @@ struct RegionOfInterest {
   }
 };
 
+/// Threads: a plain value; its const members may be called concurrently.
 struct HANDTRACK_EXPORT CameraIntrinsics {
   double fx = 0.0;  ///< focal length in pixels along x
   double fy = 0.0;  ///< focal length in pixels along y

@@ -18,6 +18,7 @@
 namespace handtrack {
 
 /// A violated precondition: the message names the argument and the value received.
+/// Threads: exception values, as their std:: bases.
 class HANDTRACK_EXPORT InvalidArgument : public std::invalid_argument {
  public:
   explicit InvalidArgument(const std::string& what);

@@ -59,6 +59,7 @@ struct PoseBounds {
   HandPose::Vector upper = HandPose::Vector::Zero();
 };
 
+/// Threads: a plain value, as HandPose (load()/save() touch only their own file).
 struct HANDTRACK_EXPORT HandDescription {
   Handedness handedness = Handedness::kRight;
   double scale = 1.0;

@@ -36,6 +36,8 @@
 
 namespace handtrack {
 
+/// Threads: immutable after construction; one model may be shared by any number of threads (every
+/// member is const and writes only the caller's buffers).
 class HANDTRACK_EXPORT HandModel {
  public:
   static constexpr int kNumPrimitives = 37;

@@ -44,6 +44,8 @@ inline constexpr int kNumFingers = 5;
 inline constexpr int kAnglesPerFinger = 4;
 
 /// A full hand configuration: 3 position + 4 quaternion + 20 finger angles = 27 parameters.
+/// Threads: a plain value; distinct objects may be used concurrently, const members concurrently on
+/// one object.
 class HANDTRACK_EXPORT HandPose {
  public:
   static constexpr int kNumParameters = 27;

@@ -41,6 +41,9 @@ struct EnergyTerms {
   double total() const { return depth + skin + collision; }
 };
 
+/// Threads: keeps the model and renderer by reference and scratch buffers of its own: one thread at
+/// a time, and not concurrently with other users of the same renderer; Objectives on distinct
+/// renderers may run concurrently.
 class HANDTRACK_EXPORT Objective {
  public:
   /// Keeps references to `model` and `renderer`, which must outlive the Objective.

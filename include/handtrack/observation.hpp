@@ -17,6 +17,8 @@ namespace handtrack {
 
 /// One frame's segmented observation at full resolution. Images are row-major,
 /// width × height of `camera`.
+/// Threads: a plain value; makeTile() reads it and writes only the caller's tile, so distinct tiles
+/// may be made concurrently from one Observation.
 struct HANDTRACK_EXPORT Observation {
   CameraIntrinsics camera;
   /// o_d: depth in mm; 0 (or any value <= 0, or non-finite) means no reading / not hand.

@@ -219,6 +219,9 @@ struct HANDTRACK_EXPORT BuildReport {
   std::int64_t forearm_pixels = 0;  ///< readings the wrist cut removed
 };
 
+/// Threads: keeps scratch buffers (and the last frame's stage images) between calls: one builder
+/// per thread; distinct builders may run concurrently; the const accessors read the scratch and
+/// must not overlap build().
 class HANDTRACK_EXPORT ObservationBuilder {
  public:
   explicit ObservationBuilder(ObservationBuilderOptions options = {},

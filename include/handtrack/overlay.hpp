@@ -48,6 +48,8 @@ HANDTRACK_EXPORT cv::Mat drawOverlay(Renderer& renderer, const HandModel& model,
 /// Both forms keep their full-frame work images per calling thread (~6 MB at 640x480) instead
 /// of allocating them per call: 2.9-3.1 ms per 640x480 overlay instead of 13.5-13.9 (page
 /// faults of memory glibc returned to the OS; docs/examples.md).
+/// Threads: calls from distinct threads are safe with distinct renderers (the work images are
+/// per thread); each call holds the renderer under its rule (Renderer::bindThread()).
 HANDTRACK_EXPORT void drawOverlay(Renderer& renderer, const HandModel& model, const HandPose& pose,
                                   const CameraIntrinsics& camera, const cv::Mat& color_bgr,
                                   const cv::Mat& depth_mm, const std::string& caption, cv::Mat& out,

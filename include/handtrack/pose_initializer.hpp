@@ -71,6 +71,9 @@ struct HANDTRACK_EXPORT InitializerResult {
   double seconds = 0.0;                                   ///< wall time
 };
 
+/// Threads: keeps the renderer by reference and its own swarm: one thread at a time, under the
+/// renderer's rule (it holds a Renderer::bindThread() binding during estimate()); distinct
+/// initialisers on distinct renderers may run concurrently.
 class HANDTRACK_EXPORT PoseInitializer {
  public:
   /// Keeps references to `model` and `renderer`, which must outlive it. Throws InvalidArgument

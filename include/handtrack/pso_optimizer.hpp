@@ -113,6 +113,8 @@ struct HANDTRACK_EXPORT PSOSummary {
   std::string briefReport() const;
 };
 
+/// Threads: one optimizer per thread (its swarm and random engine are members); distinct optimizers
+/// may run concurrently.
 class HANDTRACK_EXPORT PSOOptimizer {
  public:
   /// Validates the options (throws InvalidArgument naming the bad field).

@@ -129,6 +129,9 @@ class HANDTRACK_EXPORT RendererBinding {
   std::unique_ptr<State> state_;
 };
 
+/// Threads: one thread at a time per renderer (the CPU backend fans each call out to its own pool,
+/// the GL backend makes its context current per call or per bindThread()); distinct renderers may
+/// be used concurrently, and results do not depend on the CPU backend's thread count.
 class HANDTRACK_EXPORT Renderer {
  public:
   virtual ~Renderer();

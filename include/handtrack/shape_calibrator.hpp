@@ -182,6 +182,7 @@ struct HANDTRACK_EXPORT CalibrationResult {
   std::string briefReport() const;
 };
 
+/// Threads: owns a renderer: one thread at a time; distinct calibrators may run concurrently.
 class HANDTRACK_EXPORT ShapeCalibrator {
  public:
   /// Validates the options (InvalidArgument) and creates the renderer (RuntimeError if the

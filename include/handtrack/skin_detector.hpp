@@ -38,6 +38,8 @@ struct HANDTRACK_EXPORT SkinTrainOptions {
   double prior = 0.0;
 };
 
+/// Threads: immutable after construction (a lookup table); its const members may be called
+/// concurrently on one detector, writing only the caller's images.
 class HANDTRACK_EXPORT SkinDetector {
  public:
   static constexpr int kBins = 64;  ///< bins per chrominance axis

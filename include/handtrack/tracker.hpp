@@ -109,6 +109,10 @@ struct HANDTRACK_EXPORT TrackResult {
   std::string briefReport() const;
 };
 
+/// Threads: one thread at a time per Tracker (it owns its renderer's threads); distinct Trackers
+/// may run concurrently and give the same results as run one after the other
+/// (Tracker.TwoTrackersInTwoThreadsMatchTheSameTwoInSequence); handPrior() and the const accessors
+/// must not overlap track().
 class HANDTRACK_EXPORT Tracker {
  public:
   /// Creates the renderer (throws RuntimeError if the backend is unavailable) and validates

@@ -22,6 +22,8 @@
 
 namespace handtrack::eval {
 
+// Threads: the metrics are pure functions of their arguments; they may be called concurrently.
+
 /// The paper's Δ for one frame: mean distance (mm) between the 20 phalanx end points of
 /// `estimate` and `truth`. Symmetric, 0 for identical poses. Throws InvalidArgument (from the
 /// forward kinematics) for a non-finite parameter or a zero quaternion.

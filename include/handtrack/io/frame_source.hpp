@@ -147,6 +147,8 @@ struct HANDTRACK_EXPORT FrameSourceOptions {
 };
 
 /// A sequence of RGB-D frames read one at a time. Not thread-safe; move-only through its owner.
+/// Threads: one thread at a time per source; distinct file-based sources may be used concurrently
+/// (.oni sources share OpenNI2's process-wide runtime, which is not tested concurrently).
 class HANDTRACK_EXPORT FrameSource {
  public:
   virtual ~FrameSource();
@@ -187,6 +189,8 @@ struct HANDTRACK_EXPORT FrameWriterOptions {
 /// Records frames in a layout a FrameSource reads back: the same colour images, depth rounded to
 /// the format's unit, the same timestamps (written in the shortest decimal form that reads back
 /// exactly) and intrinsics. Not thread-safe.
+/// Threads: one thread at a time per writer; distinct writers (to distinct folders) may be used
+/// concurrently.
 class HANDTRACK_EXPORT FrameWriter {
  public:
   virtual ~FrameWriter();

@@ -27,6 +27,9 @@ enum class ResultFormat { kJsonLines, kCsv };
 /// "jsonl" / "csv" ↔ ResultFormat; InvalidArgument naming the valid names otherwise.
 HANDTRACK_EXPORT ResultFormat parseResultFormat(const std::string& name);
 
+/// Threads: one thread at a time per writer; distinct writers (to distinct files) may be used
+/// concurrently; the static jsonLine()/csvHeader()/csvRow() are pure and may be called from any
+/// thread.
 class HANDTRACK_EXPORT ResultWriter {
  public:
   /// Opens (truncates) `path`; RuntimeError when it cannot be written.

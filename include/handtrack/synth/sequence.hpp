@@ -127,6 +127,8 @@ struct HANDTRACK_EXPORT SyntheticFrame {
 
 /// A synthetic sequence rendered on demand. Holds references to the model and the renderer,
 /// which must outlive it; like the renderer, not to be used from two threads at once.
+/// Threads: uses the renderer given at construction: one thread at a time, under that renderer's
+/// rule; frame() renders, so it is one thread at a time per sequence.
 class HANDTRACK_EXPORT SyntheticSequence {
  public:
   /// Validates the options (InvalidArgument). The renderer renders the frames' depth maps
