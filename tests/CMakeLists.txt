@@ -133,6 +133,11 @@ if(HANDTRACK_BUILD_TESTS AND TARGET handtrack_track AND TARGET handtrack_segment
     HANDTRACK_SEGMENT_EXE="$<TARGET_FILE:handtrack_segment>"
     HANDTRACK_CALIBRATE_EXE="$<TARGET_FILE:handtrack_calibrate>")
   add_dependencies(handtrack_example_tests handtrack_track handtrack_segment handtrack_calibrate)
+  if(TARGET handtrack_demo)  # the kill test of a recording (--save-frames)
+    target_compile_definitions(handtrack_example_tests PRIVATE
+      HANDTRACK_DEMO_EXE="$<TARGET_FILE:handtrack_demo>")
+    add_dependencies(handtrack_example_tests handtrack_demo)
+  endif()
   if(TARGET handtrack_live_openni2)  # its stream-fault test (a damaged .oni as the device)
     target_compile_definitions(handtrack_example_tests PRIVATE
       HANDTRACK_LIVE_OPENNI2_EXE="$<TARGET_FILE:handtrack_live_openni2>")

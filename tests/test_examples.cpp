@@ -607,6 +607,11 @@ TEST_F(ExampleFaults, AKilledTrackLeavesOnlyWholeRecords) {
     const int status = child.wait();
     const std::vector<nlohmann::json> records = wholeRecords(out / "track.jsonl");
     const std::size_t rows = wholeCsvRows(out / "track.csv");
+    std::printf(
+        "attempt %d: SIGKILL %d ms after the first record: %s, %zu JSONL records, %zu CSV "
+        "rows, all whole\n",
+        attempt, delay, WIFSIGNALED(status) ? "killed mid-run" : "had finished", records.size(),
+        rows);
     EXPECT_GE(records.size(), 1U);
     EXPECT_TRUE(rows == records.size() || rows + 1 == records.size())
         << rows << " CSV rows, " << records.size() << " JSONL records";
@@ -620,6 +625,71 @@ TEST_F(ExampleFaults, AKilledTrackLeavesOnlyWholeRecords) {
   }
   // The run takes seconds, the delays at most 0.6 s: most attempts must have hit it mid-run.
   EXPECT_GE(killed_mid_run, 4);
+}
+
+// The demo recording its frames (--save-frames, the image-pair writer) killed at seeded
+// moments: frames.txt lists only frames whose images are whole (images first, then the index
+// line, one write, flushed per frame), every line of it and of track.jsonl is whole, and the
+// recording left behind reads back up to its last listed frame.
+TEST_F(ExampleFaults, AKilledRecordingListsOnlyWholeFrames) {
+#ifndef HANDTRACK_DEMO_EXE
+  GTEST_SKIP() << "handtrack_demo was not built";
+#else
+  std::mt19937 rng(1515);
+  std::uniform_int_distribution<int> delay_ms(0, 400);
+  for (int attempt = 0; attempt < 3; ++attempt) {
+    const int delay = delay_ms(rng);
+    SCOPED_TRACE("attempt " + std::to_string(attempt) + ", SIGKILL " + std::to_string(delay) +
+                 " ms after the first record");
+    const fs::path out = *dir_ / ("killed_demo_" + std::to_string(attempt));
+    fs::remove_all(out);
+    fs::create_directories(out);
+    Child child({HANDTRACK_DEMO_EXE, "--frames", "200", "--particles", "16", "--generations", "6",
+                 "--threads", "2", "--overlay-every", "0", "--output", out.string(),
+                 "--save-frames", (out / "frames").string()},
+                out);
+    ASSERT_TRUE(waitForLines(child, out / "track.jsonl", 1)) << child.err();
+    std::this_thread::sleep_for(std::chrono::milliseconds(delay));
+    child.kill(SIGKILL);
+    const int status = child.wait();
+    EXPECT_TRUE(WIFSIGNALED(status)) << "the demo finished before the kill";
+    const std::vector<nlohmann::json> records = wholeRecords(out / "track.jsonl");
+    const std::string index = Child::readText(out / "frames" / "frames.txt");
+    ASSERT_FALSE(index.empty());
+    EXPECT_EQ(index.back(), '\n') << "frames.txt ends in a torn line";
+    std::istringstream in(index);
+    std::string line;
+    std::getline(in, line);
+    EXPECT_EQ(line, "# frame_number timestamp_s");
+    std::size_t listed = 0;
+    while (std::getline(in, line)) {
+      char digits[8];
+      std::snprintf(digits, sizeof digits, "%06zu", listed);
+      EXPECT_EQ(line.rfind(std::string(digits) + " ", 0), 0U) << "frames.txt: " << line;
+      ++listed;
+    }
+    // The listed frames read back (their images are whole: the reader checks PNG CRCs); the
+    // frame in flight may have left images without an index line, which the reader names.
+    const fs::path frames = out / "frames";
+    for (const char* stem : {"color_", "depth_"}) {
+      char name[32];
+      std::snprintf(name, sizeof name, "%s%06zu.png", stem, listed);
+      fs::remove(frames / name);  // the frame in flight, if its images were written
+    }
+    auto source = io::openFrameSource(frames.string(), io::FrameFormat::kPairs);
+    io::RgbdFrame frame;
+    std::size_t read = 0;
+    while (source->next(frame)) ++read;
+    EXPECT_EQ(read, listed);
+    // The demo records a frame before it tracks it: one more frame listed than tracked at most.
+    EXPECT_TRUE(listed == records.size() || listed == records.size() + 1)
+        << listed << " frames listed, " << records.size() << " records";
+    std::printf(
+        "attempt %d: SIGKILL %d ms after the first record: %zu records, %zu frames "
+        "listed and read back\n",
+        attempt, delay, records.size(), listed);
+  }
+#endif
 }
 
 // A frame whose file is cut short (a copy interrupted, a full disk): the run stops at that
