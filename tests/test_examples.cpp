@@ -599,7 +599,7 @@ TEST_F(ExampleFaults, AKilledTrackLeavesOnlyWholeRecords) {
                  " ms after the first record");
     const fs::path out = *dir_ / ("killed_" + std::to_string(attempt));
     fs::create_directories(out);
-    Child child(track(recording(), out, {"--csv", "--particles", "32", "--generations", "10"}),
+    Child child(track(recording(), out, {"--csv", "--particles", "64", "--generations", "25"}),
                 out);
     ASSERT_TRUE(waitForLines(child, out / "track.jsonl", 1)) << child.err();
     std::this_thread::sleep_for(std::chrono::milliseconds(delay));
@@ -610,20 +610,21 @@ TEST_F(ExampleFaults, AKilledTrackLeavesOnlyWholeRecords) {
     std::printf(
         "attempt %d: SIGKILL %d ms after the first record: %s, %zu JSONL records, %zu CSV "
         "rows, all whole\n",
-        attempt, delay, WIFSIGNALED(status) ? "killed mid-run" : "had finished", records.size(),
-        rows);
+        attempt, delay, WIFSIGNALED(status) ? "killed" : "had finished", records.size(), rows);
     EXPECT_GE(records.size(), 1U);
     EXPECT_TRUE(rows == records.size() || rows + 1 == records.size())
         << rows << " CSV rows, " << records.size() << " JSONL records";
+    EXPECT_LE(records.size(), static_cast<std::size_t>(kFrames));
     if (WIFSIGNALED(status) && WTERMSIG(status) == SIGKILL) {
-      ++killed_mid_run;
-      EXPECT_LT(records.size(), static_cast<std::size_t>(kFrames));
+      // Killed: mid-run, or after the last record while the program was ending.
+      if (records.size() < static_cast<std::size_t>(kFrames)) ++killed_mid_run;
     } else {  // it finished first: then it wrote every frame
       EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << child.err();
       EXPECT_EQ(records.size(), static_cast<std::size_t>(kFrames));
     }
   }
-  // The run takes seconds, the delays at most 0.6 s: most attempts must have hit it mid-run.
+  // The run takes seconds (40 frames at 64 x 25), the delays at most 0.6 s: most attempts must
+  // have hit it mid-run.
   EXPECT_GE(killed_mid_run, 4);
 }
 
