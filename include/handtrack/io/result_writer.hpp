@@ -27,6 +27,9 @@ enum class ResultFormat { kJsonLines, kCsv };
 /// "jsonl" / "csv" ↔ ResultFormat; InvalidArgument naming the valid names otherwise.
 HANDTRACK_EXPORT ResultFormat parseResultFormat(const std::string& name);
 
+/// Threads: one thread at a time per writer; distinct writers (to distinct files) may be used
+/// concurrently; the static jsonLine()/csvHeader()/csvRow() are pure and may be called from any
+/// thread.
 class HANDTRACK_EXPORT ResultWriter {
  public:
   /// Opens (truncates) `path`; RuntimeError when it cannot be written.
@@ -35,7 +38,9 @@ class HANDTRACK_EXPORT ResultWriter {
   ResultWriter(const ResultWriter&) = delete;
   ResultWriter& operator=(const ResultWriter&) = delete;
 
-  /// Appends one frame's record and flushes it (a crash loses no written frame). `extra` adds
+  /// Appends one frame's record as one complete line, in one write, and flushes it: a process
+  /// killed (even by SIGKILL) leaves whole lines only and loses at most the frame in flight;
+  /// the tests kill handtrack_track and parse what is left (docs/reliability.md). `extra` adds
   /// numeric fields (JSON Lines only; CSV rows keep the fixed columns). RuntimeError on a write
   /// failure.
   void write(const TrackResult& result, double timestamp_s,
@@ -55,6 +60,8 @@ class HANDTRACK_EXPORT ResultWriter {
   static std::string csvRow(const TrackResult& result, double timestamp_s);
 
  private:
+  void writeLine(std::string line);  // line + '\n' in one write, flushed
+
   std::string path_;
   ResultFormat format_;
   std::ofstream out_;
