@@ -30,6 +30,17 @@ if(HANDTRACK_BUILD_TESTS)
     handtrack_warnings)
   gtest_discover_tests(handtrack_tests DISCOVERY_TIMEOUT 60)
 
+  # ThreadSanitizer builds (HANDTRACK_TSAN, tests/reliability/ci.sh) build only the tests that
+  # start threads, in one executable: the tracker's (two trackers in two threads among them), the
+  # renderer's with its worker pool, the overlay's per-thread buffers; with the conformance suite
+  # (thread bindings) and the allocation tests (1 and 2 render threads) below.
+  if(HANDTRACK_TSAN)
+    add_executable(handtrack_tsan_tests test_tracker.cpp test_renderer.cpp test_overlay.cpp)
+    target_link_libraries(handtrack_tsan_tests PRIVATE handtrack::handtrack GTest::gtest
+      GTest::gtest_main handtrack_warnings)
+    gtest_discover_tests(handtrack_tsan_tests DISCOVERY_TIMEOUT 60 TEST_PREFIX tsan.)
+  endif()
+
   # The picture of a full synthetic scene in docs/scenes.md, and the time per scene frame.
   add_executable(make_scene_picture make_scene_picture.cpp)
   target_link_libraries(make_scene_picture PRIVATE handtrack::handtrack opencv_imgcodecs

@@ -36,7 +36,8 @@ work=$(mktemp -d "${TMPDIR:-/tmp}/handtrack_compare_builds.XXXXXX")
 if [[ "${COMPARE_KEEP:-0}" != 1 ]]; then trap 'rm -rf "$work"' EXIT; fi
 
 linkage() {  # how a program gets libhandtrack
-  if ldd "$1" 2>/dev/null | grep -q 'libhandtrack'; then
+  # (grep without -q: -q stops reading early, and ldd killed by SIGPIPE fails the pipe)
+  if ldd "$1" 2>/dev/null | grep 'libhandtrack' >/dev/null; then
     echo "shared ($(ldd "$1" | awk '/libhandtrack/ {print $3}'))"
   else
     echo "static"

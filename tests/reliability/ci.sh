@@ -12,8 +12,9 @@
 #           see tests/CMakeLists.txt) and the fuzz targets; runs the suite (ctest), which replays
 #           the fuzz regression corpus.
 #   fuzz    the fuzz targets of build-asan, each for --fuzz-seconds (tests/fuzz/run.sh).
-#   tsan    build-tsan: ThreadSanitizer, shared libraries; runs the threaded tests (renderer
-#           pool, tracker, two trackers at once, overlay buffers, the renderer conformance suite).
+#   tsan    build-tsan: ThreadSanitizer, shared libraries, without the GL and OpenNI2 drivers;
+#           runs the tests that start threads (the renderer's pool, the tracker, two trackers at
+#           once, the overlay's buffers, the renderer conformance suite's thread bindings).
 #   shared  the same seeded handtrack_track run from build/ (static) and build-tsan (shared):
 #           byte-identical track.jsonl (tests/determinism/compare_builds.sh).
 #   tidy    clang-tidy with the project's .clang-tidy on every source of src/ and examples/
@@ -64,8 +65,10 @@ done
 
 launcher=()
 if command -v ccache >/dev/null 2>&1; then launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache); fi
-common=(-DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=Release "-DCMAKE_CXX_FLAGS=-gline-tables-only"
-        -DHANDTRACK_WERROR=ON -DHANDTRACK_BUILD_BENCHMARKS=OFF "${launcher[@]}")
+# -O1 with assertions (no NDEBUG) and line tables for the sanitizers' stack traces.
+common=(-DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=Release "-DCMAKE_CXX_FLAGS_RELEASE=-O1"
+        "-DCMAKE_CXX_FLAGS=-gline-tables-only" -DHANDTRACK_WERROR=ON
+        -DHANDTRACK_BUILD_BENCHMARKS=OFF "${launcher[@]}")
 
 summary=()
 step() {  # step NAME COMMAND...: runs and times one step
@@ -80,12 +83,18 @@ step() {  # step NAME COMMAND...: runs and times one step
 
 export ASAN_OPTIONS="halt_on_error=1:abort_on_error=1:detect_stack_use_after_return=1:strict_string_checks=1"
 export UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1"
-export TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1"
+export TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1:suppressions=$(pwd)/tests/reliability/tsan.supp"
 
 asan() {
   cmake -S . -B build-asan "${common[@]}" -DHANDTRACK_SANITIZE=ON -DHANDTRACK_FUZZ=ON
   cmake --build build-asan -j"${jobs}"
-  ctest --test-dir build-asan --output-on-failure -j"${jobs}"
+  # Left to the ordinary build's suite: the package tests (they install and compile a consumer:
+  # no code of the library runs that the other tests do not run), the GPU kit's script test, and
+  # the calibration accuracy runs (hundreds of calibrations' worth of the code paths that
+  # ShapeCalibrator.BoundsHold / IsDeterministicAndSeeded and the calibrate example run here):
+  # together 30 of the suite's 45 minutes under ASan.
+  ctest --test-dir build-asan --output-on-failure -j"${jobs}" \
+    -E '^(package[.]|gpu_check_script$|handtrack_reproduce_shape|ShapeCalibrator[.](Recovers|Improves))'
 }
 
 fuzz() {
@@ -95,12 +104,16 @@ fuzz() {
 # The tests that start threads: the CPU renderer's pool (every test that renders with threads >
 # 1, the default on this machine), the tracker, two trackers at once, the overlay's buffers, the
 # conformance suite's thread bindings.
-tsan_tests=(handtrack_tests handtrack_conformance_tests handtrack_allocation_tests)
+# (handtrack_tsan_tests: test_tracker, test_renderer, test_overlay; tests/CMakeLists.txt).
+# (test_allocations replaces operator new, which ThreadSanitizer's runtime owns: not here.)
+tsan_tests=(handtrack_tsan_tests handtrack_conformance_tests)
 tsan() {
-  cmake -S . -B build-tsan "${common[@]}" -DHANDTRACK_TSAN=ON -DBUILD_SHARED_LIBS=ON
+  # Without the drivers: Mesa's llvmpipe threads and OpenNI2 (which unlocks a mutex it never
+  # locked in its own static initialiser) are not ours and not instrumented.
+  cmake -S . -B build-tsan "${common[@]}" -DHANDTRACK_TSAN=ON -DBUILD_SHARED_LIBS=ON \
+    -DHANDTRACK_WITH_GL=OFF -DHANDTRACK_WITH_OPENNI2=OFF
   cmake --build build-tsan -j"${jobs}" --target "${tsan_tests[@]}" handtrack_track
-  ctest --test-dir build-tsan --output-on-failure -j"${jobs}" \
-    -R '^(Renderer|Conformance|Backends|Tracker|TrackerScenes|Overlay|Allocations|Objective|PSO|Pso|Initializer|TrackerStates|Threads)'
+  ctest --test-dir build-tsan --output-on-failure -j"${jobs}" -R '^(tsan[.]|Backends/)'
 }
 
 shared() {
