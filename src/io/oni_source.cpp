@@ -265,8 +265,9 @@ class OniSource final : public FrameSource {
 // records are checked before it sees the file: InvalidArgument naming the record. The walk follows
 // the layout tests/make_oni_recording.hpp documents (a 24-byte file header, then records of a
 // 28-byte header "NIR\0", type, node id, fields size with the header, payload size, undo
-// position, the fields, the payload); where the layout breaks it stops and leaves the file to
-// OpenNI2, which rejects it.
+// position, the fields, the payload). A record out of step (no magic where one must start) or a
+// stream declaring more frames than the file can hold is rejected too (both crash the player); a
+// file without the "NI10" header is left to OpenNI2, which rejects it.
 void checkPropertyNames(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw RuntimeError(path + ": cannot be opened for reading");
@@ -278,13 +279,41 @@ void checkPropertyNames(const std::string& path) {
   };
   constexpr std::size_t kFileHeader = 24, kRecordHeader = 28;
   std::size_t pos = kFileHeader;
-  while (bytes.size() >= pos + kRecordHeader && std::memcmp(&bytes[pos], "NIR", 4) == 0) {
+  if (bytes.size() < kFileHeader || std::memcmp(bytes.data(), "NI10", 4) != 0) return;
+  const auto corrupt = [&](std::size_t at, const std::string& what) {
+    return InvalidArgument(path + ": the record at byte " + std::to_string(at) + " " + what +
+                           ": the recording is corrupt");
+  };
+  // Records follow each other up to END (0x0B) or the end of the file; a recording cut short
+  // (its last record incomplete) is left to OpenNI2, which plays the frames before the cut.
+  while (bytes.size() >= pos + kRecordHeader) {
+    if (std::memcmp(&bytes[pos], "NIR", 4) != 0) {
+      // OpenNI2's player goes on regardless, reading sizes from whatever is there (an allocation
+      // of 3 TB in libOniFile, found by fuzz_oni: regressions/oni/record_out_of_step.oni).
+      throw corrupt(pos, "does not start with the record magic 'NIR'");
+    }
     const std::uint32_t type = u32(pos + 4);
     const std::size_t fields = u32(pos + 12);
     const std::size_t payload = u32(pos + 16);
-    if (fields < kRecordHeader || fields > bytes.size() - pos ||
-        payload > bytes.size() - pos - fields) {
-      return;
+    if (fields < kRecordHeader) {
+      throw corrupt(pos, "declares " + std::to_string(fields) + " bytes of fields, less than its " +
+                             std::to_string(kRecordHeader) + "-byte header");
+    }
+    if (fields > bytes.size() - pos || payload > bytes.size() - pos - fields) return;  // cut short
+    if (type == 0x0B) return;                                                          // END
+    // NODE_ADDED: string name, u32 node type, u32 codec, u32 frame count, ...; every frame needs
+    // a NEW_DATA record of at least a header, and the player sizes its seek table by the count.
+    if (type == 0x0D && fields >= kRecordHeader + 4) {
+      const std::size_t name = u32(pos + kRecordHeader);
+      const std::size_t at = pos + kRecordHeader + 4 + name + 8;
+      if (name <= fields && at + 4 <= pos + fields) {
+        const std::size_t frames = u32(at);
+        if (frames > bytes.size() / kRecordHeader) {
+          throw corrupt(pos, "(a stream) declares " + std::to_string(frames) +
+                                 " frames, but the file has room for at most " +
+                                 std::to_string(bytes.size() / kRecordHeader));
+        }
+      }
     }
     // INT, REAL, STRING and GENERAL property records start with the name: u32 length with the
     // NUL, then the characters.

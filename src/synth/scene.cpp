@@ -196,9 +196,10 @@ void composite(const CameraIntrinsics& cam, const std::vector<float>& object_dep
     if (z <= 0.0F || (clean[p] > 0.0F && clean[p] <= z)) continue;
     clean[p] = z;
     const double k = 1.0 - 0.35 * std::min(static_cast<double>(z - nearest) / kShadeDepth, 1.0);
-    // NOLINTNEXTLINE(bugprone-integer-division): p / width is the pixel's row, on purpose.
-    const Vec3 point = cam.backProject(static_cast<double>(p % width),
-                                       static_cast<double>(p / width), static_cast<double>(z));
+    // p / width is the pixel's row, an integer division on purpose.
+    const std::size_t row = p / width;
+    const Vec3 point = cam.backProject(static_cast<double>(p % width), static_cast<double>(row),
+                                       static_cast<double>(z));
     SceneLabel l = label;
     const Bgr c = colour_of(point, l);
     labels[p] = static_cast<std::uint8_t>(l);

@@ -56,7 +56,7 @@ want() { [[ ",${steps}," == *",$1,"* ]]; }
 
 # clang, libFuzzer, clang-tidy and llvm-symbolizer (idempotent: nothing to do when installed).
 ./cmake/install-deps.sh --with-reliability
-for tool in clang clang++ clang-tidy run-clang-tidy llvm-symbolizer; do
+for tool in clang clang++ clang-tidy llvm-symbolizer; do
   if ! command -v "${tool}" >/dev/null 2>&1; then
     echo "ci.sh: ${tool} not found (apt-get install clang clang-tidy libclang-rt-14-dev, or ./cmake/install-deps.sh)" >&2
     exit 1
@@ -122,10 +122,13 @@ shared() {
 
 tidy() {
   # The compile database of build-asan (clang's flags); headers are checked through the sources
-  # (.clang-tidy's HeaderFilterRegex).
+  # (.clang-tidy's HeaderFilterRegex). Any finding fails (xargs exits non-zero when one does).
   [[ -f build-asan/compile_commands.json ]] || cmake -S . -B build-asan "${common[@]}" -DHANDTRACK_SANITIZE=ON -DHANDTRACK_FUZZ=ON
-  run-clang-tidy -p build-asan -j "${jobs}" -quiet -warnings-as-errors='*' \
-    "$(pwd)/(src|examples)/.*\\.cpp$"
+  local sources
+  sources=$(grep -o '"file": "[^"]*"' build-asan/compile_commands.json | sed 's/"file": "//; s/"$//' |
+    grep -E "^$(pwd)/(src|examples)/.*[.]cpp$" | sort -u)
+  echo "tidy: $(wc -l <<<"${sources}") sources"
+  xargs -P "${jobs}" -n 1 clang-tidy -p build-asan --quiet --warnings-as-errors='*' <<<"${sources}"
 }
 
 for s in asan fuzz tsan shared tidy; do
