@@ -284,6 +284,15 @@ void checkPropertyNames(const std::string& path) {
     return InvalidArgument(path + ": the record at byte " + std::to_string(at) + " " + what +
                            ": the recording is corrupt");
   };
+  // The header's largest node id sizes the player's node table (u32 at byte 20; 0x0100000c made
+  // libOniFile ask for 38 GB, found by fuzz_oni: regressions/oni/node_id_huge.oni); every node
+  // needs a NODE_ADDED record of at least a header.
+  if (u32(20) > bytes.size() / kRecordHeader) {
+    throw InvalidArgument(path + ": the file header declares node ids up to " +
+                          std::to_string(u32(20)) + ", but the file has room for at most " +
+                          std::to_string(bytes.size() / kRecordHeader) +
+                          " records: the recording is corrupt");
+  }
   // Records follow each other up to END (0x0B) or the end of the file; a recording cut short
   // (its last record incomplete) is left to OpenNI2, which plays the frames before the cut.
   while (bytes.size() >= pos + kRecordHeader) {

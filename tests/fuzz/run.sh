@@ -6,6 +6,8 @@
 #   tests/fuzz/run.sh --seconds S [--jobs J] [--build DIR] [--targets a,b] [--out DIR]
 #
 #   --seconds S   libFuzzer's -max_total_time per target (required)
+#   --seed N      libFuzzer's -seed (default 0: a new random seed each run); CI passes 1, so that
+#                 a CI run replays the same mutations rather than new ones each time
 #   --jobs J      targets run at once (default 1)
 #   --build DIR   the HANDTRACK_FUZZ=ON build folder holding tests/fuzz/fuzz_<name> (build-fuzz)
 #   --targets     comma-separated names (default: all of tests/fuzz/CMakeLists.txt's list)
@@ -19,18 +21,20 @@ set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 root="$(cd "$here/../.." && pwd)"
 seconds=""
+seed=0
 jobs=1
 build="$root/build-fuzz"
 targets=""
 out=""
 
-usage() { sed -n '2,16p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'; }
+usage() { sed -n '2,18p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'; }
 die() { echo "run.sh: $*" >&2; exit 2; }
 
 while [[ $# -gt 0 ]]; do
   case "$1" in
     --seconds) seconds="${2:-}"; shift 2 ;;
     --jobs) jobs="${2:-}"; shift 2 ;;
+    --seed) seed="${2:-}"; shift 2 ;;
     --build) build="${2:-}"; shift 2 ;;
     --targets) targets="${2:-}"; shift 2 ;;
     --out) out="${2:-}"; shift 2 ;;
@@ -39,6 +43,7 @@ while [[ $# -gt 0 ]]; do
   esac
 done
 [[ "$seconds" =~ ^[1-9][0-9]*$ ]] || die "--seconds must be a positive whole number, got '$seconds'"
+[[ "$seed" =~ ^[0-9]+$ ]] || die "--seed must be a whole number, got '$seed'"
 [[ "$jobs" =~ ^[1-9][0-9]*$ ]] || die "--jobs must be a positive whole number, got '$jobs'"
 build="$(cd "$build" 2>/dev/null && pwd)" || die "--build: no such folder (configure one: see below)"
 out="${out:-$build/fuzz-run}"
@@ -72,7 +77,7 @@ run_one() {
   rm -rf "$dir"
   mkdir -p "$dir/corpus" "$dir/artifacts"
   cp "$here/corpus/$name/"* "$dir/corpus/"
-  local args=(-max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -print_final_stats=1
+  local args=(-max_total_time="$seconds" -seed="$seed" -timeout=10 -rss_limit_mb=2048 -print_final_stats=1
               -artifact_prefix="$dir/artifacts/")
   [[ -f "$here/dict/$name.dict" ]] && args+=(-dict="$here/dict/$name.dict")
   case "$name" in

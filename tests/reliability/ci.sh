@@ -98,7 +98,7 @@ asan() {
 }
 
 fuzz() {
-  tests/fuzz/run.sh --build build-asan --seconds "${fuzz_seconds}" --jobs "${jobs}" --out build-asan/fuzz-run
+  tests/fuzz/run.sh --build build-asan --seconds "${fuzz_seconds}" --seed 1 --jobs "${jobs}" --out build-asan/fuzz-run
 }
 
 # The tests that start threads: the CPU renderer's pool (every test that renders with threads >
