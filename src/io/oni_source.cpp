@@ -294,7 +294,7 @@ void checkPropertyNames(const std::string& path) {
                           " records: the recording is corrupt");
   }
   // Records follow each other up to END (0x0B) or the end of the file; a recording cut short
-  // (its last record incomplete) is left to OpenNI2, which plays the frames before the cut.
+  // inside a frame is left to OpenNI2, which plays the frames before the cut.
   while (bytes.size() >= pos + kRecordHeader) {
     if (std::memcmp(&bytes[pos], "NIR", 4) != 0) {
       // OpenNI2's player goes on regardless, reading sizes from whatever is there (an allocation
@@ -308,8 +308,18 @@ void checkPropertyNames(const std::string& path) {
       throw corrupt(pos, "declares " + std::to_string(fields) + " bytes of fields, less than its " +
                              std::to_string(kRecordHeader) + "-byte header");
     }
-    if (fields > bytes.size() - pos || payload > bytes.size() - pos - fields) return;  // cut short
-    if (type == 0x0B) return;                                                          // END
+    // A recording cut short ends inside a frame (NEW_DATA, 0x0A: most of the file); any other
+    // record reaching past the end declares sizes the player would read past it (a SEGV in
+    // libOniFile for a property record with a payload of 4 GB, found by fuzz_oni:
+    // regressions/oni/payload_past_the_end.oni).
+    if (fields > bytes.size() - pos || payload > bytes.size() - pos - fields) {
+      if (type == 0x0A) return;
+      throw corrupt(pos, "(type " + std::to_string(type) + ") declares " + std::to_string(fields) +
+                             " bytes of fields and " + std::to_string(payload) +
+                             " of payload, past the end of the file (" +
+                             std::to_string(bytes.size()) + " bytes)");
+    }
+    if (type == 0x0B) return;  // END
     // NODE_ADDED: string name, u32 node type, u32 codec, u32 frame count, ...; every frame needs
     // a NEW_DATA record of at least a header, and the player sizes its seek table by the count.
     if (type == 0x0D && fields >= kRecordHeader + 4) {
