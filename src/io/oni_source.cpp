@@ -212,6 +212,25 @@ class OniSource final : public FrameSource {
     return camera;
   }
 
+  // A frame's size and stride come from the recording's video mode, its data from the frame
+  // record: they must agree before the data is viewed as an image (a mode of 100663304 x 7680
+  // pixels over 144 bytes of data, found by fuzz_oni: regressions/oni/mode_larger_than_frame.oni).
+  static void checkFrameData(const openni::VideoFrameRef& frame, std::size_t bytes_per_pixel,
+                             const char* which, const std::string& context) {
+    const auto width = static_cast<std::int64_t>(frame.getWidth());
+    const auto height = static_cast<std::int64_t>(frame.getHeight());
+    const auto stride = static_cast<std::int64_t>(frame.getStrideInBytes());
+    const auto bpp = static_cast<std::int64_t>(bytes_per_pixel);
+    const auto size = static_cast<std::int64_t>(frame.getDataSize());
+    if (width < 1 || height < 1 || width > 16384 || height > 16384 || stride < width * bpp ||
+        frame.getData() == nullptr || size < stride * (height - 1) + width * bpp) {
+      throw InvalidArgument(
+          context + ": the " + std::string(which) + " frame is " + std::to_string(width) + " x " +
+          std::to_string(height) + " pixels with a stride of " + std::to_string(stride) +
+          " bytes, but holds " + std::to_string(size) + " bytes: the recording is corrupt");
+    }
+  }
+
   static cv::Mat convertDepth(const openni::VideoFrameRef& frame, const std::string& context) {
     double mm_per_unit = 0.0;
     switch (frame.getVideoMode().getPixelFormat()) {
@@ -226,6 +245,7 @@ class OniSource final : public FrameSource {
                               std::to_string(frame.getVideoMode().getPixelFormat()) +
                               " is not DEPTH_1_MM or DEPTH_100_UM");
     }
+    checkFrameData(frame, 2, "depth", context);
     const cv::Mat raw(frame.getHeight(), frame.getWidth(), CV_16UC1,
                       const_cast<void*>(frame.getData()),
                       static_cast<std::size_t>(frame.getStrideInBytes()));
@@ -238,6 +258,7 @@ class OniSource final : public FrameSource {
                             std::to_string(frame.getVideoMode().getPixelFormat()) +
                             " is not RGB888");
     }
+    checkFrameData(frame, 3, "colour", context);
     const cv::Mat rgb(frame.getHeight(), frame.getWidth(), CV_8UC3,
                       const_cast<void*>(frame.getData()),
                       static_cast<std::size_t>(frame.getStrideInBytes()));
