@@ -14,7 +14,15 @@ option(HANDTRACK_BUILD_BENCHMARKS "Build the benchmarks" ${HANDTRACK_IS_TOP_LEVE
 option(HANDTRACK_INSTALL "Generate install rules" ${HANDTRACK_IS_TOP_LEVEL})
 option(HANDTRACK_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(HANDTRACK_TSAN "Build with ThreadSanitizer (tests/reliability/ci.sh runs the threaded tests so)" OFF)
-option(HANDTRACK_WERROR "Treat compiler warnings as errors" OFF)
+# Off by default; CI (.ci/run) exports HANDTRACK_WERROR=ON so that the README's own command builds
+# the project's targets with -Werror (the flag stays off CMake's compiler checks).
+if(DEFINED ENV{HANDTRACK_WERROR})
+  set(_handtrack_werror_default "$ENV{HANDTRACK_WERROR}")
+else()
+  set(_handtrack_werror_default OFF)
+endif()
+option(HANDTRACK_WERROR "Treat compiler warnings as errors (default: $HANDTRACK_WERROR, else OFF)"
+  ${_handtrack_werror_default})
 option(BUILD_SHARED_LIBS "Build shared libraries" OFF)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
