@@ -231,9 +231,21 @@ class OniSource final : public FrameSource {
     }
   }
 
+  // The pixel format as the number the recording holds. VideoMode::getPixelFormat() loads it as
+  // the enum OniPixelFormat, which is undefined behaviour for a value no enumerator has (356 in
+  // a corrupt recording, found by fuzz_oni under UBSan: regressions/oni/pixel_format_356.oni);
+  // the format is OniVideoMode's first member, an int-sized enum, copied out as bytes.
+  static int pixelFormat(const openni::VideoFrameRef& frame) {
+    const openni::VideoMode& mode = frame.getVideoMode();  // a copy would load it as the enum
+    static_assert(sizeof(OniPixelFormat) == sizeof(int), "OniPixelFormat is int-sized");
+    int format = 0;
+    std::memcpy(&format, &mode, sizeof(format));
+    return format;
+  }
+
   static cv::Mat convertDepth(const openni::VideoFrameRef& frame, const std::string& context) {
     double mm_per_unit = 0.0;
-    switch (frame.getVideoMode().getPixelFormat()) {
+    switch (pixelFormat(frame)) {
       case openni::PIXEL_FORMAT_DEPTH_1_MM:
         mm_per_unit = 1.0;
         break;
@@ -242,7 +254,7 @@ class OniSource final : public FrameSource {
         break;
       default:
         throw InvalidArgument(context + ": depth pixel format " +
-                              std::to_string(frame.getVideoMode().getPixelFormat()) +
+                              std::to_string(pixelFormat(frame)) +
                               " is not DEPTH_1_MM or DEPTH_100_UM");
     }
     checkFrameData(frame, 2, "depth", context);
@@ -253,10 +265,9 @@ class OniSource final : public FrameSource {
   }
 
   static cv::Mat convertColor(const openni::VideoFrameRef& frame, const std::string& context) {
-    if (frame.getVideoMode().getPixelFormat() != openni::PIXEL_FORMAT_RGB888) {
+    if (pixelFormat(frame) != openni::PIXEL_FORMAT_RGB888) {
       throw InvalidArgument(context + ": colour pixel format " +
-                            std::to_string(frame.getVideoMode().getPixelFormat()) +
-                            " is not RGB888");
+                            std::to_string(pixelFormat(frame)) + " is not RGB888");
     }
     checkFrameData(frame, 3, "colour", context);
     const cv::Mat rgb(frame.getHeight(), frame.getWidth(), CV_8UC3,
