@@ -394,6 +394,25 @@ void checkPropertyNames(const std::string& path) {
                               " is named '" + name +
                               "', which is not ASCII: the recording is corrupt");
       }
+      // The player allocates each frame's buffer by oniRequiredFrameSize (INT: u32 size 8, then
+      // the value): -94 reached posix_memalign as 2^64 - 94 (found by fuzz_oni:
+      // regressions/oni/frame_size_negative.oni). At most 64 MiB (a 4K RGB frame is 25 MB).
+      static constexpr char kFrameSize[] = "oniRequiredFrameSize";
+      const std::size_t value_at = pos + kRecordHeader + 4 + length + 4;
+      if (type == 0x03 && length == sizeof(kFrameSize) &&
+          std::equal(begin, begin + static_cast<std::ptrdiff_t>(length),
+                     reinterpret_cast<const unsigned char*>(kFrameSize)) &&
+          value_at + 8 <= pos + fields) {
+        std::uint64_t value = 0;
+        std::memcpy(&value, &bytes[value_at], sizeof(value));  // little-endian, as the file
+        constexpr std::uint64_t kMostBytes = 64U << 20U;
+        if (value == 0 || value > kMostBytes) {
+          throw InvalidArgument(path + ": the property record at byte " + std::to_string(pos) +
+                                " declares a frame of " + std::to_string(value) +
+                                " bytes (oniRequiredFrameSize; at most " +
+                                std::to_string(kMostBytes) + "): the recording is corrupt");
+        }
+      }
     }
     pos += fields + payload;
   }
