@@ -234,12 +234,14 @@ class OniSource final : public FrameSource {
   // The pixel format as the number the recording holds. VideoMode::getPixelFormat() loads it as
   // the enum OniPixelFormat, which is undefined behaviour for a value no enumerator has (356 in
   // a corrupt recording, found by fuzz_oni under UBSan: regressions/oni/pixel_format_356.oni);
-  // the format is OniVideoMode's first member, an int-sized enum, copied out as bytes.
+  // the format's bytes are copied out of the frame's C struct (OniVideoMode) instead.
   static int pixelFormat(const openni::VideoFrameRef& frame) {
-    const openni::VideoMode& mode = frame.getVideoMode();  // a copy would load it as the enum
+    // _getFrame() is not const, but only reads the frame's pointer.
+    const OniFrame* raw = const_cast<openni::VideoFrameRef&>(frame)._getFrame();
+    if (raw == nullptr) return -1;  // no frame: matches no format
     static_assert(sizeof(OniPixelFormat) == sizeof(int), "OniPixelFormat is int-sized");
     int format = 0;
-    std::memcpy(&format, &mode, sizeof(format));
+    std::memcpy(&format, &raw->videoMode.pixelFormat, sizeof(format));
     return format;
   }
 
