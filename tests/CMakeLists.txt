@@ -154,7 +154,9 @@ if(HANDTRACK_BUILD_TESTS AND TARGET handtrack_track AND TARGET handtrack_segment
       HANDTRACK_LIVE_OPENNI2_EXE="$<TARGET_FILE:handtrack_live_openni2>")
     add_dependencies(handtrack_example_tests handtrack_live_openni2)
   endif()
-  gtest_discover_tests(handtrack_example_tests DISCOVERY_TIMEOUT 60 PROPERTIES RUN_SERIAL TRUE)
+  # The programs open .oni recordings through OpenNI2, whose drivers leak (see above).
+  gtest_discover_tests(handtrack_example_tests DISCOVERY_TIMEOUT 60 PROPERTIES RUN_SERIAL TRUE
+    ${HANDTRACK_DRIVER_TEST_ENV})
 endif()
 # handtrack_track on the real depth-only frames of ../shared/realdata (a RealSense SR305, numbered
 # 16-bit PNGs) with examples/data/sr305_intrinsics.json; skipped (exit 77) without the folder.
