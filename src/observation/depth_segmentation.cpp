@@ -291,9 +291,10 @@ void DepthSegmenter::segment(const cv::Mat& depth_mm, const cv::Mat& color, bool
   for (std::size_t i = 0; i < cells; ++i) {
     const int cx = static_cast<int>(i % static_cast<std::size_t>(cols_));
     const int cy = static_cast<int>(i / static_cast<std::size_t>(cols_));
-    cell_xyz_[i] =
-        camera.backProject(cellCentre(cx, camera.width), cellCentre(cy, camera.height), static_cast<double>(cell_z_[i]))
-            .cast<float>();
+    cell_xyz_[i] = camera
+                       .backProject(cellCentre(cx, camera.width), cellCentre(cy, camera.height),
+                                    static_cast<double>(cell_z_[i]))
+                       .cast<float>();
   }
 
   // 2. Surfaces: union-find over 4-neighbouring cells within the surface jump.

@@ -376,7 +376,8 @@ int main(int argc, char** argv) {
       for (std::size_t p = 0; p < depth.size(); ++p) {
         const bool mine = depth[p] > 0.0F, cpu = f.tile.depth[p] > 0.0F;
         coverage_disagreements += mine != cpu;
-        if (mine && cpu) depth_errors.push_back(static_cast<double>(std::fabs(depth[p] - f.tile.depth[p])));
+        if (mine && cpu)
+          depth_errors.push_back(static_cast<double>(std::fabs(depth[p] - f.tile.depth[p])));
       }
       tile_pixels += static_cast<std::int64_t>(depth.size());
     }
