@@ -302,7 +302,7 @@ class OniSource final : public FrameSource {
 // position, the fields, the payload). A record out of step (no magic where one must start) or a
 // stream declaring more frames than the file can hold is rejected too (both crash the player); a
 // file without the "NI10" header is left to OpenNI2, which rejects it.
-void checkPropertyNames(const std::string& path) {
+void checkOniRecords(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw RuntimeError(path + ": cannot be opened for reading");
   const std::vector<unsigned char> bytes((std::istreambuf_iterator<char>(in)),
@@ -424,7 +424,7 @@ void checkPropertyNames(const std::string& path) {
 
 std::unique_ptr<FrameSource> openOniSource(const std::string& file,
                                            const FrameSourceOptions& options) {
-  checkPropertyNames(file);
+  checkOniRecords(file);
   return std::make_unique<OniSource>(file, options);
 }
 
