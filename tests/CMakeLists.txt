@@ -3,10 +3,19 @@ if(HANDTRACK_BUILD_TESTS)
   include(GoogleTest)
   # Mesa's GL driver and OpenNI2's device drivers are dlopen()ed and leak a little on their own
   # (LeakSanitizer cannot even name them once unloaded): sanitizer builds run the tests that
-  # load them without leak checking, everything else with it.
+  # load them without leak checking, everything else with it. Appended to the caller's
+  # ASAN_OPTIONS (tests/reliability/ci.sh's halt_on_error, ...), which stay in force.
+  # fakenect's libfreenect (the replay driver, LD_PRELOADed by the fakenect script) also calls
+  # strchr() on a frame buffer it read without a terminating NUL: ASan reports that inside the
+  # driver (interceptor `index` called from libfreenect.so), so the fakenect tests run with
+  # tests/reliability/asan.supp, which names that library's interceptor calls and nothing else.
   set(HANDTRACK_DRIVER_TEST_ENV "")
+  set(HANDTRACK_FAKENECT_TEST_ENV "")
   if(HANDTRACK_SANITIZE)
-    set(HANDTRACK_DRIVER_TEST_ENV ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0")
+    set(HANDTRACK_DRIVER_TEST_ENV ENVIRONMENT_MODIFICATION
+      "ASAN_OPTIONS=string_append::detect_leaks=0")
+    set(HANDTRACK_FAKENECT_TEST_ENV ENVIRONMENT_MODIFICATION
+      "ASAN_OPTIONS=string_append::detect_leaks=0:suppressions=${PROJECT_SOURCE_DIR}/tests/reliability/asan.supp")
   endif()
 
   add_executable(handtrack_tests
@@ -155,7 +164,8 @@ if(HANDTRACK_BUILD_TESTS AND TARGET handtrack_track AND TARGET handtrack_segment
     add_dependencies(handtrack_example_tests handtrack_live_openni2)
   endif()
   # The programs open .oni recordings through OpenNI2, whose drivers leak (see above).
-  gtest_discover_tests(handtrack_example_tests DISCOVERY_TIMEOUT 60 PROPERTIES RUN_SERIAL TRUE
+  # Each test writes in its own folder (named after the process), so they run in parallel.
+  gtest_discover_tests(handtrack_example_tests DISCOVERY_TIMEOUT 60 PROPERTIES
     ${HANDTRACK_DRIVER_TEST_ENV})
 endif()
 # handtrack_track on the real depth-only frames of ../shared/realdata (a RealSense SR305, numbered
@@ -167,8 +177,7 @@ if(HANDTRACK_BUILD_TESTS AND TARGET handtrack_track)
       "${_handtrack_sr305}" ${CMAKE_COMMAND} -DTRACK=$<TARGET_FILE:handtrack_track>
       "-DDATA=${_handtrack_sr305}" "-DINTRINSICS=${PROJECT_SOURCE_DIR}/examples/data/sr305_intrinsics.json"
       -DOUT=${CMAKE_CURRENT_BINARY_DIR}/realdata_sr305 -P ${CMAKE_CURRENT_SOURCE_DIR}/RealDataTrack.cmake)
-  set_tests_properties(handtrack_track.realdata_sr305 PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300
-    RUN_SERIAL TRUE)
+  set_tests_properties(handtrack_track.realdata_sr305 PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
 endif()
 # Every example answers --help; the live programs without a sensor say so in one line (exit 1).
 if(HANDTRACK_BUILD_TESTS)
@@ -226,7 +235,7 @@ if(HANDTRACK_BUILD_TESTS)
       "SKIPPED: handtrack_live_freenect was not built (libfreenect-dev not found)")
   endif()
   set_tests_properties(handtrack_live_freenect_fakenect PROPERTIES
-    SKIP_REGULAR_EXPRESSION "SKIPPED:" TIMEOUT 120 RUN_SERIAL TRUE)
+    SKIP_REGULAR_EXPRESSION "SKIPPED:" TIMEOUT 120 ${HANDTRACK_FAKENECT_TEST_ENV})
   # The same with --depth-only: no video stream, a depth-only --record folder.
   if(TARGET handtrack_live_freenect)
     add_test(NAME handtrack_live_freenect_fakenect_depth_only
@@ -236,7 +245,7 @@ if(HANDTRACK_BUILD_TESTS)
         -DOUT=${CMAKE_CURRENT_BINARY_DIR}/live_freenect_depth_only
         -P ${CMAKE_CURRENT_SOURCE_DIR}/LiveFreenectTest.cmake)
     set_tests_properties(handtrack_live_freenect_fakenect_depth_only PROPERTIES
-      SKIP_REGULAR_EXPRESSION "SKIPPED:" TIMEOUT 120 RUN_SERIAL TRUE)
+      SKIP_REGULAR_EXPRESSION "SKIPPED:" TIMEOUT 120 ${HANDTRACK_FAKENECT_TEST_ENV})
     # The recording ends mid-run (fakenect running out, a Kinect unplugged): a clean end.
     add_test(NAME handtrack_live_freenect_fakenect_ends
       COMMAND ${CMAKE_COMMAND} -DFAKENECT=${HANDTRACK_FAKENECT}
@@ -245,7 +254,7 @@ if(HANDTRACK_BUILD_TESTS)
         -DOUT=${CMAKE_CURRENT_BINARY_DIR}/live_freenect_ends
         -P ${CMAKE_CURRENT_SOURCE_DIR}/LiveFreenectEndsTest.cmake)
     set_tests_properties(handtrack_live_freenect_fakenect_ends PROPERTIES
-      SKIP_REGULAR_EXPRESSION "SKIPPED:" TIMEOUT 240 RUN_SERIAL TRUE)
+      SKIP_REGULAR_EXPRESSION "SKIPPED:" TIMEOUT 240 ${HANDTRACK_FAKENECT_TEST_ENV})
   endif()
 endif()
 # --- end of live sensors ---
