@@ -193,10 +193,12 @@ TEST(SkinDetector, BadInputGivesClearErrors) {
 
 // ---- ObservationBuilder ---------------------------------------------------------------------
 
-constexpr int kW = 160;
-constexpr int kH = 120;
+constexpr int kSmallW = 160;
+constexpr int kSmallH = 120;
 
-CameraIntrinsics smallCamera() { return CameraIntrinsics{150.0, 150.0, 79.5, 59.5, kW, kH}; }
+CameraIntrinsics smallCamera() {
+  return CameraIntrinsics{150.0, 150.0, 79.5, 59.5, kSmallW, kSmallH};
+}
 
 // The paper's segmentation (the tests below are of its steps).
 ObservationBuilderOptions skinMethod() {
@@ -223,10 +225,10 @@ void drawDisc(cv::Mat& color, cv::Mat& depth, cv::Point centre, int radius, std:
 }
 
 TEST(ObservationBuilder, KeepsTheLargestBlobDilatesItAndWindowsItsDepth) {
-  cv::Mat color(kH, kW, CV_8UC3, cv::Scalar(200, 60, 40));
-  cv::Mat depth(kH, kW, CV_16UC1, cv::Scalar(900));  // a wall at 900 mm behind everything
-  drawDisc(color, depth, {50, 60}, 20, 500);         // the hand: the largest blob
-  drawDisc(color, depth, {130, 30}, 8, 520);         // a smaller skin blob
+  cv::Mat color(kSmallH, kSmallW, CV_8UC3, cv::Scalar(200, 60, 40));
+  cv::Mat depth(kSmallH, kSmallW, CV_16UC1, cv::Scalar(900));  // a wall at 900 mm behind everything
+  drawDisc(color, depth, {50, 60}, 20, 500);                   // the hand: the largest blob
+  drawDisc(color, depth, {130, 30}, 8, 520);                   // a smaller skin blob
   ObservationBuilder builder(skinMethod());
   BuildReport report;
   const Observation obs = builder.build(color, depth, smallCamera(), {}, &report);
@@ -234,12 +236,12 @@ TEST(ObservationBuilder, KeepsTheLargestBlobDilatesItAndWindowsItsDepth) {
   EXPECT_EQ(report.blobs, 2);
   EXPECT_NEAR(report.reference_depth_mm, 500.0, 1e-9);
   // o_s: exactly the big disc.
-  cv::Mat disc = cv::Mat::zeros(kH, kW, CV_8UC1);
+  cv::Mat disc = cv::Mat::zeros(kSmallH, kSmallW, CV_8UC1);
   cv::circle(disc, {50, 60}, 20, cv::Scalar(1), cv::FILLED);
   std::int64_t skin_mismatch = 0, depth_kept = 0;
-  for (int y = 0; y < kH; ++y) {
-    for (int x = 0; x < kW; ++x) {
-      const std::size_t p = static_cast<std::size_t>(y * kW + x);
+  for (int y = 0; y < kSmallH; ++y) {
+    for (int x = 0; x < kSmallW; ++x) {
+      const std::size_t p = static_cast<std::size_t>(y * kSmallW + x);
       skin_mismatch += (obs.skin[p] != 0) != (disc.at<std::uint8_t>(y, x) != 0);
       // o_d: the disc's 500 mm readings only; the 900 mm wall inside the dilated ring is more
       // than 250 mm away, the small blob is not the largest.
@@ -258,8 +260,8 @@ TEST(ObservationBuilder, KeepsTheLargestBlobDilatesItAndWindowsItsDepth) {
   cv::distanceTransform(1 - disc, dist, cv::DIST_L2, cv::DIST_MASK_PRECISE);
   const cv::Mat& dilated = builder.lastDilatedBlob();
   std::int64_t wrong = 0;
-  for (int y = 0; y < kH; ++y) {
-    for (int x = 0; x < kW; ++x) {
+  for (int y = 0; y < kSmallH; ++y) {
+    for (int x = 0; x < kSmallW; ++x) {
       const bool inside = dist.at<float>(y, x) <= 5.0F + 1e-4F;
       wrong += inside != (dilated.at<std::uint8_t>(y, x) != 0);
     }
@@ -271,12 +273,12 @@ TEST(ObservationBuilder, KeepsTheLargestBlobDilatesItAndWindowsItsDepth) {
 }
 
 TEST(ObservationBuilder, DepthWindowIsExactlyPlusMinus250mmAroundTheReference) {
-  cv::Mat color(kH, kW, CV_8UC3, cv::Scalar(200, 60, 40));
-  cv::Mat depth(kH, kW, CV_32FC1, cv::Scalar(0));
+  cv::Mat color(kSmallH, kSmallW, CV_8UC3, cv::Scalar(200, 60, 40));
+  cv::Mat depth(kSmallH, kSmallW, CV_32FC1, cv::Scalar(0));
   cv::circle(color, {80, 60}, 30, cv::Scalar(105, 150, 210), cv::FILLED);
   // Five vertical bands of the disc at depths around a previous hand at 700 mm.
   const float bands[] = {449.0F, 450.0F, 700.0F, 950.0F, 951.0F};
-  for (int y = 0; y < kH; ++y) {
+  for (int y = 0; y < kSmallH; ++y) {
     for (int x = 50; x <= 110; ++x) depth.at<float>(y, x) = bands[std::min(4, (x - 50) / 13)];
   }
   ObservationBuilder builder(skinMethod());
@@ -294,9 +296,9 @@ TEST(ObservationBuilder, DepthWindowIsExactlyPlusMinus250mmAroundTheReference) {
   std::set<float> kept(obs.depth.begin(), obs.depth.end());
   EXPECT_EQ(kept, (std::set<float>{0.0F, 450.0F, 700.0F, 950.0F}));
   // Skin pixels whose reading is outside the window are not o_s.
-  for (int y = 0; y < kH; ++y) {
-    for (int x = 0; x < kW; ++x) {
-      const std::size_t p = static_cast<std::size_t>(y * kW + x);
+  for (int y = 0; y < kSmallH; ++y) {
+    for (int x = 0; x < kSmallW; ++x) {
+      const std::size_t p = static_cast<std::size_t>(y * kSmallW + x);
       const float d = depth.at<float>(y, x);
       if (d == 449.0F || d == 951.0F) {
         EXPECT_EQ(obs.skin[p], 0);
@@ -314,9 +316,9 @@ TEST(ObservationBuilder, DepthWindowIsExactlyPlusMinus250mmAroundTheReference) {
 }
 
 TEST(ObservationBuilder, CallerMaskReplacesSkinDetection) {
-  cv::Mat mask = cv::Mat::zeros(kH, kW, CV_8UC1);
+  cv::Mat mask = cv::Mat::zeros(kSmallH, kSmallW, CV_8UC1);
   cv::rectangle(mask, cv::Rect(40, 30, 30, 20), cv::Scalar(255), cv::FILLED);
-  cv::Mat depth(kH, kW, CV_16UC1, cv::Scalar(600));
+  cv::Mat depth(kSmallH, kSmallW, CV_16UC1, cv::Scalar(600));
   ObservationBuilder builder(skinMethod());
   Observation obs;
   BuildReport report;
@@ -331,13 +333,13 @@ TEST(ObservationBuilder, CallerMaskReplacesSkinDetection) {
 TEST(ObservationBuilder, FramesWithoutAHandGiveAnEmptyObservationNotAnError) {
   ObservationBuilder builder(skinMethod());
   BuildReport report;
-  cv::Mat color(kH, kW, CV_8UC3, cv::Scalar(200, 60, 40));
-  cv::Mat depth(kH, kW, CV_16UC1, cv::Scalar(800));
+  cv::Mat color(kSmallH, kSmallW, CV_8UC3, cv::Scalar(200, 60, 40));
+  cv::Mat depth(kSmallH, kSmallW, CV_16UC1, cv::Scalar(800));
   Observation obs = builder.build(color, depth, smallCamera(), {}, &report);
   EXPECT_FALSE(report.hand_found);
   EXPECT_EQ(std::count(obs.skin.begin(), obs.skin.end(), 1), 0);
   EXPECT_EQ(std::count_if(obs.depth.begin(), obs.depth.end(), [](float d) { return d > 0; }), 0);
-  EXPECT_EQ(obs.roi, (RegionOfInterest{0, 0, kW, kH}));
+  EXPECT_EQ(obs.roi, (RegionOfInterest{0, 0, kSmallW, kSmallH}));
   EXPECT_NO_THROW(obs.validate());
   // A tiny blob is no hand either, nor a skin blob with no depth readings.
   cv::circle(color, {20, 20}, 2, cv::Scalar(105, 150, 210), cv::FILLED);
@@ -345,10 +347,11 @@ TEST(ObservationBuilder, FramesWithoutAHandGiveAnEmptyObservationNotAnError) {
   EXPECT_FALSE(report.hand_found);
   EXPECT_GT(report.blob_pixels, 0);
   cv::circle(color, {80, 60}, 20, cv::Scalar(105, 150, 210), cv::FILLED);
-  obs = builder.build(color, cv::Mat(kH, kW, CV_16UC1, cv::Scalar(0)), smallCamera(), {}, &report);
+  obs = builder.build(color, cv::Mat(kSmallH, kSmallW, CV_16UC1, cv::Scalar(0)), smallCamera(), {},
+                      &report);
   EXPECT_FALSE(report.hand_found);
   // A blob at the image border: found, and the ROI is clipped to the image.
-  cv::Mat edge(kH, kW, CV_8UC3, cv::Scalar(200, 60, 40));
+  cv::Mat edge(kSmallH, kSmallW, CV_8UC3, cv::Scalar(200, 60, 40));
   cv::circle(edge, {0, 0}, 25, cv::Scalar(105, 150, 210), cv::FILLED);
   obs = builder.build(edge, depth, smallCamera(), {}, &report);
   EXPECT_TRUE(report.hand_found);
@@ -360,7 +363,8 @@ TEST(ObservationBuilder, FramesWithoutAHandGiveAnEmptyObservationNotAnError) {
 TEST(ObservationBuilder, BadInputGivesClearErrors) {
   ObservationBuilder builder(skinMethod());
   const CameraIntrinsics cam = smallCamera();
-  cv::Mat color(kH, kW, CV_8UC3, cv::Scalar(0)), depth(kH, kW, CV_16UC1, cv::Scalar(0));
+  cv::Mat color(kSmallH, kSmallW, CV_8UC3, cv::Scalar(0)),
+      depth(kSmallH, kSmallW, CV_16UC1, cv::Scalar(0));
   auto expectMessage = [](auto&& call, const std::string& needle) {
     try {
       call();
@@ -369,18 +373,19 @@ TEST(ObservationBuilder, BadInputGivesClearErrors) {
       EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
     }
   };
-  expectMessage([&] { builder.build(cv::Mat(kH, kW + 1, CV_8UC3), depth, cam); }, "161x120");
-  expectMessage([&] { builder.build(color, cv::Mat(kH, kW, CV_8UC1), cam); }, "8-bit");
+  expectMessage([&] { builder.build(cv::Mat(kSmallH, kSmallW + 1, CV_8UC3), depth, cam); },
+                "161x120");
+  expectMessage([&] { builder.build(color, cv::Mat(kSmallH, kSmallW, CV_8UC1), cam); }, "8-bit");
   expectMessage([&] { builder.build(cv::Mat(), depth, cam); }, "skin method needs a colour image");
-  expectMessage([&] { builder.build(cv::Mat(kH, kW, CV_8UC1), depth, cam); }, "8UC3");
-  cv::Mat nan_depth(kH, kW, CV_32FC1, cv::Scalar(0));
+  expectMessage([&] { builder.build(cv::Mat(kSmallH, kSmallW, CV_8UC1), depth, cam); }, "8UC3");
+  cv::Mat nan_depth(kSmallH, kSmallW, CV_32FC1, cv::Scalar(0));
   nan_depth.at<float>(3, 4) = std::nanf("");
   expectMessage([&] { builder.build(color, nan_depth, cam); }, "(4, 3)");
   nan_depth.at<float>(3, 4) = -5.0F;
   expectMessage([&] { builder.build(color, nan_depth, cam); }, "-5");
   expectMessage(
       [&] {
-        builder.build(color, depth, CameraIntrinsics{0, 150, 80, 60, kW, kH});
+        builder.build(color, depth, CameraIntrinsics{0, 150, 80, 60, kSmallW, kSmallH});
       },
       "fx");
   expectMessage([&] { builder.build(color, depth, cam, Eigen::Vector3d(0, 0, -1)); }, "z > 0");
@@ -399,11 +404,13 @@ TEST(ObservationBuilder, BadInputGivesClearErrors) {
     EXPECT_NO_THROW(surfaces.build(cv::Mat(), depth, cam));
     expectMessage([&] { surfaces.build(color, cv::Mat(), cam); }, "depth image is empty");
     if (m == SegmentationMethod::kCombined) {
-      expectMessage([&] { surfaces.build(cv::Mat(kH, kW + 1, CV_8UC3), depth, cam); }, "161x120");
-      expectMessage([&] { surfaces.build(cv::Mat(kH, kW, CV_8UC1), depth, cam); }, "8UC3");
+      expectMessage([&] { surfaces.build(cv::Mat(kSmallH, kSmallW + 1, CV_8UC3), depth, cam); },
+                    "161x120");
+      expectMessage([&] { surfaces.build(cv::Mat(kSmallH, kSmallW, CV_8UC1), depth, cam); },
+                    "8UC3");
     } else {  // kDepth ignores the colour image, whatever it is
-      EXPECT_NO_THROW(surfaces.build(cv::Mat(kH, kW + 1, CV_8UC3), depth, cam));
-      EXPECT_NO_THROW(surfaces.build(cv::Mat(kH, kW, CV_8UC1), depth, cam));
+      EXPECT_NO_THROW(surfaces.build(cv::Mat(kSmallH, kSmallW + 1, CV_8UC3), depth, cam));
+      EXPECT_NO_THROW(surfaces.build(cv::Mat(kSmallH, kSmallW, CV_8UC1), depth, cam));
     }
     expectMessage([&] { surfaces.build(cv::Mat(), nan_depth, cam); }, "-5");
     expectMessage([&] { surfaces.build(cv::Mat(), depth, cam, Eigen::Vector3d(0, 0, -1)); },

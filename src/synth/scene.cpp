@@ -56,7 +56,7 @@ const char* toString(SceneLabel label) {
 
 namespace {
 
-[[noreturn]] void fail(const std::string& field, double value, const char* need) {
+[[noreturn]] void failSceneOption(const std::string& field, double value, const char* need) {
   std::ostringstream msg;
   msg << "SceneOptions::" << field << " must be " << need << ", got " << value;
   throw InvalidArgument(msg.str());
@@ -68,17 +68,18 @@ bool gainOk(double g) { return std::isfinite(g) && g > 0.0 && g <= 10.0; }
 
 void SceneOptions::validate() const {
   if (forearm != Forearm::kNone && forearm != Forearm::kBare && forearm != Forearm::kSleeve) {
-    fail("forearm", static_cast<double>(static_cast<int>(forearm)),
-         "Forearm::kNone, kBare or kSleeve");
+    failSceneOption("forearm", static_cast<double>(static_cast<int>(forearm)),
+                    "Forearm::kNone, kBare or kSleeve");
   }
   if (!std::isfinite(body_distance_mm) || body_distance_mm < 150.0 || body_distance_mm > 400.0) {
-    fail("body_distance_mm", body_distance_mm, "in [150, 400]");
+    failSceneOption("body_distance_mm", body_distance_mm, "in [150, 400]");
   }
-  if (!gainOk(exposure)) fail("exposure", exposure, "finite and in (0, 10]");
+  if (!gainOk(exposure)) failSceneOption("exposure", exposure, "finite and in (0, 10]");
   static const char* const kChannels[3] = {"white_balance[0] (blue)", "white_balance[1] (green)",
                                            "white_balance[2] (red)"};
   for (std::size_t c = 0; c < 3; ++c) {
-    if (!gainOk(white_balance[c])) fail(kChannels[c], white_balance[c], "finite and in (0, 10]");
+    if (!gainOk(white_balance[c]))
+      failSceneOption(kChannels[c], white_balance[c], "finite and in (0, 10]");
   }
 }
 

@@ -25,25 +25,31 @@ add_library(fuzz_replay_main OBJECT replay_main.cpp)
 target_link_libraries(fuzz_replay_main PRIVATE handtrack_warnings)
 
 foreach(name ${HANDTRACK_FUZZ_TARGETS})
-  set(source ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_${name}.cpp)
+  # Compiled once: the same objects make the replay driver and, with HANDTRACK_FUZZ, the fuzzer
+  # (every target of such a build already carries the coverage instrumentation,
+  # -fsanitize=fuzzer-no-link; -fsanitize=fuzzer at link time adds libFuzzer's main).
+  add_library(fuzz_${name}_objects OBJECT ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_${name}.cpp)
+  # The internal io::detail parsers (src/) are reached where no public call reaches them alone;
+  # examples/ holds the pose-file reader of handtrack_track.
+  target_include_directories(fuzz_${name}_objects PRIVATE ${PROJECT_SOURCE_DIR}/src
+    ${PROJECT_SOURCE_DIR}/examples)
+  target_link_libraries(fuzz_${name}_objects PRIVATE handtrack::handtrack
+    nlohmann_json::nlohmann_json handtrack_warnings)
+  if(HANDTRACK_WITH_OPENNI2)
+    target_compile_definitions(fuzz_${name}_objects PRIVATE HANDTRACK_HAVE_OPENNI2)
+  endif()
   # fuzz_<name>_replay: LLVMFuzzerTestOneInput on every file of the folders given.
-  add_executable(fuzz_${name}_replay ${source} $<TARGET_OBJECTS:fuzz_replay_main>)
+  add_executable(fuzz_${name}_replay $<TARGET_OBJECTS:fuzz_${name}_objects>
+    $<TARGET_OBJECTS:fuzz_replay_main>)
   set(fuzz_exes fuzz_${name}_replay)
   if(HANDTRACK_FUZZ)
-    add_executable(fuzz_${name} ${source})
-    target_compile_options(fuzz_${name} PRIVATE ${HANDTRACK_FUZZER_FLAGS})
+    add_executable(fuzz_${name} $<TARGET_OBJECTS:fuzz_${name}_objects>)
     target_link_options(fuzz_${name} PRIVATE ${HANDTRACK_FUZZER_FLAGS})
     list(APPEND fuzz_exes fuzz_${name})
   endif()
   foreach(exe ${fuzz_exes})
-    # The internal io::detail parsers (src/) are reached where no public call reaches them alone;
-    # examples/ holds the pose-file reader of handtrack_track.
-    target_include_directories(${exe} PRIVATE ${PROJECT_SOURCE_DIR}/src ${PROJECT_SOURCE_DIR}/examples)
     target_link_libraries(${exe} PRIVATE handtrack::handtrack nlohmann_json::nlohmann_json
       handtrack_warnings)
-    if(HANDTRACK_WITH_OPENNI2)
-      target_compile_definitions(${exe} PRIVATE HANDTRACK_HAVE_OPENNI2)
-    endif()
   endforeach()
 
   # The seeds must be there; regressions/<name>/ is read when it exists (checked when the test

@@ -18,7 +18,7 @@
 #   shared  the same seeded handtrack_track run from build/ (static) and build-tsan (shared):
 #           byte-identical track.jsonl (tests/determinism/compare_builds.sh).
 #   tidy    clang-tidy with the project's .clang-tidy on every source of src/ and examples/
-#           (any finding fails).
+#           (any finding fails), with the compile database of the README's build (--main-build).
 # Prints each step's wall time; exits non-zero at the first step that fails.
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/../.."
@@ -65,9 +65,13 @@ done
 
 launcher=()
 if command -v ccache >/dev/null 2>&1; then launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache); fi
-# -O1 with assertions (no NDEBUG) and line tables for the sanitizers' stack traces.
-common=(-DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=Release "-DCMAKE_CXX_FLAGS_RELEASE=-O1"
-        "-DCMAKE_CXX_FLAGS=-gline-tables-only" -DHANDTRACK_WERROR=ON
+# -O2 with assertions (no NDEBUG) and line tables for the sanitizers' stack traces (at -O1
+# Eigen's small-matrix code is not inlined: the suite ran a third slower, for no faster build).
+# Unity builds (CMAKE_UNITY_BUILD: each target's sources compiled in batches of 8) for the two
+# sanitizer builds: they parse the common headers once per batch, a quarter less compile time
+# here; the README's gcc build compiles every file alone, so a missing include still fails there.
+common=(-DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=Release "-DCMAKE_CXX_FLAGS_RELEASE=-O2"
+        "-DCMAKE_CXX_FLAGS=-gline-tables-only" -DHANDTRACK_WERROR=ON -DCMAKE_UNITY_BUILD=ON
         -DHANDTRACK_BUILD_BENCHMARKS=OFF "${launcher[@]}")
 
 summary=()
@@ -90,12 +94,19 @@ asan() {
   cmake --build build-asan -j"${jobs}"
   # Left to the ordinary build's suite: the package tests (they install and compile a consumer:
   # no code of the library runs that the other tests do not run), the GPU kit's script test, and
-  # the calibration accuracy runs (hundreds of calibrations' worth of the code paths that
-  # ShapeCalibrator.BoundsHold / IsDeterministicAndSeeded and the calibrate example run here):
-  # together 30 of the suite's 45 minutes under ASan.
-  ctest --test-dir build-asan --output-on-failure -j"${jobs}" \
-    -E '^(package[.]|gpu_check_script$|handtrack_reproduce_shape|ShapeCalibrator[.](Recovers|Improves))'
+  # the runs that repeat code paths other tests run here, for statistics or byte comparisons:
+  # the calibration accuracy runs (hundreds of calibrations' worth of what
+  # ShapeCalibrator.BoundsHold / IsDeterministicAndSeeded and the calibrate example run), the
+  # pose initialiser's no-prior statistics (what FollowsTheObservedBlobAndIsDeterministic runs)
+  # and the determinism matrix of handtrack_track (seven runs of what Examples.Track* run; the
+  # kernels of every ISA run here in the conformance suite). Together 33 of the suite's 45
+  # minutes under ASan.
+  ctest --test-dir build-asan --output-on-failure -j"${jobs}" -E "${asan_left_out}"
 }
+asan_left_out='^(package[.]|gpu_check_script$|handtrack_reproduce_shape|ShapeCalibrator[.](Recovers|Improves)'
+asan_left_out+='|PoseInitializer[.]EstimatesSeededSyntheticFramesFromNoPrior$'
+asan_left_out+='|ExampleFaults[.]TrackIsByteIdenticalAcrossRunsAndThreadsAndBoundedAcrossKernels$)'
+
 
 fuzz() {
   tests/fuzz/run.sh --build build-asan --seconds "${fuzz_seconds}" --seed 1 --jobs "${jobs}" --out build-asan/fuzz-run
@@ -121,14 +132,19 @@ shared() {
 }
 
 tidy() {
-  # The compile database of build-asan (clang's flags); headers are checked through the sources
-  # (.clang-tidy's HeaderFilterRegex). Any finding fails (xargs exits non-zero when one does).
-  [[ -f build-asan/compile_commands.json ]] || cmake -S . -B build-asan "${common[@]}" -DHANDTRACK_SANITIZE=ON -DHANDTRACK_FUZZ=ON
+  # The compile database of the README's build (one entry per source; the unity builds above
+  # list their batches instead; its generated headers exist once it is built). Headers are
+  # checked through the sources (.clang-tidy's HeaderFilterRegex). Any finding fails (xargs exits
+  # non-zero when one does).
+  if [[ ! -f "${main_build}/compile_commands.json" || ! -f "${main_build}/src/generated/default_skin_model.inc" ]]; then
+    echo "ci.sh: tidy needs the README's build in ${main_build}/ (run the README's test command first, or --main-build DIR)" >&2
+    return 1
+  fi
   local sources
-  sources=$(grep -o '"file": "[^"]*"' build-asan/compile_commands.json | sed 's/"file": "//; s/"$//' |
+  sources=$(grep -o '"file": "[^"]*"' "${main_build}/compile_commands.json" | sed 's/"file": "//; s/"$//' |
     grep -E "^$(pwd)/(src|examples)/.*[.]cpp$" | sort -u)
   echo "tidy: $(wc -l <<<"${sources}") sources"
-  xargs -P "${jobs}" -n 1 clang-tidy -p build-asan --quiet --warnings-as-errors='*' <<<"${sources}"
+  xargs -P "${jobs}" -n 1 clang-tidy -p "${main_build}" --quiet --warnings-as-errors='*' <<<"${sources}"
 }
 
 for s in asan fuzz tsan shared tidy; do
