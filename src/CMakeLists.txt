@@ -21,6 +21,7 @@ add_library(handtrack
   observation/depth_segmentation.cpp
   observation/wrist_cut.cpp
   render/renderer.cpp
+  render/factory/renderer_factory.cpp
   render/prepare.cpp
   render/observation_layout.cpp
   render/reference/reference_renderer.cpp

@@ -39,7 +39,7 @@ void PaddedObservation::assign(const ObservationTile& tile, const CompareThresho
   set = true;
 }
 
-cpu::KernelObservation PaddedObservation::view() const {
+KernelObservation PaddedObservation::view() const {
   return {depth.data(), skin.data(),    camera.width,  camera.height,
           stride,       thresholds.d_m, thresholds.d_M};
 }

@@ -8,7 +8,7 @@
 #include <handtrack/observation.hpp>
 #include <handtrack/renderer.hpp>
 
-#include "render/cpu/kernel.hpp"
+#include "render/render_types.hpp"
 
 namespace handtrack::render {
 
@@ -24,7 +24,7 @@ struct PaddedObservation {
 
   /// Validates and copies `tile`; `pad` extra floats per row (>= the widest vector).
   void assign(const ObservationTile& tile, const CompareThresholds& thresholds, int pad);
-  cpu::KernelObservation view() const;
+  KernelObservation view() const;
 };
 
 }  // namespace handtrack::render

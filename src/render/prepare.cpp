@@ -44,12 +44,12 @@ void validateInstance(const PrimitiveInstance& p, std::size_t index) {
   throw InvalidArgument(msg.str());
 }
 
-cpu::KernelCamera kernelCamera(const CameraIntrinsics& cam) {
+KernelCamera kernelCamera(const CameraIntrinsics& cam) {
   return {cam.fx, cam.fy, cam.cx, cam.cy, cam.width, cam.height, 1.0 / cam.fx, 1.0 / cam.fy};
 }
 
 void preparePrimitive(const PrimitiveInstance& instance, const CameraIntrinsics& camera,
-                      cpu::PreparedPrimitive* out) {
+                      PreparedPrimitive* out) {
   preparePrimitiveImpl(instance, kernelCamera(camera), out);
 }
 

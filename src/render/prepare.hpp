@@ -5,7 +5,7 @@
 #include <handtrack/camera.hpp>
 #include <handtrack/primitive.hpp>
 
-#include "render/cpu/kernel.hpp"
+#include "render/render_types.hpp"
 
 namespace handtrack::render {
 
@@ -14,10 +14,10 @@ namespace handtrack::render {
 /// when the primitive is outside the view or entirely behind the camera. Throws
 /// InvalidArgument for an instance with non-finite or non-positive dimensions.
 void preparePrimitive(const PrimitiveInstance& instance, const CameraIntrinsics& camera,
-                      cpu::PreparedPrimitive* out);
+                      PreparedPrimitive* out);
 
 /// The camera in the plain form the kernels take.
-cpu::KernelCamera kernelCamera(const CameraIntrinsics& camera);
+KernelCamera kernelCamera(const CameraIntrinsics& camera);
 
 /// Validates one instance (type, finite transform, positive dimensions, taper > 0).
 void validateInstance(const PrimitiveInstance& p, std::size_t index);

@@ -1,5 +1,5 @@
 // The front end of ray casting, shared by every backend that uses the CPU kernels: turns one
-// posed primitive instance into a PreparedPrimitive for one camera (see cpu/kernel.hpp).
+// posed primitive instance into a PreparedPrimitive for one camera (see render_types.hpp).
 //
 // Included twice on purpose: by prepare.cpp (baseline instruction set, used by the reference
 // backend) and by cpu/kernel_impl.inl (once per kernel instruction set). Everything here has
@@ -7,8 +7,8 @@
 // linker; all of them perform the same IEEE double operations (no contraction) and produce
 // identical results.
 //
-// Requires cpu/kernel.hpp and <handtrack/primitive.hpp>; defines, in an anonymous namespace of
-// the including namespace, preparePrimitiveImpl().
+// Requires render/render_types.hpp and <handtrack/primitive.hpp>; defines, in an anonymous
+// namespace of the including namespace, preparePrimitiveImpl().
 
 namespace {
 
@@ -48,7 +48,7 @@ struct Bounds {
   bool visible = false;  // some part lies in front of the camera (z > 0)
 };
 
-void addSet(Bounds& b, const double c[3], const Form& g, const cpu::KernelCamera& cam) {
+void addSet(Bounds& b, const double c[3], const Form& g, const render::KernelCamera& cam) {
   // a2 = cz² − gzz is the leading coefficient of both axes' quadratics; max z of the set is
   // cz + √gzz, so the set is in front iff cz > 0 and a2 > 0, partly in front iff cz > 0 or
   // a2 < 0.
@@ -99,7 +99,7 @@ struct SphereSetup {
 };
 
 template <class T, class Ops>
-void sphereSetup(const T& tx, const T& ty, const T& tz, const T& r, const cpu::KernelCamera& cam,
+void sphereSetup(const T& tx, const T& ty, const T& tz, const T& r, const render::KernelCamera& cam,
                  SphereSetup<T>& o) {
   const T zero = T{} + 0.0, one = T{} + 1.0;
   const T r2 = r * r, ir = one / r;
@@ -124,7 +124,8 @@ void sphereSetup(const T& tx, const T& ty, const T& tz, const T& r, const cpu::K
   const T y0 = Ops::ceil((b1_v - s_v) * inv - kSlack), y1 = Ops::floor((b1_v + s_v) * inv + kSlack);
   const T wmax = T{} + static_cast<double>(cam.width - 1);
   const T hmax = T{} + static_cast<double>(cam.height - 1);
-  const auto outside = (x1 < zero) | (y1 < zero) | (x0 > wmax) | (y0 > hmax) | (x1 < x0) | (y1 < y0);
+  const auto outside =
+      (x1 < zero) | (y1 < zero) | (x0 > wmax) | (y0 > hmax) | (x1 < x0) | (y1 < y0);
   const auto empty = (in_front & outside) | hidden;
   const auto full = straddling;
   // clampToInt semantics: below (or NaN) → lo, above → hi.
@@ -160,13 +161,14 @@ void sphereSetup(const T& tx, const T& ty, const T& tz, const T& r, const cpu::K
 }
 
 // Stores lane values (doubles) of a prepared sphere.
-inline void storeSphere(cpu::PreparedPrimitive* out, double x0, double y0, double x1, double y1,
+inline void storeSphere(render::PreparedPrimitive* out, double x0, double y0, double x1, double y1,
                         double ox, double oy, double z0, const double w0[3], const double wu[3],
                         const double wv[3], const double q0[3], const double qu[3],
                         const double qv[3]) {
   out->type = 0;
   out->caps = 0;
-  out->rect = {static_cast<int>(x0), static_cast<int>(y0), static_cast<int>(x1), static_cast<int>(y1)};
+  out->rect = {static_cast<int>(x0), static_cast<int>(y0), static_cast<int>(x1),
+               static_cast<int>(y1)};
   out->ox = static_cast<int>(ox);
   out->oy = static_cast<int>(oy);
   out->z0 = static_cast<float>(z0);
@@ -195,13 +197,12 @@ inline bool isSphere(const PrimitiveInstance& inst) {
          inst.dims[1] == inst.dims[2];
 }
 
-void prepareSphere(const PrimitiveInstance& inst, const cpu::KernelCamera& cam,
-                   cpu::PreparedPrimitive* out) {
+void prepareSphere(const PrimitiveInstance& inst, const render::KernelCamera& cam,
+                   render::PreparedPrimitive* out) {
   SphereSetup<double> o;
-  sphereSetup<double, ScalarOps>(static_cast<double>(inst.translation[0]),
-                                 static_cast<double>(inst.translation[1]),
-                                 static_cast<double>(inst.translation[2]),
-                                 static_cast<double>(inst.dims[0]), cam, o);
+  sphereSetup<double, ScalarOps>(
+      static_cast<double>(inst.translation[0]), static_cast<double>(inst.translation[1]),
+      static_cast<double>(inst.translation[2]), static_cast<double>(inst.dims[0]), cam, o);
   storeSphere(out, o.x0, o.y0, o.x1, o.y1, o.ox, o.oy, o.z0, o.w0, o.wu, o.wv, o.q0, o.qu, o.qv);
 }
 
@@ -231,7 +232,7 @@ void axisRangeT(double f, double p, const T& ca, const T& cz, const T& gaa, cons
 
 template <class T, class Ops>
 void cylinderSetup(const T ax[3][3], const T t[3], const T& rx, const T& ry, const T& len,
-                   const T& taper, const cpu::KernelCamera& cam, CylinderSetup<T>& o) {
+                   const T& taper, const render::KernelCamera& cam, CylinderSetup<T>& o) {
   const T zero = T{} + 0.0, one = T{} + 1.0;
   // Forms of the end ellipses (as addAxis builds them from zero).
   const T s0 = rx * rx, s1 = ry * ry;
@@ -250,8 +251,8 @@ void cylinderSetup(const T ax[3][3], const T t[3], const T& rx, const T& ry, con
   const auto straddle1 = (c1[2] <= zero) | (a21 <= kGrazing * (c1[2] * c1[2]));
   const auto in_front = (t[2] > zero) & (a20 > kGrazing * (t[2] * t[2])) & (c1[2] > zero) &
                         (a21 > kGrazing * (c1[2] * c1[2]));
-  const auto full = ((t[2] > zero) | (a20 < zero) | (c1[2] > zero) | (a21 < zero)) &
-                    (straddle0 | straddle1);
+  const auto full =
+      ((t[2] > zero) | (a20 < zero) | (c1[2] > zero) | (a21 < zero)) & (straddle0 | straddle1);
   const T inv0 = one / a20, inv1 = one / a21;
   T u00, u01, v00, v01, u10, u11, v10, v11;
   axisRangeT<T, Ops>(cam.fx, cam.cx, t[0], t[2], gxx, gxz, gzz, a20, inv0, u00, u01);
@@ -277,7 +278,8 @@ void cylinderSetup(const T ax[3][3], const T t[3], const T& rx, const T& ry, con
   const T y0 = Ops::ceil(v0 - kSlack), y1 = Ops::floor(v1 + kSlack);
   const T wmax = T{} + static_cast<double>(cam.width - 1);
   const T hmax = T{} + static_cast<double>(cam.height - 1);
-  const auto outside = (x1 < zero) | (y1 < zero) | (x0 > wmax) | (y0 > hmax) | (x1 < x0) | (y1 < y0);
+  const auto outside =
+      (x1 < zero) | (y1 < zero) | (x0 > wmax) | (y0 > hmax) | (x1 < x0) | (y1 < y0);
   const auto empty = (in_front & outside) | hidden;
   const auto clampv = [&](const T& v, const T& hi) {
     return (v > zero) ? ((v > hi) ? hi : v) : zero;
@@ -296,7 +298,8 @@ void cylinderSetup(const T ax[3][3], const T t[3], const T& rx, const T& ry, con
   const T inv_scale[3] = {one / rx, one / ry, one / one};
   T e[3];
   for (int i = 0; i < 3; ++i) {
-    const T mx = ax[i][0] * inv_scale[i], my = ax[i][1] * inv_scale[i], mz = ax[i][2] * inv_scale[i];
+    const T mx = ax[i][0] * inv_scale[i], my = ax[i][1] * inv_scale[i],
+            mz = ax[i][2] * inv_scale[i];
     o.w0[i] = mx * dx0 + my * dy0 + mz;
     o.wu[i] = mx * cam.inv_fx;
     o.wv[i] = my * cam.inv_fy;
@@ -315,14 +318,15 @@ void cylinderSetup(const T ax[3][3], const T t[3], const T& rx, const T& ry, con
   o.taper2 = t2;
 }
 
-inline void storeCylinder(cpu::PreparedPrimitive* out, bool caps, const double v[35]) {
+inline void storeCylinder(render::PreparedPrimitive* out, bool caps, const double v[35]) {
   // v: x0 y0 x1 y1 ox oy z0, w0[3] wu[3] wv[3] q0[3] qu[3] qv[3], segment[4] radius, k len
   // taper2 outside
   out->type = 1;
   // 1: intersect the caps; 2: caps inside other primitives and the camera outside the double
   // cone, so only the nearer side root can be the visible surface; 0: caps inside otherwise.
   out->caps = caps ? 1 : (v[33] > 0.5 ? 2 : 0);
-  out->rect = {static_cast<int>(v[0]), static_cast<int>(v[1]), static_cast<int>(v[2]), static_cast<int>(v[3])};
+  out->rect = {static_cast<int>(v[0]), static_cast<int>(v[1]), static_cast<int>(v[2]),
+               static_cast<int>(v[3])};
   out->ox = static_cast<int>(v[4]);
   out->oy = static_cast<int>(v[5]);
   out->z0 = static_cast<float>(v[6]);
@@ -366,8 +370,8 @@ void flattenCylinder(const CylinderSetup<T>& o, Get get, double v[35]) {
   v[33] = get(o.outside);
 }
 
-void prepareCylinder(const PrimitiveInstance& inst, const cpu::KernelCamera& cam,
-                     cpu::PreparedPrimitive* out) {
+void prepareCylinder(const PrimitiveInstance& inst, const render::KernelCamera& cam,
+                     render::PreparedPrimitive* out) {
   double ax[3][3];
   for (int j = 0; j < 3; ++j) {
     for (int i = 0; i < 3; ++i) ax[j][i] = static_cast<double>(inst.rotation[3 * j + i]);
@@ -376,17 +380,17 @@ void prepareCylinder(const PrimitiveInstance& inst, const cpu::KernelCamera& cam
                        static_cast<double>(inst.translation[1]),
                        static_cast<double>(inst.translation[2])};
   CylinderSetup<double> o;
-  cylinderSetup<double, ScalarOps>(ax, t, static_cast<double>(inst.dims[0]),
-                                   static_cast<double>(inst.dims[1]),
-                                   static_cast<double>(inst.dims[2]),
-                                   static_cast<double>(inst.dims[3]), cam, o);
+  cylinderSetup<double, ScalarOps>(
+      ax, t, static_cast<double>(inst.dims[0]), static_cast<double>(inst.dims[1]),
+      static_cast<double>(inst.dims[2]), static_cast<double>(inst.dims[3]), cam, o);
   double v[35];
-  flattenCylinder(o, [](double x) { return x; }, v);
+  flattenCylinder(
+      o, [](double x) { return x; }, v);
   storeCylinder(out, (inst.flags & kPrimitiveCapsInside) == 0, v);
 }
 
-void preparePrimitiveImpl(const PrimitiveInstance& inst, const cpu::KernelCamera& cam,
-                          cpu::PreparedPrimitive* out) {
+void preparePrimitiveImpl(const PrimitiveInstance& inst, const render::KernelCamera& cam,
+                          render::PreparedPrimitive* out) {
   if (isSphere(inst)) {
     prepareSphere(inst, cam, out);
     return;
@@ -436,7 +440,7 @@ void preparePrimitiveImpl(const PrimitiveInstance& inst, const cpu::KernelCamera
 
   // Origin of the linear forms: the rectangle's centre (the image centre when culled away),
   // which keeps every term of the per-pixel arithmetic small.
-  const cpu::PixelRect& rc = out->rect;
+  const render::PixelRect& rc = out->rect;
   out->ox = rc.x1 >= rc.x0 ? (rc.x0 + rc.x1) / 2 : w / 2;
   out->oy = rc.y1 >= rc.y0 ? (rc.y0 + rc.y1) / 2 : h / 2;
 

@@ -1,19 +1,9 @@
-// The Renderer base class and the backend factory.
-//
-// createRenderer() maps RendererOptions::backend to a backend: "cpu", "reference", "gl" (when
-// built with HANDTRACK_WITH_GL, i.e. HANDTRACK_HAVE_GL is defined) and "auto". "auto" takes the
-// GL backend only on a hardware GPU: on llvmpipe (software OpenGL) the CPU backend is far
-// faster. When it settles on the CPU backend it says why in info(), through a thin forwarding
-// wrapper, so a caller never has to guess which backend it got.
+// The Renderer base class and the validation of RendererOptions, shared by every backend (the
+// factory that picks one is factory/renderer_factory.cpp, a layer above the backends).
 #include <handtrack/errors.hpp>
 #include <handtrack/renderer.hpp>
 
 #include <utility>
-
-#include "render/cpu/cpu_renderer.hpp"
-#ifdef HANDTRACK_HAVE_GL
-#include "render/gl/gl_renderer.hpp"
-#endif
 
 namespace handtrack {
 
@@ -64,77 +54,6 @@ void RendererOptions::validate() const {
     throw InvalidArgument("RendererOptions::gl_mesh_segments must be in [4, 256], got " +
                           std::to_string(gl_mesh_segments));
   }
-}
-
-namespace {
-
-// The backend "auto" settled on, with the reason appended to its info(); everything else is
-// forwarded unchanged (score(InstanceSource) included, so the CPU backend still poses each
-// hypothesis on its worker threads).
-class AutoChosen final : public Renderer {
- public:
-  AutoChosen(std::unique_ptr<Renderer> inner, std::string reason)
-      : inner_(std::move(inner)), reason_(std::move(reason)) {}
-
-  std::string name() const override { return inner_->name(); }
-  std::string info() const override {
-    return inner_->info() + " [auto: " + inner_->name() + " backend because " + reason_ + "]";
-  }
-  void setObservation(const ObservationTile& tile, const CompareThresholds& thresholds) override {
-    inner_->setObservation(tile, thresholds);
-  }
-  void score(const PrimitiveInstance* primitives, std::size_t per_hypothesis, std::size_t count,
-             HypothesisSums* out) override {
-    inner_->score(primitives, per_hypothesis, count, out);
-  }
-  void score(const InstanceSource& source, std::size_t per_hypothesis, std::size_t count,
-             HypothesisSums* out) override {
-    inner_->score(source, per_hypothesis, count, out);
-  }
-  RendererStats stats() const override { return inner_->stats(); }
-  void resetStats() override { inner_->resetStats(); }
-  RendererBinding bindThread() override { return inner_->bindThread(); }
-  void renderDepth(const CameraIntrinsics& camera, const PrimitiveInstance* primitives,
-                   std::size_t count, float* depth_out) override {
-    inner_->renderDepth(camera, primitives, count, depth_out);
-  }
-
- private:
-  std::unique_ptr<Renderer> inner_;
-  std::string reason_;
-};
-
-}  // namespace
-
-std::unique_ptr<Renderer> createRenderer(const RendererOptions& options) {
-  options.validate();
-  if (options.backend == "reference") return reference::createReferenceRenderer(options);
-  if (options.backend == "cpu") return cpu::createCpuRenderer(options);
-#ifdef HANDTRACK_HAVE_GL
-  if (options.backend == "gl") return gl::createGlRenderer(options);
-  gl::AutoChoice choice = gl::createGlRendererIfHardware(options);
-  if (choice.renderer) {
-    return std::make_unique<AutoChosen>(std::move(choice.renderer), choice.reason);
-  }
-  return std::make_unique<AutoChosen>(cpu::createCpuRenderer(options), choice.reason);
-#else
-  if (options.backend == "gl") {
-    throw RuntimeError(
-        "createRenderer: the 'gl' backend is not part of this build (configured with "
-        "HANDTRACK_WITH_GL=OFF or without EGL/OpenGL development files); use backend = cpu or "
-        "auto");
-  }
-  return std::make_unique<AutoChosen>(cpu::createCpuRenderer(options),
-                                      "this build has no GL backend (HANDTRACK_WITH_GL=OFF)");
-#endif
-}
-
-std::string availableRenderers() {
-#ifdef HANDTRACK_HAVE_GL
-  return "cpu, gl, reference";
-#else
-  return "cpu, reference";
-#endif
 }
 
 }  // namespace handtrack

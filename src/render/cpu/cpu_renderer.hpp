@@ -15,9 +15,3 @@ std::string supportedIsas();
 std::unique_ptr<Renderer> createCpuRenderer(const RendererOptions& options);
 
 }  // namespace handtrack::cpu
-
-namespace handtrack::reference {
-/// The deliberately naive reference backend: scalar, every pixel against every primitive, no
-/// culling, double-precision sums. Slow; for tests and benchmark ratios.
-std::unique_ptr<Renderer> createReferenceRenderer(const RendererOptions& options);
-}  // namespace handtrack::reference

@@ -4,13 +4,14 @@
 // agree exactly with the CPU backend; what it does not share is everything that makes the CPU
 // backend fast (culling rectangles, union rectangles, lanes, threads), which is what the comparison
 // tests.
+#include "render/reference/reference_renderer.hpp"
+
 #include <handtrack/errors.hpp>
 
 #include <cmath>
 #include <limits>
 #include <vector>
 
-#include "render/cpu/cpu_renderer.hpp"
 #include "render/observation_layout.hpp"
 #include "render/prepare.hpp"
 
@@ -18,7 +19,7 @@ namespace handtrack::reference {
 
 namespace {
 
-using cpu::PreparedPrimitive;
+using render::PreparedPrimitive;
 
 // Nearest positive depth of one primitive at pixel (x, y), +inf if none.
 float hitDepth(const PreparedPrimitive& p, int x, int y) {
