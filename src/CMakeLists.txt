@@ -4,6 +4,8 @@ add_library(handtrack
   model/hand_pose.cpp
   model/hand_description.cpp
   model/hand_model.cpp
+  core/errors.cpp
+  core/version.cpp
   core/camera.cpp
   core/observation.cpp
   core/objective.cpp

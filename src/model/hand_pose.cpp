@@ -1,19 +1,11 @@
 #include <handtrack/errors.hpp>
 #include <handtrack/hand_pose.hpp>
-#include <handtrack/version.hpp>
 
 #include <array>
 #include <cmath>
 #include <sstream>
 
 namespace handtrack {
-
-InvalidArgument::InvalidArgument(const std::string& what) : std::invalid_argument(what) {}
-InvalidArgument::~InvalidArgument() = default;
-RuntimeError::RuntimeError(const std::string& what) : std::runtime_error(what) {}
-RuntimeError::~RuntimeError() = default;
-
-const char* versionString() { return HANDTRACK_VERSION_STRING; }
 
 namespace {
 

@@ -1,0 +1,12 @@
+// The two exception families (include/handtrack/errors.hpp), defined out of line so that their
+// type information and vtables live in the library once.
+#include <handtrack/errors.hpp>
+
+namespace handtrack {
+
+InvalidArgument::InvalidArgument(const std::string& what) : std::invalid_argument(what) {}
+InvalidArgument::~InvalidArgument() = default;
+RuntimeError::RuntimeError(const std::string& what) : std::runtime_error(what) {}
+RuntimeError::~RuntimeError() = default;
+
+}  // namespace handtrack
