@@ -8,20 +8,20 @@ add_library(handtrack
   core/version.cpp
   core/camera.cpp
   core/observation.cpp
-  core/objective.cpp
-  core/tracker.cpp
-  core/pso_optimizer.cpp
-  core/pose_initializer.cpp
-  core/shape_calibrator.cpp
-  core/overlay.cpp
+  solve/objective.cpp
+  track/tracker.cpp
+  solve/pso_optimizer.cpp
+  track/pose_initializer.cpp
+  track/shape_calibrator.cpp
+  viz/overlay.cpp
   io/result_writer.cpp
   synth/sequence.cpp
   synth/scene.cpp
   eval/metrics.cpp
-  observation/skin_detector.cpp
-  observation/observation_builder.cpp
-  observation/depth_segmentation.cpp
-  observation/wrist_cut.cpp
+  segment/skin_detector.cpp
+  segment/observation_builder.cpp
+  segment/depth_segmentation.cpp
+  segment/wrist_cut.cpp
   render/renderer.cpp
   render/factory/renderer_factory.cpp
   render/prepare.cpp
@@ -46,8 +46,8 @@ endif()
 add_library(handtrack::handtrack ALIAS handtrack)
 
 # The default skin colour model is computed at build time from Jones & Rehg's published
-# mixtures (src/observation/skin_model_generator.cpp; docs/observation.md).
-add_executable(handtrack_skin_model_generator observation/skin_model_generator.cpp)
+# mixtures (src/segment/skin_model_generator.cpp; docs/observation.md).
+add_executable(handtrack_skin_model_generator segment/skin_model_generator.cpp)
 target_compile_options(handtrack_skin_model_generator PRIVATE -O2)  # ~1 s, even in Debug builds
 set(HANDTRACK_SKIN_MODEL_INC ${CMAKE_CURRENT_BINARY_DIR}/generated/default_skin_model.inc)
 add_custom_command(OUTPUT ${HANDTRACK_SKIN_MODEL_INC}
@@ -56,7 +56,7 @@ add_custom_command(OUTPUT ${HANDTRACK_SKIN_MODEL_INC}
   DEPENDS handtrack_skin_model_generator
   COMMENT "Computing the default skin colour model")
 target_sources(handtrack PRIVATE ${HANDTRACK_SKIN_MODEL_INC})
-set_source_files_properties(observation/skin_detector.cpp PROPERTIES
+set_source_files_properties(segment/skin_detector.cpp PROPERTIES
   OBJECT_DEPENDS ${HANDTRACK_SKIN_MODEL_INC})
 
 set_target_properties(handtrack PROPERTIES

@@ -3,7 +3,7 @@
 #include <handtrack/errors.hpp>
 #include <handtrack/pose_initializer.hpp>
 
-#include "core/swarm.hpp"
+#include "solve/swarm.hpp"
 
 #include <algorithm>
 #include <chrono>

@@ -1,5 +1,5 @@
 // The wrist cut (wrist_cut.hpp).
-#include "observation/wrist_cut.hpp"
+#include "segment/wrist_cut.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -8,8 +8,8 @@
 #include <handtrack/errors.hpp>
 #include <handtrack/observation_builder.hpp>
 
-#include "observation/depth_segmentation.hpp"
-#include "observation/wrist_cut.hpp"
+#include "segment/depth_segmentation.hpp"
+#include "segment/wrist_cut.hpp"
 
 #include <algorithm>
 #include <array>

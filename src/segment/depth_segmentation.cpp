@@ -1,5 +1,5 @@
 // Depth-surface segmentation (depth_segmentation.hpp).
-#include "observation/depth_segmentation.hpp"
+#include "segment/depth_segmentation.hpp"
 
 #include <algorithm>
 #include <cmath>

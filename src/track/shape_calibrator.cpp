@@ -3,7 +3,7 @@
 #include <handtrack/shape_calibrator.hpp>
 #include <handtrack/tracker.hpp>
 
-#include "core/swarm.hpp"
+#include "solve/swarm.hpp"
 
 #include <algorithm>
 #include <chrono>

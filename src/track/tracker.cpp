@@ -1,7 +1,7 @@
 #include <handtrack/errors.hpp>
 #include <handtrack/tracker.hpp>
 
-#include "core/swarm.hpp"
+#include "solve/swarm.hpp"
 
 #include <algorithm>
 #include <chrono>
