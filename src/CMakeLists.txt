@@ -144,11 +144,14 @@ endif()
 target_sources(handtrack PRIVATE
   io/frame_source.cpp
   io/frame_writer.cpp
+  io/file_reading.cpp
+  io/frame_checks.cpp
+  io/index_files.cpp
   io/intrinsics_json.cpp
-  io/io_util.cpp
   io/listed_source.cpp
   io/nyu_source.cpp
   io/pairs_source.cpp
+  io/png_check.cpp
   io/tum_source.cpp
 )
 # pkg-config (libopenni2.pc) only gives hints; the library is linked by its full path, so the

@@ -10,7 +10,9 @@
 #include <handtrack/errors.hpp>
 #include <handtrack/io/frame_source.hpp>
 
-#include "io/io_util.hpp"
+#include "io/file_reading.hpp"
+#include "io/formats.hpp"
+#include "io/index_files.hpp"
 
 namespace handtrack::io {
 

@@ -13,7 +13,9 @@
 
 #include <handtrack/errors.hpp>
 
-#include "io/io_util.hpp"
+#include "io/formats.hpp"
+#include "io/frame_checks.hpp"
+#include "io/index_files.hpp"
 
 namespace handtrack::io::detail {
 

@@ -9,7 +9,8 @@
 #include <handtrack/errors.hpp>
 #include <handtrack/io/frame_source.hpp>
 
-#include "io/io_util.hpp"
+#include "io/file_reading.hpp"
+#include "io/intrinsics_file.hpp"
 
 namespace handtrack::io {
 
@@ -120,6 +121,12 @@ IntrinsicsFile readIntrinsicsFile(const std::string& path) {
     bad(path, e.what());
   }
   return file;
+}
+
+std::optional<CameraIntrinsics> overrideCamera(const FrameSourceOptions& options) {
+  if (options.camera) return options.camera;
+  if (!options.intrinsics_path.empty()) return readIntrinsicsFile(options.intrinsics_path).camera;
+  return std::nullopt;
 }
 
 }  // namespace detail

@@ -3,7 +3,8 @@
 
 #include <utility>
 
-#include "io/io_util.hpp"
+#include "io/file_reading.hpp"
+#include "io/frame_checks.hpp"
 
 namespace handtrack::io::detail {
 

@@ -19,7 +19,10 @@
 
 #include <handtrack/errors.hpp>
 
-#include "io/io_util.hpp"
+#include "io/file_reading.hpp"
+#include "io/formats.hpp"
+#include "io/frame_checks.hpp"
+#include "io/intrinsics_file.hpp"
 
 namespace handtrack::io::detail {
 

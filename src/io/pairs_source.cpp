@@ -12,7 +12,11 @@
 
 #include <handtrack/errors.hpp>
 
-#include "io/io_util.hpp"
+#include "io/file_reading.hpp"
+#include "io/formats.hpp"
+#include "io/frame_checks.hpp"
+#include "io/index_files.hpp"
+#include "io/intrinsics_file.hpp"
 #include "io/listed_source.hpp"
 
 namespace handtrack::io::detail {

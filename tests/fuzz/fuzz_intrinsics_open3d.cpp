@@ -9,7 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "fuzz_support.hpp"
-#include "io/io_util.hpp"
+#include "io/intrinsics_file.hpp"
 
 using namespace handtrack::fuzz;
 
