@@ -10,6 +10,7 @@ add_library(handtrack
   core/observation.cpp
   solve/objective.cpp
   track/tracker.cpp
+  track/track_result.cpp
   solve/pso_optimizer.cpp
   track/pose_initializer.cpp
   track/shape_calibrator.cpp

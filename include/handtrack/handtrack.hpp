@@ -21,5 +21,6 @@
 #include <handtrack/shape_calibrator.hpp>
 #include <handtrack/skin_detector.hpp>
 #include <handtrack/synth/sequence.hpp>
+#include <handtrack/track_result.hpp>
 #include <handtrack/tracker.hpp>
 #include <handtrack/version.hpp>

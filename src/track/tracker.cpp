@@ -8,7 +8,6 @@
 #include <cmath>
 #include <limits>
 #include <random>
-#include <sstream>
 #include <utility>
 
 namespace handtrack {
@@ -39,27 +38,6 @@ void TrackerOptions::validate() const {
   renderer.validate();
   objective.validate();
   initializer.validate();
-}
-
-const char* toString(TrackerState state) {
-  switch (state) {
-    case TrackerState::kNoHand:
-      return "no_hand";
-    case TrackerState::kInitialising:
-      return "initialising";
-    case TrackerState::kTracking:
-      return "tracking";
-    case TrackerState::kLost:
-      return "lost";
-  }
-  return "unknown";
-}
-
-std::string TrackResult::briefReport() const {
-  std::ostringstream s;
-  s << "frame " << frame << ": " << toString(state) << ", confidence " << confidence << ", energy "
-    << energy << ", " << evaluations << " evaluations, " << seconds * 1e3 << " ms";
-  return s.str();
 }
 
 using detail::Normal;

@@ -18,7 +18,7 @@
 #include <string>
 
 #include <handtrack/export.hpp>
-#include <handtrack/tracker.hpp>
+#include <handtrack/track_result.hpp>
 
 namespace handtrack::io {
 
