@@ -89,6 +89,23 @@ if(HANDTRACK_BUILD_TESTS)
     endif()
   endif()
 
+  # The include graph follows the layers (docs/architecture.md, "Layers"); the detects_* tests
+  # run the same script on the broken trees of include_layers/ and expect it to fail, naming the
+  # file, the line and the layers.
+  add_test(NAME include_layers
+    COMMAND ${CMAKE_COMMAND} -DROOT=${PROJECT_SOURCE_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/IncludeLayers.cmake)
+  foreach(case
+      "an_upward_include;upward;src/core/value.hpp:6: includes .track/loop.hpp., from layer core .rank 0. to layer track .rank 6.: an include must not point up"
+      "an_unplaced_file;unplaced;src/gadgets/gadget.cpp: not placed by the layer table"
+      "a_backend_include_in_the_shared_render_part;backend;src/render/shared.hpp:6: includes .render/cpu/kernel.hpp., from layer render .rank 2. to layer render/cpu .rank 3.: the shared render part must not include a backend's private header")
+    list(GET case 0 name)
+    list(GET case 1 tree)
+    list(GET case 2 message)
+    add_test(NAME include_layers.detects_${name} COMMAND ${CMAKE_COMMAND}
+      "-DCOMMAND=${CMAKE_COMMAND};-DROOT=${CMAKE_CURRENT_SOURCE_DIR}/include_layers/${tree};-P;${CMAKE_CURRENT_SOURCE_DIR}/IncludeLayers.cmake"
+      -DEXIT_CODE=1 "-DMESSAGE=${message}" -DLINES=any -P ${CMAKE_CURRENT_SOURCE_DIR}/ExpectFailure.cmake)
+  endforeach()
+
   include(${PROJECT_SOURCE_DIR}/tests/package/PackageTest.cmake)
   if(TARGET handtrack_demo)
     # The README's main job on a few frames: it must run and write its outputs.
