@@ -236,6 +236,9 @@ endif()
 # handtrack_live_freenect under libfreenect's own replay (fakenect, from libfreenect-bin) on a
 # recording that make_fakenect_recording writes in fakenect's format from the synthetic
 # sequence. Skipped, with the reason, when fakenect or the program is missing.
+# One at a time (RUN_SERIAL): fakenect replays at the recording's own pace, as a sensor would, so
+# a program slowed by tests beside it (under the sanitizers: 0.5 frames/s) misses frames and the
+# expected tracking states no longer hold.
 if(HANDTRACK_BUILD_TESTS)
   find_program(HANDTRACK_FAKENECT fakenect)
   mark_as_advanced(HANDTRACK_FAKENECT)
@@ -252,7 +255,8 @@ if(HANDTRACK_BUILD_TESTS)
       "SKIPPED: handtrack_live_freenect was not built (libfreenect-dev not found)")
   endif()
   set_tests_properties(handtrack_live_freenect_fakenect PROPERTIES
-    SKIP_REGULAR_EXPRESSION "SKIPPED:" TIMEOUT 120 ${HANDTRACK_FAKENECT_TEST_ENV})
+    SKIP_REGULAR_EXPRESSION "SKIPPED:" TIMEOUT 120 RUN_SERIAL TRUE
+    ${HANDTRACK_FAKENECT_TEST_ENV})
   # The same with --depth-only: no video stream, a depth-only --record folder.
   if(TARGET handtrack_live_freenect)
     add_test(NAME handtrack_live_freenect_fakenect_depth_only
@@ -262,7 +266,8 @@ if(HANDTRACK_BUILD_TESTS)
         -DOUT=${CMAKE_CURRENT_BINARY_DIR}/live_freenect_depth_only
         -P ${CMAKE_CURRENT_SOURCE_DIR}/LiveFreenectTest.cmake)
     set_tests_properties(handtrack_live_freenect_fakenect_depth_only PROPERTIES
-      SKIP_REGULAR_EXPRESSION "SKIPPED:" TIMEOUT 120 ${HANDTRACK_FAKENECT_TEST_ENV})
+      SKIP_REGULAR_EXPRESSION "SKIPPED:" TIMEOUT 120 RUN_SERIAL TRUE
+    ${HANDTRACK_FAKENECT_TEST_ENV})
     # The recording ends mid-run (fakenect running out, a Kinect unplugged): a clean end.
     add_test(NAME handtrack_live_freenect_fakenect_ends
       COMMAND ${CMAKE_COMMAND} -DFAKENECT=${HANDTRACK_FAKENECT}
@@ -271,7 +276,8 @@ if(HANDTRACK_BUILD_TESTS)
         -DOUT=${CMAKE_CURRENT_BINARY_DIR}/live_freenect_ends
         -P ${CMAKE_CURRENT_SOURCE_DIR}/LiveFreenectEndsTest.cmake)
     set_tests_properties(handtrack_live_freenect_fakenect_ends PROPERTIES
-      SKIP_REGULAR_EXPRESSION "SKIPPED:" TIMEOUT 240 ${HANDTRACK_FAKENECT_TEST_ENV})
+      SKIP_REGULAR_EXPRESSION "SKIPPED:" TIMEOUT 240 RUN_SERIAL TRUE
+      ${HANDTRACK_FAKENECT_TEST_ENV})
   endif()
 endif()
 # --- end of live sensors ---
