@@ -47,6 +47,7 @@ done
 [[ "$jobs" =~ ^[1-9][0-9]*$ ]] || die "--jobs must be a positive whole number, got '$jobs'"
 build="$(cd "$build" 2>/dev/null && pwd)" || die "--build: no such folder (configure one: see below)"
 out="${out:-$build/fuzz-run}"
+mkdir -p "$out" && out="$(cd "$out" && pwd)"  # absolute: each run works inside its own folder
 
 # The target list is the one CMake builds.
 all=$(sed -n '/^set(HANDTRACK_FUZZ_TARGETS/,/^)/p' "$here/CMakeLists.txt" | sed '1d;$d' | tr -d ' ')
