@@ -399,6 +399,23 @@ void checkOniRecords(const std::string& path) {
                               " is named '" + name +
                               "', which is not ASCII: the recording is corrupt");
       }
+      // After the name: the value's size (u32), then the value, inside the record's fields.
+      // libOniFile copies that many bytes into the property's buffer: an INT property
+      // declaring 117440520 bytes for its 8-byte value crashed it (SEGV, found by fuzz_oni in a
+      // CI run: regressions/oni/property_value_size.oni). INT and REAL values are 8 bytes.
+      const std::size_t after_name = room - length;
+      const std::size_t value_size = after_name >= 4 ? u32(pos + kRecordHeader + 4 + length) : 0;
+      if (after_name < 4 || value_size > after_name - 4 ||
+          ((type == 0x03 || type == 0x04) && value_size != 8)) {
+        throw InvalidArgument(
+            path + ": the property record at byte " + std::to_string(pos) +
+            (after_name < 4 ? std::string(" has no room for its value's size")
+                            : " declares a value of " + std::to_string(value_size) + " bytes" +
+                                  (type == 0x03 || type == 0x04
+                                       ? std::string(" (an integer or real property holds 8)")
+                                       : " but has room for " + std::to_string(after_name - 4))) +
+            ": the recording is corrupt");
+      }
       // The player allocates each frame's buffer by oniRequiredFrameSize (INT: u32 size 8, then
       // the value): -94 reached posix_memalign as 2^64 - 94 (found by fuzz_oni:
       // regressions/oni/frame_size_negative.oni). At most 64 MiB (a 4K RGB frame is 25 MB).
