@@ -17,7 +17,8 @@
 #           once, the overlay's buffers, the renderer conformance suite's thread bindings).
 #   shared  the same seeded handtrack_track run from build/ (static) and build-tsan (shared):
 #           byte-identical track.jsonl (tests/determinism/compare_builds.sh).
-#   tidy    clang-tidy with the project's .clang-tidy on every source of src/ and examples/
+#   tidy    clang-tidy with the project's .clang-tidy on every source of src/ (the examples are
+#           left to the -Werror clang builds, for CI's 30 minutes)
 #           (any finding fails), with the compile database of the README's build (--main-build).
 # Prints each step's wall time; exits non-zero at the first step that fails.
 set -euo pipefail
@@ -105,7 +106,14 @@ asan() {
 }
 asan_left_out='^(package[.]|gpu_check_script$|handtrack_reproduce_shape|ShapeCalibrator[.](Recovers|Improves)'
 asan_left_out+='|PoseInitializer[.]EstimatesSeededSyntheticFramesFromNoPrior$'
-asan_left_out+='|ExampleFaults[.]TrackIsByteIdenticalAcrossRunsAndThreadsAndBoundedAcrossKernels$)'
+asan_left_out+='|ExampleFaults[.]TrackIsByteIdenticalAcrossRunsAndThreadsAndBoundedAcrossKernels$'
+# ... and, for CI's 30 minutes, three more long runs of paths that run here: the scene
+# experiment's smoke run (TrackerScenes.*, ObservationBuilderScenes.* and Scene.* run its scenes,
+# segmentation and tracking), the calibrate example's fit (ShapeCalibrator.* above; its command
+# line and errors: Examples.CalibrateRejects*) and the real SR305 frames (depth-only PNG
+# recordings: Examples.TrackRunsOnADepthOnlyRecording).
+asan_left_out+='|handtrack_reproduce_scene_smoke$|Examples[.]CalibrateWritesAHandThatTrackLoads$'
+asan_left_out+='|handtrack_track[.]realdata_sr305$)'
 
 
 fuzz() {
@@ -132,7 +140,8 @@ shared() {
 }
 
 tidy() {
-  # The compile database of the README's build (one entry per source; the unity builds above
+  # The library's sources; the examples (thin programs, clang -Werror above) are left out for
+  # CI's 30 minutes. The compile database of the README's build (one entry per source; the unity builds above
   # list their batches instead; its generated headers exist once it is built). Headers are
   # checked through the sources (.clang-tidy's HeaderFilterRegex). Any finding fails (xargs exits
   # non-zero when one does).
@@ -142,7 +151,7 @@ tidy() {
   fi
   local sources
   sources=$(grep -o '"file": "[^"]*"' "${main_build}/compile_commands.json" | sed 's/"file": "//; s/"$//' |
-    grep -E "^$(pwd)/(src|examples)/.*[.]cpp$" | sort -u)
+    grep -E "^$(pwd)/src/.*[.]cpp$" | sort -u)
   echo "tidy: $(wc -l <<<"${sources}") sources"
   xargs -P "${jobs}" -n 1 clang-tidy -p "${main_build}" --quiet --warnings-as-errors='*' <<<"${sources}"
 }
