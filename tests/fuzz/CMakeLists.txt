@@ -64,6 +64,12 @@ if(HANDTRACK_DRIVER_TEST_ENV)
 elseif(HANDTRACK_FUZZ)
   set_tests_properties(fuzz.replay.oni PROPERTIES ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0")
 endif()
+# One at a time: OpenNI2's file player runs its own thread, which races with the streams being
+# stopped and the device closed after an input it never delivers a frame for
+# (regressions/oni/frame_never_delivered.oni); on a loaded machine that crashed once inside
+# OpenNI2 (once in 8 runs of the suite at -j2 this session; never in 110 runs of it alone or
+# two at a time).
+set_tests_properties(fuzz.replay.oni PROPERTIES RUN_SERIAL TRUE)
 
 # Writes the binary and generated seeds of corpus/ (not built by default; see make_seeds.cpp).
 add_executable(fuzz_make_seeds EXCLUDE_FROM_ALL make_seeds.cpp)

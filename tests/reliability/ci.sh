@@ -11,7 +11,8 @@
 #           (halt on the first error; leak checking on except where Mesa / OpenNI2 are loaded,
 #           see tests/CMakeLists.txt) and the fuzz targets; runs the suite (ctest), which replays
 #           the fuzz regression corpus.
-#   fuzz    the fuzz targets of build-asan, each for --fuzz-seconds (tests/fuzz/run.sh).
+#   fuzz    the fuzz targets of build-asan, each for --fuzz-seconds, --fuzz-jobs at a time
+#           (default 4: each fuzzer gets about half a core, as in the campaign; tests/fuzz/run.sh).
 #   tsan    build-tsan: ThreadSanitizer, shared libraries, without the GL and OpenNI2 drivers;
 #           runs the tests that start threads (the renderer's pool, the tracker, two trackers at
 #           once, the overlay's buffers, the renderer conformance suite's thread bindings).
@@ -26,6 +27,7 @@ cd "$(dirname "${BASH_SOURCE[0]}")/../.."
 
 steps="asan,fuzz,tsan,shared,tidy"
 fuzz_seconds=30
+fuzz_jobs=4  # four fuzzers at a time on 2 cores, as in the 10-minute campaign
 jobs=2
 main_build=build
 
@@ -37,6 +39,7 @@ while [[ $# -gt 0 ]]; do
   case "$1" in
     --steps) steps="$2"; shift 2 ;;
     --fuzz-seconds) fuzz_seconds="$2"; shift 2 ;;
+    --fuzz-jobs) fuzz_jobs="$2"; shift 2 ;;
     --jobs) jobs="$2"; shift 2 ;;
     --main-build) main_build="$2"; shift 2 ;;
     -h | --help) usage; exit 0 ;;
@@ -117,7 +120,7 @@ asan_left_out+='|handtrack_track[.]realdata_sr305$)'
 
 
 fuzz() {
-  tests/fuzz/run.sh --build build-asan --seconds "${fuzz_seconds}" --seed 1 --jobs "${jobs}" --out build-asan/fuzz-run
+  tests/fuzz/run.sh --build build-asan --seconds "${fuzz_seconds}" --seed 1 --jobs "${fuzz_jobs}" --out build-asan/fuzz-run
 }
 
 # The tests that start threads: the CPU renderer's pool (every test that renders with threads >
