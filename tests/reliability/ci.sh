@@ -8,9 +8,9 @@
 #
 # Steps (each in its own build folder beside build/, all with clang and warnings as errors):
 #   asan    build-asan: the whole suite built with AddressSanitizer + UndefinedBehaviorSanitizer
-#           (halt on the first error; leak checking on except where Mesa / OpenNI2 are loaded,
-#           see tests/CMakeLists.txt) and the fuzz targets; runs the suite (ctest), which replays
-#           the fuzz regression corpus.
+#           (halt on the first error; leak checking on except where Mesa / OpenNI2 / fakenect
+#           are loaded, see tests/CMakeLists.txt) and the fuzz targets; runs the suite (ctest)
+#           less the repeat runs named at asan_left_out; it replays the fuzz regression corpus.
 #   fuzz    the fuzz targets of build-asan, each for --fuzz-seconds, --fuzz-jobs at a time
 #           (default 4: each fuzzer gets about half a core, as in the campaign; tests/fuzz/run.sh).
 #   tsan    build-tsan: ThreadSanitizer, shared libraries, without the GL and OpenNI2 drivers;
@@ -18,9 +18,9 @@
 #           once, the overlay's buffers, the renderer conformance suite's thread bindings).
 #   shared  the same seeded handtrack_track run from build/ (static) and build-tsan (shared):
 #           byte-identical track.jsonl (tests/determinism/compare_builds.sh).
-#   tidy    clang-tidy with the project's .clang-tidy on every source of src/ (the examples are
-#           left to the -Werror clang builds, for CI's 30 minutes)
-#           (any finding fails), with the compile database of the README's build (--main-build).
+#   tidy    clang-tidy with the project's .clang-tidy on every source of src/, any finding an
+#           error, with the compile database of the README's build (--main-build); the examples
+#           are left to the clang -Werror builds, for CI's 30 minutes.
 # Prints each step's wall time; exits non-zero at the first step that fails.
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/../.."
@@ -69,11 +69,11 @@ done
 
 launcher=()
 if command -v ccache >/dev/null 2>&1; then launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache); fi
-# -O2 with assertions (no NDEBUG) and line tables for the sanitizers' stack traces (at -O1
-# Eigen's small-matrix code is not inlined: the suite ran a third slower, for no faster build).
-# Unity builds (CMAKE_UNITY_BUILD: each target's sources compiled in batches of 8) for the two
-# sanitizer builds: they parse the common headers once per batch, a quarter less compile time
-# here; the README's gcc build compiles every file alone, so a missing include still fails there.
+# -O2 with assertions (no NDEBUG) and line tables for the sanitizers' stack traces: at -O1 a
+# profile of the ASan suite showed Eigen's fixed-size products as calls (about a third of the
+# samples). Unity builds (CMAKE_UNITY_BUILD: a target's sources compiled in batches of 8) for the
+# two sanitizer builds, to parse the common headers once per batch; the README's gcc build
+# compiles every file alone, so a missing include still fails there.
 common=(-DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=Release "-DCMAKE_CXX_FLAGS_RELEASE=-O2"
         "-DCMAKE_CXX_FLAGS=-gline-tables-only" -DHANDTRACK_WERROR=ON -DCMAKE_UNITY_BUILD=ON
         -DHANDTRACK_BUILD_BENCHMARKS=OFF "${launcher[@]}")
@@ -93,31 +93,25 @@ export ASAN_OPTIONS="halt_on_error=1:abort_on_error=1:detect_stack_use_after_ret
 export UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1"
 export TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1:suppressions=$(pwd)/tests/reliability/tsan.supp"
 
-asan() {
-  cmake -S . -B build-asan "${common[@]}" -DHANDTRACK_SANITIZE=ON -DHANDTRACK_FUZZ=ON
-  cmake --build build-asan -j"${jobs}"
-  # Left to the ordinary build's suite: the package tests (they install and compile a consumer:
-  # no code of the library runs that the other tests do not run), the GPU kit's script test, and
-  # the runs that repeat code paths other tests run here, for statistics or byte comparisons:
-  # the calibration accuracy runs (hundreds of calibrations' worth of what
-  # ShapeCalibrator.BoundsHold / IsDeterministicAndSeeded and the calibrate example run), the
-  # pose initialiser's no-prior statistics (what FollowsTheObservedBlobAndIsDeterministic runs)
-  # and the determinism matrix of handtrack_track (seven runs of what Examples.Track* run; the
-  # kernels of every ISA run here in the conformance suite). Together 33 of the suite's 45
-  # minutes under ASan.
-  ctest --test-dir build-asan --output-on-failure -j"${jobs}" -E "${asan_left_out}"
-}
+# Left to the ordinary build's suite, as repeats of code paths that other tests run here: the
+# package tests (they install and compile a consumer), the GPU kit's script test, the
+# calibration accuracy runs (ShapeCalibrator.BoundsHold / IsDeterministicAndSeeded run the
+# calibrator), the pose initialiser's no-prior statistics (FollowsTheObservedBlob... runs it), the
+# determinism matrix of handtrack_track (seven runs of what Examples.Track* run; every ISA's
+# kernels run in the conformance suite), the scene experiment's smoke run (TrackerScenes.*,
+# ObservationBuilderScenes.*, Scene.*), the calibrate example's fit (its command line and errors:
+# Examples.CalibrateRejects*) and the real SR305 frames (depth-only PNG recordings:
+# Examples.TrackRunsOnADepthOnlyRecording). Without them CI fits its 30 minutes.
 asan_left_out='^(package[.]|gpu_check_script$|handtrack_reproduce_shape|ShapeCalibrator[.](Recovers|Improves)'
 asan_left_out+='|PoseInitializer[.]EstimatesSeededSyntheticFramesFromNoPrior$'
 asan_left_out+='|ExampleFaults[.]TrackIsByteIdenticalAcrossRunsAndThreadsAndBoundedAcrossKernels$'
-# ... and, for CI's 30 minutes, three more long runs of paths that run here: the scene
-# experiment's smoke run (TrackerScenes.*, ObservationBuilderScenes.* and Scene.* run its scenes,
-# segmentation and tracking), the calibrate example's fit (ShapeCalibrator.* above; its command
-# line and errors: Examples.CalibrateRejects*) and the real SR305 frames (depth-only PNG
-# recordings: Examples.TrackRunsOnADepthOnlyRecording).
 asan_left_out+='|handtrack_reproduce_scene_smoke$|Examples[.]CalibrateWritesAHandThatTrackLoads$'
 asan_left_out+='|handtrack_track[.]realdata_sr305$)'
-
+asan() {
+  cmake -S . -B build-asan "${common[@]}" -DHANDTRACK_SANITIZE=ON -DHANDTRACK_FUZZ=ON
+  cmake --build build-asan -j"${jobs}"
+  ctest --test-dir build-asan --output-on-failure -j"${jobs}" -E "${asan_left_out}"
+}
 
 fuzz() {
   tests/fuzz/run.sh --build build-asan --seconds "${fuzz_seconds}" --seed 1 --jobs "${fuzz_jobs}" --out build-asan/fuzz-run
@@ -143,11 +137,10 @@ shared() {
 }
 
 tidy() {
-  # The library's sources; the examples (thin programs, clang -Werror above) are left out for
-  # CI's 30 minutes. The compile database of the README's build (one entry per source; the unity builds above
-  # list their batches instead; its generated headers exist once it is built). Headers are
-  # checked through the sources (.clang-tidy's HeaderFilterRegex). Any finding fails (xargs exits
-  # non-zero when one does).
+  # The library's sources (the examples, thin programs, are left to the clang -Werror builds, for
+  # CI's 30 minutes), with the compile database of the README's build: one entry per source (the
+  # unity builds above list their batches) and its generated headers. Headers are checked through
+  # the sources (.clang-tidy's HeaderFilterRegex). Any finding fails (xargs exits non-zero).
   if [[ ! -f "${main_build}/compile_commands.json" || ! -f "${main_build}/src/generated/default_skin_model.inc" ]]; then
     echo "ci.sh: tidy needs the README's build in ${main_build}/ (run the README's test command first, or --main-build DIR)" >&2
     return 1
