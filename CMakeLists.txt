@@ -23,12 +23,19 @@ else()
 endif()
 option(HANDTRACK_WERROR "Treat compiler warnings as errors (default: $HANDTRACK_WERROR, else OFF)"
   ${_handtrack_werror_default})
-option(BUILD_SHARED_LIBS "Build shared libraries" OFF)
 
-if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
-  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+# Build defaults for a build of libhandtrack itself. A parent project that add_subdirectory()s or
+# FetchContent()s it keeps its own: no BUILD_SHARED_LIBS cache entry is created for it and its
+# (possibly empty) CMAKE_BUILD_TYPE is left alone (tests/package/subdirectory checks both).
+if(HANDTRACK_IS_TOP_LEVEL)
+  option(BUILD_SHARED_LIBS "Build shared libraries" OFF)
+  if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+    set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+  endif()
 endif()
 
+# The settings below are normal variables of this directory scope: they reach libhandtrack's own
+# targets, not a parent project's.
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)

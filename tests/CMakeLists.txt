@@ -140,7 +140,7 @@ if(HANDTRACK_BUILD_BENCHMARKS)
 endif()
 
 # Real sensor frames (../shared/realdata beside the clone) for the tests that use them when there.
-set(HANDTRACK_REALDATA_DIR "${CMAKE_SOURCE_DIR}/../shared/realdata" CACHE PATH
+set(HANDTRACK_REALDATA_DIR "${PROJECT_SOURCE_DIR}/../shared/realdata" CACHE PATH
   "Folder of real sensor frames for the real-data tests (../shared/realdata)")
 mark_as_advanced(HANDTRACK_REALDATA_DIR)
 

@@ -13,6 +13,34 @@
 #
 # The consumer is configured with the same generator, compiler and build type as this project.
 # `ctest -R package.run` pulls in the steps it needs.
+#
+# And, install rules or not:
+#
+#   package.subdirectory.configure  configure tests/package/subdirectory, a parent project that
+#                                   add_subdirectory()s this source tree without a build type: it
+#                                   fails if libhandtrack set CMAKE_BUILD_TYPE or BUILD_SHARED_LIBS
+#                                   for the parent or turned on its tests, examples, benchmarks or
+#                                   install rules there (configure only: a build would compile
+#                                   the whole library a second time)
+
+set(_handtrack_subdir_args -G ${CMAKE_GENERATOR} -DCMAKE_CXX_COMPILER=${CMAKE_CXX_COMPILER})
+if(CMAKE_GENERATOR_PLATFORM)
+  list(APPEND _handtrack_subdir_args -A ${CMAKE_GENERATOR_PLATFORM})
+endif()
+if(CMAKE_GENERATOR_TOOLSET)
+  list(APPEND _handtrack_subdir_args -T ${CMAKE_GENERATOR_TOOLSET})
+endif()
+if(CMAKE_MAKE_PROGRAM)
+  list(APPEND _handtrack_subdir_args -DCMAKE_MAKE_PROGRAM=${CMAKE_MAKE_PROGRAM})
+endif()
+if(Eigen3_DIR)
+  list(APPEND _handtrack_subdir_args -DEigen3_DIR=${Eigen3_DIR})
+endif()
+# --fresh: a cache left by an earlier run must not hide an entry libhandtrack adds.
+add_test(NAME package.subdirectory.configure
+  COMMAND ${CMAKE_COMMAND} --fresh -S ${CMAKE_CURRENT_LIST_DIR}/subdirectory
+    -B ${CMAKE_CURRENT_BINARY_DIR}/package-subdirectory-build ${_handtrack_subdir_args}
+    -DHANDTRACK_SOURCE_DIR=${PROJECT_SOURCE_DIR})
 
 if(NOT HANDTRACK_INSTALL)
   message(STATUS "HANDTRACK_INSTALL is OFF: skipping the find_package(handtrack) tests")
