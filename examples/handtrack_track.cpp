@@ -108,9 +108,9 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--threads", threads, "Renderer threads (0 = all cores)")->capture_default_str();
   app.add_option("--cpu-isa", cpu_isa,
-                 "CPU renderer's kernels: auto (the widest this CPU runs), avx512, avx2 or sse2 "
-                 "(the results are the same)")
-      ->check(CLI::IsMember({"auto", "avx512", "avx2", "sse2"}))
+                 "CPU renderer's kernels: auto (the widest this CPU runs), avx512, avx2, sse2 "
+                 "or portable (the results are the same)")
+      ->check(CLI::IsMember({"auto", "avx512", "avx2", "sse2", "portable"}))
       ->capture_default_str();
   app.add_option("--seed", seed, "Seed of the tracker's random draws (same seed, same results)")
       ->capture_default_str();

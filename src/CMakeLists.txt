@@ -30,26 +30,44 @@ add_library(handtrack
   render/reference/reference_renderer.cpp
   render/cpu/cpu_renderer.cpp
   render/cpu/thread_pool.cpp
-  render/cpu/kernel_sse2.cpp
-  render/cpu/kernel_avx2.cpp
-  render/cpu/kernel_avx512.cpp
+  render/cpu/kernel_portable.cpp
 )
+add_library(handtrack::handtrack ALIAS handtrack)
 
-# The pixel kernels are compiled once per instruction set and chosen at run time, so the
-# library itself runs on any x86-64 (no -march=native anywhere).
-if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64|amd64")
+# The CPU renderer's pixel kernels (render/cpu/kernel_impl.inl) are written with GCC/Clang vector
+# extensions (__attribute__((vector_size))) and given GNU-style flags.
+if(NOT HANDTRACK_GNU_COMPATIBLE_COMPILER)
+  message(FATAL_ERROR "libhandtrack builds with GCC or Clang (GNU command line) only: the CPU "
+    "renderer's kernels (src/render/cpu/kernel_impl.inl) use GCC vector extensions, which the "
+    "${CMAKE_CXX_COMPILER_ID} compiler ${CMAKE_CXX_COMPILER} (front end: "
+    "'${CMAKE_CXX_COMPILER_FRONTEND_VARIANT}') does not offer")
+endif()
+
+# The pixel kernels are compiled once per instruction set and chosen at run time (cpu_isa), so
+# the library itself runs on any CPU of its architecture (no -march=native anywhere). The
+# portable kernel (render/cpu/kernel_portable.cpp: no intrinsics, no -m flags) is built on every
+# architecture; x86-64 adds sse2, avx2 and avx512, which cpu_isa = auto prefers.
+if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64|x64)$")
+  target_sources(handtrack PRIVATE
+    render/cpu/kernel_sse2.cpp
+    render/cpu/kernel_avx2.cpp
+    render/cpu/kernel_avx512.cpp)
   set_source_files_properties(render/cpu/kernel_avx2.cpp PROPERTIES COMPILE_OPTIONS "-mavx2;-mfma")
   set_source_files_properties(render/cpu/kernel_avx512.cpp PROPERTIES
     COMPILE_OPTIONS "-mavx512f;-mavx512dq;-mavx512bw;-mavx512vl;-mavx2;-mfma")
+  target_compile_definitions(handtrack PRIVATE HANDTRACK_HAVE_X86_KERNELS)
+  message(STATUS "handtrack: CPU renderer kernels: avx512, avx2, sse2, portable")
 else()
-  message(FATAL_ERROR "libhandtrack's CPU renderer currently needs an x86-64 target, got ${CMAKE_SYSTEM_PROCESSOR}")
+  message(STATUS "handtrack: CPU renderer kernels: portable only (no SIMD kernels for "
+    "${CMAKE_SYSTEM_PROCESSOR}: the sse2/avx2/avx512 kernels are x86-64 only)")
 endif()
-add_library(handtrack::handtrack ALIAS handtrack)
 
 # The default skin colour model is computed at build time from Jones & Rehg's published
 # mixtures (src/segment/skin_model_generator.cpp; docs/observation.md).
 add_executable(handtrack_skin_model_generator segment/skin_model_generator.cpp)
-target_compile_options(handtrack_skin_model_generator PRIVATE -O2)  # ~1 s, even in Debug builds
+if(HANDTRACK_GNU_COMPATIBLE_COMPILER)
+  target_compile_options(handtrack_skin_model_generator PRIVATE -O2)  # ~1 s, even in Debug builds
+endif()
 set(HANDTRACK_SKIN_MODEL_INC ${CMAKE_CURRENT_BINARY_DIR}/generated/default_skin_model.inc)
 add_custom_command(OUTPUT ${HANDTRACK_SKIN_MODEL_INC}
   COMMAND ${CMAKE_COMMAND} -E make_directory ${CMAKE_CURRENT_BINARY_DIR}/generated
@@ -88,7 +106,9 @@ target_include_directories(handtrack
 target_compile_features(handtrack PUBLIC cxx_std_17)
 # No floating-point contraction: the SIMD kernels and the scalar reference backend must round
 # the same operations the same way (and results must not change with the compiler's mood).
-target_compile_options(handtrack PRIVATE -ffp-contract=off)
+if(HANDTRACK_GNU_COMPATIBLE_COMPILER)
+  target_compile_options(handtrack PRIVATE -ffp-contract=off)
+endif()
 target_link_libraries(handtrack
   PUBLIC Eigen3::Eigen opencv_core
   PRIVATE opencv_imgproc opencv_imgcodecs

@@ -28,7 +28,7 @@ using test::someRotation;
 
 std::vector<std::string> isas() {
   std::vector<std::string> out;
-  for (const char* isa : {"avx512", "avx2", "sse2"}) {
+  for (const char* isa : {"avx512", "avx2", "sse2", "portable"}) {
     RendererOptions o;
     o.backend = "cpu";
     o.cpu_isa = isa;
@@ -145,8 +145,14 @@ TEST(Renderer, FactoryNamesBackendsAndRejectsBadOptions) {
       EXPECT_NE(std::string(e.what()).find("RendererOptions::gl_"), std::string::npos) << e.what();
     }
   }
-  EXPECT_FALSE(isas().empty());
-  EXPECT_EQ(isas().back(), "sse2");
+  // The portable kernels run everywhere; every x86-64 CPU runs sse2.
+  const std::vector<std::string> built = isas();
+  ASSERT_FALSE(built.empty());
+  EXPECT_EQ(built.back(), "portable");
+#if defined(__x86_64__)
+  ASSERT_GE(built.size(), 2U);
+  EXPECT_EQ(built[built.size() - 2], "sse2");
+#endif
 }
 
 TEST(Renderer, SphereDepthIsAnalytic) {

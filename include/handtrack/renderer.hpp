@@ -79,7 +79,8 @@ struct HANDTRACK_EXPORT RendererOptions {
   /// Worker threads of the CPU backend; 0 = the hardware's concurrency.
   int threads = 0;
   /// Instruction set of the CPU backend's pixel kernels: "auto" (the widest this CPU runs),
-  /// "avx512", "avx2" or "sse2". Naming one this CPU lacks is an error.
+  /// "avx512", "avx2", "sse2" (x86-64 builds) or "portable" (no intrinsics; every build, the
+  /// only one off x86-64). Naming one this CPU lacks, or this build has not, is an error.
   std::string cpu_isa = "auto";
   /// Hypotheses the GL backend renders per pass, one tile each, in [1, 4096]; larger batches
   /// take several passes. Fewer when the grid of tiles would exceed the GPU's largest render

@@ -38,9 +38,11 @@ void RendererOptions::validate() const {
     throw InvalidArgument("RendererOptions::threads must be in [0, 1024] (0 = all cores), got " +
                           std::to_string(threads));
   }
-  if (cpu_isa != "auto" && cpu_isa != "avx512" && cpu_isa != "avx2" && cpu_isa != "sse2") {
-    throw InvalidArgument("RendererOptions::cpu_isa must be auto, avx512, avx2 or sse2, got '" +
-                          cpu_isa + "'");
+  if (cpu_isa != "auto" && cpu_isa != "avx512" && cpu_isa != "avx2" && cpu_isa != "sse2" &&
+      cpu_isa != "portable") {
+    throw InvalidArgument(
+        "RendererOptions::cpu_isa must be auto, avx512, avx2, sse2 or portable, got '" + cpu_isa +
+        "'");
   }
   if (gl_hypotheses_per_pass < 1 || gl_hypotheses_per_pass > 4096) {
     throw InvalidArgument("RendererOptions::gl_hypotheses_per_pass must be in [1, 4096], got " +

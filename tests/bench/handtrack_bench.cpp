@@ -220,7 +220,8 @@ int main(int argc, char** argv) {
   app.add_option("--backend", backend, "Renderer backend: cpu, gl, reference, auto")
       ->check(CLI::IsMember({"cpu", "gl", "reference", "auto"}))
       ->capture_default_str();
-  app.add_option("--cpu-isa", isa, "CPU kernels: auto, avx512, avx2, sse2")->capture_default_str();
+  app.add_option("--cpu-isa", isa, "CPU kernels: auto, avx512, avx2, sse2, portable")
+      ->capture_default_str();
   app.add_option("--gl-geometry", gl_geometry, "GL backend primitives: impostors or meshes")
       ->check(CLI::IsMember({"impostors", "meshes"}))
       ->capture_default_str();

@@ -21,43 +21,53 @@ namespace {
 constexpr int kPad = 16;
 constexpr int kBandRows = 16;  // rows per task of renderDepth
 
-bool cpuHas(const char* isa) {
-#if defined(__GNUC__) && (defined(__x86_64__) || defined(__i386__))
+// Every kernel cpu_isa names, widest first: "auto" takes the first this CPU runs. The portable
+// one (no intrinsics) is built on every architecture and runs on every CPU.
+constexpr const char* kIsas[] = {"avx512", "avx2", "sse2", "portable"};
+
+bool cpuHas(const std::string& isa) {
+  if (isa == "portable") return true;
+#if defined(HANDTRACK_HAVE_X86_KERNELS) && defined(__GNUC__)
   __builtin_cpu_init();
-  if (std::string(isa) == "avx512") {
+  if (isa == "avx512") {
     return __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq") &&
            __builtin_cpu_supports("avx512bw") && __builtin_cpu_supports("avx512vl");
   }
-  if (std::string(isa) == "avx2") {
+  if (isa == "avx2") {
     return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
   }
-  return std::string(isa) == "sse2";
+  return isa == "sse2";
 #else
-  return false;
+  return false;  // the x86 kernels are not built for this architecture
 #endif
 }
 
 const KernelTable* tableFor(const std::string& isa) {
+#ifdef HANDTRACK_HAVE_X86_KERNELS
   if (isa == "avx512") return &avx512::kTable;
   if (isa == "avx2") return &avx2::kTable;
   if (isa == "sse2") return &sse2::kTable;
+#endif
+  if (isa == "portable") return &portable::kTable;
   return nullptr;
 }
 
 const KernelTable* chooseKernel(const std::string& wanted) {
   if (wanted == "auto") {
-    for (const char* isa : {"avx512", "avx2", "sse2"}) {
+    for (const char* isa : kIsas) {
       if (cpuHas(isa)) return tableFor(isa);
     }
-    throw RuntimeError(
-        "CPU renderer: this CPU runs none of the kernels built (avx512, avx2, sse2)");
+    return &portable::kTable;  // not reached: the portable kernels run everywhere
   }
-  const KernelTable* t = tableFor(wanted);
+  bool known = false;
+  for (const char* isa : kIsas) known = known || wanted == isa;
+  if (!known) {
+    throw InvalidArgument(
+        "RendererOptions::cpu_isa must be auto, avx512, avx2, sse2 or portable, got '" + wanted +
+        "'");
+  }
+  const KernelTable* t = cpuHas(wanted) ? tableFor(wanted) : nullptr;
   if (t == nullptr) {
-    throw InvalidArgument("RendererOptions::cpu_isa must be auto, avx512, avx2 or sse2, got '" +
-                          wanted + "'");
-  }
-  if (!cpuHas(wanted.c_str())) {
     throw RuntimeError("CPU renderer: cpu_isa '" + wanted +
                        "' was asked for but this CPU lacks it (it runs: " + supportedIsas() +
                        "); use cpu_isa = auto");
@@ -235,7 +245,7 @@ class CpuRenderer final : public Renderer {
 
 std::string supportedIsas() {
   std::string s;
-  for (const char* isa : {"avx512", "avx2", "sse2"}) {
+  for (const char* isa : kIsas) {
     if (cpuHas(isa)) s += (s.empty() ? "" : ", ") + std::string(isa);
   }
   return s;

@@ -2,7 +2,8 @@
 // plain types they share with the reference backend are render/render_types.hpp's).
 //
 // Plain data only: the kernels are compiled several times with different target flags
-// (kernel_sse2.cpp, kernel_avx2.cpp, kernel_avx512.cpp), so nothing here may instantiate a
+// (kernel_portable.cpp everywhere, kernel_sse2.cpp, kernel_avx2.cpp, kernel_avx512.cpp on
+// x86-64: HANDTRACK_HAVE_X86_KERNELS), so nothing here may instantiate a
 // template or inline function that another translation unit also emits (it could be linked
 // with the wrong instruction set).
 #pragma once
@@ -45,6 +46,10 @@ struct KernelTable {
                   CompareSums* out);
 };
 
+namespace portable {
+extern const KernelTable kTable;
+}
+#ifdef HANDTRACK_HAVE_X86_KERNELS
 namespace sse2 {
 extern const KernelTable kTable;
 }
@@ -54,5 +59,6 @@ extern const KernelTable kTable;
 namespace avx512 {
 extern const KernelTable kTable;
 }
+#endif
 
 }  // namespace handtrack::cpu

@@ -1,6 +1,8 @@
 // The pixel kernels of the CPU renderer, written once with GCC/Clang vector extensions and
 // compiled once per instruction set: the including file defines HT_ISA (namespace) and
-// HT_LANES (floats per vector) and is compiled with the matching -m flags.
+// HT_LANES (floats per vector) and is compiled with the matching -m flags. With HT_PORTABLE 1
+// (kernel_portable.cpp) no intrinsics are used: the few operations below that name x86
+// instructions are written lane by lane instead, for any target GCC or Clang compiles for.
 //
 // Everything here lives in handtrack::cpu::HT_ISA (and an anonymous namespace inside it) so no
 // symbol compiled for one instruction set can be picked by the linker for another.
@@ -10,7 +12,13 @@
 // multiply-adds only where written (fma here, std::fma there), so both round the same IEEE
 // operations in the same order and agree bit for bit on every pixel.
 
+#ifndef HT_PORTABLE
+#define HT_PORTABLE 0
+#endif
+
+#if !HT_PORTABLE
 #include <immintrin.h>
+#endif
 
 #include <cstdint>
 
@@ -39,7 +47,11 @@ typedef double VD __attribute__((vector_size(8 * D)));
 
 struct VectorOps {
   static VD sqrt(VD x) {
-#if HT_LANES == 16
+#if HT_PORTABLE
+    VD r = {};
+    for (int i = 0; i < D; ++i) r[i] = __builtin_sqrt(x[i]);
+    return r;
+#elif HT_LANES == 16
     return _mm512_sqrt_pd(x);
 #elif HT_LANES == 8
     return _mm256_sqrt_pd(x);
@@ -62,7 +74,10 @@ struct VectorOps {
   // of a loop over 2- and 4-lane vectors into nothing, which made the narrower instruction
   // sets' preparation differ from the scalar one.
   static VD roundToFloat(VD x) {
-#if HT_LANES == 16
+#if HT_PORTABLE
+    typedef float VF __attribute__((vector_size(4 * D)));
+    return __builtin_convertvector(__builtin_convertvector(x, VF), VD);
+#elif HT_LANES == 16
     return _mm512_cvtps_pd(_mm512_cvtpd_ps(x));
 #elif HT_LANES == 8
     return _mm256_cvtps_pd(_mm256_cvtpd_ps(x));
@@ -171,7 +186,11 @@ inline F asFloat(I v) {
 }
 
 inline F vsqrt(F v) {
-#if HT_LANES == 16
+#if HT_PORTABLE
+  F r = {};
+  for (int i = 0; i < L; ++i) r[i] = __builtin_sqrtf(v[i]);
+  return r;
+#elif HT_LANES == 16
   return _mm512_sqrt_ps(v);
 #elif HT_LANES == 8
   return _mm256_sqrt_ps(v);
@@ -183,7 +202,13 @@ inline F vsqrt(F v) {
 
 // a·b + c with a single rounding (the scalar reference uses std::fma, so both agree exactly).
 inline F fma(F a, F b, F c) {
-#if HT_LANES == 16
+#if HT_PORTABLE
+  // A fused multiply-add per lane: one instruction where the target has it (aarch64), the C
+  // library's exact fmaf otherwise.
+  F r = {};
+  for (int i = 0; i < L; ++i) r[i] = __builtin_fmaf(a[i], b[i], c[i]);
+  return r;
+#elif HT_LANES == 16
   return _mm512_fmadd_ps(a, b, c);
 #elif HT_LANES == 8
   return _mm256_fmadd_ps(a, b, c);
@@ -261,7 +286,15 @@ inline F loadBlock(const float* base, int stride, int rows) {
     return load(base);
   } else {
     static_assert(R == 2 || (R == 4 && L == 16), "unsupported block shape");
-#if HT_LANES == 16
+#if HT_PORTABLE
+    constexpr int W = L / R;
+    F v;
+    for (int i = 0; i < L; ++i) {
+      const int y = i / W;
+      v[i] = y < rows ? base[static_cast<std::ptrdiff_t>(y) * stride + i % W] : __builtin_inff();
+    }
+    return v;
+#elif HT_LANES == 16
     if constexpr (R == 2) {
       const __m256 inf = _mm256_set1_ps(__builtin_inff());
       const __m256 hi = rows > 1 ? _mm256_loadu_ps(base + stride) : inf;
@@ -292,7 +325,13 @@ inline void storeBlock(float* base, int stride, int rows, F v) {
     (void)rows;
     store(base, v);
   } else {
-#if HT_LANES == 16
+#if HT_PORTABLE
+    constexpr int W = L / R;
+    for (int i = 0; i < L; ++i) {
+      const int y = i / W;
+      if (y < rows) base[static_cast<std::ptrdiff_t>(y) * stride + i % W] = v[i];
+    }
+#elif HT_LANES == 16
     if constexpr (R == 2) {
       _mm256_storeu_ps(base, _mm512_castps512_ps256(v));
       if (rows > 1) _mm256_storeu_ps(base + stride, _mm512_extractf32x8_ps(v, 1));
