@@ -50,6 +50,21 @@ if(HANDTRACK_WITH_GL)  # the GL backend links libEGL privately and GLM through B
   list(APPEND HANDTRACK_PACKAGE_STATIC_DEPENDENCIES "OpenGL COMPONENTS EGL")
   list(APPEND HANDTRACK_PACKAGE_BUILD_TREE_DEPENDENCIES "glm CONFIG")
 endif()
+if(HANDTRACK_WITH_OPENNI2)  # the .oni source links OpenNI2::OpenNI2 privately
+  list(APPEND HANDTRACK_PACKAGE_STATIC_DEPENDENCIES "OpenNI2")
+endif()
+
+# Find modules of this project that the find_dependency() calls need: handtrackConfig.cmake puts
+# its own folder first on CMAKE_MODULE_PATH for those calls, and each package (installed, build
+# tree) carries a copy there.
+set(_handtrack_package_modules "")
+foreach(dep IN LISTS HANDTRACK_PACKAGE_DEPENDENCIES HANDTRACK_PACKAGE_STATIC_DEPENDENCIES)
+  string(REGEX MATCH "^[^ ]+" _handtrack_dep_name "${dep}")
+  if(EXISTS ${PROJECT_SOURCE_DIR}/cmake/Find${_handtrack_dep_name}.cmake)
+    list(APPEND _handtrack_package_modules ${PROJECT_SOURCE_DIR}/cmake/Find${_handtrack_dep_name}.cmake)
+  endif()
+endforeach()
+unset(_handtrack_dep_name)
 
 function(_handtrack_find_dependency_lines out_var)
   set(lines "")
@@ -110,6 +125,7 @@ write_basic_package_version_file(
 install(FILES
     ${PROJECT_BINARY_DIR}/cmake-package/handtrackConfig.cmake
     ${PROJECT_BINARY_DIR}/handtrackConfigVersion.cmake
+    ${_handtrack_package_modules}
   DESTINATION ${HANDTRACK_INSTALL_CMAKEDIR}
   COMPONENT handtrack_development)
 
@@ -129,6 +145,9 @@ export(TARGETS ${_handtrack_build_tree_targets}
   FILE ${PROJECT_BINARY_DIR}/handtrackTargets.cmake)
 
 _handtrack_find_dependency_lines(HANDTRACK_FIND_DEPENDENCIES ${_handtrack_build_tree_deps})
+foreach(module IN LISTS _handtrack_package_modules)
+  configure_file(${module} ${PROJECT_BINARY_DIR} COPYONLY)
+endforeach()
 configure_package_config_file(
   ${PROJECT_SOURCE_DIR}/cmake/handtrackConfig.cmake.in
   ${PROJECT_BINARY_DIR}/handtrackConfig.cmake
@@ -205,4 +224,5 @@ unset(_handtrack_is_static)
 unset(_handtrack_install_deps)
 unset(_handtrack_build_tree_deps)
 unset(_handtrack_build_tree_targets)
+unset(_handtrack_package_modules)
 unset(_handtrack_examples)

@@ -31,23 +31,23 @@ target_compile_definitions(handtrack_reproduce PRIVATE HANDTRACK_SOURCE_DIR="${P
 find_package(PkgConfig QUIET)
 if(PKG_CONFIG_FOUND)
   pkg_check_modules(HANDTRACK_PC_FREENECT QUIET libfreenect)
-  pkg_check_modules(HANDTRACK_PC_LIVE_OPENNI2 QUIET libopenni2)
 endif()
 find_path(HANDTRACK_FREENECT_INCLUDE_DIR libfreenect.h
   HINTS ${HANDTRACK_PC_FREENECT_INCLUDE_DIRS} PATH_SUFFIXES libfreenect)
 find_library(HANDTRACK_FREENECT_LIBRARY NAMES freenect HINTS ${HANDTRACK_PC_FREENECT_LIBRARY_DIRS})
-find_path(HANDTRACK_LIVE_OPENNI2_INCLUDE_DIR OpenNI.h
-  HINTS ${HANDTRACK_PC_LIVE_OPENNI2_INCLUDE_DIRS} PATH_SUFFIXES openni2)
-find_library(HANDTRACK_LIVE_OPENNI2_LIBRARY NAMES OpenNI2
-  HINTS ${HANDTRACK_PC_LIVE_OPENNI2_LIBRARY_DIRS})
-mark_as_advanced(HANDTRACK_FREENECT_INCLUDE_DIR HANDTRACK_FREENECT_LIBRARY
-  HANDTRACK_LIVE_OPENNI2_INCLUDE_DIR HANDTRACK_LIVE_OPENNI2_LIBRARY)
+mark_as_advanced(HANDTRACK_FREENECT_INCLUDE_DIR HANDTRACK_FREENECT_LIBRARY)
+# The same search as the library's .oni source (cmake/FindOpenNI2.cmake).
+find_package(OpenNI2 QUIET)
 find_package(OpenCV 4 QUIET COMPONENTS highgui)
 
-function(handtrack_live_example target source include_dir library)
+# handtrack_live_example(<target> <source> <sensor library> [<include dir>])
+function(handtrack_live_example target source library)
   add_executable(${target} ${source})
-  # The sensor headers are not warning-clean: include them as system headers.
-  target_include_directories(${target} SYSTEM PRIVATE ${include_dir})
+  # The sensor headers are not warning-clean: include them as system headers (an imported
+  # target's are already).
+  if(ARGC GREATER 3)
+    target_include_directories(${target} SYSTEM PRIVATE ${ARGV3})
+  endif()
   target_link_libraries(${target} PRIVATE handtrack::handtrack CLI11::CLI11 ${library}
     Threads::Threads opencv_imgproc opencv_imgcodecs handtrack_warnings)
   if(TARGET opencv_highgui)
@@ -58,18 +58,17 @@ endfunction()
 
 if(HANDTRACK_FREENECT_INCLUDE_DIR AND HANDTRACK_FREENECT_LIBRARY)
   handtrack_live_example(handtrack_live_freenect handtrack_live_freenect.cpp
-    ${HANDTRACK_FREENECT_INCLUDE_DIR} ${HANDTRACK_FREENECT_LIBRARY})
+    ${HANDTRACK_FREENECT_LIBRARY} ${HANDTRACK_FREENECT_INCLUDE_DIR})
   message(STATUS "handtrack: handtrack_live_freenect built (${HANDTRACK_FREENECT_LIBRARY})")
 else()
   message(STATUS "handtrack: handtrack_live_freenect skipped: libfreenect not found "
     "(libfreenect.h: ${HANDTRACK_FREENECT_INCLUDE_DIR}; install libfreenect-dev)")
 endif()
-if(HANDTRACK_LIVE_OPENNI2_INCLUDE_DIR AND HANDTRACK_LIVE_OPENNI2_LIBRARY)
-  handtrack_live_example(handtrack_live_openni2 handtrack_live_openni2.cpp
-    ${HANDTRACK_LIVE_OPENNI2_INCLUDE_DIR} ${HANDTRACK_LIVE_OPENNI2_LIBRARY})
-  message(STATUS "handtrack: handtrack_live_openni2 built (${HANDTRACK_LIVE_OPENNI2_LIBRARY})")
+if(OpenNI2_FOUND)
+  handtrack_live_example(handtrack_live_openni2 handtrack_live_openni2.cpp OpenNI2::OpenNI2)
+  message(STATUS "handtrack: handtrack_live_openni2 built (${OpenNI2_LIBRARY})")
 else()
   message(STATUS "handtrack: handtrack_live_openni2 skipped: OpenNI2 not found "
-    "(OpenNI.h: ${HANDTRACK_LIVE_OPENNI2_INCLUDE_DIR}; install libopenni2-dev)")
+    "(OpenNI.h: ${OpenNI2_INCLUDE_DIR}; install libopenni2-dev)")
 endif()
 # --- end of live sensors ---

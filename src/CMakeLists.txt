@@ -175,35 +175,23 @@ target_sources(handtrack PRIVATE
   io/png_check.cpp
   io/tum_source.cpp
 )
-# pkg-config (libopenni2.pc) only gives hints; the library is linked by its full path, so the
-# exported target needs no find_dependency() in consumers.
-find_package(PkgConfig QUIET)
-if(PKG_CONFIG_FOUND)
-  pkg_check_modules(HANDTRACK_PC_OPENNI2 QUIET libopenni2)
-endif()
-find_path(HANDTRACK_OPENNI2_INCLUDE_DIR OpenNI.h
-  HINTS ${HANDTRACK_PC_OPENNI2_INCLUDE_DIRS} PATH_SUFFIXES openni2)
-find_library(HANDTRACK_OPENNI2_LIBRARY NAMES OpenNI2 HINTS ${HANDTRACK_PC_OPENNI2_LIBRARY_DIRS})
-mark_as_advanced(HANDTRACK_OPENNI2_INCLUDE_DIR HANDTRACK_OPENNI2_LIBRARY)
-if(HANDTRACK_OPENNI2_INCLUDE_DIR AND HANDTRACK_OPENNI2_LIBRARY)
-  set(_handtrack_openni2_found ON)
-else()
-  set(_handtrack_openni2_found OFF)
-endif()
-option(HANDTRACK_WITH_OPENNI2 "Build the OpenNI2 .oni frame source" ${_handtrack_openni2_found})
+# cmake/FindOpenNI2.cmake (OpenNI2::OpenNI2; pkg-config's libopenni2.pc gives hints). A static
+# libhandtrack's package then find_dependency()s OpenNI2 through the same module
+# (cmake/HandtrackInstall.cmake installs it beside handtrackConfig.cmake).
+find_package(OpenNI2 QUIET)
+option(HANDTRACK_WITH_OPENNI2 "Build the OpenNI2 .oni frame source" ${OpenNI2_FOUND})
 if(HANDTRACK_WITH_OPENNI2)
-  if(NOT _handtrack_openni2_found)
+  if(NOT OpenNI2_FOUND)
     message(FATAL_ERROR "HANDTRACK_WITH_OPENNI2 is ON but OpenNI2 was not found (OpenNI.h: "
-      "${HANDTRACK_OPENNI2_INCLUDE_DIR}, libOpenNI2: ${HANDTRACK_OPENNI2_LIBRARY}); install "
+      "${OpenNI2_INCLUDE_DIR}, libOpenNI2: ${OpenNI2_LIBRARY}); install "
       "libopenni2-dev or configure with -DHANDTRACK_WITH_OPENNI2=OFF")
   endif()
   target_sources(handtrack PRIVATE io/oni_source.cpp)
   target_compile_definitions(handtrack PRIVATE HANDTRACK_HAVE_OPENNI2)
-  # OpenNI2's headers are not warning-clean: include them as system headers.
-  target_include_directories(handtrack SYSTEM PRIVATE ${HANDTRACK_OPENNI2_INCLUDE_DIR})
-  target_link_libraries(handtrack PRIVATE ${HANDTRACK_OPENNI2_LIBRARY})
-  message(STATUS "handtrack: OpenNI2 .oni frame source enabled (${HANDTRACK_OPENNI2_LIBRARY})")
+  # The imported target's include directory is a system one (OpenNI2's headers are not
+  # warning-clean).
+  target_link_libraries(handtrack PRIVATE OpenNI2::OpenNI2)
+  message(STATUS "handtrack: OpenNI2 .oni frame source enabled (${OpenNI2_LIBRARY})")
 else()
   message(STATUS "handtrack: OpenNI2 .oni frame source disabled")
 endif()
-unset(_handtrack_openni2_found)
