@@ -199,7 +199,8 @@ int main(int argc, char** argv) {
     }
     written_to = jsonl.path() + (table ? " and " + table->path() : std::string());
     cv::VideoWriter movie;
-    cv::Mat picture;  // the overlay, drawn into the same image every frame
+    cv::Mat picture;           // the overlay, drawn into the same image every frame
+    ht::OverlayDrawer drawer;  // its work images are reused every frame
 
     const bool progress = isatty(STDERR_FILENO) != 0;
     ht::io::RgbdFrame frame;
@@ -245,8 +246,8 @@ int main(int argc, char** argv) {
         char caption[96];
         std::snprintf(caption, sizeof caption, "frame %lld  %s  confidence %.2f", frames,
                       ht::toString(r.state), r.confidence);
-        ht::drawOverlay(tracker.renderer(), model, r.pose, frame.camera, frame.color, frame.depth,
-                        caption, picture);  // one image, reused every frame
+        drawer.draw(tracker.renderer(), model, r.pose, frame.camera, frame.color, frame.depth,
+                    caption, picture);  // one image, reused every frame
         if (overlay && frames % overlay_every == 0) {
           char name[32];
           std::snprintf(name, sizeof name, "overlay_%06lld.png", frames);

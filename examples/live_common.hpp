@@ -188,8 +188,8 @@ class LiveTracker {
       char caption[96];
       std::snprintf(caption, sizeof caption, "frame %lld  %s  %.2f", frames_,
                     handtrack::toString(r.state), r.confidence);
-      handtrack::drawOverlay(tracker_.renderer(), model_, r.pose, camera_, color, depth, caption,
-                             picture_);  // one image, reused every frame
+      drawer_.draw(tracker_.renderer(), model_, r.pose, camera_, color, depth, caption,
+                   picture_);  // one image, reused every frame
       const cv::Mat& picture = picture_;
       if (write_overlay) {
         char name[32];
@@ -264,7 +264,8 @@ class LiveTracker {
   handtrack::HandModel model_;
   handtrack::Tracker tracker_;
   handtrack::ObservationBuilder builder_;
-  cv::Mat picture_;  // the overlay, drawn into the same image every frame
+  cv::Mat picture_;                  // the overlay, drawn into the same image every frame
+  handtrack::OverlayDrawer drawer_;  // and its work images
   handtrack::Observation observation_;
   std::unique_ptr<handtrack::io::ResultWriter> jsonl_;
   std::unique_ptr<handtrack::io::FrameWriter> recorder_;

@@ -12,33 +12,33 @@
 namespace handtrack {
 namespace {
 
-TEST(Objective, ParamsValidation) {
-  EXPECT_NO_THROW(ObjectiveParams{}.validate());
-  ObjectiveParams p;
+TEST(Objective, OptionsValidation) {
+  EXPECT_NO_THROW(ObjectiveOptions{}.validate());
+  ObjectiveOptions p;
   p.lambda = -1;
   EXPECT_THROW(p.validate(), InvalidArgument);
   p = {};
-  p.d_m = 50;  // > d_M
+  p.thresholds.d_m = 50;  // > d_M
   EXPECT_THROW(p.validate(), InvalidArgument);
   p = {};
   p.epsilon = 0;
   EXPECT_THROW(p.validate(), InvalidArgument);
   p = {};
-  p.d_M = std::numeric_limits<float>::infinity();
+  p.thresholds.d_M = std::numeric_limits<float>::infinity();
   try {
     p.validate();
     FAIL();
   } catch (const InvalidArgument& e) {
-    EXPECT_NE(std::string(e.what()).find("d_M"), std::string::npos);
+    EXPECT_STREQ(e.what(), "ObjectiveOptions::thresholds.d_M must be finite and > 0, got inf");
   }
 }
 
 TEST(Objective, DefaultsAreThePapers) {
-  const ObjectiveParams p;
+  const ObjectiveOptions p;
   EXPECT_EQ(p.lambda, 20.0);
   EXPECT_EQ(p.lambda_collision, 10.0);
-  EXPECT_EQ(p.d_m, 10.0F);
-  EXPECT_EQ(p.d_M, 40.0F);
+  EXPECT_EQ(p.thresholds.d_m, 10.0F);
+  EXPECT_EQ(p.thresholds.d_M, 40.0F);
 }
 
 TEST(Objective, CollisionPenaltyIsZeroApartAndLinearWhenCrossing) {
@@ -154,7 +154,7 @@ TEST(Objective, TermsAddUpAndBadInputsThrow) {
   } catch (const InvalidArgument& ex) {
     EXPECT_NE(std::string(ex.what()).find("quaternion_w"), std::string::npos) << ex.what();
   }
-  ObjectiveParams bad;
+  ObjectiveOptions bad;
   bad.lambda = std::numeric_limits<double>::quiet_NaN();
   EXPECT_THROW(Objective(model, *r, bad), InvalidArgument);
 }

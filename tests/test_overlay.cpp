@@ -1,12 +1,15 @@
-// drawOverlay: the model's parts over the colour frame where the model is and nowhere else, the
-// depth view beside it, the output-image form equal to the returning one and reusing its
-// buffer, per-thread work images that do not mix between threads, depth-only frames drawn over
-// a grey-scale view of their depth, and clear errors.
+// drawOverlay and OverlayDrawer: the model's parts over the colour frame where the model is and
+// nowhere else, the depth view beside it, a drawer equal to the returning form and reusing its
+// image, threads with their own drawers not mixing, depth-only frames drawn over a grey-scale view
+// of their depth, and clear errors.
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <limits>
 #include <string>
 #include <thread>
+#include <utility>
 #include <vector>
 
 #include <opencv2/core.hpp>
@@ -81,22 +84,31 @@ TEST(Overlay, PartsAreDrawnExactlyWhereTheModelIsAndTheDepthViewBesideIt) {
   EXPECT_EQ(drawOverlay(*r, s.model, s.pose, s.camera, s.color).cols, w);
 }
 
-TEST(Overlay, TheOutputFormEqualsTheReturningOneAndReusesItsImage) {
+TEST(Overlay, TheDrawerEqualsTheReturningFormAndReusesItsImage) {
   const auto r = test::cpuRenderer();
   const Scene s = makeScene(*r);
   const cv::Mat expected = drawOverlay(*r, s.model, s.pose, s.camera, s.color, s.depth, "frame 3");
   cv::Mat out;
-  drawOverlay(*r, s.model, s.pose, s.camera, s.color, s.depth, "frame 3", out);
+  OverlayDrawer drawer;
+  drawer.draw(*r, s.model, s.pose, s.camera, s.color, s.depth, "frame 3", out);
   ASSERT_EQ(out.size(), expected.size());
   EXPECT_EQ(cv::norm(out, expected, cv::NORM_INF), 0.0);
   const uchar* buffer = out.data;
   HandPose moved = s.pose;
   moved.setPosition(Eigen::Vector3d(30, 0, 450));
-  drawOverlay(*r, s.model, moved, s.camera, s.color, s.depth, "frame 4", out);
+  drawer.draw(*r, s.model, moved, s.camera, s.color, s.depth, "frame 4", out);
   EXPECT_EQ(out.data, buffer) << "the same size and type must reuse the image";
   EXPECT_GT(cv::norm(out, expected, cv::NORM_INF), 0.0);
-  drawOverlay(*r, s.model, s.pose, s.camera, s.color, cv::Mat(), "", out);
+  OverlayOptions no_view;
+  no_view.depth_view = false;
+  OverlayDrawer narrow(no_view);
+  narrow.draw(*r, s.model, s.pose, s.camera, s.color, s.depth, "", out);
   EXPECT_EQ(out.cols, s.camera.width);  // no depth view: reallocated to the narrower size
+  // A drawer moved from keeps working where it was moved to.
+  OverlayDrawer moved_drawer = std::move(drawer);
+  cv::Mat again;
+  moved_drawer.draw(*r, s.model, s.pose, s.camera, s.color, s.depth, "frame 3", again);
+  EXPECT_EQ(cv::norm(again, expected, cv::NORM_INF), 0.0);
 }
 
 TEST(Overlay, ThreadsDrawingAtOnceGetTheirOwnImages) {
@@ -211,14 +223,19 @@ TEST(Overlay, BadInputsAreClearErrors) {
             std::string::npos);
   OverlayOptions o;
   o.alpha = 2.0;
-  EXPECT_NE(message([&] {
-              drawOverlay(*r, s.model, s.pose, s.camera, s.color, {}, {}, o);
-            }).find("alpha"),
+  EXPECT_EQ(message([&] { drawOverlay(*r, s.model, s.pose, s.camera, s.color, {}, {}, o); }),
+            "OverlayOptions::alpha must be in [0, 1], got 2");
+  EXPECT_EQ(message([&] { OverlayDrawer{o}; }), "OverlayOptions::alpha must be in [0, 1], got 2");
+  OverlayOptions far;
+  far.depth_far_mm = std::numeric_limits<double>::infinity();
+  EXPECT_NE(message([&] { far.validate(); }).find("OverlayOptions::depth_far_mm"),
             std::string::npos);
   OverlayOptions no_depth;
   no_depth.depth_view = false;
+  cv::Mat shared = s.color;
   EXPECT_NE(message([&] {
-              drawOverlay(*r, s.model, s.pose, s.camera, s.color, cv::Mat(), "", s.color, no_depth);
+              OverlayDrawer(no_depth).draw(*r, s.model, s.pose, s.camera, s.color, cv::Mat(), "",
+                                           shared);
             }).find("must not share"),
             std::string::npos);
 }

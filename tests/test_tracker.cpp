@@ -1,12 +1,17 @@
+// Tracker: options, staying at the truth of a static frame, a clip within the stated bound,
+// determinism, two trackers in two threads, bad observations, a fit to the face declared lost, and
+// its states (frames without a hand, losing the hand and finding it elsewhere, a poor fit).
 #include <gtest/gtest.h>
 
 #include <cstdlib>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <random>
 #include <thread>
+#include <vector>
 
 #include <handtrack/errors.hpp>
 #include <handtrack/eval/metrics.hpp>
@@ -140,9 +145,9 @@ TEST(Tracker, TracksAClipWithinTheStatedBound) {
   std::printf("no search %.3f mm\n", no_search_error);
   EXPECT_GT(no_search_error, 2.0 * kBound);
   TrackerOptions blind = reduced;
-  blind.objective.lambda = 0.0;  // skin term off and
-  blind.objective.d_M = 0.01F;   // depth term saturated: no gradient left
-  blind.objective.d_m = 0.01F;
+  blind.objective.lambda = 0.0;            // skin term off and
+  blind.objective.thresholds.d_M = 0.01F;  // depth term saturated: no gradient left
+  blind.objective.thresholds.d_m = 0.01F;
   const double blind_error = meanError(model, clip, blind);
   std::printf("blind objective %.3f mm\n", blind_error);
   EXPECT_GT(blind_error, 2.0 * kBound);
@@ -302,6 +307,143 @@ TEST(TrackerScenes, AFitToTheFaceIsDeclaredLostAndReinitialisedOnTheHand) {
   EXPECT_EQ(r.state, TrackerState::kTracking);
   EXPECT_LT(eval::keypointError(model, r.pose, frame.truth), 20.0)
       << "re-initialised and tracking on the hand";
+}
+
+// The state machine: frames without a hand, losing and finding the hand, a poor fit.
+
+Observation emptyObservation(const CameraIntrinsics& cam) {
+  Observation o;
+  o.camera = cam;
+  o.depth.assign(static_cast<std::size_t>(cam.width * cam.height), 0.0F);
+  o.skin.assign(o.depth.size(), 0);
+  o.roi = {0, 0, cam.width, cam.height};
+  return o;
+}
+
+TEST(TrackerStates, FramesWithoutAHandNeverThrow) {
+  const HandModel model;
+  Tracker tracker(model);
+  const CameraIntrinsics cam = test::vgaCamera();
+  Observation empty = emptyObservation(cam);
+  TrackResult r = tracker.track(empty);
+  EXPECT_EQ(r.state, TrackerState::kNoHand);
+  EXPECT_EQ(r.confidence, 0.0);
+  EXPECT_EQ(r.keypoints.size(), 21U);
+  empty.roi = {};  // an empty ROI is no hand too
+  EXPECT_EQ(tracker.track(empty).state, TrackerState::kNoHand);
+  // A tiny blob (3 x 3 px of skin and depth) is no hand.
+  Observation tiny = emptyObservation(cam);
+  for (int y = 200; y < 203; ++y) {
+    for (int x = 300; x < 303; ++x) {
+      tiny.depth[static_cast<std::size_t>(y * cam.width + x)] = 600.0F;
+      tiny.skin[static_cast<std::size_t>(y * cam.width + x)] = 1;
+    }
+  }
+  tiny.roi = {290, 190, 23, 23};
+  r = tracker.track(tiny);
+  EXPECT_TRUE(r.state == TrackerState::kNoHand || r.state == TrackerState::kInitialising)
+      << toString(r.state);
+  // A hand cut by the image border initialises without an exception.
+  HandPose edge = model.defaultPose();
+  edge.setPosition(Eigen::Vector3d(-290.0, 0.0, 600.0));
+  auto renderer = test::cpuRenderer();
+  Observation border = test::renderedObservation(*renderer, model, edge, cam);
+  border.roi.width += border.roi.x;  // clip the ROI to the image, as the builder does
+  border.roi.x = 0;
+  ASSERT_GT(std::count(border.skin.begin(), border.skin.end(), 1), 500);
+  r = tracker.track(border);
+  EXPECT_EQ(r.state, TrackerState::kInitialising);
+  EXPECT_TRUE(r.pose.vector().allFinite());
+  // Bad images still throw: they break the contract, they are not a missing hand.
+  Observation bad = emptyObservation(cam);
+  bad.depth.pop_back();
+  EXPECT_THROW(tracker.track(bad), InvalidArgument);
+  bad.roi = {};  // with an empty ROI too
+  EXPECT_THROW(tracker.track(bad), InvalidArgument);
+}
+
+TEST(TrackerStates, StartsByItselfLosesTheHandAndRecoversElsewhere) {
+  const HandModel model;
+  auto renderer = test::cpuRenderer();
+  synth::SequenceOptions near_options;
+  near_options.frames = 360;
+  synth::SyntheticSequence near(model, *renderer, near_options);
+  synth::SequenceOptions far_options = near_options;
+  far_options.distance_mm = 800.0;  // the hand comes back 30 cm further away
+  synth::SyntheticSequence far(model, *renderer, far_options);
+
+  Tracker tracker(model);  // no reset(pose): it must start by itself
+  std::vector<TrackerState> states;
+  std::vector<double> errors;
+  for (int i = 0; i < 15; ++i) {
+    const synth::SyntheticFrame f = near.frame(i);
+    const TrackResult r = tracker.track(f.observation);
+    states.push_back(r.state);
+    errors.push_back(eval::phalanxEndpointError(model, r.pose, f.truth));
+  }
+  EXPECT_EQ(states.front(), TrackerState::kInitialising);
+  for (int i = 1; i < 15; ++i) EXPECT_EQ(states[i], TrackerState::kTracking) << "frame " << i;
+  EXPECT_LT(eval::percentile(std::vector<double>(errors.begin() + 3, errors.end()), 0.5), 10.0);
+
+  // The hand vanishes for 10 frames.
+  const Observation empty = emptyObservation(near.options().camera);
+  for (int i = 0; i < 10; ++i) EXPECT_EQ(tracker.track(empty).state, TrackerState::kNoHand);
+
+  // ... and returns elsewhere (frames 100-114 of the sequence at 0.8 m).
+  states.clear();
+  errors.clear();
+  for (int i = 100; i < 115; ++i) {
+    const synth::SyntheticFrame f = far.frame(i);
+    const TrackResult r = tracker.track(f.observation);
+    states.push_back(r.state);
+    errors.push_back(eval::phalanxEndpointError(model, r.pose, f.truth));
+  }
+  EXPECT_EQ(states.front(), TrackerState::kInitialising);
+  EXPECT_EQ(states.back(), TrackerState::kTracking);
+  // Back under the tracking bound within 3 frames of the return.
+  for (std::size_t i = 3; i < errors.size(); ++i) EXPECT_LT(errors[i], 12.0) << "frame " << i;
+}
+
+TEST(TrackerStates, APoorFitIsDeclaredLostAndReinitialised) {
+  const HandModel model;
+  auto renderer = test::cpuRenderer();
+  synth::SyntheticSequence sequence(model, *renderer);
+  TrackerOptions o;
+  o.lost_frames = 3;
+  o.position_window_mm = 10.0;  // the swarm cannot walk to the hand by itself
+  o.sigma_position_mm = 1.0;
+  Tracker tracker(model, o);
+  HandPose wrong = sequence.groundTruth(0);
+  wrong.setPosition(wrong.position() + Eigen::Vector3d(150.0, 0.0, 0.0));
+  tracker.reset(wrong);
+  std::vector<TrackerState> states;
+  double last_error = 0.0;
+  for (int i = 0; i < 8; ++i) {
+    const synth::SyntheticFrame f = sequence.frame(i);
+    const TrackResult r = tracker.track(f.observation);
+    states.push_back(r.state);
+    last_error = eval::phalanxEndpointError(model, r.pose, f.truth);
+    if (i < 3) {
+      EXPECT_LT(r.confidence, o.lost_confidence) << "frame " << i;
+    }
+  }
+  EXPECT_EQ(states[0], TrackerState::kTracking);
+  EXPECT_EQ(states[1], TrackerState::kTracking);
+  EXPECT_EQ(states[2], TrackerState::kLost);
+  EXPECT_EQ(states[3], TrackerState::kInitialising);
+  EXPECT_EQ(states[7], TrackerState::kTracking);
+  EXPECT_LT(last_error, 12.0);
+
+  // Without automatic initialisation it reports the loss and keeps going.
+  o.auto_initialize = false;
+  Tracker manual(model, o);
+  manual.reset(wrong);
+  for (int i = 0; i < 6; ++i) {
+    const TrackerState s = manual.track(sequence.frame(i).observation).state;
+    EXPECT_NE(s, TrackerState::kInitialising);
+  }
+  EXPECT_STREQ(toString(TrackerState::kLost), "lost");
+  EXPECT_STREQ(toString(TrackerState::kNoHand), "no_hand");
 }
 
 }  // namespace

@@ -12,6 +12,7 @@
 #pragma once
 
 #include <cstddef>
+#include <memory>
 #include <vector>
 
 #include <handtrack/export.hpp>
@@ -21,15 +22,16 @@
 
 namespace handtrack {
 
-struct HANDTRACK_EXPORT ObjectiveParams {
+/// The constants of Eq. 1 and 2 (paper Sec. 2.5; docs/method.md).
+struct HANDTRACK_EXPORT ObjectiveOptions {
   double lambda = 20.0;            ///< λ, weight of the skin term
   double lambda_collision = 10.0;  ///< λ_k, weight of k_c
-  float d_m = 10.0F;               ///< mm, depth agreement for r_m
-  float d_M = 40.0F;               ///< mm, clamp of depth differences
-  double epsilon = 1e-6;           ///< ε of the first term's denominator
+  /// d_m and d_M (mm): the one place they are set; the Objective hands them to the renderer.
+  CompareThresholds thresholds;
+  double epsilon = 1e-6;  ///< ε of the first term's denominator
 
-  /// Throws InvalidArgument naming the first bad field (negative weights, d_m or d_M not
-  /// finite and > 0, d_m > d_M, ε not finite and > 0).
+  /// Throws InvalidArgument naming the first bad field (negative weights, thresholds.d_m or
+  /// thresholds.d_M not finite and > 0, d_m > d_M, ε not finite and > 0).
   void validate() const;
 };
 
@@ -47,10 +49,16 @@ struct EnergyTerms {
 class HANDTRACK_EXPORT Objective {
  public:
   /// Keeps references to `model` and `renderer`, which must outlive the Objective.
-  Objective(const HandModel& model, Renderer& renderer, const ObjectiveParams& params = {});
+  /// Throws InvalidArgument (options.validate()).
+  Objective(const HandModel& model, Renderer& renderer, const ObjectiveOptions& options = {});
+  ~Objective();
+  Objective(Objective&&) noexcept;
+  Objective(const Objective&) = delete;
+  Objective& operator=(const Objective&) = delete;
+  Objective& operator=(Objective&&) = delete;
 
-  const ObjectiveParams& params() const { return params_; }
-  const HandModel& model() const { return model_; }
+  const ObjectiveOptions& options() const;
+  const HandModel& model() const;
 
   /// Sets the frame's observation tile on the renderer.
   void setObservation(const ObservationTile& tile);
@@ -74,12 +82,8 @@ class HANDTRACK_EXPORT Objective {
   static double collisionPenalty(const HandPose& pose);
 
  private:
-  const HandModel& model_;
-  Renderer& renderer_;
-  ObjectiveParams params_;
-  bool has_observation_ = false;
-  std::vector<HypothesisSums> sums_;
-  std::vector<EnergyTerms> terms_;
+  struct Impl;  // the references, the options and the scratch sums and terms
+  std::unique_ptr<Impl> impl_;
 };
 
 }  // namespace handtrack

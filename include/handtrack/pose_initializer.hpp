@@ -79,7 +79,7 @@ class HANDTRACK_EXPORT PoseInitializer {
   /// Keeps references to `model` and `renderer`, which must outlive it. Throws InvalidArgument
   /// for bad options.
   PoseInitializer(const HandModel& model, Renderer& renderer,
-                  const InitializerOptions& options = {}, const ObjectiveParams& objective = {});
+                  const InitializerOptions& options = {}, const ObjectiveOptions& objective = {});
   ~PoseInitializer();
   PoseInitializer(const PoseInitializer&) = delete;
   PoseInitializer& operator=(const PoseInitializer&) = delete;

@@ -143,7 +143,7 @@ struct HANDTRACK_EXPORT ShapeCalibratorOptions {
     r.backend = "cpu";
     return r;
   }();
-  ObjectiveParams objective;
+  ObjectiveOptions objective;
   std::uint64_t seed = 1;
 
   /// Throws InvalidArgument naming the first bad field and its value.

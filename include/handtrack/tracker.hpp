@@ -44,7 +44,7 @@ struct HANDTRACK_EXPORT TrackerOptions {
     r.backend = "cpu";
     return r;
   }();
-  ObjectiveParams objective;
+  ObjectiveOptions objective;
   /// Standard deviations of the initial swarm around the previous solution (the authors'
   /// public release: 10 mm per position axis, 0.1 per quaternion component, 0.1 rad per angle).
   double sigma_position_mm = 10.0;

@@ -1,6 +1,8 @@
 #include <handtrack/camera.hpp>
 #include <handtrack/errors.hpp>
 
+#include "core/option_error.hpp"
+
 #include <cmath>
 #include <sstream>
 
@@ -9,9 +11,7 @@ namespace handtrack {
 namespace {
 
 [[noreturn]] void bad(const char* field, double value, const char* requirement) {
-  std::ostringstream msg;
-  msg << "CameraIntrinsics: " << field << " must be " << requirement << ", got " << value;
-  throw InvalidArgument(msg.str());
+  detail::failOption("CameraIntrinsics", field, requirement, value);
 }
 
 }  // namespace

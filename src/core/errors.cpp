@@ -2,6 +2,8 @@
 // type information and vtables live in the library once.
 #include <handtrack/errors.hpp>
 
+#include "core/option_error.hpp"
+
 namespace handtrack {
 
 InvalidArgument::InvalidArgument(const std::string& what) : std::invalid_argument(what) {}
@@ -10,3 +12,12 @@ RuntimeError::RuntimeError(const std::string& what) : std::runtime_error(what) {
 RuntimeError::~RuntimeError() = default;
 
 }  // namespace handtrack
+
+namespace handtrack::detail {
+
+void throwBadOption(const std::string& owner, const std::string& field, const std::string& need,
+                    const std::string& got) {
+  throw InvalidArgument(owner + "::" + field + " must be " + need + ", got " + got);
+}
+
+}  // namespace handtrack::detail

@@ -1,36 +1,57 @@
 #include <handtrack/errors.hpp>
 #include <handtrack/objective.hpp>
 
+#include "core/option_error.hpp"
+
 #include <algorithm>
 #include <cmath>
-#include <sstream>
+#include <memory>
+#include <vector>
 
 namespace handtrack {
 
-void ObjectiveParams::validate() const {
+void ObjectiveOptions::validate() const {
   auto fail = [](const char* field, double v, const char* need) {
-    std::ostringstream msg;
-    msg << "ObjectiveParams::" << field << " must be " << need << ", got " << v;
-    throw InvalidArgument(msg.str());
+    detail::failOption("ObjectiveOptions", field, need, v);
   };
   if (!std::isfinite(lambda) || lambda < 0.0) fail("lambda", lambda, "finite and >= 0");
   if (!std::isfinite(lambda_collision) || lambda_collision < 0.0) {
     fail("lambda_collision", lambda_collision, "finite and >= 0");
   }
-  if (!std::isfinite(d_m) || d_m <= 0.0F) fail("d_m", static_cast<double>(d_m), "finite and > 0");
-  if (!std::isfinite(d_M) || d_M <= 0.0F) fail("d_M", static_cast<double>(d_M), "finite and > 0");
-  if (d_m > d_M) fail("d_m", static_cast<double>(d_m), "<= d_M");
+  const float d_m = thresholds.d_m, d_M = thresholds.d_M;
+  if (!std::isfinite(d_m) || d_m <= 0.0F) {
+    fail("thresholds.d_m", static_cast<double>(d_m), "finite and > 0");
+  }
+  if (!std::isfinite(d_M) || d_M <= 0.0F) {
+    fail("thresholds.d_M", static_cast<double>(d_M), "finite and > 0");
+  }
+  if (d_m > d_M) fail("thresholds.d_m", static_cast<double>(d_m), "<= thresholds.d_M");
   if (!std::isfinite(epsilon) || epsilon <= 0.0) fail("epsilon", epsilon, "finite and > 0");
 }
 
-Objective::Objective(const HandModel& model, Renderer& renderer, const ObjectiveParams& params)
-    : model_(model), renderer_(renderer), params_(params) {
-  params_.validate();
-}
+struct Objective::Impl {
+  Impl(const HandModel& m, Renderer& r, const ObjectiveOptions& o)
+      : model(m), renderer(r), options(o) {}
+  const HandModel& model;
+  Renderer& renderer;
+  ObjectiveOptions options;
+  bool has_observation = false;
+  std::vector<HypothesisSums> sums;
+  std::vector<EnergyTerms> terms;
+};
+
+Objective::Objective(const HandModel& model, Renderer& renderer, const ObjectiveOptions& options)
+    : impl_((options.validate(), std::make_unique<Impl>(model, renderer, options))) {}
+
+Objective::~Objective() = default;
+Objective::Objective(Objective&&) noexcept = default;
+
+const ObjectiveOptions& Objective::options() const { return impl_->options; }
+const HandModel& Objective::model() const { return impl_->model; }
 
 void Objective::setObservation(const ObservationTile& tile) {
-  renderer_.setObservation(tile, CompareThresholds{params_.d_m, params_.d_M});
-  has_observation_ = true;
+  impl_->renderer.setObservation(tile, impl_->options.thresholds);
+  impl_->has_observation = true;
 }
 
 double Objective::collisionPenalty(const HandPose& pose) {
@@ -49,14 +70,15 @@ EnergyTerms Objective::energyFromSums(const HypothesisSums& s, const HandPose& p
   EnergyTerms e;
   const double both = static_cast<double>(s.skin_and_match);
   const double either = static_cast<double>(s.skin_or_match);
-  e.depth = s.depth_difference / (either + params_.epsilon);
-  e.skin = both + either > 0.0 ? params_.lambda * (1.0 - 2.0 * both / (both + either)) : 0.0;
-  e.collision = params_.lambda_collision * collisionPenalty(pose);
+  const ObjectiveOptions& o = impl_->options;
+  e.depth = s.depth_difference / (either + o.epsilon);
+  e.skin = both + either > 0.0 ? o.lambda * (1.0 - 2.0 * both / (both + either)) : 0.0;
+  e.collision = o.lambda_collision * collisionPenalty(pose);
   return e;
 }
 
 void Objective::evaluateTerms(const HandPose* poses, std::size_t count, EnergyTerms* terms) {
-  if (!has_observation_) {
+  if (!impl_->has_observation) {
     throw InvalidArgument("Objective::evaluate: no observation set; call setObservation() first");
   }
   if (count == 0) return;
@@ -72,7 +94,8 @@ void Objective::evaluateTerms(const HandPose* poses, std::size_t count, EnergyTe
       throw InvalidArgument("Objective::evaluate: pose " + std::to_string(i) + ": " + e.what());
     }
   }
-  if (sums_.size() < count) sums_.resize(count);
+  std::vector<HypothesisSums>& sums = impl_->sums;
+  if (sums.size() < count) sums.resize(count);
   // Forward kinematics runs inside the renderer, per hypothesis, on its worker threads.
   struct Poser final : InstanceSource {
     const HandModel& model;
@@ -82,21 +105,23 @@ void Objective::evaluateTerms(const HandPose* poses, std::size_t count, EnergyTe
       model.computePrimitives(poses + h, 1, out);
     }
   };
-  renderer_.score(Poser(model_, poses), HandModel::kNumPrimitives, count, sums_.data());
-  for (std::size_t i = 0; i < count; ++i) terms[i] = energyFromSums(sums_[i], poses[i]);
+  impl_->renderer.score(Poser(impl_->model, poses), HandModel::kNumPrimitives, count, sums.data());
+  for (std::size_t i = 0; i < count; ++i) terms[i] = energyFromSums(sums[i], poses[i]);
 }
 
 void Objective::evaluate(const HandPose* poses, std::size_t count, double* energies) {
   if (count == 0) return;
   if (energies == nullptr) throw InvalidArgument("Objective::evaluate: energies is null");
-  if (terms_.size() < count) terms_.resize(count);
-  evaluateTerms(poses, count, terms_.data());
-  for (std::size_t i = 0; i < count; ++i) energies[i] = terms_[i].total();
+  std::vector<EnergyTerms>& scratch = impl_->terms;
+  if (scratch.size() < count) scratch.resize(count);
+  evaluateTerms(poses, count, scratch.data());
+  for (std::size_t i = 0; i < count; ++i) energies[i] = scratch[i].total();
 }
 
 double Objective::confidence(const EnergyTerms& terms) const {
-  const double skin = params_.lambda > 0.0 ? 1.0 - terms.skin / params_.lambda : 1.0;
-  const double depth = 1.0 - terms.depth / static_cast<double>(params_.d_M);
+  const ObjectiveOptions& o = impl_->options;
+  const double skin = o.lambda > 0.0 ? 1.0 - terms.skin / o.lambda : 1.0;
+  const double depth = 1.0 - terms.depth / static_cast<double>(o.thresholds.d_M);
   return std::clamp(skin, 0.0, 1.0) * std::clamp(depth, 0.0, 1.0);
 }
 

@@ -1,6 +1,8 @@
 #include <handtrack/errors.hpp>
 #include <handtrack/pso_optimizer.hpp>
 
+#include "core/option_error.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -14,9 +16,7 @@ namespace {
 constexpr double kInfinity = std::numeric_limits<double>::infinity();
 
 [[noreturn]] void failOption(const char* field, const std::string& value, const char* need) {
-  std::ostringstream msg;
-  msg << "PSOOptions::" << field << " must be " << need << ", got " << value;
-  throw InvalidArgument(msg.str());
+  detail::throwBadOption("PSOOptions", field, need, value);
 }
 
 template <typename T>

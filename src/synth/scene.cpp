@@ -1,6 +1,8 @@
 #include <handtrack/errors.hpp>
 #include <handtrack/synth/scene.hpp>
 
+#include "core/option_error.hpp"
+
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -57,9 +59,7 @@ const char* toString(SceneLabel label) {
 namespace {
 
 [[noreturn]] void failSceneOption(const std::string& field, double value, const char* need) {
-  std::ostringstream msg;
-  msg << "SceneOptions::" << field << " must be " << need << ", got " << value;
-  throw InvalidArgument(msg.str());
+  handtrack::detail::failOption("SceneOptions", field, need, value);
 }
 
 bool gainOk(double g) { return std::isfinite(g) && g > 0.0 && g <= 10.0; }

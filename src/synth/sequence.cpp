@@ -1,6 +1,8 @@
 #include <handtrack/errors.hpp>
 #include <handtrack/synth/sequence.hpp>
 
+#include "core/option_error.hpp"
+
 #include "synth/noise.hpp"
 #include "synth/scene_render.hpp"
 
@@ -195,9 +197,7 @@ std::uint8_t toByte(double v) {
 }
 
 [[noreturn]] void fail(const std::string& field, double value, const char* need) {
-  std::ostringstream msg;
-  msg << "SequenceOptions::" << field << " must be " << need << ", got " << value;
-  throw InvalidArgument(msg.str());
+  handtrack::detail::failOption("SequenceOptions", field, need, value);
 }
 
 }  // namespace

@@ -3,6 +3,8 @@
 #include <handtrack/errors.hpp>
 #include <handtrack/pose_initializer.hpp>
 
+#include "core/option_error.hpp"
+
 #include "solve/swarm.hpp"
 
 #include <algorithm>
@@ -15,9 +17,7 @@ namespace handtrack {
 
 void InitializerOptions::validate() const {
   auto fail = [](const char* field, double value, const char* need) {
-    std::ostringstream msg;
-    msg << "InitializerOptions::" << field << " must be " << need << ", got " << value;
-    throw InvalidArgument(msg.str());
+    detail::failOption("InitializerOptions", field, need, value);
   };
   if (particles < 2) fail("particles", particles, ">= 2");
   if (screening_generations < 1) fail("screening_generations", screening_generations, ">= 1");
@@ -79,7 +79,7 @@ struct PoseInitializer::Impl {
   PSOOptimizer screening, refinement, mirror;
   Eigen::MatrixXd population;
 
-  Impl(const HandModel& m, Renderer& r, const InitializerOptions& o, const ObjectiveParams& p)
+  Impl(const HandModel& m, Renderer& r, const InitializerOptions& o, const ObjectiveOptions& p)
       : model(m),
         options((o.validate(), o)),
         renderer(r),
@@ -119,7 +119,7 @@ struct PoseInitializer::Impl {
 
 PoseInitializer::PoseInitializer(const HandModel& model, Renderer& renderer,
                                  const InitializerOptions& options,
-                                 const ObjectiveParams& objective)
+                                 const ObjectiveOptions& objective)
     : impl_(std::make_unique<Impl>(model, renderer, options, objective)) {}
 PoseInitializer::~PoseInitializer() = default;
 

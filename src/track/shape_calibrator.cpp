@@ -3,6 +3,8 @@
 #include <handtrack/shape_calibrator.hpp>
 #include <handtrack/tracker.hpp>
 
+#include "core/option_error.hpp"
+
 #include "solve/swarm.hpp"
 
 #include <algorithm>
@@ -91,9 +93,7 @@ ShapeMeasures ShapeMeasures::of(const HandDescription& d) {
 
 void ShapeCalibratorOptions::validate() const {
   auto fail = [](const std::string& field, double value, const char* need) {
-    std::ostringstream m;
-    m << "ShapeCalibratorOptions::" << field << " must be " << need << ", got " << value;
-    throw InvalidArgument(m.str());
+    detail::failOption("ShapeCalibratorOptions", field, need, value);
   };
   base.validate();
   auto range = [&](const char* name, double lo, double hi) {
@@ -441,7 +441,7 @@ CalibrationResult ShapeCalibrator::Impl::run(const std::vector<Observation>& fra
   shapeBox(lower, upper);
   const int D = dim();
   std::vector<double> shape_vec = ShapeParameters().toVector(options.fit_thickness);
-  const CompareThresholds thresholds{options.objective.d_m, options.objective.d_M};
+  const CompareThresholds thresholds = options.objective.thresholds;
   std::vector<PrimitiveInstance> instances;
   std::vector<HypothesisSums> sums;
   std::vector<std::optional<HandModel>> models;

@@ -1,6 +1,8 @@
 #include <handtrack/errors.hpp>
 #include <handtrack/tracker.hpp>
 
+#include "core/option_error.hpp"
+
 #include "solve/swarm.hpp"
 
 #include <algorithm>
@@ -13,28 +15,26 @@
 namespace handtrack {
 
 void TrackerOptions::validate() const {
-  auto fail = [](const char* field, const std::string& value, const char* need) {
-    throw InvalidArgument(std::string("TrackerOptions::") + field + " must be " + need + ", got " +
-                          value);
+  auto fail = [](const char* field, double value, const char* need) {
+    detail::failOption("TrackerOptions", field, need, value);
   };
-  if (particles < 1) fail("particles", std::to_string(particles), ">= 1");
-  if (generations < 1) fail("generations", std::to_string(generations), ">= 1");
-  if (tile_size < 8 || tile_size > 1024)
-    fail("tile_size", std::to_string(tile_size), "in [8, 1024]");
+  if (particles < 1) fail("particles", particles, ">= 1");
+  if (generations < 1) fail("generations", generations, ">= 1");
+  if (tile_size < 8 || tile_size > 1024) fail("tile_size", tile_size, "in [8, 1024]");
   auto checkSigma = [&](const char* field, double v) {
-    if (!std::isfinite(v) || v < 0.0) fail(field, std::to_string(v), "finite and >= 0");
+    if (!std::isfinite(v) || v < 0.0) fail(field, v, "finite and >= 0");
   };
   checkSigma("sigma_position_mm", sigma_position_mm);
   checkSigma("sigma_quaternion", sigma_quaternion);
   checkSigma("sigma_angle", sigma_angle);
   if (!std::isfinite(position_window_mm) || position_window_mm <= 0.0) {
-    fail("position_window_mm", std::to_string(position_window_mm), "finite and > 0");
+    fail("position_window_mm", position_window_mm, "finite and > 0");
   }
   if (!(lost_confidence >= 0.0 && lost_confidence <= 1.0)) {
-    fail("lost_confidence", std::to_string(lost_confidence), "in [0, 1]");
+    fail("lost_confidence", lost_confidence, "in [0, 1]");
   }
-  if (lost_frames < 1) fail("lost_frames", std::to_string(lost_frames), ">= 1");
-  if (min_hand_pixels < 1) fail("min_hand_pixels", std::to_string(min_hand_pixels), ">= 1");
+  if (lost_frames < 1) fail("lost_frames", lost_frames, ">= 1");
+  if (min_hand_pixels < 1) fail("min_hand_pixels", min_hand_pixels, ">= 1");
   renderer.validate();
   objective.validate();
   initializer.validate();

@@ -1,8 +1,10 @@
-// drawOverlay: the model's parts and skeleton over the colour frame (or over a grey-scale
-// rendering of the depth for a depth-only frame), with a depth view beside it
+// OverlayDrawer and drawOverlay: the model's parts and skeleton over the colour frame (or over a
+// grey-scale rendering of the depth for a depth-only frame), with a depth view beside it
 // (include/handtrack/overlay.hpp).
 #include <handtrack/errors.hpp>
 #include <handtrack/overlay.hpp>
+
+#include "core/option_error.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -36,27 +38,54 @@ cv::Scalar partColor(HandPart part) {
 
 namespace {
 
-// Full-frame work images of drawOverlay, kept per thread: allocating ~10 of them per call made
-// glibc hand the memory back to the OS and page-fault it in again every frame: 13.5-13.9 ms per
-// 640x480 overlay on this VM against 2.9-3.1 ms with the buffers reused (BM_DrawOverlay).
+// Full-frame work images of an OverlayDrawer, kept between calls: allocating ~10 of them per call
+// made glibc hand the memory back to the OS and page-fault it in again every frame: 13.5-13.9 ms
+// per 640x480 overlay on this VM against 2.9-3.1 ms with the buffers reused (BM_DrawOverlay).
 struct Scratch {
   cv::Mat nearest, part, depth, scaled, valid, invalid, silhouette, outline, colored;
+  std::vector<PrimitiveInstance> mine;
 };
 
 }  // namespace
+
+void OverlayOptions::validate() const {
+  if (!(alpha >= 0.0 && alpha <= 1.0)) {
+    detail::failOption("OverlayOptions", "alpha", "in [0, 1]", alpha);
+  }
+  if (!std::isfinite(depth_near_mm)) {
+    detail::failOption("OverlayOptions", "depth_near_mm", "finite", depth_near_mm);
+  }
+  if (!std::isfinite(depth_far_mm)) {
+    detail::failOption("OverlayOptions", "depth_far_mm", "finite", depth_far_mm);
+  }
+}
+
+struct OverlayDrawer::Impl {
+  OverlayOptions options;
+  Scratch scratch;
+};
+
+OverlayDrawer::OverlayDrawer(const OverlayOptions& options)
+    : impl_((options.validate(), std::make_unique<Impl>(Impl{options, {}}))) {}
+OverlayDrawer::~OverlayDrawer() = default;
+OverlayDrawer::OverlayDrawer(OverlayDrawer&&) noexcept = default;
+OverlayDrawer& OverlayDrawer::operator=(OverlayDrawer&&) noexcept = default;
+
+const OverlayOptions& OverlayDrawer::options() const { return impl_->options; }
 
 cv::Mat drawOverlay(Renderer& renderer, const HandModel& model, const HandPose& pose,
                     const CameraIntrinsics& camera, const cv::Mat& color_bgr,
                     const cv::Mat& depth_mm, const std::string& caption,
                     const OverlayOptions& options) {
   cv::Mat out;
-  drawOverlay(renderer, model, pose, camera, color_bgr, depth_mm, caption, out, options);
+  OverlayDrawer(options).draw(renderer, model, pose, camera, color_bgr, depth_mm, caption, out);
   return out;
 }
 
-void drawOverlay(Renderer& renderer, const HandModel& model, const HandPose& pose,
-                 const CameraIntrinsics& camera, const cv::Mat& color_bgr, const cv::Mat& depth_mm,
-                 const std::string& caption, cv::Mat& out, const OverlayOptions& options) {
+void OverlayDrawer::draw(Renderer& renderer, const HandModel& model, const HandPose& pose,
+                         const CameraIntrinsics& camera, const cv::Mat& color_bgr,
+                         const cv::Mat& depth_mm, const std::string& caption, cv::Mat& out) {
+  const OverlayOptions& options = impl_->options;
   camera.validate();
   // No colour (a depth-only frame): the model is drawn over a grey-scale rendering of the depth.
   const bool depth_only = color_bgr.empty();
@@ -68,16 +97,11 @@ void drawOverlay(Renderer& renderer, const HandModel& model, const HandPose& pos
   if (!depth_only) checkImage(color_bgr, CV_8UC3, "colour image", camera);
   const bool with_depth = options.depth_view && !depth_mm.empty();
   if (with_depth || depth_only) checkImage(depth_mm, CV_32FC1, "depth image", camera);
-  if (!(options.alpha >= 0.0 && options.alpha <= 1.0)) {
-    throw InvalidArgument("OverlayOptions::alpha must be in [0, 1], got " +
-                          std::to_string(options.alpha));
-  }
   if ((!depth_only && out.data == color_bgr.data) ||
       (!depth_mm.empty() && out.data == depth_mm.data)) {
     throw InvalidArgument("drawOverlay: the output image must not share the input images' memory");
   }
-  thread_local Scratch scratch;
-  Scratch& s = scratch;
+  Scratch& s = impl_->scratch;
 
   // The nearest part at every pixel: each part rendered on its own, nearest depth wins.
   const int w = camera.width, h = camera.height;
@@ -88,7 +112,7 @@ void drawOverlay(Renderer& renderer, const HandModel& model, const HandPose& pos
   s.part.create(h, w, CV_8SC1);
   s.part.setTo(cv::Scalar(-1));
   s.depth.create(h, w, CV_32FC1);
-  std::vector<PrimitiveInstance> mine;
+  std::vector<PrimitiveInstance>& mine = s.mine;
   if (options.silhouette || with_depth) {
     const RendererBinding binding = renderer.bindThread();  // one per part render follows
     for (int p = 0; p < kParts; ++p) {

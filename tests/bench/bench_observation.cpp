@@ -181,12 +181,13 @@ void BM_DrawOverlay(benchmark::State& state) {
   cv::Mat depth;
   f.depth16.convertTo(depth, CV_32FC1);
   cv::Mat out;
+  handtrack::OverlayDrawer drawer;
   for (auto _ : state) {
     if (state.range(0) == 0) {
       benchmark::DoNotOptimize(
           handtrack::drawOverlay(*renderer, model, pose, f.camera, f.color, depth, "frame 0"));
     } else {
-      handtrack::drawOverlay(*renderer, model, pose, f.camera, f.color, depth, "frame 0", out);
+      drawer.draw(*renderer, model, pose, f.camera, f.color, depth, "frame 0", out);
       benchmark::DoNotOptimize(out.data);
     }
   }
