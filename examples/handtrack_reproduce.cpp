@@ -274,6 +274,14 @@ void writeOrThrow(std::ofstream& out, const std::string& path) {
   if (!out) throw std::runtime_error("writing " + path + " failed: " + std::strerror(errno));
 }
 
+/// Writes `text` to `path` (replacing it).
+void writeTextFile(const std::string& path, const std::string& text) {
+  std::ofstream out(path);
+  if (!out) throw std::runtime_error("cannot write " + path + ": " + std::strerror(errno));
+  out << text;
+  writeOrThrow(out, path);
+}
+
 // Runs the plot script on a summary CSV; returns "" or why there is no plot.
 std::string plot(const std::string& plot_script, const std::string& csv, const std::string& png,
                  const std::string& experiment, const char* default_script = "plot_reproduce.py") {
@@ -754,13 +762,7 @@ int runSceneExperiment(const SceneArgs& a) {
     }
     runs_csv.close();
     frames_csv.close();
-    {
-      std::ofstream out(summary_path);
-      if (!out)
-        throw std::runtime_error("cannot write " + summary_path + ": " + std::strerror(errno));
-      out << summary.str();
-      writeOrThrow(out, summary_path);
-    }
+    writeTextFile(summary_path, summary.str());
     std::cerr << kProgram << ": wrote " << runs_path << ", " << summary_path << " and "
               << frames_path << "\n";
     if (builder_errors > 0) {
@@ -1154,14 +1156,11 @@ int runShapeExperiment(const std::vector<double>& scales, int variants, int fram
   return 0;
 }
 
-}  // namespace
+// --- The command line --------------------------------------------------------------------
 
-int main(int argc, char** argv) {
-  CLI::App app{
-      "Reproduce the quantitative evaluation of Oikonomidis et al. (BMVC 2011, Sec. 3, Fig. 2) on "
-      "the synthetic sequence: writes DIR/<experiment>.csv (one row per run), "
-      "DIR/<experiment>_summary.csv (one row per cell), DIR/<experiment>.png, and prints one "
-      "last line of JSON with the median error per cell"};
+/// Every option's value; the *_given flags say whether the user gave the option (the
+/// experiments' defaults differ).
+struct CommandLine {
   std::string experiment;
   int repetitions = 20;
   int frames = 360;
@@ -1174,255 +1173,387 @@ int main(int argc, char** argv) {
   std::string output = "out/reproduce";
   std::string plot_script;
   bool no_plot = false;
-
-  app.add_option("-e,--experiment", experiment,
-                 "budget (Fig. 2a: error vs particles x generations), distance (Fig. 2b), noise "
-                 "(Fig. 2c), viewpoint (Fig. 2d), init (Fig. 4: single-frame estimation), scene "
-                 "(realistic synthetic scenes, docs/scenes.md), shape (hands of other shapes, "
-                 "docs/calibration.md)")
-      ->required();
-  CLI::Option* repetitions_opt =
-      app.add_option("-r,--repetitions", repetitions,
-                     "Runs per cell, each the whole sequence with another tracker seed (paper: 20; "
-                     "scene: default 1)")
-          ->capture_default_str();
-  CLI::Option* particles_opt = app.add_option(
-      "-p,--particles", particles_text,
-      "Comma-separated particle counts; budget default 8,16,32,64, others 64 (one value)");
-  CLI::Option* generations_opt =
-      app.add_option("-g,--generations", generations_text,
-                     "Comma-separated generation counts; budget default 5,10,15,20,25,30,40,50, "
-                     "others 25 (one value)");
-  CLI::Option* distances_opt =
-      app.add_option("--distances", distances_text,
-                     "distance: comma-separated mean distances, mm (scene: default 500,750,1000)")
-          ->capture_default_str();
-  app.add_option("--depth-noise", depth_text, "noise: comma-separated depth noise sigmas, mm")
-      ->capture_default_str();
-  app.add_option("--skin-flip", flip_text,
-                 "noise: comma-separated fractions of pixels whose skin label flips")
-      ->capture_default_str();
-  CLI::Option* frames_opt =
-      app.add_option("-f,--frames", frames,
-                     "Sequence length (the key-pose schedule stretches to it); init: frames "
-                     "sampled from the 360-frame sequence (default 45)")
-          ->capture_default_str();
-  app.add_option("-o,--output", output, "Folder for the CSVs and the plot")->capture_default_str();
-  app.add_option("-t,--threads", threads, "Renderer worker threads (0 = all cores)")
-      ->capture_default_str();
-  app.add_option("--seed", seed, "Seed of repetition 0; repetition r uses seed + r")
-      ->capture_default_str();
-  app.add_option("--plot-script", plot_script,
-                 "Plot script (default: docs/figures/plot_reproduce.py of the source tree)");
-  app.add_flag("--no-plot", no_plot, "Write the CSVs only");
   std::string scene_rows_text;
-  app.add_option("--rows", scene_rows_text,
-                 "scene: comma-separated rows to run (default all: hand_only, forearm_bare, "
-                 "forearm_sleeve, body, skin_distractor, background, over_exposure, "
-                 "under_exposure, white_balance, kinect_depth, all, all_skin)");
-
   bool no_wrist_cut = false;
-  app.add_flag("--no-wrist-cut", no_wrist_cut,
-               "scene: leave the forearm in the observation (to measure what the wrist cut gains)");
   std::string shape_scales_text = "0.8,0.9,1.1,1.2";
   int shape_variants = 4, calibration_frames = 30, tracking_runs = 3;
   std::string shape_scene;
   bool calibration_only = false;
   int calibration_passes = 1;
-  app.add_option("--passes", calibration_passes,
+
+  bool repetitions_given = false, particles_given = false, generations_given = false,
+       distances_given = false, frames_given = false;
+};
+
+/// The options of every experiment, bound to `c`; `given` receives the options whose presence
+/// matters, in the order of CommandLine's *_given flags.
+void addOptions(CLI::App& app, CommandLine& c, std::array<CLI::Option*, 5>& given) {
+  app.add_option("-e,--experiment", c.experiment,
+                 "budget (Fig. 2a: error vs particles x generations), distance (Fig. 2b), noise "
+                 "(Fig. 2c), viewpoint (Fig. 2d), init (Fig. 4: single-frame estimation), scene "
+                 "(realistic synthetic scenes, docs/scenes.md), shape (hands of other shapes, "
+                 "docs/calibration.md)")
+      ->required();
+  given[0] =
+      app.add_option("-r,--repetitions", c.repetitions,
+                     "Runs per cell, each the whole sequence with another tracker seed (paper: 20; "
+                     "scene: default 1)")
+          ->capture_default_str();
+  given[1] = app.add_option(
+      "-p,--particles", c.particles_text,
+      "Comma-separated particle counts; budget default 8,16,32,64, others 64 (one value)");
+  given[2] =
+      app.add_option("-g,--generations", c.generations_text,
+                     "Comma-separated generation counts; budget default 5,10,15,20,25,30,40,50, "
+                     "others 25 (one value)");
+  given[3] =
+      app.add_option("--distances", c.distances_text,
+                     "distance: comma-separated mean distances, mm (scene: default 500,750,1000)")
+          ->capture_default_str();
+  app.add_option("--depth-noise", c.depth_text, "noise: comma-separated depth noise sigmas, mm")
+      ->capture_default_str();
+  app.add_option("--skin-flip", c.flip_text,
+                 "noise: comma-separated fractions of pixels whose skin label flips")
+      ->capture_default_str();
+  given[4] = app.add_option("-f,--frames", c.frames,
+                            "Sequence length (the key-pose schedule stretches to it); init: frames "
+                            "sampled from the 360-frame sequence (default 45)")
+                 ->capture_default_str();
+  app.add_option("-o,--output", c.output, "Folder for the CSVs and the plot")
+      ->capture_default_str();
+  app.add_option("-t,--threads", c.threads, "Renderer worker threads (0 = all cores)")
+      ->capture_default_str();
+  app.add_option("--seed", c.seed, "Seed of repetition 0; repetition r uses seed + r")
+      ->capture_default_str();
+  app.add_option("--plot-script", c.plot_script,
+                 "Plot script (default: docs/figures/plot_reproduce.py of the source tree)");
+  app.add_flag("--no-plot", c.no_plot, "Write the CSVs only");
+  app.add_option("--rows", c.scene_rows_text,
+                 "scene: comma-separated rows to run (default all: hand_only, forearm_bare, "
+                 "forearm_sleeve, body, skin_distractor, background, over_exposure, "
+                 "under_exposure, white_balance, kinect_depth, all, all_skin)");
+  app.add_flag("--no-wrist-cut", c.no_wrist_cut,
+               "scene: leave the forearm in the observation (to measure what the wrist cut gains)");
+  app.add_option("--passes", c.calibration_passes,
                  "shape: calibration passes; each further pass tracks the sequence with the last "
                  "pass's model and calibrates again from those poses, with that model as the base")
       ->capture_default_str();
   app.add_option(
-      "--scene", shape_scene,
+      "--scene", c.shape_scene,
       "shape: also run every hand in this realistic scene (a row of the scene "
       "experiment, e.g. all), one more case per hand, frames through ObservationBuilder");
-  app.add_flag("--calibration-only", calibration_only,
+  app.add_flag("--calibration-only", c.calibration_only,
                "shape: calibrate and report the shape's errors only (no tracking with the "
                "calibrated and the true model)");
-  app.add_option("--scales", shape_scales_text, "shape: comma-separated scales of the true hands")
+  app.add_option("--scales", c.shape_scales_text, "shape: comma-separated scales of the true hands")
       ->capture_default_str();
-  app.add_option("--variants", shape_variants,
+  app.add_option("--variants", c.shape_variants,
                  "shape: seeded random finger-proportion variants (each finger x 0.85..1.15)")
       ->capture_default_str();
-  app.add_option("--calibration-frames", calibration_frames,
+  app.add_option("--calibration-frames", c.calibration_frames,
                  "shape: frames the calibration sees, spread over the sequence")
       ->capture_default_str();
-  app.add_option("--tracking-runs", tracking_runs,
+  app.add_option("--tracking-runs", c.tracking_runs,
                  "shape: tracking runs per hand and model (seeds seed..), the median is reported")
       ->capture_default_str();
+}
 
+/// The checks common to the scene and the Fig. 2 experiments; throws UsageError.
+void checkRunOptions(int repetitions, const CommandLine& c) {
+  if (repetitions <= 0)
+    throw UsageError("--repetitions must be positive, got " + std::to_string(repetitions));
+  if (c.frames <= 0) throw UsageError("--frames must be positive, got " + std::to_string(c.frames));
+  if (c.threads < 0 || c.threads > 1024)
+    throw UsageError("--threads must be in [0, 1024], got " + std::to_string(c.threads));
+  if (c.seed < 0) throw UsageError("--seed must not be negative, got " + std::to_string(c.seed));
+  if (c.output.empty()) throw UsageError("--output must not be empty");
+}
+
+/// The scene experiment's arguments from the command line; throws UsageError.
+SceneArgs sceneArgs(const CommandLine& c) {
+  SceneArgs a;
+  a.repetitions = c.repetitions_given ? c.repetitions : 1;
+  a.frames = c.frames;
+  a.threads = c.threads;
+  a.seed = c.seed;
+  checkRunOptions(a.repetitions, c);
+  const auto p =
+      c.particles_given ? parsePositiveInts("--particles", c.particles_text) : std::vector<int>{64};
+  const auto g = c.generations_given ? parsePositiveInts("--generations", c.generations_text)
+                                     : std::vector<int>{25};
+  if (p.size() != 1 || g.size() != 1) {
+    throw UsageError(
+        "--particles/--generations: the scene experiment takes one value each (a grid is "
+        "the budget experiment)");
+  }
+  a.particles = p[0];
+  a.generations = g[0];
+  if (c.distances_given)
+    a.distances = parseDoubles("--distances", c.distances_text, 200.0, 10000.0);
+  if (!c.scene_rows_text.empty()) a.rows = splitList("--rows", c.scene_rows_text);
+  a.cut_wrist = !c.no_wrist_cut;
+  a.output = c.output;
+  a.plot_script = c.plot_script;
+  a.no_plot = c.no_plot;
+  return a;
+}
+
+int sceneCommand(const CommandLine& c) {
+  SceneArgs a;
   try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    if (e.get_exit_code() == 0) return app.exit(e);  // --help
-    std::cerr << kProgram << ": " << e.what() << " (see --help)\n";
-    return 2;
-  }
-
-  if (experiment == "scene") {
-    SceneArgs a;
-    try {
-      a.repetitions = repetitions_opt->count() == 0 ? 1 : repetitions;
-      a.frames = frames;
-      a.threads = threads;
-      a.seed = seed;
-      if (a.repetitions <= 0)
-        throw UsageError("--repetitions must be positive, got " + std::to_string(a.repetitions));
-      if (frames <= 0) throw UsageError("--frames must be positive, got " + std::to_string(frames));
-      if (threads < 0 || threads > 1024)
-        throw UsageError("--threads must be in [0, 1024], got " + std::to_string(threads));
-      if (seed < 0) throw UsageError("--seed must not be negative, got " + std::to_string(seed));
-      if (output.empty()) throw UsageError("--output must not be empty");
-      const auto p = particles_opt->count() == 0 ? std::vector<int>{64}
-                                                 : parsePositiveInts("--particles", particles_text);
-      const auto g = generations_opt->count() == 0
-                         ? std::vector<int>{25}
-                         : parsePositiveInts("--generations", generations_text);
-      if (p.size() != 1 || g.size() != 1) {
-        throw UsageError(
-            "--particles/--generations: the scene experiment takes one value each (a grid is "
-            "the budget experiment)");
-      }
-      a.particles = p[0];
-      a.generations = g[0];
-      if (distances_opt->count() > 0) {
-        a.distances = parseDoubles("--distances", distances_text, 200.0, 10000.0);
-      }
-      if (!scene_rows_text.empty()) a.rows = splitList("--rows", scene_rows_text);
-      a.cut_wrist = !no_wrist_cut;
-    } catch (const UsageError& e) {
-      std::cerr << kProgram << ": " << e.what() << "\n";
-      return 2;
-    }
-    a.output = output;
-    a.plot_script = plot_script;
-    a.no_plot = no_plot;
-    return runSceneExperiment(a);
-  }
-  if (experiment == "shape") {  // issue 14: the user's own hand (docs/calibration.md)
-    std::vector<double> scales;
-    try {
-      scales = parseDoubles("--scales", shape_scales_text, 0.5, 2.0);
-    } catch (const UsageError& e) {
-      std::cerr << kProgram << ": " << e.what() << "\n";
-      return 2;
-    }
-    const int shape_frames = frames_opt->count() == 0 ? 120 : frames;
-    if (shape_variants < 0 || calibration_frames < 1 || tracking_runs < 1 || shape_frames < 1 ||
-        calibration_passes < 1 || threads < 0 || seed < 0 || output.empty()) {
-      std::cerr
-          << kProgram << ": --variants must be >= 0, --calibration-frames, "
-          << "--tracking-runs, --passes and --frames >= 1, --threads and --seed >= 0, --output not "
-          << "empty\n";
-      return 2;
-    }
-    return runShapeExperiment(scales, shape_variants, shape_frames, calibration_frames,
-                              tracking_runs, threads, seed, output, plot_script, no_plot,
-                              shape_scene, calibration_only, calibration_passes);
-  }
-  if (experiment == "init") {
-    return runInitExperiment(repetitions, frames_opt->count() == 0 ? 45 : frames, threads, seed,
-                             output, plot_script, no_plot);
-  }
-
-  using handtrack::synth::SequenceOptions;
-  std::vector<Cell> cells;
-  std::vector<int> particles, generations;
-  try {
-    if (experiment != "budget" && experiment != "distance" && experiment != "noise" &&
-        experiment != "viewpoint") {
-      throw UsageError("--experiment: unknown experiment '" + experiment +
-                       "' (budget, distance, noise, viewpoint, init, scene or shape)");
-    }
-    if (!scene_rows_text.empty()) throw UsageError("--rows: only the scene experiment has rows");
-    if (no_wrist_cut)
-      throw UsageError("--no-wrist-cut: only the scene experiment builds observations");
-    if (repetitions <= 0)
-      throw UsageError("--repetitions must be positive, got " + std::to_string(repetitions));
-    if (frames <= 0) throw UsageError("--frames must be positive, got " + std::to_string(frames));
-    if (threads < 0 || threads > 1024)
-      throw UsageError("--threads must be in [0, 1024], got " + std::to_string(threads));
-    if (seed < 0) throw UsageError("--seed must not be negative, got " + std::to_string(seed));
-    if (output.empty()) throw UsageError("--output must not be empty");
-    const bool budget = experiment == "budget";
-    particles = particles_opt->count() == 0
-                    ? (budget ? std::vector<int>{8, 16, 32, 64} : std::vector<int>{64})
-                    : parsePositiveInts("--particles", particles_text);
-    generations =
-        generations_opt->count() == 0
-            ? (budget ? std::vector<int>{5, 10, 15, 20, 25, 30, 40, 50} : std::vector<int>{25})
-            : parsePositiveInts("--generations", generations_text);
-    if (!budget && (particles.size() != 1 || generations.size() != 1)) {
-      throw UsageError("--particles/--generations: the " + experiment +
-                       " experiment takes one value each (a grid is the budget experiment)");
-    }
-    SequenceOptions base;
-    base.frames = frames;
-    base.distance_mm = 500.0;
-    Cell proto;
-    proto.particles = particles[0];
-    proto.generations = generations[0];
-    proto.sequence = base;
-    if (budget) {
-      for (int p : particles) {
-        for (int g : generations) {
-          Cell c = proto;
-          c.particles = p;
-          c.generations = g;
-          c.key = std::to_string(p) + "x" + std::to_string(g);
-          cells.push_back(c);
-        }
-      }
-    } else if (experiment == "distance") {
-      for (double d : parseDoubles("--distances", distances_text, 200.0, 10000.0)) {
-        Cell c = proto;
-        c.sequence.distance_mm = d;
-        c.key = num(d);
-        cells.push_back(c);
-      }
-    } else if (experiment == "noise") {
-      const auto sigmas = parseDoubles("--depth-noise", depth_text, 0.0, 1000.0);
-      const auto flips = parseDoubles("--skin-flip", flip_text, 0.0, 1.0);
-      auto add = [&](const std::string& series, double sigma, double flip) {
-        for (const Cell& c : cells) {
-          if (c.sequence.depth_noise_mm == sigma && c.sequence.skin_flip_fraction == flip) return;
-        }
-        Cell c = proto;
-        c.series = series;
-        c.sequence.depth_noise_mm = sigma;
-        c.sequence.skin_flip_fraction = flip;
-        c.key = "sigma" + num(sigma) + "_flip" + num(flip);
-        cells.push_back(c);
-      };
-      for (double s : sigmas) add(s == 0.0 ? "none" : "depth", s, 0.0);
-      for (double f : flips) add(f == 0.0 ? "none" : "skin", 0.0, f);
-      const double smax = *std::max_element(sigmas.begin(), sigmas.end());
-      const double fmax = *std::max_element(flips.begin(), flips.end());
-      if (smax > 0.0 && fmax > 0.0) add("both", smax, fmax);
-    } else {
-      const auto views = SequenceOptions::paperViewpoints();
-      for (std::size_t v = 0; v < views.size(); ++v) {
-        Cell c = proto;
-        c.viewpoint = static_cast<int>(v);
-        c.sequence.viewpoint_azimuth_rad = views[v].first;
-        c.sequence.viewpoint_elevation_rad = views[v].second;
-        c.key = std::to_string(v);
-        cells.push_back(c);
-      }
-    }
-    for (const Cell& c : cells) c.sequence.validate();
+    a = sceneArgs(c);
   } catch (const UsageError& e) {
     std::cerr << kProgram << ": " << e.what() << "\n";
     return 2;
-  } catch (const handtrack::InvalidArgument& e) {
+  }
+  return runSceneExperiment(a);
+}
+
+int shapeCommand(const CommandLine& c) {  // issue 14: the user's own hand (docs/calibration.md)
+  std::vector<double> scales;
+  try {
+    scales = parseDoubles("--scales", c.shape_scales_text, 0.5, 2.0);
+  } catch (const UsageError& e) {
     std::cerr << kProgram << ": " << e.what() << "\n";
     return 2;
   }
+  const int shape_frames = c.frames_given ? c.frames : 120;
+  if (c.shape_variants < 0 || c.calibration_frames < 1 || c.tracking_runs < 1 || shape_frames < 1 ||
+      c.calibration_passes < 1 || c.threads < 0 || c.seed < 0 || c.output.empty()) {
+    std::cerr
+        << kProgram << ": --variants must be >= 0, --calibration-frames, "
+        << "--tracking-runs, --passes and --frames >= 1, --threads and --seed >= 0, --output not "
+        << "empty\n";
+    return 2;
+  }
+  return runShapeExperiment(scales, c.shape_variants, shape_frames, c.calibration_frames,
+                            c.tracking_runs, c.threads, c.seed, c.output, c.plot_script, c.no_plot,
+                            c.shape_scene, c.calibration_only, c.calibration_passes);
+}
 
+int initCommand(const CommandLine& c) {
+  return runInitExperiment(c.repetitions, c.frames_given ? c.frames : 45, c.threads, c.seed,
+                           c.output, c.plot_script, c.no_plot);
+}
+
+// --- The experiments of Fig. 2: budget, distance, noise, viewpoint ------------------------
+
+/// The settings shared by the cells of a Fig. 2 experiment.
+struct PaperArgs {
+  std::string experiment;
+  int repetitions = 20;
+  int frames = 360;
+  int threads = 0;
+  long long seed = 1;
+  std::vector<int> particles, generations;
+  std::vector<Cell> cells;
+  std::string output;
+  std::string plot_script;
+  bool no_plot = false;
+};
+
+/// Fig. 2a: one cell per particles x generations.
+std::vector<Cell> budgetCells(const Cell& proto, const std::vector<int>& particles,
+                              const std::vector<int>& generations) {
+  std::vector<Cell> cells;
+  for (int p : particles) {
+    for (int g : generations) {
+      Cell c = proto;
+      c.particles = p;
+      c.generations = g;
+      c.key = std::to_string(p) + "x" + std::to_string(g);
+      cells.push_back(c);
+    }
+  }
+  return cells;
+}
+
+/// Fig. 2b: one cell per mean distance.
+std::vector<Cell> distanceCells(const Cell& proto, const std::string& distances_text) {
+  std::vector<Cell> cells;
+  for (double d : parseDoubles("--distances", distances_text, 200.0, 10000.0)) {
+    Cell c = proto;
+    c.sequence.distance_mm = d;
+    c.key = num(d);
+    cells.push_back(c);
+  }
+  return cells;
+}
+
+/// Fig. 2c: a depth sweep, a skin sweep, and both noises at their largest (no duplicates).
+std::vector<Cell> noiseCells(const Cell& proto, const std::string& depth_text,
+                             const std::string& flip_text) {
+  std::vector<Cell> cells;
+  const auto sigmas = parseDoubles("--depth-noise", depth_text, 0.0, 1000.0);
+  const auto flips = parseDoubles("--skin-flip", flip_text, 0.0, 1.0);
+  auto add = [&](const std::string& series, double sigma, double flip) {
+    for (const Cell& c : cells) {
+      if (c.sequence.depth_noise_mm == sigma && c.sequence.skin_flip_fraction == flip) return;
+    }
+    Cell c = proto;
+    c.series = series;
+    c.sequence.depth_noise_mm = sigma;
+    c.sequence.skin_flip_fraction = flip;
+    c.key = "sigma" + num(sigma) + "_flip" + num(flip);
+    cells.push_back(c);
+  };
+  for (double s : sigmas) add(s == 0.0 ? "none" : "depth", s, 0.0);
+  for (double f : flips) add(f == 0.0 ? "none" : "skin", 0.0, f);
+  const double smax = *std::max_element(sigmas.begin(), sigmas.end());
+  const double fmax = *std::max_element(flips.begin(), flips.end());
+  if (smax > 0.0 && fmax > 0.0) add("both", smax, fmax);
+  return cells;
+}
+
+/// Fig. 2d: one cell per camera placement of SequenceOptions::paperViewpoints().
+std::vector<Cell> viewpointCells(const Cell& proto) {
+  std::vector<Cell> cells;
+  const auto views = handtrack::synth::SequenceOptions::paperViewpoints();
+  for (std::size_t v = 0; v < views.size(); ++v) {
+    Cell c = proto;
+    c.viewpoint = static_cast<int>(v);
+    c.sequence.viewpoint_azimuth_rad = views[v].first;
+    c.sequence.viewpoint_elevation_rad = views[v].second;
+    c.key = std::to_string(v);
+    cells.push_back(c);
+  }
+  return cells;
+}
+
+/// A Fig. 2 experiment's arguments and cells from the command line; throws UsageError (and
+/// handtrack::InvalidArgument for a sequence the library rejects).
+PaperArgs paperArgs(const CommandLine& c) {
+  const std::string& experiment = c.experiment;
+  if (experiment != "budget" && experiment != "distance" && experiment != "noise" &&
+      experiment != "viewpoint") {
+    throw UsageError("--experiment: unknown experiment '" + experiment +
+                     "' (budget, distance, noise, viewpoint, init, scene or shape)");
+  }
+  if (!c.scene_rows_text.empty()) throw UsageError("--rows: only the scene experiment has rows");
+  if (c.no_wrist_cut)
+    throw UsageError("--no-wrist-cut: only the scene experiment builds observations");
+  checkRunOptions(c.repetitions, c);
+  PaperArgs a;
+  a.experiment = experiment;
+  a.repetitions = c.repetitions;
+  a.frames = c.frames;
+  a.threads = c.threads;
+  a.seed = c.seed;
+  a.output = c.output;
+  a.plot_script = c.plot_script;
+  a.no_plot = c.no_plot;
+  const bool budget = experiment == "budget";
+  a.particles = c.particles_given
+                    ? parsePositiveInts("--particles", c.particles_text)
+                    : (budget ? std::vector<int>{8, 16, 32, 64} : std::vector<int>{64});
+  a.generations = c.generations_given ? parsePositiveInts("--generations", c.generations_text)
+                                      : (budget ? std::vector<int>{5, 10, 15, 20, 25, 30, 40, 50}
+                                                : std::vector<int>{25});
+  if (!budget && (a.particles.size() != 1 || a.generations.size() != 1)) {
+    throw UsageError("--particles/--generations: the " + experiment +
+                     " experiment takes one value each (a grid is the budget experiment)");
+  }
+  Cell proto;
+  proto.particles = a.particles[0];
+  proto.generations = a.generations[0];
+  proto.sequence.frames = c.frames;
+  proto.sequence.distance_mm = 500.0;
+  if (budget) {
+    a.cells = budgetCells(proto, a.particles, a.generations);
+  } else if (experiment == "distance") {
+    a.cells = distanceCells(proto, c.distances_text);
+  } else if (experiment == "noise") {
+    a.cells = noiseCells(proto, c.depth_text, c.flip_text);
+  } else {
+    a.cells = viewpointCells(proto);
+  }
+  for (const Cell& cell : a.cells) cell.sequence.validate();
+  return a;
+}
+
+/// A cell's figures over its repetitions: one row of DIR/<experiment>_summary.csv.
+struct CellSummary {
+  double median = 0.0, mean = 0.0, min = 0.0, max = 0.0, median_fps = 0.0;
+};
+
+/// Runs the repetitions of one cell, appending a row per run to `runs_csv`.
+CellSummary runCell(const PaperArgs& a, const Cell& cell, const handtrack::HandModel& model,
+                    handtrack::Renderer& frame_renderer, bool live, std::ofstream& runs_csv,
+                    const std::string& runs_path) {
+  const std::string& experiment = a.experiment;
+  const std::string label =
+      experiment + " " + (experiment == "budget" ? cell.key : cellLabel(experiment, cell));
+  std::vector<double> deltas, fps;
+  for (int r = 0; r < a.repetitions; ++r) {
+    const std::uint64_t s = static_cast<std::uint64_t>(a.seed) + static_cast<std::uint64_t>(r);
+    const std::string run_label =
+        label + " rep " + std::to_string(r + 1) + "/" + std::to_string(a.repetitions);
+    RunResult res = runOnce(model, frame_renderer, cell, a.threads, s, live, run_label);
+    res.repetition = r;
+    deltas.push_back(res.mean_delta);
+    fps.push_back(res.fps);
+    runs_csv << cellColumns(experiment, cell) << "," << r << "," << s << ","
+             << fixed(res.mean_delta, 4) << "," << fixed(res.median_delta, 4) << ","
+             << fixed(res.p90_delta, 4) << "," << fixed(res.max_delta, 4) << ","
+             << fixed(res.fps, 2) << "," << fixed(res.seconds, 3) << "\n";
+    writeOrThrow(runs_csv, runs_path);
+    std::cerr << run_label << ": delta " << fixed(res.mean_delta, 2) << " mm, " << fixed(res.fps, 1)
+              << " fps\n";
+  }
+  CellSummary m;
+  m.median = handtrack::eval::percentile(deltas, 0.5);
+  m.mean = std::accumulate(deltas.begin(), deltas.end(), 0.0) / static_cast<double>(deltas.size());
+  m.min = *std::min_element(deltas.begin(), deltas.end());
+  m.max = *std::max_element(deltas.begin(), deltas.end());
+  m.median_fps = handtrack::eval::percentile(fps, 0.5);
+  std::cerr << label << ": median delta " << fixed(m.median, 2) << " mm (mean " << fixed(m.mean, 2)
+            << ", min " << fixed(m.min, 2) << ", max " << fixed(m.max, 2) << ") over "
+            << a.repetitions << " repetitions, " << fixed(m.median_fps, 1) << " fps\n";
+  return m;
+}
+
+/// The last line on stdout of a Fig. 2 experiment.
+nlohmann::ordered_json paperJson(const PaperArgs& a, const std::vector<CellSummary>& summaries,
+                                 const std::string& renderer_info, const std::string& runs_path,
+                                 const std::string& summary_path) {
+  nlohmann::ordered_json medians = nlohmann::ordered_json::object();
+  for (std::size_t k = 0; k < a.cells.size(); ++k)
+    medians[a.cells[k].key] = std::round(summaries[k].median * 1000.0) / 1000.0;
+  nlohmann::ordered_json j;
+  j["experiment"] = a.experiment;
+  j["median_delta_mm"] = medians;
+  j["repetitions"] = a.repetitions;
+  j["frames"] = a.frames;
+  if (a.experiment == "budget") {
+    j["particles"] = a.particles;
+    j["generations"] = a.generations;
+  } else {
+    j["particles"] = a.particles[0];
+    j["generations"] = a.generations[0];
+  }
+  if (a.experiment == "viewpoint") {
+    nlohmann::ordered_json views = nlohmann::ordered_json::object();
+    for (const Cell& c : a.cells) {
+      views[c.key] = {
+          {"azimuth_deg", std::round(c.sequence.viewpoint_azimuth_rad * 1800.0 / kPi) / 10.0},
+          {"elevation_deg", std::round(c.sequence.viewpoint_elevation_rad * 1800.0 / kPi) / 10.0}};
+    }
+    j["viewpoints"] = views;
+  }
+  j["seed"] = a.seed;
+  j["renderer"] = renderer_info;
+  j["csv"] = runs_path;
+  j["summary_csv"] = summary_path;
+  return j;
+}
+
+/// Runs a Fig. 2 experiment: DIR/<experiment>.csv, DIR/<experiment>_summary.csv, the plot and
+/// the JSON line.
+int runPaperExperiment(const PaperArgs& a) {
   try {
     const auto start = std::chrono::steady_clock::now();
-    const std::filesystem::path dir(output);
+    const std::string& experiment = a.experiment;
+    const std::filesystem::path dir(a.output);
     std::filesystem::create_directories(dir);
     const std::string runs_path = (dir / (experiment + ".csv")).string();
     const std::string summary_path = (dir / (experiment + "_summary.csv")).string();
@@ -1436,126 +1567,84 @@ int main(int argc, char** argv) {
     const handtrack::HandModel model;
     handtrack::RendererOptions ro;
     ro.backend = "cpu";
-    ro.threads = threads;
+    ro.threads = a.threads;
     auto frame_renderer = handtrack::createRenderer(ro);
     const bool live = isatty(STDERR_FILENO) != 0;
     std::string renderer_info;
     {
       handtrack::TrackerOptions to;
-      to.renderer.threads = threads;
+      to.renderer.threads = a.threads;
       renderer_info = handtrack::Tracker(model, to).renderer().info();
     }
-    std::cerr << kProgram << ": " << experiment << ", " << cells.size() << " cells x "
-              << repetitions << " repetitions x " << frames
+    std::cerr << kProgram << ": " << experiment << ", " << a.cells.size() << " cells x "
+              << a.repetitions << " repetitions x " << a.frames
               << " frames; tracker renderer: " << renderer_info << "\n";
 
-    nlohmann::ordered_json medians = nlohmann::ordered_json::object();
+    std::vector<CellSummary> summaries;
     std::ostringstream summary_text;
     summary_text << kSummaryHeader << "\n";
-    for (const Cell& cell : cells) {
-      const std::string label =
-          experiment + " " + (experiment == "budget" ? cell.key : cellLabel(experiment, cell));
-      std::vector<double> deltas, fps;
-      for (int r = 0; r < repetitions; ++r) {
-        const std::uint64_t s = static_cast<std::uint64_t>(seed) + static_cast<std::uint64_t>(r);
-        const std::string run_label =
-            label + " rep " + std::to_string(r + 1) + "/" + std::to_string(repetitions);
-        RunResult res = runOnce(model, *frame_renderer, cell, threads, s, live, run_label);
-        res.repetition = r;
-        deltas.push_back(res.mean_delta);
-        fps.push_back(res.fps);
-        runs_csv << cellColumns(experiment, cell) << "," << r << "," << s << ","
-                 << fixed(res.mean_delta, 4) << "," << fixed(res.median_delta, 4) << ","
-                 << fixed(res.p90_delta, 4) << "," << fixed(res.max_delta, 4) << ","
-                 << fixed(res.fps, 2) << "," << fixed(res.seconds, 3) << "\n";
-        writeOrThrow(runs_csv, runs_path);
-        std::cerr << run_label << ": delta " << fixed(res.mean_delta, 2) << " mm, "
-                  << fixed(res.fps, 1) << " fps\n";
-      }
-      const double md = handtrack::eval::percentile(deltas, 0.5);
-      const double mean =
-          std::accumulate(deltas.begin(), deltas.end(), 0.0) / static_cast<double>(deltas.size());
-      const double mn = *std::min_element(deltas.begin(), deltas.end());
-      const double mx = *std::max_element(deltas.begin(), deltas.end());
-      const double mfps = handtrack::eval::percentile(fps, 0.5);
-      summary_text << cellColumns(experiment, cell) << "," << repetitions << "," << fixed(md, 4)
-                   << "," << fixed(mean, 4) << "," << fixed(mn, 4) << "," << fixed(mx, 4) << ","
-                   << fixed(mfps, 2) << "\n";
-      medians[cell.key] = std::round(md * 1000.0) / 1000.0;
-      std::cerr << label << ": median delta " << fixed(md, 2) << " mm (mean " << fixed(mean, 2)
-                << ", min " << fixed(mn, 2) << ", max " << fixed(mx, 2) << ") over " << repetitions
-                << " repetitions, " << fixed(mfps, 1) << " fps\n";
+    for (const Cell& cell : a.cells) {
+      const CellSummary m = runCell(a, cell, model, *frame_renderer, live, runs_csv, runs_path);
+      summaries.push_back(m);
+      summary_text << cellColumns(experiment, cell) << "," << a.repetitions << ","
+                   << fixed(m.median, 4) << "," << fixed(m.mean, 4) << "," << fixed(m.min, 4) << ","
+                   << fixed(m.max, 4) << "," << fixed(m.median_fps, 2) << "\n";
     }
     runs_csv.close();
-    {
-      std::ofstream out(summary_path);
-      if (!out)
-        throw std::runtime_error("cannot write " + summary_path + ": " + std::strerror(errno));
-      out << summary_text.str();
-      writeOrThrow(out, summary_path);
-    }
+    writeTextFile(summary_path, summary_text.str());
     std::cerr << kProgram << ": wrote " << runs_path << " and " << summary_path << "\n";
 
-    nlohmann::ordered_json plot = nullptr;
-    if (!no_plot) {
-      const std::string python = "/usr/bin/python3";
-      std::string script = plot_script;
-      if (script.empty() && kSourceDir[0] != '\0') {
-        script =
-            (std::filesystem::path(kSourceDir) / "docs" / "figures" / "plot_reproduce.py").string();
-      }
-      std::string why;
-      if (script.empty()) {
-        why = "no plot script known (give --plot-script)";
-      } else if (!std::filesystem::exists(script)) {
-        why = "plot script " + script + " not found";
-      } else if (access(python.c_str(), X_OK) != 0) {
-        why = python + " not available";
-      } else {
-        why = runProcess({python, script, summary_path, png_path, experiment});
-      }
-      if (why.empty()) {
-        std::cerr << kProgram << ": wrote " << png_path << "\n";
-        plot = png_path;
-      } else {
-        std::cerr << kProgram << ": no plot: " << why << "; the CSVs are complete\n";
-      }
-    }
-
-    const double total =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    nlohmann::ordered_json j;
-    j["experiment"] = experiment;
-    j["median_delta_mm"] = medians;
-    j["repetitions"] = repetitions;
-    j["frames"] = frames;
-    if (experiment == "budget") {
-      j["particles"] = particles;
-      j["generations"] = generations;
-    } else {
-      j["particles"] = particles[0];
-      j["generations"] = generations[0];
-    }
-    if (experiment == "viewpoint") {
-      nlohmann::ordered_json views = nlohmann::ordered_json::object();
-      for (const Cell& c : cells) {
-        views[c.key] = {
-            {"azimuth_deg", std::round(c.sequence.viewpoint_azimuth_rad * 1800.0 / kPi) / 10.0},
-            {"elevation_deg",
-             std::round(c.sequence.viewpoint_elevation_rad * 1800.0 / kPi) / 10.0}};
-      }
-      j["viewpoints"] = views;
-    }
-    j["seed"] = seed;
-    j["renderer"] = renderer_info;
-    j["csv"] = runs_path;
-    j["summary_csv"] = summary_path;
-    j["plot"] = plot;
-    j["seconds"] = std::round(total * 10.0) / 10.0;
-    std::cout << j.dump() << std::endl;
+    const nlohmann::ordered_json png =
+        plotAndSay(a.no_plot, a.plot_script, summary_path, png_path, experiment);
+    nlohmann::ordered_json j = paperJson(a, summaries, renderer_info, runs_path, summary_path);
+    printJsonLine(j, png, start);
   } catch (const std::exception& e) {
     std::cerr << kProgram << ": " << e.what() << "\n";
     return 1;
   }
   return 0;
+}
+
+int paperCommand(const CommandLine& c) {
+  PaperArgs a;
+  try {
+    a = paperArgs(c);
+  } catch (const UsageError& e) {
+    std::cerr << kProgram << ": " << e.what() << "\n";
+    return 2;
+  } catch (const handtrack::InvalidArgument& e) {
+    std::cerr << kProgram << ": " << e.what() << "\n";
+    return 2;
+  }
+  return runPaperExperiment(a);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{
+      "Reproduce the quantitative evaluation of Oikonomidis et al. (BMVC 2011, Sec. 3, Fig. 2) on "
+      "the synthetic sequence: writes DIR/<experiment>.csv (one row per run), "
+      "DIR/<experiment>_summary.csv (one row per cell), DIR/<experiment>.png, and prints one "
+      "last line of JSON with the median error per cell"};
+  CommandLine c;
+  std::array<CLI::Option*, 5> given{};
+  addOptions(app, c, given);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    if (e.get_exit_code() == 0) return app.exit(e);  // --help
+    std::cerr << kProgram << ": " << e.what() << " (see --help)\n";
+    return 2;
+  }
+  c.repetitions_given = given[0]->count() > 0;
+  c.particles_given = given[1]->count() > 0;
+  c.generations_given = given[2]->count() > 0;
+  c.distances_given = given[3]->count() > 0;
+  c.frames_given = given[4]->count() > 0;
+
+  if (c.experiment == "scene") return sceneCommand(c);
+  if (c.experiment == "shape") return shapeCommand(c);
+  if (c.experiment == "init") return initCommand(c);
+  return paperCommand(c);
 }
