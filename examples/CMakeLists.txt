@@ -18,10 +18,10 @@ target_link_libraries(handtrack_segment PRIVATE handtrack::handtrack CLI11::CLI1
   nlohmann_json::nlohmann_json opencv_imgcodecs opencv_imgproc handtrack_warnings)
 
 # The paper's quantitative evaluation (Fig. 2); see docs/results.md.
-add_executable(handtrack_reproduce handtrack_reproduce.cpp)
+# Its PNG plots are drawn in-process with OpenCV (plot.hpp, reproduce_plots.hpp).
+add_executable(handtrack_reproduce handtrack_reproduce.cpp reproduce_plots.cpp plot.cpp)
 target_link_libraries(handtrack_reproduce PRIVATE handtrack::handtrack CLI11::CLI11
-  nlohmann_json::nlohmann_json handtrack_warnings)
-target_compile_definitions(handtrack_reproduce PRIVATE HANDTRACK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  nlohmann_json::nlohmann_json opencv_imgproc opencv_imgcodecs handtrack_warnings)
 
 # --- live sensors ---
 # handtrack_live_freenect (Kinect v1 through libfreenect, Debian's libfreenect-dev) and

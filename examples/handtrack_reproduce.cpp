@@ -34,11 +34,9 @@
 // A cell's figure is the median of its runs' Δ over the repetitions (20 in the paper).
 //
 // Output (DIR = --output): DIR/<experiment>.csv, one row per run, written as the runs finish;
-// DIR/<experiment>_summary.csv, one row per cell; DIR/<experiment>.png from
-// docs/figures/plot_reproduce.py (Debian's /usr/bin/python3 with python3-matplotlib), unless
-// --no-plot; progress on stderr; one last line of JSON on stdout with the medians.
-#include <spawn.h>
-#include <sys/wait.h>
+// DIR/<experiment>_summary.csv, one row per cell; DIR/<experiment>.png, drawn in-process with
+// OpenCV (reproduce_plots.hpp, on plot.hpp), unless --no-plot; progress on stderr; one last line
+// of JSON on stdout with the medians.
 #include <unistd.h>
 
 #include <algorithm>
@@ -51,6 +49,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <iomanip>
 #include <iostream>
 #include <limits>
@@ -66,18 +65,12 @@
 
 #include <handtrack/handtrack.hpp>
 
-extern char** environ;
+#include "reproduce_plots.hpp"
 
 namespace {
 
 constexpr const char* kProgram = "handtrack_reproduce";
 constexpr double kPi = 3.14159265358979323846;
-
-#ifdef HANDTRACK_SOURCE_DIR
-const char* const kSourceDir = HANDTRACK_SOURCE_DIR;
-#else
-const char* const kSourceDir = "";
-#endif
 
 /// A bad command line: reported on one line, exit status 2.
 struct UsageError : std::runtime_error {
@@ -248,27 +241,6 @@ RunResult runOnce(const handtrack::HandModel& model, handtrack::Renderer& frame_
   return out;
 }
 
-/// Runs `program args...` without a shell; returns "" on success, else the reason.
-std::string runProcess(const std::vector<std::string>& args) {
-  std::vector<char*> argv;
-  argv.reserve(args.size() + 1);
-  for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-  argv.push_back(nullptr);
-  pid_t pid = 0;
-  const int rc = posix_spawn(&pid, argv[0], nullptr, nullptr, argv.data(), environ);
-  if (rc != 0) return std::string("cannot start ") + args[0] + ": " + std::strerror(rc);
-  int status = 0;
-  while (waitpid(pid, &status, 0) < 0) {
-    if (errno != EINTR) return std::string("waitpid failed: ") + std::strerror(errno);
-  }
-  if (WIFEXITED(status) && WEXITSTATUS(status) == 0) return "";
-  if (WIFEXITED(status))
-    return args[0] + " exited with status " + std::to_string(WEXITSTATUS(status));
-  if (WIFSIGNALED(status))
-    return args[0] + " was killed by signal " + std::to_string(WTERMSIG(status));
-  return args[0] + " failed";
-}
-
 void writeOrThrow(std::ofstream& out, const std::string& path) {
   out.flush();
   if (!out) throw std::runtime_error("writing " + path + " failed: " + std::strerror(errno));
@@ -282,28 +254,15 @@ void writeTextFile(const std::string& path, const std::string& text) {
   writeOrThrow(out, path);
 }
 
-// Runs the plot script on a summary CSV; returns "" or why there is no plot.
-std::string plot(const std::string& plot_script, const std::string& csv, const std::string& png,
-                 const std::string& experiment, const char* default_script = "plot_reproduce.py") {
-  const std::string python = "/usr/bin/python3";
-  std::string script = plot_script;
-  if (script.empty() && kSourceDir[0] != '\0') {
-    script = (std::filesystem::path(kSourceDir) / "docs" / "figures" / default_script).string();
-  }
-  if (script.empty()) return "no plot script known (give --plot-script)";
-  if (!std::filesystem::exists(script)) return "plot script " + script + " not found";
-  if (access(python.c_str(), X_OK) != 0) return python + " not available";
-  return runProcess({python, script, csv, png, experiment});
-}
-
-/// plot() unless `skip`, saying what became of it; the PNG's path for the JSON line, or null.
-nlohmann::ordered_json plotAndSay(bool skip, const std::string& plot_script, const std::string& csv,
-                                  const std::string& png, const std::string& experiment,
-                                  const char* default_script = "plot_reproduce.py") {
+/// Draws DIR/<experiment>.png with `draw(png)` unless `skip`, saying what became of it; the
+/// PNG's path for the JSON line, or null. A plot that fails leaves the CSVs complete (exit 0).
+nlohmann::ordered_json plotAndSay(bool skip, const std::string& png,
+                                  const std::function<void(const std::string&)>& draw) {
   if (skip) return nullptr;
-  const std::string why = plot(plot_script, csv, png, experiment, default_script);
-  if (!why.empty()) {
-    std::cerr << kProgram << ": no plot: " << why << "; the CSVs are complete\n";
+  try {
+    draw(png);
+  } catch (const std::exception& e) {
+    std::cerr << kProgram << ": no plot: " << e.what() << "; the CSVs are complete\n";
     return nullptr;
   }
   std::cerr << kProgram << ": wrote " << png << "\n";
@@ -323,7 +282,7 @@ void printJsonLine(nlohmann::ordered_json& j, const nlohmann::ordered_json& png,
 
 // Fig. 4: single-frame pose estimation on frames spread over the sequence.
 int runInitExperiment(int repetitions, int frames, int threads, long long seed,
-                      const std::string& output, const std::string& plot_script, bool no_plot) {
+                      const std::string& output, bool no_plot) {
   if (repetitions <= 0 || frames <= 0 || threads < 0 || threads > 1024 || seed < 0 ||
       output.empty()) {
     std::cerr << kProgram << ": --repetitions and --frames must be positive, --threads in "
@@ -406,8 +365,12 @@ int runInitExperiment(int repetitions, int frames, int threads, long long seed,
                                                           [](double e) { return e <= 40.0; })) /
                         static_cast<double>(errors.size());
     std::cerr << kProgram << ": wrote " << runs_path << " and " << hist_path << "\n";
-    const nlohmann::ordered_json png =
-        plotAndSay(no_plot, plot_script, hist_path, png_path, "init");
+    std::vector<double> fractions;
+    for (int n : hist)
+      fractions.push_back(static_cast<double>(n) / static_cast<double>(errors.size()));
+    const nlohmann::ordered_json png = plotAndSay(no_plot, png_path, [&](const std::string& to) {
+      reproduce_plots::init(fractions, kBin, to);
+    });
     nlohmann::ordered_json j;
     j["experiment"] = "init";
     j["within_40mm"] = std::round(within * 1e4) / 1e4;
@@ -643,7 +606,6 @@ struct SceneArgs {
   std::vector<std::string> rows;  ///< empty: every row
   bool cut_wrist = true;          ///< false: --no-wrist-cut (the forearm stays in the observation)
   std::string output;
-  std::string plot_script;
   bool no_plot = false;
 };
 
@@ -722,6 +684,7 @@ int runSceneExperiment(const SceneArgs& a) {
     nlohmann::ordered_json lost = nlohmann::ordered_json::object();
     std::int64_t builder_errors = 0;
     std::string builder_error;
+    std::vector<reproduce_plots::SceneCell> plotted;
     auto rounded = [](double v, double scale) {
       return std::isfinite(v) ? nlohmann::ordered_json(std::round(v * scale) / scale)
                               : nlohmann::ordered_json(nullptr);
@@ -753,6 +716,8 @@ int runSceneExperiment(const SceneArgs& a) {
         found[cell.series.key][cell.row.key][key] = rounded(total.pct(total.found), 100.0);
         tracking[cell.series.key][cell.row.key][key] = rounded(total.pct(total.tracking), 100.0);
         lost[cell.series.key][cell.row.key][key] = total.lost;
+        plotted.push_back({cell.row.key, cell.series.key, d, ds[0], ds[2], total.pct(total.found),
+                           total.pct(total.tracking)});
         std::cerr << label << ": median delta " << fixed(ds[0], 2) << " mm (mean "
                   << fixed(ds[1], 2) << ", p90 " << fixed(ds[2], 2) << "), found "
                   << fixed(total.pct(total.found), 1) << " %, tracking "
@@ -770,8 +735,9 @@ int runSceneExperiment(const SceneArgs& a) {
                 << " depth-only frames were rejected by the builder and count as no hand: "
                 << builder_error << "\n";
     }
-    const nlohmann::ordered_json png =
-        plotAndSay(a.no_plot, a.plot_script, summary_path, png_path, "scene");
+    const nlohmann::ordered_json png = plotAndSay(a.no_plot, png_path, [&](const std::string& to) {
+      reproduce_plots::scene(plotted, a.frames, a.repetitions, a.particles, a.generations, to);
+    });
     nlohmann::ordered_json j;
     j["experiment"] = "scene";
     j["median_delta_mm"] = median;
@@ -928,8 +894,8 @@ std::vector<ShapeRun> trackShapeRuns(const handtrack::HandModel& true_model,
 
 int runShapeExperiment(const std::vector<double>& scales, int variants, int frames,
                        int calibration_frames, int tracking_runs, int threads, long long seed,
-                       const std::string& output, const std::string& plot_script, bool no_plot,
-                       const std::string& scene_key, bool calibration_only, int passes) {
+                       const std::string& output, bool no_plot, const std::string& scene_key,
+                       bool calibration_only, int passes) {
   namespace ht = handtrack;
   try {
     const auto start = std::chrono::steady_clock::now();
@@ -999,6 +965,7 @@ int runShapeExperiment(const std::vector<double>& scales, int variants, int fram
     nlohmann::ordered_json results = nlohmann::ordered_json::object();
     bool all_within = true;
     std::vector<double> calib_seconds;
+    std::vector<reproduce_plots::ShapeCase> plotted;
     for (const ShapeCase& hand : cases)
       for (ShapeScene scene : scenes) {
         ShapeCase c = hand;
@@ -1125,13 +1092,15 @@ int runShapeExperiment(const std::vector<double>& scales, int variants, int fram
         j["max_finger_error_mm"] = std::round(max_finger * 100.0) / 100.0;
         j["within"] = within;
         results[c.key] = j;
+        plotted.push_back({c.key, def.keypoint.mean, cr.keypoint.mean, tr.keypoint.mean});
       }
     runs_csv.close();
     calib_csv.close();
     std::cerr << kProgram << ": wrote " << runs_path << " and " << calib_path << "\n";
 
-    const nlohmann::ordered_json png = plotAndSay(no_plot || calibration_only, plot_script,
-                                                  runs_path, png_path, "shape", "plot_shape.py");
+    const nlohmann::ordered_json png = plotAndSay(
+        no_plot || calibration_only, png_path,
+        [&](const std::string& to) { reproduce_plots::shape(plotted, frames, tracking_runs, to); });
     nlohmann::ordered_json j;
     j["experiment"] = "shape";
     j["cases"] = results;
@@ -1226,7 +1195,8 @@ void addOptions(CLI::App& app, CommandLine& c, std::array<CLI::Option*, 5>& give
   app.add_option("--seed", c.seed, "Seed of repetition 0; repetition r uses seed + r")
       ->capture_default_str();
   app.add_option("--plot-script", c.plot_script,
-                 "Plot script (default: docs/figures/plot_reproduce.py of the source tree)");
+                 "Ignored, kept for old command lines: the plots are drawn in-process (to redraw "
+                 "one from its CSV: docs/figures/plot_reproduce.py)");
   app.add_flag("--no-plot", c.no_plot, "Write the CSVs only");
   app.add_option("--rows", c.scene_rows_text,
                  "scene: comma-separated rows to run (default all: hand_only, forearm_bare, "
@@ -1293,7 +1263,6 @@ SceneArgs sceneArgs(const CommandLine& c) {
   if (!c.scene_rows_text.empty()) a.rows = splitList("--rows", c.scene_rows_text);
   a.cut_wrist = !c.no_wrist_cut;
   a.output = c.output;
-  a.plot_script = c.plot_script;
   a.no_plot = c.no_plot;
   return a;
 }
@@ -1327,13 +1296,13 @@ int shapeCommand(const CommandLine& c) {  // issue 14: the user's own hand (docs
     return 2;
   }
   return runShapeExperiment(scales, c.shape_variants, shape_frames, c.calibration_frames,
-                            c.tracking_runs, c.threads, c.seed, c.output, c.plot_script, c.no_plot,
-                            c.shape_scene, c.calibration_only, c.calibration_passes);
+                            c.tracking_runs, c.threads, c.seed, c.output, c.no_plot, c.shape_scene,
+                            c.calibration_only, c.calibration_passes);
 }
 
 int initCommand(const CommandLine& c) {
   return runInitExperiment(c.repetitions, c.frames_given ? c.frames : 45, c.threads, c.seed,
-                           c.output, c.plot_script, c.no_plot);
+                           c.output, c.no_plot);
 }
 
 // --- The experiments of Fig. 2: budget, distance, noise, viewpoint ------------------------
@@ -1348,7 +1317,6 @@ struct PaperArgs {
   std::vector<int> particles, generations;
   std::vector<Cell> cells;
   std::string output;
-  std::string plot_script;
   bool no_plot = false;
 };
 
@@ -1440,7 +1408,6 @@ PaperArgs paperArgs(const CommandLine& c) {
   a.threads = c.threads;
   a.seed = c.seed;
   a.output = c.output;
-  a.plot_script = c.plot_script;
   a.no_plot = c.no_plot;
   const bool budget = experiment == "budget";
   a.particles = c.particles_given
@@ -1594,8 +1561,19 @@ int runPaperExperiment(const PaperArgs& a) {
     writeTextFile(summary_path, summary_text.str());
     std::cerr << kProgram << ": wrote " << runs_path << " and " << summary_path << "\n";
 
-    const nlohmann::ordered_json png =
-        plotAndSay(a.no_plot, a.plot_script, summary_path, png_path, experiment);
+    const nlohmann::ordered_json png = plotAndSay(a.no_plot, png_path, [&](const std::string& to) {
+      std::vector<reproduce_plots::PaperCell> plotted;
+      for (std::size_t k = 0; k < a.cells.size(); ++k) {
+        const Cell& c = a.cells[k];
+        plotted.push_back({c.key, c.series, c.particles, c.generations, a.repetitions,
+                           c.sequence.frames, c.viewpoint, c.sequence.distance_mm,
+                           c.sequence.depth_noise_mm, c.sequence.skin_flip_fraction,
+                           c.sequence.viewpoint_azimuth_rad * 180.0 / kPi,
+                           c.sequence.viewpoint_elevation_rad * 180.0 / kPi, summaries[k].median,
+                           summaries[k].min, summaries[k].max});
+      }
+      reproduce_plots::paper(experiment, plotted, to);
+    });
     nlohmann::ordered_json j = paperJson(a, summaries, renderer_info, runs_path, summary_path);
     printJsonLine(j, png, start);
   } catch (const std::exception& e) {
@@ -1642,6 +1620,9 @@ int main(int argc, char** argv) {
   c.generations_given = given[2]->count() > 0;
   c.distances_given = given[3]->count() > 0;
   c.frames_given = given[4]->count() > 0;
+  if (!c.plot_script.empty()) {
+    std::cerr << kProgram << ": --plot-script is ignored: the plots are drawn in-process\n";
+  }
 
   if (c.experiment == "scene") return sceneCommand(c);
   if (c.experiment == "shape") return shapeCommand(c);
