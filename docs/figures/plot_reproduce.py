@@ -6,8 +6,9 @@
 EXPERIMENT is budget, distance, noise, viewpoint or init; SUMMARY_CSV is the
 DIR/<experiment>_summary.csv that handtrack_reproduce writes (one row per cell, with the
 median, mean, min and max over the repetitions of the per-sequence error Delta). handtrack_reproduce
-calls this script itself; run it by hand to redraw a plot. Needs Debian's python3-matplotlib
-(the python3 first on PATH may not see it).
+draws its own DIR/<experiment>.png in-process (OpenCV, examples/reproduce_plots.cpp) and does not
+run this script; run it by hand for a matplotlib drawing (docs/images/reproduce_*.png) or to plot
+merged summary CSVs. Needs Debian's python3-matplotlib (the python3 first on PATH may not see it).
 
   budget     median Delta vs generations, one line per particle count (Fig. 2a)
   distance   median Delta vs mean distance of the hand from the camera (Fig. 2b)

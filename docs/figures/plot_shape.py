@@ -4,7 +4,8 @@ the default, the calibrated and the true model (median over the tracking runs).
 
     /usr/bin/python3 docs/figures/plot_shape.py DIR/shape.csv OUTPUT_PNG shape
 
-handtrack_reproduce calls this script itself; run it by hand to redraw the plot. Needs Debian's
+handtrack_reproduce draws its own DIR/shape.png in-process (OpenCV, examples/reproduce_plots.cpp)
+and does not run this script; run it by hand for a matplotlib drawing. Needs Debian's
 python3-matplotlib.
 """
 import csv
