@@ -344,15 +344,28 @@ void Panel::autoRange(bool y_from_zero) {
   fit(y, data_y_, y_from_zero);
 }
 
+namespace {
+
+/// The axis with a range that can be drawn (lo < hi, and lo > 0 on a log scale).
+Axis drawable(Axis a) {
+  if (!std::isfinite(a.lo)) a.lo = 0.0;
+  if (!std::isfinite(a.hi)) a.hi = a.lo + 1.0;
+  if (a.log && a.lo <= 0.0) a.lo = a.hi > 0.0 ? a.hi / 1000.0 : 1.0;
+  if (a.hi <= a.lo) a.hi = a.log ? a.lo * 10.0 : a.lo + 1.0;
+  return a;
+}
+
+}  // namespace
+
 void Panel::render(cv::Mat& canvas, const cv::Rect& area) const {
-  const auto xticks = ticksOf(x, 7);
-  const auto yticks = ticksOf(y, 6);
+  const Axis ax = drawable(x), ay = drawable(y);
+  const auto yticks = ticksOf(ay, std::clamp(area.height / 70, 2, 6));
   // Margins: tick labels and axis labels outside the plot area.
   int ytick_width = 0;
   for (const auto& t : yticks)
     ytick_width = std::max(ytick_width, textSize(t.second, kTickScale).width);
   std::size_t xtick_lines = 1;
-  for (const auto& t : xticks) xtick_lines = std::max(xtick_lines, lines(t.second).size());
+  for (const auto& t : x.ticks) xtick_lines = std::max(xtick_lines, lines(t.second).size());
   const int title_h =
       title.empty() ? 8 : static_cast<int>(lines(title).size()) * lineHeight(kTitleScale) + 8;
   const int left = ytick_width + 12 + (y.label.empty() ? 0 : lineHeight(kLabelScale) + 6);
@@ -361,7 +374,8 @@ void Panel::render(cv::Mat& canvas, const cv::Rect& area) const {
       (x.label.empty() ? 0 : static_cast<int>(lines(x.label).size()) * lineHeight(kLabelScale));
   const cv::Rect plot_rect(area.x + left, area.y + title_h, std::max(10, area.width - left - 12),
                            std::max(10, area.height - title_h - bottom));
-  const Mapping m{x, y, plot_rect.width, plot_rect.height};
+  const auto xticks = ticksOf(ax, std::clamp(plot_rect.width / 90, 2, 7));
+  const Mapping m{ax, ay, plot_rect.width, plot_rect.height};
   cv::Mat plot_area = canvas(plot_rect);
 
   // Grid, then the elements (clipped to the plot area by drawing into its view).
