@@ -117,7 +117,7 @@ void distance(const std::vector<PaperCell>& cells, plot::Figure& fig) {
 
 void noise(const std::vector<PaperCell>& cells, plot::Figure& fig) {
   const int reps = cells.front().repetitions;
-  const double top = std::max(26.0, 1.1 * maxOf(cells));
+  const double top = std::max(26.0, 1.45 * maxOf(cells));  // room for the legend above the data
   struct Sweep {
     bool depth;
     const char* xlabel;
