@@ -1140,7 +1140,6 @@ struct CommandLine {
   std::string depth_text = "0,5,10,20,30";
   std::string flip_text = "0,0.05,0.1,0.2";
   std::string output = "out/reproduce";
-  std::string plot_script;
   bool no_plot = false;
   std::string scene_rows_text;
   bool no_wrist_cut = false;
@@ -1194,9 +1193,6 @@ void addOptions(CLI::App& app, CommandLine& c, std::array<CLI::Option*, 5>& give
       ->capture_default_str();
   app.add_option("--seed", c.seed, "Seed of repetition 0; repetition r uses seed + r")
       ->capture_default_str();
-  app.add_option("--plot-script", c.plot_script,
-                 "Ignored, kept for old command lines: the plots are drawn in-process (to redraw "
-                 "one from its CSV: docs/figures/plot_reproduce.py)");
   app.add_flag("--no-plot", c.no_plot, "Write the CSVs only");
   app.add_option("--rows", c.scene_rows_text,
                  "scene: comma-separated rows to run (default all: hand_only, forearm_bare, "
@@ -1620,9 +1616,6 @@ int main(int argc, char** argv) {
   c.generations_given = given[2]->count() > 0;
   c.distances_given = given[3]->count() > 0;
   c.frames_given = given[4]->count() > 0;
-  if (!c.plot_script.empty()) {
-    std::cerr << kProgram << ": --plot-script is ignored: the plots are drawn in-process\n";
-  }
 
   if (c.experiment == "scene") return sceneCommand(c);
   if (c.experiment == "shape") return shapeCommand(c);
