@@ -1,7 +1,7 @@
 cmake_minimum_required(VERSION 3.25)
 
 project(handtrack
-  VERSION 0.1.0
+  VERSION 1.0.0
   DESCRIPTION "Model-based 3D tracking of hand articulations in RGB-D video"
   LANGUAGES CXX)
 

@@ -8,7 +8,7 @@
 #   ${PROJECT_BINARY_DIR}/                               for find_package() on this build tree
 #                                                        (point handtrack_DIR here)
 #
-# Consumers then write `find_package(handtrack 0.1 REQUIRED)` and link `handtrack::handtrack`.
+# Consumers then write `find_package(handtrack 1.0 REQUIRED)` and link `handtrack::handtrack`.
 
 include(CMakePackageConfigHelpers)
 include(GNUInstallDirs)

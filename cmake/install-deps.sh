@@ -2,7 +2,7 @@
 # Installs the Debian 12 packages that libhandtrack needs to build, test and run its examples.
 #
 #   ./cmake/install-deps.sh                     # build, test and example dependencies, sensors included
-#   ./cmake/install-deps.sh --with-reliability  # and clang, libFuzzer, clang-tidy, llvm-symbolizer
+#   ./cmake/install-deps.sh --with-reliability  # and clang, libFuzzer, clang-tidy, llvm-symbolizer, abidiff
 #                                               # (tests/reliability/ci.sh: sanitizers, fuzzing, tidy)
 #
 # The sensor libraries (OpenNI2, libfreenect and its fakenect replay) are installed too: the
@@ -23,7 +23,7 @@ packages=(
   libopenni2-dev libfreenect-dev libfreenect-bin
 )
 
-reliability_packages=(clang clang-tidy libclang-rt-14-dev llvm)
+reliability_packages=(clang clang-tidy libclang-rt-14-dev llvm abigail-tools)
 
 usage() {
   echo "usage: $0 [--with-sensors] [--with-reliability]" >&2

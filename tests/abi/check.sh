@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The ABI/API check of libhandtrack 1.x (docs/api.md): builds the shared library with debug
-# information, describes its public ABI with abidw (the types of include/handtrack/ and the
-# exported symbols) and compares it with the committed baseline tests/abi/libhandtrack.abi.
+# information, describes its public ABI with abidw (the exported symbols of namespace handtrack
+# and the types of include/handtrack/ they use; tests/abi/public.supp) and compares it with the
+# committed baseline tests/abi/libhandtrack.abi.xz (xz-compressed abixml, ~0.2 MB for ~6.7).
 #
 #   tests/abi/check.sh              # compare (CI: tests/reliability/ci.sh, step abi)
 #   tests/abi/check.sh --update     # write a new baseline (only at a major version, or when a
@@ -32,7 +33,7 @@ for tool in abidw abidiff; do
   fi
 done
 
-baseline=tests/abi/libhandtrack.abi
+baseline=tests/abi/libhandtrack.abi.xz
 launcher=()
 if command -v ccache >/dev/null 2>&1; then launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache); fi
 # The library alone, shared, with full debug information (the types abidw reads) and without
@@ -51,25 +52,27 @@ headers=(--headers-dir include)
 generated=$(find "${build}" -path '*/include/handtrack/export.hpp' -printf '%h\n' | head -n 1)
 if [[ -n "${generated}" ]]; then headers+=(--headers-dir "$(dirname "$(dirname "${generated}")")"); fi
 current="${build}/libhandtrack.abi"
-abidw "${headers[@]}" --drop-private-types --no-corpus-path --no-comp-dir-path --short-locs \
-  --out-file "${current}" "${library}"
+abidw "${headers[@]}" --drop-private-types --no-corpus-path --no-comp-dir-path --no-show-locs \
+  --suppressions tests/abi/public.supp --out-file "${current}" "${library}"
 
 if [[ "${update}" == 1 ]]; then
-  cp "${current}" "${baseline}"
-  echo "abi/check.sh: wrote ${baseline} from $(basename "${library}")"
+  xz -9 -c "${current}" >"${baseline}"
+  echo "abi/check.sh: wrote ${baseline} from $(basename "${library}") ($(grep -c '<function-decl' "${current}") functions)"
   exit 0
 fi
 if [[ ! -f "${baseline}" ]]; then
   echo "abi/check.sh: no baseline ${baseline} (write one with --update)" >&2
   exit 1
 fi
+reference="${build}/baseline.abi"
+xz -d -c "${baseline}" >"${reference}"
 # abidiff's exit status is a bit field: 1 error, 2 usage, 4 ABI change, 8 incompatible change.
 # With --no-added-syms, additions are not changes; anything else that changed fails.
 set +e
-abidiff --no-added-syms "${baseline}" "${current}" >"${build}/abidiff.txt"
+abidiff --no-added-syms "${reference}" "${current}" >"${build}/abidiff.txt"
 status=$?
 set -e
-additions=$(abidiff "${baseline}" "${current}" | grep -E '^[[:space:]]*\[A\]' || true)
+additions=$(abidiff "${reference}" "${current}" | grep -E '^[[:space:]]*\[A\]' || true)
 if [[ "${status}" -ne 0 ]]; then
   cat "${build}/abidiff.txt"
   echo "abi/check.sh: the ABI of $(basename "${library}") differs from ${baseline} (abidiff status ${status})." >&2

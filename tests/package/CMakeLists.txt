@@ -3,7 +3,7 @@
 cmake_minimum_required(VERSION 3.16)
 project(handtrack_package_test LANGUAGES CXX)
 
-find_package(handtrack 0.1 REQUIRED)
+find_package(handtrack 1.0 REQUIRED)
 
 # Guard against testing a stale or system-wide copy: the test passes the package it means.
 if(DEFINED HANDTRACK_EXPECTED_DIR)

@@ -6,6 +6,7 @@
 #   package.configure  configure tests/package against that prefix (CMAKE_PREFIX_PATH)
 #   package.build      build the consumer
 #   package.run        run it; its output must contain the project version
+#   package.version_rule  the version file accepts 1.0 and 1.<this minor>, not 0.x, 2.x or a newer minor
 #
 # and the same three steps against the build tree's package (handtrack_DIR=${PROJECT_BINARY_DIR}):
 #
@@ -46,6 +47,11 @@ if(NOT HANDTRACK_INSTALL)
   message(STATUS "HANDTRACK_INSTALL is OFF: skipping the find_package(handtrack) tests")
   return()
 endif()
+
+# SameMajorVersion as docs/api.md states it (VersionRule.cmake).
+add_test(NAME package.version_rule
+  COMMAND ${CMAKE_COMMAND} -DVERSION_FILE=${PROJECT_BINARY_DIR}/handtrackConfigVersion.cmake
+    -DVERSION=${PROJECT_VERSION} -P ${CMAKE_CURRENT_LIST_DIR}/VersionRule.cmake)
 
 set(_handtrack_pkg_source ${CMAKE_CURRENT_LIST_DIR})
 set(_handtrack_pkg_prefix ${CMAKE_CURRENT_BINARY_DIR}/package-prefix)
