@@ -31,6 +31,7 @@ if(HANDTRACK_BUILD_TESTS)
     test_scene.cpp
     test_metrics.cpp
     test_observation_builder.cpp
+    test_skin_detector.cpp
     test_initializer.cpp
     test_overlay.cpp
     test_shape_calibrator.cpp

@@ -34,8 +34,12 @@ struct HANDTRACK_EXPORT SkinTrainOptions {
   /// σ of a Gaussian blur of the histograms, in bins (0 = none), so that chrominances between
   /// the trained ones are not classified by noise.
   double blur_bins = 1.0;
-  /// The prior P(skin); <= 0 takes it from the training data (skin pixels / all pixels).
+  /// The prior P(skin), < 1; <= 0 takes it from the training data (skin pixels / all pixels).
   double prior = 0.0;
+
+  /// Throws InvalidArgument naming the field unless smoothing and blur_bins are finite and
+  /// >= 0 and prior is finite and < 1.
+  void validate() const;
 };
 
 /// Threads: immutable after construction (a lookup table); its const members may be called
@@ -55,7 +59,7 @@ class HANDTRACK_EXPORT SkinDetector {
   /// Fits P(skin | c) from colour images (8UC3 BGR) and masks (8UC1, non-zero = skin) of the
   /// same sizes, by Bayes' rule on chrominance histograms. Throws InvalidArgument naming the
   /// image index for empty images, wrong types, mismatched sizes, or no skin / no non-skin
-  /// pixel at all.
+  /// pixel at all, and when options.validate() fails.
   static SkinDetector train(const std::vector<cv::Mat>& images, const std::vector<cv::Mat>& masks,
                             const SkinTrainOptions& options = {});
 
@@ -84,11 +88,14 @@ class HANDTRACK_EXPORT SkinDetector {
   /// Throws InvalidArgument for an empty image, a wrong type or invalid thresholds.
   void detect(const cv::Mat& bgr, cv::Mat& mask_out, const SkinThresholds& thresholds = {}) const;
 
- private:
-  friend class ObservationBuilder;
-  // Per pixel of an 8UC3 BGR image: 0 (P < low), 1 (low <= P < high) or 2 (P >= high).
+  /// The hysteresis classes of an 8UC3 BGR image, the step before detect()'s connected
+  /// components: classes_out 8UC1, per pixel 0 (P < low), 1 (low <= P < high) or 2 (P >= high;
+  /// a bin of P = 0 is always 0). A segmenter that grows its own regions from the seeds (the
+  /// skin method of HandSegmenter does) starts from it. Throws InvalidArgument for an empty
+  /// image, a wrong type or invalid thresholds.
   void classify(const cv::Mat& bgr, const SkinThresholds& thresholds, cv::Mat& classes_out) const;
 
+ private:
   std::vector<float> table_;
 };
 

@@ -135,6 +135,21 @@ float SkinDetector::probabilityOfBgr(std::uint8_t b, std::uint8_t g, std::uint8_
   return table_[static_cast<std::size_t>(binOf(chromaTables(), bgr))];
 }
 
+void SkinTrainOptions::validate() const {
+  const auto fail = [](const char* field, double value, const char* need) {
+    std::ostringstream msg;
+    msg << "SkinTrainOptions: " << field << " must be " << need << ", got " << value;
+    throw InvalidArgument(msg.str());
+  };
+  if (!(smoothing >= 0.0) || !std::isfinite(smoothing)) {
+    fail("smoothing", smoothing, "finite and >= 0");
+  }
+  if (!(blur_bins >= 0.0) || !std::isfinite(blur_bins)) {
+    fail("blur_bins", blur_bins, "finite and >= 0");
+  }
+  if (!(prior < 1.0) || !std::isfinite(prior)) fail("prior", prior, "finite and < 1");
+}
+
 SkinDetector SkinDetector::train(const std::vector<cv::Mat>& images,
                                  const std::vector<cv::Mat>& masks,
                                  const SkinTrainOptions& options) {
@@ -144,14 +159,7 @@ SkinDetector SkinDetector::train(const std::vector<cv::Mat>& images,
         "got " +
         std::to_string(images.size()) + " images and " + std::to_string(masks.size()) + " masks");
   }
-  if (!(options.smoothing >= 0.0) || !std::isfinite(options.smoothing) ||
-      !(options.blur_bins >= 0.0) || !std::isfinite(options.blur_bins) || !(options.prior < 1.0) ||
-      !std::isfinite(options.prior)) {
-    std::ostringstream msg;
-    msg << "SkinTrainOptions: need smoothing >= 0, blur_bins >= 0 and prior < 1, got smoothing "
-        << options.smoothing << ", blur_bins " << options.blur_bins << ", prior " << options.prior;
-    throw InvalidArgument(msg.str());
-  }
+  options.validate();
   const ChromaTables& t = chromaTables();
   std::vector<double> skin(kTableSize, 0.0), other(kTableSize, 0.0);
   double skin_count = 0.0, other_count = 0.0;
