@@ -21,6 +21,8 @@ add_library(handtrack
   eval/metrics.cpp
   segment/skin_detector.cpp
   segment/observation_builder.cpp
+  segment/skin_segmenter.cpp
+  segment/surface_segmenter.cpp
   segment/depth_segmentation.cpp
   segment/wrist_cut.cpp
   render/renderer.cpp

@@ -44,6 +44,7 @@ set(layer_table
   src/segment                                 2     segment
   include/handtrack/skin_detector.hpp         2     segment
   include/handtrack/observation_builder.hpp   2     segment
+  include/handtrack/hand_segmenter.hpp        2     segment
   generated/default_skin_model.inc            2     segment
   src/render/cpu                              3     render/cpu
   src/render/gl                               3     render/gl

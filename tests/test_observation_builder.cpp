@@ -1,6 +1,6 @@
-// SkinDetector and ObservationBuilder: skin classification accuracy on generated images,
-// training and persistence, blob selection, dilation, depth window, ROI, bad input, and the
-// synthetic sequence end to end through builder and objective.
+// ObservationBuilder and its segmenters (HandSegmenter): blob selection, dilation, depth window,
+// ROI, bad input, the synthetic sequence end to end through builder and objective, and a
+// caller's segmenter. SkinDetector's tests are in test_skin_detector.cpp.
 #include <gtest/gtest.h>
 
 #include <handtrack/errors.hpp>
@@ -56,6 +56,102 @@ cv::Mat sceneDepthOf(const synth::SyntheticFrame& f) {
 void drawDisc(cv::Mat& color, cv::Mat& depth, cv::Point centre, int radius, std::uint16_t z) {
   cv::circle(color, centre, radius, cv::Scalar(105, 150, 210), cv::FILLED);  // BGR skin
   cv::circle(depth, centre, radius, cv::Scalar(z), cv::FILLED);
+}
+
+// A caller's segmenter: every reading nearer than 700 mm is the hand, the ROI its box.
+class NearerThan700 final : public HandSegmenter {
+ public:
+  std::unique_ptr<HandSegmenter> clone() const override {
+    return std::make_unique<NearerThan700>();
+  }
+  SegmentationMethod method() const override { return SegmentationMethod::kDepth; }
+  bool needsColor() const override { return false; }
+  bool usesColor() const override { return false; }
+  void segment(const SegmentationFrame& frame, Observation& out, BuildReport& report) override {
+    const CameraIntrinsics& c = frame.camera;
+    out.camera = c;
+    out.depth.assign(static_cast<std::size_t>(c.width * c.height), 0.0F);
+    out.skin.assign(out.depth.size(), 0);
+    cv::compare(frame.depth_mm, 700.0, region_, cv::CMP_LT);
+    region_ &= frame.depth_mm > 0.0F;
+    region_ /= 255;
+    const cv::Rect box = cv::boundingRect(region_);
+    for (int y = 0; y < c.height; ++y) {
+      for (int x = 0; x < c.width; ++x) {
+        if (region_.at<std::uint8_t>(y, x) == 0) continue;
+        const std::size_t p = static_cast<std::size_t>(y * c.width + x);
+        out.depth[p] = frame.depth_mm.at<float>(y, x);
+        out.skin[p] = 1;
+        ++report.depth_pixels;
+      }
+    }
+    out.roi = {box.x, box.y, box.width, box.height};
+    report.hand_found = report.depth_pixels > 0;
+    report.roi = out.roi;
+    ++calls;
+  }
+  const cv::Mat& skinMask() const override { return empty_; }
+  const cv::Mat& region() const override { return region_; }
+  const cv::Mat& keptRegion() const override { return region_; }
+
+  int calls = 0;
+
+ private:
+  cv::Mat region_, empty_;
+};
+
+TEST(ObservationBuilder, BuiltInSegmentersAreTheMethodsAndACallersSegmenterRuns) {
+  cv::Mat color(kSmallH, kSmallW, CV_8UC3, cv::Scalar(200, 60, 40));
+  cv::Mat depth(kSmallH, kSmallW, CV_16UC1, cv::Scalar(900));
+  drawDisc(color, depth, {50, 60}, 20, 500);
+  drawDisc(color, depth, {130, 30}, 8, 520);
+  // The enum's method and createHandSegmenter's give the same observation and report.
+  for (const SegmentationMethod m :
+       {SegmentationMethod::kSkin, SegmentationMethod::kDepth, SegmentationMethod::kCombined}) {
+    SCOPED_TRACE(toString(m));
+    ObservationBuilderOptions o;
+    o.method = m;
+    ObservationBuilder by_enum(o);
+    ObservationBuilder by_factory(o, createHandSegmenter(m, o));
+    EXPECT_EQ(by_enum.segmenter().method(), m);
+    BuildReport ra, rb;
+    const Observation a = by_enum.build(color, depth, smallCamera(), {}, &ra);
+    const Observation b = by_factory.build(color, depth, smallCamera(), {}, &rb);
+    EXPECT_EQ(a.depth, b.depth);
+    EXPECT_EQ(a.skin, b.skin);
+    EXPECT_EQ(a.roi.x, b.roi.x);
+    EXPECT_EQ(a.roi.width, b.roi.width);
+    EXPECT_EQ(ra.hand_found, rb.hand_found);
+    EXPECT_EQ(ra.depth_pixels, rb.depth_pixels);
+    EXPECT_EQ(ra.method, m);
+    // A copy segments alike, with its own buffers.
+    ObservationBuilder copy(by_enum);
+    const Observation c = copy.build(color, depth, smallCamera());
+    EXPECT_EQ(c.depth, a.depth);
+    EXPECT_NE(copy.lastBlob().data, by_enum.lastBlob().data);
+  }
+  auto mine = std::make_unique<NearerThan700>();
+  NearerThan700* raw = mine.get();
+  ObservationBuilder builder(ObservationBuilderOptions{}, std::move(mine));
+  BuildReport report;
+  // No colour needed: the segmenter says so.
+  const Observation obs = builder.build(cv::Mat(), depth, smallCamera(), {}, &report);
+  EXPECT_EQ(raw->calls, 1);
+  EXPECT_TRUE(report.hand_found);
+  EXPECT_EQ(report.depth_pixels, cv::countNonZero(builder.lastBlob()));
+  // Both discs (500 and 520 mm) and nothing of the 900 mm wall.
+  EXPECT_EQ(obs.roi.x, 30);
+  EXPECT_EQ(obs.roi.y, 22);
+  EXPECT_EQ(obs.roi.x + obs.roi.width, 139);
+  EXPECT_GT(report.depth_pixels, 0);
+  EXPECT_EQ(&builder.lastDilatedBlob(), &raw->keptRegion());
+  // A copy clones it.
+  ObservationBuilder copy(builder);
+  EXPECT_NE(&copy.segmenter(), &builder.segmenter());
+  copy.build(cv::Mat(), depth, smallCamera());
+  EXPECT_EQ(raw->calls, 1);
+  EXPECT_THROW(ObservationBuilder(ObservationBuilderOptions{}, std::unique_ptr<HandSegmenter>()),
+               InvalidArgument);
 }
 
 TEST(ObservationBuilder, KeepsTheLargestBlobDilatesItAndWindowsItsDepth) {

@@ -8,6 +8,7 @@
 #include <handtrack/hand_description.hpp>
 #include <handtrack/hand_model.hpp>
 #include <handtrack/hand_pose.hpp>
+#include <handtrack/hand_segmenter.hpp>
 #include <handtrack/io/frame_source.hpp>
 #include <handtrack/io/result_writer.hpp>
 #include <handtrack/objective.hpp>

@@ -37,6 +37,10 @@
 // that do not match, NaN or negative float depth, no colour image for kSkin) throws
 // InvalidArgument naming what was wrong.
 //
+// The segmentation step is a HandSegmenter (hand_segmenter.hpp): the builder checks the frame,
+// converts the depth to millimetres and hands it to the segmenter of options.method
+// (createHandSegmenter()), or to the caller's.
+//
 // A builder keeps scratch buffers between frames (no allocation once warm): use one per thread.
 #pragma once
 
@@ -44,7 +48,6 @@
 #include <memory>
 #include <optional>
 #include <string>
-#include <vector>
 
 #include <Eigen/Core>
 #include <opencv2/core.hpp>
@@ -53,61 +56,11 @@
 #include <handtrack/export.hpp>
 #include <handtrack/hand_model.hpp>
 #include <handtrack/hand_pose.hpp>
+#include <handtrack/hand_segmenter.hpp>
 #include <handtrack/observation.hpp>
 #include <handtrack/skin_detector.hpp>
 
 namespace handtrack {
-
-/// How the builder finds the hand (docs/observation.md, "Choosing a segmentation").
-enum class SegmentationMethod {
-  /// The paper's: skin colour, the largest skin blob, a depth window. Needs colour.
-  kSkin,
-  /// Depth surfaces only: the surface nearest the previous hand, or the nearest hand-sized one.
-  /// No colour needed (a colour image, when given, is ignored).
-  kDepth,
-  /// Depth surfaces with skin evidence per surface (exposure-robust); depth alone where no skin
-  /// is seen or no colour image is given. The default.
-  kCombined,
-};
-
-/// "skin", "depth", "combined".
-HANDTRACK_EXPORT const char* toString(SegmentationMethod method);
-/// Parses "skin", "depth" or "combined"; throws InvalidArgument naming the text and the choices.
-HANDTRACK_EXPORT SegmentationMethod parseSegmentationMethod(const std::string& text);
-
-/// What the builder may know about the hand from the previous frame (mm, camera frame).
-/// Converts implicitly from a position, so code that passed the previous hand's position keeps
-/// working; fromPose() also gives the wrist plane, which cuts the forearm off while tracking.
-struct HANDTRACK_EXPORT HandPrior {
-  HandPrior() = default;
-  template <typename Derived>
-  HandPrior(const Eigen::MatrixBase<Derived>& position)  // NOLINT: implicit, from any 3-vector
-      : position_mm(position) {}
-
-  /// The previous hand's palm centre (HandPose::position()).
-  Eigen::Vector3d position_mm = Eigen::Vector3d::Zero();
-  /// The previous pose's wrist keypoint, when known.
-  std::optional<Eigen::Vector3d> wrist_mm;
-  /// Unit vector from the wrist toward the middle finger's base (the hand's long axis); the
-  /// wrist plane is the plane through wrist_mm normal to it. Given together with wrist_mm.
-  std::optional<Eigen::Vector3d> wrist_direction;
-
-  /// The prior of a pose of a model: position, wrist keypoint and long axis.
-  static HandPrior fromPose(const HandModel& model, const HandPose& pose);
-  /// Throws InvalidArgument for a non-finite position or z <= 0, a wrist without a direction
-  /// (or the reverse), or a direction that is not a unit vector.
-  void validate() const;
-};
-
-/// How the forearm was cut off (depth and combined methods).
-enum class WristCut {
-  kNone,   ///< not cut: the region is no longer than a hand, or cutting is off
-  kPrior,  ///< at the previous pose's wrist plane (HandPrior::wrist_mm)
-  kShape,  ///< where the region narrows to a wrist along its principal axis
-};
-
-/// "none", "prior", "shape".
-HANDTRACK_EXPORT const char* toString(WristCut cut);
 
 struct HANDTRACK_EXPORT ObservationBuilderOptions {
   /// The segmentation method; kCombined works with or without colour.
@@ -189,45 +142,27 @@ struct HANDTRACK_EXPORT ObservationBuilderOptions {
   void validate() const;
 };
 
-/// What the builder found, for diagnostics (handtrack_segment prints it).
-struct HANDTRACK_EXPORT BuildReport {
-  bool hand_found = false;  ///< false: no blob of min_blob_pixels or more
-  /// Pixels the detector (or the caller's mask) marked skin; kCombined: within the kept
-  /// region's box only (P(skin) >= skin.high on informative pixels), 0 without colour.
-  std::int64_t skin_pixels = 0;
-  std::int64_t blob_pixels = 0;   ///< pixels of the largest blob, before dilation
-  std::int64_t blobs = 0;         ///< kSkin: 8-connected skin blobs; else = surfaces
-  std::int64_t depth_pixels = 0;  ///< readings kept in o_d
-  double reference_depth_mm = 0;  ///< centre of the depth window
-  /// 3D centroid (mm, camera frame) of the kept readings; zero when there are none.
-  Eigen::Vector3d centroid_mm = Eigen::Vector3d::Zero();
-  RegionOfInterest roi;  ///< = observation.roi (the whole image when no hand)
-
-  // Depth and combined methods:
-  SegmentationMethod method = SegmentationMethod::kSkin;  ///< the method that ran
-  bool from_prior = false;          ///< the surface was chosen as the one nearest the previous hand
-  bool skin_seen = false;           ///< combined: the chosen surface showed skin
-  bool fell_back_to_depth = false;  ///< combined: no candidate showed skin (or no colour given)
-  std::int64_t surfaces = 0;        ///< depth surfaces of min_surface_cells or more
-  std::int64_t candidates = 0;      ///< hand-sized candidate surfaces (no prior)
-  double area_mm2 = 0.0;            ///< metric area of the chosen part of the surface
-  double skin_fraction = -1.0;  ///< combined: skin share of its informative pixels; -1 unmeasured
-  WristCut wrist_cut = WristCut::kNone;
-  /// The wrist plane the region was cut at (mm, camera frame) and its normal toward the hand.
-  Eigen::Vector3d wrist_mm = Eigen::Vector3d::Zero();
-  Eigen::Vector3d wrist_direction = Eigen::Vector3d::Zero();
-  std::int64_t forearm_pixels = 0;  ///< readings the wrist cut removed
-};
+/// The built-in segmenter of `method` (kSkin, kDepth or kCombined; options.method is ignored),
+/// with the settings of `options` (validated: InvalidArgument naming the bad field) and the skin
+/// model `detector`. ObservationBuilder makes its segmenter with it.
+HANDTRACK_EXPORT std::unique_ptr<HandSegmenter> createHandSegmenter(
+    SegmentationMethod method, const ObservationBuilderOptions& options,
+    const SkinDetector& detector = SkinDetector());
 
 /// Threads: keeps scratch buffers (and the last frame's stage images) between calls: one builder
 /// per thread; distinct builders may run concurrently; the const accessors read the scratch and
 /// must not overlap build().
 class HANDTRACK_EXPORT ObservationBuilder {
  public:
+  /// Segments with createHandSegmenter(options.method, options, detector).
   explicit ObservationBuilder(ObservationBuilderOptions options = {},
                               SkinDetector detector = SkinDetector());
+  /// Segments with the caller's `segmenter` (InvalidArgument when null); options still give
+  /// depth_unit_mm, and options and detector the skin steps of buildFromMask().
+  ObservationBuilder(ObservationBuilderOptions options, std::unique_ptr<HandSegmenter> segmenter,
+                     SkinDetector detector = SkinDetector());
   ~ObservationBuilder();
-  /// Copies have their own scratch buffers.
+  /// Copies have their own scratch buffers (and a clone() of the segmenter).
   ObservationBuilder(const ObservationBuilder& other);
   ObservationBuilder& operator=(const ObservationBuilder& other);
   ObservationBuilder(ObservationBuilder&&) noexcept;
@@ -235,16 +170,19 @@ class HANDTRACK_EXPORT ObservationBuilder {
 
   const ObservationBuilderOptions& options() const { return options_; }
   const SkinDetector& detector() const { return detector_; }
+  /// The segmenter build() runs.
+  const HandSegmenter& segmenter() const;
 
   /// Builds the observation of a frame. color: 8UC3 BGR registered to the depth, or an empty
   /// cv::Mat for a depth-only frame (kDepth ignores colour; kCombined uses depth alone without
-  /// it; kSkin needs it); depth: 16UC1 (options.depth_unit_mm per unit, 0 = no reading) or 32FC1
-  /// in mm (0 = no reading; NaN or negative is an error); both of camera's size. prior, when
-  /// given, is what is known of the previous frame's hand (Tracker::handPrior() gives it; a
-  /// position converts implicitly): the surface nearest it is the hand, and its wrist plane cuts
-  /// the forearm; kSkin uses only its depth, as the depth window's centre. Without a prior the
-  /// whole image is searched. The returned observation owns its images; its buffers are reused
-  /// from `out` when building into an existing one (no allocation once warm).
+  /// it; kSkin needs it: generally, as segmenter().needsColor() / usesColor() say); depth: 16UC1
+  /// (options.depth_unit_mm per unit, 0 = no reading) or 32FC1 in mm (0 = no reading; NaN or
+  /// negative is an error); both of camera's size. prior, when given, is what is known of the
+  /// previous frame's hand (Tracker::handPrior() gives it; a position converts implicitly): the
+  /// surface nearest it is the hand, and its wrist plane cuts the forearm; kSkin uses only its
+  /// depth, as the depth window's centre. Without a prior the whole image is searched. The returned
+  /// observation owns its images; its buffers are reused from `out` when building into an existing
+  /// one (no allocation once warm).
   void build(const cv::Mat& color, const cv::Mat& depth, const CameraIntrinsics& camera,
              Observation& out, const std::optional<HandPrior>& prior = {},
              BuildReport* report = nullptr);
@@ -262,30 +200,23 @@ class HANDTRACK_EXPORT ObservationBuilder {
   /// blob. kDepth / kCombined: the skin mask (inside the kept region's box only; empty
   /// without colour or for kDepth), the hand's surface region before the wrist cut, the region
   /// after it.
-  const cv::Mat& lastSkinMask() const { return skin_; }
-  const cv::Mat& lastBlob() const { return blob_; }
-  const cv::Mat& lastDilatedBlob() const { return dilated_; }
+  /// (The segmenter's stage images, HandSegmenter::skinMask(), region(), keptRegion(); those of
+  /// the skin steps after buildFromMask().)
+  const cv::Mat& lastSkinMask() const;
+  const cv::Mat& lastBlob() const;
+  const cv::Mat& lastDilatedBlob() const;
   /// kDepth / kCombined: the depth surface of every 4 × 4-pixel cell of the last build
-  /// (CV_32SC1, (width + 3) / 4 × (height + 3) / 4, -1 = no reading); empty after kSkin.
+  /// (CV_32SC1, (width + 3) / 4 × (height + 3) / 4, -1 = no reading); empty after kSkin
+  /// (HandSegmenter::surfaceCells()).
   const cv::Mat& lastSurfaceCells() const;
 
  private:
-  struct DepthState;
-  void convertDepth(const cv::Mat& depth);
-  // candidates: non-zero = candidate; with hysteresis, components holding a 2 are kept.
-  void segment(const cv::Mat& candidates, bool hysteresis, const cv::Mat& depth,
-               const CameraIntrinsics& camera, Observation& out,
-               const std::optional<HandPrior>& prior, BuildReport* report);
-  void segmentDepth(const cv::Mat& color, const CameraIntrinsics& camera, Observation& out,
-                    const std::optional<HandPrior>& prior, BuildReport* report);
+  struct Impl;  // the segmenters, the millimetre depth and which segmenter ran last
+  Impl& impl();
 
   ObservationBuilderOptions options_;
   SkinDetector detector_;
-  cv::Mat classes_, labels_, stats_, centroids_;
-  cv::Mat skin_, blob_, dilated_, kernel_, depth_mm_;
-  std::vector<std::uint8_t> seeded_;
-  std::vector<float> depths_;
-  std::unique_ptr<DepthState> depth_state_;
+  std::unique_ptr<Impl> impl_;
 };
 
 }  // namespace handtrack

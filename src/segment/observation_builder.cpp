@@ -1,15 +1,12 @@
-// ObservationBuilder: skin detection → largest blob → dilation → depth window → ROI
-// (include/handtrack/observation_builder.hpp, docs/observation.md).
-//
-// Cost per 640 × 480 frame is dominated by one pass of skin classification and one
-// connected-component labelling over the whole image; everything after that works inside the
-// bounding box of the kept blob. All scratch images are members, so a builder that is used
+// ObservationBuilder: checks a frame, converts its depth to millimetres and hands it to its
+// HandSegmenter (include/handtrack/observation_builder.hpp, hand_segmenter.hpp,
+// docs/observation.md); the built-in segmenters are in skin_segmenter.cpp and
+// surface_segmenter.cpp. All scratch images are kept between frames, so a builder that is used
 // frame after frame allocates nothing once warm.
 #include <handtrack/errors.hpp>
 #include <handtrack/observation_builder.hpp>
 
-#include "segment/depth_segmentation.hpp"
-#include "segment/wrist_cut.hpp"
+#include "segment/builtin_segmenters.hpp"
 
 #include <algorithm>
 #include <array>
@@ -38,26 +35,42 @@ void checkSize(const cv::Mat& image, const char* what, const CameraIntrinsics& c
   }
 }
 
-// The end of every method: with at least min_depth_pixels kept readings (r.depth_pixels), the
-// hand is found, its centroid is sum / readings and the ROI the box [x0, x1] x [y0, y1] grown by
-// the margin; with fewer, the observation is cleared (no hand). Returns whether a hand was found.
-bool acceptRegion(const ObservationBuilderOptions& o, const Eigen::Vector3d& sum, int x0, int y0,
-                  int x1, int y1, Observation& out, BuildReport& r) {
-  if (r.depth_pixels < o.min_depth_pixels) {
-    std::fill(out.depth.begin(), out.depth.end(), 0.0F);
-    std::fill(out.skin.begin(), out.skin.end(), std::uint8_t{0});
-    r.depth_pixels = 0;
-    return false;
+// The depth image in millimetres (32FC1, 0 = no reading); InvalidArgument for a wrong type or
+// a float reading that is NaN, infinite or negative.
+void convertDepth(const cv::Mat& depth, double depth_unit_mm, cv::Mat& depth_mm) {
+  const int w = depth.cols;
+  const int h = depth.rows;
+  depth_mm.create(h, w, CV_32FC1);
+  if (depth.type() == CV_16UC1) {
+    const auto unit = static_cast<float>(depth_unit_mm);
+    for (int y = 0; y < h; ++y) {
+      const std::uint16_t* s = depth.ptr<std::uint16_t>(y);
+      float* d = depth_mm.ptr<float>(y);
+      for (int x = 0; x < w; ++x) d[x] = static_cast<float>(s[x]) * unit;
+    }
+    return;
   }
-  r.hand_found = true;
-  r.centroid_mm = sum / static_cast<double>(r.depth_pixels);
-  const int m = o.roi_margin_px;
-  const int left = std::max(0, x0 - m);
-  const int top = std::max(0, y0 - m);
-  const int right = std::min(out.camera.width, x1 + 1 + m);
-  const int bottom = std::min(out.camera.height, y1 + 1 + m);
-  out.roi = {left, top, right - left, bottom - top};
-  return true;
+  if (depth.type() == CV_32FC1) {
+    for (int y = 0; y < h; ++y) {
+      const float* s = depth.ptr<float>(y);
+      float* d = depth_mm.ptr<float>(y);
+      for (int x = 0; x < w; ++x) {
+        const float v = s[x];
+        if (!(v >= 0.0F) || !std::isfinite(v)) {
+          std::ostringstream msg;
+          msg << "ObservationBuilder: float depth must be finite and >= 0 mm (0 = no reading), got "
+              << v << " at pixel (" << x << ", " << y << "); set missing readings to 0";
+          throw InvalidArgument(msg.str());
+        }
+        d[x] = v;
+      }
+    }
+    return;
+  }
+  throw InvalidArgument(
+      "ObservationBuilder: the depth image must be 16UC1 (in depth_unit_mm "
+      "units) or 32FC1 (mm), got " +
+      typeName(depth) + (depth.depth() == CV_8U ? " (8-bit depth cannot hold millimetres)" : ""));
 }
 
 }  // namespace
@@ -196,26 +209,53 @@ void ObservationBuilderOptions::validate() const {
   if (min_truncation_pixels < 1) fail("min_truncation_pixels", min_truncation_pixels, ">= 1");
 }
 
-struct ObservationBuilder::DepthState {
-  detail::DepthSegmenter segmenter;
-  detail::WristCutter cutter;
-  cv::Mat empty;
+HandSegmenter::~HandSegmenter() = default;
+
+const cv::Mat& HandSegmenter::surfaceCells() const {
+  static const cv::Mat kEmpty;
+  return kEmpty;
+}
+
+std::unique_ptr<HandSegmenter> createHandSegmenter(SegmentationMethod method,
+                                                   const ObservationBuilderOptions& options,
+                                                   const SkinDetector& detector) {
+  switch (method) {
+    case SegmentationMethod::kSkin:
+      return std::make_unique<detail::SkinSegmenter>(options, detector);
+    case SegmentationMethod::kDepth:
+    case SegmentationMethod::kCombined:
+      return std::make_unique<detail::SurfaceSegmenter>(method, options, detector);
+  }
+  throw InvalidArgument("createHandSegmenter: unknown segmentation method " +
+                        std::to_string(static_cast<int>(method)) +
+                        ": choose skin, depth or combined");
+}
+
+// What a builder keeps between frames: its segmenter, the skin steps for buildFromMask() (made on
+// first use), the depth in millimetres, and which of the two ran last (whose stage images the
+// last*() accessors return).
+struct ObservationBuilder::Impl {
+  std::unique_ptr<HandSegmenter> segmenter;
+  std::unique_ptr<detail::SkinSegmenter> mask_steps;
+  cv::Mat depth_mm;
+  const HandSegmenter* last = nullptr;
+
+  const HandSegmenter& lastRun() const { return last != nullptr ? *last : *segmenter; }
 };
 
 ObservationBuilder::ObservationBuilder(ObservationBuilderOptions options, SkinDetector detector)
-    : options_(options),
-      detector_(std::move(detector)),
-      depth_state_(std::make_unique<DepthState>()) {
+    : options_(options), detector_(std::move(detector)), impl_(std::make_unique<Impl>()) {
   options_.validate();
-  const int r = options_.dilation_radius_px;
-  kernel_ = cv::Mat::zeros(2 * r + 1, 2 * r + 1, CV_8UC1);
-  // A disc of radius r: every pixel whose centre is within r of the centre (cv::getStructuring-
-  // Element's ellipse is not quite round for small sizes).
-  for (int y = -r; y <= r; ++y) {
-    for (int x = -r; x <= r; ++x) {
-      if (x * x + y * y <= r * r) kernel_.at<std::uint8_t>(y + r, x + r) = 1;
-    }
-  }
+  impl_->segmenter = createHandSegmenter(options_.method, options_, detector_);
+}
+
+ObservationBuilder::ObservationBuilder(ObservationBuilderOptions options,
+                                       std::unique_ptr<HandSegmenter> segmenter,
+                                       SkinDetector detector)
+    : options_(options), detector_(std::move(detector)), impl_(std::make_unique<Impl>()) {
+  options_.validate();
+  if (!segmenter) throw InvalidArgument("ObservationBuilder: the segmenter is null");
+  impl_->segmenter = std::move(segmenter);
 }
 
 ObservationBuilder::~ObservationBuilder() = default;
@@ -223,33 +263,61 @@ ObservationBuilder::ObservationBuilder(ObservationBuilder&&) noexcept = default;
 ObservationBuilder& ObservationBuilder::operator=(ObservationBuilder&&) noexcept = default;
 
 ObservationBuilder::ObservationBuilder(const ObservationBuilder& other)
-    : options_(other.options_),
-      detector_(other.detector_),
-      kernel_(other.kernel_.clone()),
-      depth_state_(std::make_unique<DepthState>()) {}
+    : options_(other.options_), detector_(other.detector_), impl_(std::make_unique<Impl>()) {
+  impl_->segmenter = other.impl_ ? other.impl_->segmenter->clone()
+                                 : createHandSegmenter(options_.method, options_, detector_);
+}
 
 ObservationBuilder& ObservationBuilder::operator=(const ObservationBuilder& other) {
   if (this != &other) *this = ObservationBuilder(other);
   return *this;
 }
 
+ObservationBuilder::Impl& ObservationBuilder::impl() {
+  if (!impl_) {  // a moved-from builder: segments with options.method's built-in again
+    impl_ = std::make_unique<Impl>();
+    impl_->segmenter = createHandSegmenter(options_.method, options_, detector_);
+  }
+  return *impl_;
+}
+
+const HandSegmenter& ObservationBuilder::segmenter() const {
+  if (!impl_) throw InvalidArgument("ObservationBuilder::segmenter: the builder was moved from");
+  return *impl_->segmenter;
+}
+
+const cv::Mat& ObservationBuilder::lastSkinMask() const {
+  static const cv::Mat kEmpty;
+  return impl_ ? impl_->lastRun().skinMask() : kEmpty;
+}
+
+const cv::Mat& ObservationBuilder::lastBlob() const {
+  static const cv::Mat kEmpty;
+  return impl_ ? impl_->lastRun().region() : kEmpty;
+}
+
+const cv::Mat& ObservationBuilder::lastDilatedBlob() const {
+  static const cv::Mat kEmpty;
+  return impl_ ? impl_->lastRun().keptRegion() : kEmpty;
+}
+
 const cv::Mat& ObservationBuilder::lastSurfaceCells() const {
   static const cv::Mat kEmpty;
-  if (!depth_state_ || options_.method == SegmentationMethod::kSkin) return kEmpty;
-  return depth_state_->segmenter.cellLabels();
+  return impl_ ? impl_->segmenter->surfaceCells() : kEmpty;
 }
 
 void ObservationBuilder::build(const cv::Mat& color, const cv::Mat& depth,
                                const CameraIntrinsics& camera, Observation& out,
                                const std::optional<HandPrior>& prior, BuildReport* report) {
   camera.validate();
-  const bool skin_method = options_.method == SegmentationMethod::kSkin;
-  if (color.empty() && skin_method) {
+  Impl& st = impl();
+  HandSegmenter& segmenter = *st.segmenter;
+  if (color.empty() && segmenter.needsColor()) {
     throw InvalidArgument(
         "ObservationBuilder::build: the skin method needs a colour image; for depth-only frames "
         "use the depth or combined method");
   }
-  if (!color.empty() && options_.method != SegmentationMethod::kDepth) {  // kDepth ignores it
+  if (!color.empty() && segmenter.usesColor()) {  // kDepth ignores it
     checkSize(color, "colour image", camera, "ObservationBuilder::build");
     if (color.type() != CV_8UC3) {
       throw InvalidArgument("ObservationBuilder::build: the colour image must be 8UC3 (BGR), got " +
@@ -257,18 +325,12 @@ void ObservationBuilder::build(const cv::Mat& color, const cv::Mat& depth,
     }
   }
   checkSize(depth, "depth image", camera, "ObservationBuilder::build");
-  if (!skin_method) {
-    if (prior) prior->validate();
-    if (!depth_state_) depth_state_ = std::make_unique<DepthState>();  // a moved-from builder
-    convertDepth(depth);
-    segmentDepth(options_.method == SegmentationMethod::kCombined ? color : depth_state_->empty,
-                 camera, out, prior, report);
-    return;
-  }
-  // Classes 0 / 1 / 2 (below low, between, above high): the candidates are the non-zero
-  // pixels, and the components holding a 2 are the skin regions (hysteresis).
-  detector_.classify(color, options_.skin, classes_);
-  segment(classes_, /*hysteresis=*/true, depth, camera, out, prior, report);
+  if (prior) prior->validate();
+  convertDepth(depth, options_.depth_unit_mm, st.depth_mm);
+  BuildReport r;
+  segmenter.segment({color, st.depth_mm, camera, prior}, out, r);
+  st.last = &segmenter;
+  if (report != nullptr) *report = r;
 }
 
 Observation ObservationBuilder::build(const cv::Mat& color, const cv::Mat& depth,
@@ -289,266 +351,16 @@ void ObservationBuilder::buildFromMask(const cv::Mat& hand_mask, const cv::Mat& 
                           typeName(hand_mask));
   }
   checkSize(depth, "depth image", camera, "ObservationBuilder::buildFromMask");
-  segment(hand_mask, /*hysteresis=*/false, depth, camera, out, prior, report);
-}
-
-void ObservationBuilder::convertDepth(const cv::Mat& depth) {
-  const int w = depth.cols;
-  const int h = depth.rows;
-  depth_mm_.create(h, w, CV_32FC1);
-  if (depth.type() == CV_16UC1) {
-    const auto unit = static_cast<float>(options_.depth_unit_mm);
-    for (int y = 0; y < h; ++y) {
-      const std::uint16_t* s = depth.ptr<std::uint16_t>(y);
-      float* d = depth_mm_.ptr<float>(y);
-      for (int x = 0; x < w; ++x) d[x] = static_cast<float>(s[x]) * unit;
-    }
-    return;
-  }
-  if (depth.type() == CV_32FC1) {
-    for (int y = 0; y < h; ++y) {
-      const float* s = depth.ptr<float>(y);
-      float* d = depth_mm_.ptr<float>(y);
-      for (int x = 0; x < w; ++x) {
-        const float v = s[x];
-        if (!(v >= 0.0F) || !std::isfinite(v)) {
-          std::ostringstream msg;
-          msg << "ObservationBuilder: float depth must be finite and >= 0 mm (0 = no reading), got "
-              << v << " at pixel (" << x << ", " << y << "); set missing readings to 0";
-          throw InvalidArgument(msg.str());
-        }
-        d[x] = v;
-      }
-    }
-    return;
-  }
-  throw InvalidArgument(
-      "ObservationBuilder: the depth image must be 16UC1 (in depth_unit_mm "
-      "units) or 32FC1 (mm), got " +
-      typeName(depth) + (depth.depth() == CV_8U ? " (8-bit depth cannot hold millimetres)" : ""));
-}
-
-void ObservationBuilder::segment(const cv::Mat& candidates, bool hysteresis, const cv::Mat& depth,
-                                 const CameraIntrinsics& camera, Observation& out,
-                                 const std::optional<HandPrior>& prior, BuildReport* report) {
+  Impl& st = impl();
+  if (!st.mask_steps) st.mask_steps = std::make_unique<detail::SkinSegmenter>(options_, detector_);
   if (prior) prior->validate();
-  convertDepth(depth);
-  const int w = camera.width;
-  const int h = camera.height;
-  const std::size_t n = static_cast<std::size_t>(w) * static_cast<std::size_t>(h);
-
+  convertDepth(depth, options_.depth_unit_mm, st.depth_mm);
+  const cv::Mat no_color;
   BuildReport r;
-  r.method = SegmentationMethod::kSkin;
-  out.camera = camera;
-  out.depth.assign(n, 0.0F);
-  out.skin.assign(n, 0);
-  out.roi = {0, 0, w, h};
-
-  // Blobs: 8-connected components of the candidates (non-zero pixels); with hysteresis only
-  // those holding a seed pixel (class 2) are skin.
-  const int count =
-      cv::connectedComponentsWithStats(candidates, labels_, stats_, centroids_, 8, CV_32S);
-  seeded_.assign(static_cast<std::size_t>(count), hysteresis ? 0 : 1);
-  if (hysteresis) {
-    for (int y = 0; y < h; ++y) {
-      const std::uint8_t* c = candidates.ptr<std::uint8_t>(y);
-      const int* l = labels_.ptr<int>(y);
-      for (int x = 0; x < w; ++x) {
-        if (c[x] == 2) seeded_[static_cast<std::size_t>(l[x])] = 1;
-      }
-    }
-  }
-  int best = 0;
-  for (int label = 1; label < count; ++label) {
-    if (seeded_[static_cast<std::size_t>(label)] == 0) continue;
-    ++r.blobs;
-    const int area = stats_.at<int>(label, cv::CC_STAT_AREA);
-    r.skin_pixels += area;
-    if (best == 0 || area > stats_.at<int>(best, cv::CC_STAT_AREA)) best = label;
-  }
-
-  skin_.create(h, w, CV_8UC1);
-  for (int y = 0; y < h; ++y) {
-    const int* l = labels_.ptr<int>(y);
-    std::uint8_t* s = skin_.ptr<std::uint8_t>(y);
-    for (int x = 0; x < w; ++x) s[x] = seeded_[static_cast<std::size_t>(l[x])];
-  }
-  blob_.create(h, w, CV_8UC1);
-  detail::zeroImage(blob_);
-  dilated_.create(h, w, CV_8UC1);
-  detail::zeroImage(dilated_);
-
-  auto finish = [&] {
-    r.roi = out.roi;
-    if (report != nullptr) *report = r;
-  };
-  if (best == 0 || stats_.at<int>(best, cv::CC_STAT_AREA) < options_.min_blob_pixels) {
-    if (best != 0) r.blob_pixels = stats_.at<int>(best, cv::CC_STAT_AREA);
-    finish();
-    return;
-  }
-  r.blob_pixels = stats_.at<int>(best, cv::CC_STAT_AREA);
-
-  // The blob and its dilation, inside the blob's box grown by the radius.
-  const int rad = options_.dilation_radius_px;
-  const cv::Rect box(stats_.at<int>(best, cv::CC_STAT_LEFT), stats_.at<int>(best, cv::CC_STAT_TOP),
-                     stats_.at<int>(best, cv::CC_STAT_WIDTH),
-                     stats_.at<int>(best, cv::CC_STAT_HEIGHT));
-  const cv::Rect grown =
-      cv::Rect(box.x - rad, box.y - rad, box.width + 2 * rad, box.height + 2 * rad) &
-      cv::Rect(0, 0, w, h);
-  depths_.clear();
-  for (int y = box.y; y < box.y + box.height; ++y) {
-    const int* l = labels_.ptr<int>(y);
-    const float* d = depth_mm_.ptr<float>(y);
-    std::uint8_t* b = blob_.ptr<std::uint8_t>(y);
-    for (int x = box.x; x < box.x + box.width; ++x) {
-      if (l[x] != best) continue;
-      b[x] = 1;
-      if (d[x] > 0.0F) depths_.push_back(d[x]);
-    }
-  }
-  if (rad > 0) {
-    cv::dilate(blob_(grown), dilated_(grown), kernel_, cv::Point(-1, -1), 1, cv::BORDER_CONSTANT,
-               cv::Scalar(0));
-  } else {
-    blob_(grown).copyTo(dilated_(grown));
-  }
-
-  // The depth window's centre: the previous hand's depth, else the median of the blob's readings.
-  if (prior) {
-    r.reference_depth_mm = prior->position_mm.z();
-  } else if (!depths_.empty()) {
-    const auto mid = depths_.begin() + static_cast<std::ptrdiff_t>(depths_.size() / 2);
-    std::nth_element(depths_.begin(), mid, depths_.end());
-    r.reference_depth_mm = static_cast<double>(*mid);
-  } else {
-    finish();  // a skin blob without a single depth reading: nothing to fit
-    return;
-  }
-  const auto lo = static_cast<float>(r.reference_depth_mm - options_.depth_window_mm);
-  const auto hi = static_cast<float>(r.reference_depth_mm + options_.depth_window_mm);
-
-  int x0 = w, y0 = h, x1 = -1, y1 = -1;
-  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-  for (int y = grown.y; y < grown.y + grown.height; ++y) {
-    const float* d = depth_mm_.ptr<float>(y);
-    const std::uint8_t* b = blob_.ptr<std::uint8_t>(y);
-    const std::uint8_t* g = dilated_.ptr<std::uint8_t>(y);
-    const std::size_t row = static_cast<std::size_t>(y) * static_cast<std::size_t>(w);
-    for (int x = grown.x; x < grown.x + grown.width; ++x) {
-      if (g[x] == 0) continue;
-      const float z = d[x];
-      const bool reading = z > 0.0F;
-      const bool in_window = reading && z >= lo && z <= hi;
-      // o_d: readings of the dilated blob inside the window. o_s: the blob's pixels, less those
-      // whose reading lies outside the window (skin of something else behind or in front).
-      if (in_window) {
-        out.depth[row + static_cast<std::size_t>(x)] = z;
-        ++r.depth_pixels;
-        sum += camera.backProject(x, y, static_cast<double>(z));
-      }
-      const bool skin = b[x] != 0 && (!reading || in_window);
-      if (skin) out.skin[row + static_cast<std::size_t>(x)] = 1;
-      if (in_window || skin) {
-        x0 = std::min(x0, x);
-        x1 = std::max(x1, x);
-        y0 = std::min(y0, y);
-        y1 = std::max(y1, y);
-      }
-    }
-  }
-  acceptRegion(options_, sum, x0, y0, x1, y1, out, r);
-  finish();
-}
-
-void ObservationBuilder::segmentDepth(const cv::Mat& color, const CameraIntrinsics& camera,
-                                      Observation& out, const std::optional<HandPrior>& prior,
-                                      BuildReport* report) {
-  const int w = camera.width;
-  const int h = camera.height;
-  const std::size_t n = static_cast<std::size_t>(w) * static_cast<std::size_t>(h);
-  BuildReport r;
-  r.method = options_.method;
-  out.camera = camera;
-  out.depth.assign(n, 0.0F);
-  out.skin.assign(n, 0);
-  out.roi = {0, 0, w, h};
-  auto finish = [&] {
-    r.roi = out.roi;
-    if (report != nullptr) *report = r;
-  };
-
-  DepthState& st = *depth_state_;
-  cv::Rect box;
-  detail::SurfaceChoice choice;
-  st.segmenter.segment(depth_mm_, color, /*use_skin=*/!color.empty(), detector_, options_.skin,
-                       camera, prior, options_, blob_, box, choice);
-  r.surfaces = choice.surfaces;
-  r.candidates = choice.candidates;
-  r.from_prior = choice.from_prior;
-  r.skin_seen = choice.skin_seen;
-  r.skin_fraction = choice.skin_fraction;
-  r.fell_back_to_depth =
-      options_.method == SegmentationMethod::kCombined && !choice.from_prior && !choice.skin_seen;
-  r.area_mm2 = choice.area_mm2;
-  r.blobs = choice.surfaces;
-  blob_.copyTo(dilated_);
-  if (color.empty()) {
-    skin_.release();
-  } else {
-    skin_.create(h, w, CV_8UC1);
-    detail::zeroImage(skin_);
-  }
-  if (!choice.found) {
-    finish();
-    return;
-  }
-  r.blob_pixels = cv::countNonZero(blob_(box));
-
-  detail::WristCutResult cut;
-  if (options_.cut_wrist) {
-    st.cutter.cut(depth_mm_, camera, prior, choice.from_prior, options_, dilated_, box, cut);
-  }
-  // The pictures are 0/1 (the segmenter marks the frontier of the grown part with 2).
-  cv::threshold(blob_(box), blob_(box), 0, 1, cv::THRESH_BINARY);
-  cv::threshold(dilated_(box), dilated_(box), 0, 1, cv::THRESH_BINARY);
-  r.wrist_cut = cut.kind;
-  r.wrist_mm = cut.point;
-  r.wrist_direction = cut.direction;
-  r.forearm_pixels = cut.removed;
-
-  int x0 = w, y0 = h, x1 = -1, y1 = -1;
-  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-  for (int y = box.y; y < box.y + box.height; ++y) {
-    const float* d = depth_mm_.ptr<float>(y);
-    const std::uint8_t* k = dilated_.ptr<std::uint8_t>(y);
-    const std::size_t row = static_cast<std::size_t>(y) * static_cast<std::size_t>(w);
-    std::uint8_t* sk = color.empty() ? nullptr : skin_.ptr<std::uint8_t>(y);
-    const std::uint8_t* c = color.empty() ? nullptr : color.ptr<std::uint8_t>(y);
-    for (int x = box.x; x < box.x + box.width; ++x) {
-      if (sk != nullptr) {
-        const std::uint8_t* p = c + 3 * x;
-        sk[x] =
-            detail::colorIsInformative(p[0], p[1], p[2]) &&
-            static_cast<double>(detector_.probabilityOfBgr(p[0], p[1], p[2])) >= options_.skin.high;
-      }
-      if (k[x] == 0) continue;
-      out.depth[row + static_cast<std::size_t>(x)] = d[x];
-      out.skin[row + static_cast<std::size_t>(x)] = 1;
-      ++r.depth_pixels;
-      sum += camera.backProject(x, y, static_cast<double>(d[x]));
-      x0 = std::min(x0, x);
-      x1 = std::max(x1, x);
-      y0 = std::min(y0, y);
-      y1 = std::max(y1, y);
-    }
-  }
-  if (acceptRegion(options_, sum, x0, y0, x1, y1, out, r)) {
-    r.skin_pixels = color.empty() ? 0 : cv::countNonZero(skin_(box));
-    r.reference_depth_mm = choice.from_prior ? prior->position_mm.z() : choice.centre.z();
-  }
-  finish();
+  st.mask_steps->segmentCandidates(hand_mask, /*hysteresis=*/false,
+                                   {no_color, st.depth_mm, camera, prior}, out, r);
+  st.last = st.mask_steps.get();
+  if (report != nullptr) *report = r;
 }
 
 }  // namespace handtrack
