@@ -165,7 +165,7 @@ int main(int argc, char** argv) {
     // The recording.
     ht::io::FrameSourceOptions so;
     so.intrinsics_path = intrinsics;
-    so.tum_depth_per_metre = depth_scale;
+    so.tum.depth_per_metre = depth_scale;
     const ht::io::FrameFormat fmt =
         format == "auto" ? ht::io::detectFrameFormat(input) : ht::io::parseFrameFormat(format);
     std::unique_ptr<ht::io::FrameSource> source = ht::io::openFrameSource(input, fmt, so);

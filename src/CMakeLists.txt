@@ -161,11 +161,13 @@ else()
 endif()
 
 # --- frame sources ---
-# RGB-D dataset readers and writers (include/handtrack/io/frame_source.hpp). The OpenNI2 .oni
-# reader is built when libopenni2-dev is found (HANDTRACK_WITH_OPENNI2, ON by default then);
-# formatAvailable(FrameFormat::kOni) tells at run time.
+# RGB-D dataset readers and writers (include/handtrack/io/frame_source.hpp), one row each in the
+# reader registry (io/readers.cpp). The OpenNI2 .oni reader is built when libopenni2-dev is found
+# (HANDTRACK_WITH_OPENNI2, ON by default then); formatAvailable(FrameFormat::kOni) tells at run
+# time.
 target_sources(handtrack PRIVATE
   io/frame_source.cpp
+  io/readers.cpp
   io/frame_writer.cpp
   io/file_reading.cpp
   io/frame_checks.cpp

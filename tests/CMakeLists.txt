@@ -148,7 +148,8 @@ mark_as_advanced(HANDTRACK_REALDATA_DIR)
 # --- frame sources ---
 # The RGB-D readers and writers on small datasets the tests write into temporary folders.
 if(HANDTRACK_BUILD_TESTS)
-  add_executable(handtrack_io_tests test_io.cpp)
+  # test_reader_conformance.cpp: every reader of the registry through the same checks.
+  add_executable(handtrack_io_tests test_io.cpp test_reader_conformance.cpp)
   target_link_libraries(handtrack_io_tests PRIVATE handtrack::handtrack GTest::gtest
     GTest::gtest_main handtrack_warnings opencv_imgcodecs)
   # The real depth-only frames of ../shared/realdata read with their intrinsics (skipped without).

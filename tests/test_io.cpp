@@ -188,17 +188,27 @@ TEST_F(IoTest, FormatNamesRoundTripAndUnknownNamesListTheValidOnes) {
 TEST_F(IoTest, OptionsValidateNamesTheBadField) {
   FrameSourceOptions o;
   EXPECT_NO_THROW(o.validate());
-  o.fps = 0.0;
-  expectError<InvalidArgument>([&] { o.validate(); }, {"fps"});
+  o.pairs.fps = 0.0;
+  expectError<InvalidArgument>([&] { o.validate(); }, {"PairsOptions", "fps", "0"});
   o = {};
-  o.tum_depth_per_metre = -1.0;
-  expectError<InvalidArgument>([&] { o.validate(); }, {"tum_depth_per_metre"});
+  o.nyu.fps = -2.0;
+  expectError<InvalidArgument>([&] { o.validate(); }, {"NyuOptions", "fps", "-2"});
   o = {};
-  o.tum_max_time_difference_s = std::numeric_limits<double>::quiet_NaN();
-  expectError<InvalidArgument>([&] { o.validate(); }, {"tum_max_time_difference_s"});
+  o.tum.depth_per_metre = -1.0;
+  expectError<InvalidArgument>([&] { o.validate(); }, {"TumOptions", "depth_per_metre", "-1"});
   o = {};
-  o.nyu_kinect = 4;
-  expectError<InvalidArgument>([&] { o.validate(); }, {"nyu_kinect"});
+  o.tum.max_time_difference_s = std::numeric_limits<double>::quiet_NaN();
+  expectError<InvalidArgument>([&] { o.validate(); }, {"TumOptions", "max_time_difference_s"});
+  o = {};
+  o.nyu.kinect = 4;
+  expectError<InvalidArgument>([&] { o.validate(); }, {"NyuOptions", "kinect", "4"});
+  o = {};
+  o.oni.frame_timeout_ms = 0;
+  expectError<InvalidArgument>([&] { o.validate(); }, {"OniOptions", "frame_timeout_ms", "0"});
+  // Each format's options validate alone too.
+  TumOptions tum;
+  tum.depth_per_metre = 0.0;
+  expectError<InvalidArgument>([&] { tum.validate(); }, {"TumOptions", "depth_per_metre"});
   o = {};
   o.camera = smallCamera();
   o.intrinsics_path = "x.json";
@@ -305,7 +315,7 @@ TEST_F(IoTest, TumPairingIsGreedyByTimeDifference) {
 TEST_F(IoTest, TumDepthScaleIsSettable) {
   const fs::path dir = makeTum(1);
   FrameSourceOptions options = smallOptions();
-  options.tum_depth_per_metre = 1000.0;
+  options.tum.depth_per_metre = 1000.0;
   auto source = openFrameSource(dir.string(), FrameFormat::kTum, options);
   RgbdFrame frame;
   ASSERT_TRUE(source->next(frame));
@@ -335,7 +345,7 @@ TEST_F(IoTest, TumDefaultsToTheRosCameraAndReadsAnIntrinsicsFileInTheFolder) {
   writeIntrinsicsJson((dir / "intrinsics.json").string(), mine, 1.0);
   expectError<InvalidArgument>(
       [&] { openFrameSource(dir.string(), FrameFormat::kTum); },
-      {(dir / "intrinsics.json").string(), "depth_unit_mm", "tum_depth_per_metre"});
+      {(dir / "intrinsics.json").string(), "depth_unit_mm", "tum.depth_per_metre"});
 }
 
 TEST_F(IoTest, PairsReadsDepthUnitTimestampsAndNumberGaps) {
@@ -365,7 +375,7 @@ TEST_F(IoTest, PairsReadsDepthUnitTimestampsAndNumberGaps) {
 TEST_F(IoTest, PairsWithoutFramesFileTimesFramesByFps) {
   const fs::path dir = makePairs(3);
   FrameSourceOptions options;
-  options.fps = 10.0;
+  options.pairs.fps = 10.0;
   const std::vector<RgbdFrame> frames =
       readAllFrames(*openFrameSource(dir.string(), FrameFormat::kPairs, options));
   ASSERT_EQ(frames.size(), 3U);

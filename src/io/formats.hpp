@@ -1,5 +1,5 @@
-// Internal: the reader and writer of each recording format, which openFrameSource() and
-// openFrameWriter() (frame_source.cpp) choose from.
+// Internal: the reader, detection and writer of each recording format, which the reader
+// registry (readers.hpp, readers.cpp) lists.
 #pragma once
 
 #include <memory>
@@ -9,6 +9,17 @@
 #include <handtrack/io/frame_source.hpp>
 
 namespace handtrack::io::detail {
+
+/// Whether an existing directory holds each layout (detectFrameFormat(); the file comment of
+/// frame_source.hpp says what each looks for). RuntimeError when it cannot be listed.
+bool isTumFolder(const std::string& directory);
+bool isPairsFolder(const std::string& directory);
+bool isNyuFolder(const std::string& directory);
+
+/// Whether `directory` holds a file named <prefix>...<suffix>; RuntimeError when it cannot be
+/// listed.
+bool hasFileStartingWith(const std::string& directory, const std::string& prefix,
+                         const std::string& suffix);
 
 /// Readers of each format (path and options already validated for existence / by validate()).
 std::unique_ptr<FrameSource> openTumSource(const std::string& directory,

@@ -1,6 +1,5 @@
 // Format names and detection, option validation, and the factories that open a frame source or
-// writer of a given format.
-#include <cctype>
+// writer of a given format: all through the reader registry (readers.hpp), none lists a format.
 #include <cmath>
 #include <filesystem>
 #include <sstream>
@@ -10,9 +9,8 @@
 #include <handtrack/errors.hpp>
 #include <handtrack/io/frame_source.hpp>
 
-#include "io/file_reading.hpp"
 #include "io/formats.hpp"
-#include "io/index_files.hpp"
+#include "io/readers.hpp"
 
 namespace handtrack::io {
 
@@ -20,14 +18,33 @@ namespace fs = std::filesystem;
 
 namespace {
 
-constexpr FrameFormat kAllFormats[] = {FrameFormat::kTum, FrameFormat::kPairs, FrameFormat::kNyu,
-                                       FrameFormat::kOni};
-
-[[noreturn]] void badOption(const char* field, double value, const char* requirement) {
+[[noreturn]] void badOption(const char* options, const char* field, double value,
+                            const char* requirement) {
   std::ostringstream msg;
-  msg << "FrameSourceOptions: " << field << " must be " << requirement << ", got " << value;
+  msg << options << ": " << field << " must be " << requirement << ", got " << value;
   throw InvalidArgument(msg.str());
 }
+
+bool positive(double value) { return std::isfinite(value) && value > 0.0; }
+
+// "a, b or c" of the rows that pass `keep`, by `field`.
+template <typename Keep, typename Field>
+std::string listOf(Keep keep, Field field, const char* last_separator) {
+  std::vector<std::string> items;
+  for (const detail::ReaderEntry& entry : detail::readerRegistry()) {
+    if (keep(entry)) items.emplace_back(field(entry));
+  }
+  std::string text;
+  for (std::size_t i = 0; i < items.size(); ++i) {
+    if (i > 0) text += i + 1 == items.size() ? last_separator : ", ";
+    text += items[i];
+  }
+  return text;
+}
+
+}  // namespace
+
+namespace detail {
 
 bool hasFileStartingWith(const std::string& directory, const std::string& prefix,
                          const std::string& suffix) {
@@ -46,76 +63,59 @@ bool hasFileStartingWith(const std::string& directory, const std::string& prefix
   return false;
 }
 
-bool endsWithOni(const std::string& path) {
-  if (path.size() < 4) return false;
-  std::string ext = path.substr(path.size() - 4);
-  for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return ext == ".oni";
-}
-
-}  // namespace
+}  // namespace detail
 
 FrameSource::~FrameSource() = default;
 FrameWriter::~FrameWriter() = default;
 
+std::vector<FrameFormat> registeredFrameFormats() {
+  std::vector<FrameFormat> formats;
+  for (const detail::ReaderEntry& entry : detail::readerRegistry()) formats.push_back(entry.format);
+  return formats;
+}
+
 FrameFormat parseFrameFormat(const std::string& name) {
-  for (const FrameFormat f : kAllFormats) {
-    if (name == formatName(f)) return f;
+  for (const detail::ReaderEntry& entry : detail::readerRegistry()) {
+    if (name == entry.name) return entry.format;
   }
-  throw InvalidArgument("frame format must be one of tum, pairs, nyu, oni; got '" + name + "'");
+  throw InvalidArgument("frame format must be one of " +
+                        listOf([](const detail::ReaderEntry&) { return true; },
+                               [](const detail::ReaderEntry& e) { return e.name; }, ", ") +
+                        "; got '" + name + "'");
 }
 
 std::string formatName(FrameFormat format) {
-  switch (format) {
-    case FrameFormat::kTum:
-      return "tum";
-    case FrameFormat::kPairs:
-      return "pairs";
-    case FrameFormat::kNyu:
-      return "nyu";
-    case FrameFormat::kOni:
-      return "oni";
-  }
-  throw InvalidArgument("formatName: unknown FrameFormat value " +
-                        std::to_string(static_cast<int>(format)));
+  return detail::readerEntry(format, "formatName").name;
 }
 
 FrameFormat detectFrameFormat(const std::string& path) {
+  using detail::ReaderEntry;
+  using detail::RecordingKind;
   std::error_code ec;
   if (!fs::exists(path, ec)) throw RuntimeError(path + ": does not exist");
+  const auto directories = [](const ReaderEntry& e) { return e.kind == RecordingKind::kDirectory; };
+  const auto files = [](const ReaderEntry& e) { return e.kind == RecordingKind::kFile; };
+  const auto label = [](const ReaderEntry& e) { return e.label; };
   if (!fs::is_directory(path, ec)) {
-    if (endsWithOni(path)) return FrameFormat::kOni;
-    throw InvalidArgument(path +
-                          ": cannot detect the frame format: expected a directory (TUM, pairs or "
-                          "NYU layout) or an .oni file");
+    for (const ReaderEntry& entry : detail::readerRegistry()) {
+      if (entry.kind == RecordingKind::kFile && entry.detect(path)) return entry.format;
+    }
+    throw InvalidArgument(path + ": cannot detect the frame format: expected a directory (" +
+                          listOf(directories, label, " or ") + " layout) or " +
+                          listOf(files, label, " or "));
   }
-  const fs::path dir(path);
   std::vector<FrameFormat> matches;
-  const auto numbered = [&](const std::string& prefix) {
-    return !detail::listNumberedFiles(path, prefix, ".png").empty() ||
-           !detail::listNumberedFiles(path, prefix, ".tiff").empty();
-  };
-  // TUM: depth.txt, with rgb.txt or without (depth-only).
-  if (detail::isFile((dir / "depth.txt").string())) matches.push_back(FrameFormat::kTum);
-  // Pairs: intrinsics.json with color_N or depth_N files (depth-only), or a plain folder of
-  // numbered depth images N.png / N.tiff.
-  if ((detail::isFile((dir / "intrinsics.json").string()) &&
-       (hasFileStartingWith(path, "color_", "") || numbered("depth_"))) ||
-      numbered("")) {
-    matches.push_back(FrameFormat::kPairs);
-  }
-  // NYU: rgb_1_N.png, or depth_1_N.png alone (depth-only).
-  if (hasFileStartingWith(path, "rgb_1_", ".png") ||
-      hasFileStartingWith(path, "depth_1_", ".png")) {
-    matches.push_back(FrameFormat::kNyu);
+  for (const ReaderEntry& entry : detail::readerRegistry()) {
+    if (entry.kind == RecordingKind::kDirectory && entry.detect(path)) {
+      matches.push_back(entry.format);
+    }
   }
   if (matches.size() == 1) return matches.front();
   if (matches.empty()) {
-    throw InvalidArgument(path +
-                          ": cannot detect the frame format: looked for depth.txt, with or "
-                          "without rgb.txt (tum), intrinsics.json with color_* or depth_<number> "
-                          "files, or <number>.png / .tiff depth images (pairs), rgb_1_*.png or "
-                          "depth_1_*.png files (nyu); found none");
+    throw InvalidArgument(path + ": cannot detect the frame format: looked for " +
+                          listOf(
+                              directories, [](const ReaderEntry& e) { return e.looks_for; }, ", ") +
+                          "; found none");
   }
   std::string names;
   for (const FrameFormat f : matches) names += (names.empty() ? "" : ", ") + formatName(f);
@@ -124,12 +124,31 @@ FrameFormat detectFrameFormat(const std::string& path) {
 }
 
 bool formatAvailable(FrameFormat format) {
-#ifdef HANDTRACK_HAVE_OPENNI2
-  constexpr bool kHaveOpenNi2 = true;
-#else
-  constexpr bool kHaveOpenNi2 = false;
-#endif
-  return format != FrameFormat::kOni || kHaveOpenNi2;
+  return detail::readerEntry(format, "formatAvailable").open != nullptr;
+}
+
+void TumOptions::validate() const {
+  if (!positive(depth_per_metre)) {
+    badOption("TumOptions", "depth_per_metre", depth_per_metre, "finite and > 0");
+  }
+  if (!positive(max_time_difference_s)) {
+    badOption("TumOptions", "max_time_difference_s", max_time_difference_s, "finite and > 0");
+  }
+}
+
+void PairsOptions::validate() const {
+  if (!positive(fps)) badOption("PairsOptions", "fps", fps, "finite and > 0");
+}
+
+void NyuOptions::validate() const {
+  if (kinect < 1 || kinect > 3) badOption("NyuOptions", "kinect", kinect, "1, 2 or 3");
+  if (!positive(fps)) badOption("NyuOptions", "fps", fps, "finite and > 0");
+}
+
+void OniOptions::validate() const {
+  if (frame_timeout_ms < 1 || frame_timeout_ms > 600000) {
+    badOption("OniOptions", "frame_timeout_ms", frame_timeout_ms, "in [1, 600000]");
+  }
 }
 
 void FrameSourceOptions::validate() const {
@@ -139,14 +158,10 @@ void FrameSourceOptions::validate() const {
         "FrameSourceOptions: set at most one of camera and intrinsics_path, got both (" +
         intrinsics_path + ")");
   }
-  if (!std::isfinite(tum_depth_per_metre) || tum_depth_per_metre <= 0.0) {
-    badOption("tum_depth_per_metre", tum_depth_per_metre, "finite and > 0");
-  }
-  if (!std::isfinite(tum_max_time_difference_s) || tum_max_time_difference_s <= 0.0) {
-    badOption("tum_max_time_difference_s", tum_max_time_difference_s, "finite and > 0");
-  }
-  if (!std::isfinite(fps) || fps <= 0.0) badOption("fps", fps, "finite and > 0");
-  if (nyu_kinect < 1 || nyu_kinect > 3) badOption("nyu_kinect", nyu_kinect, "1, 2 or 3");
+  tum.validate();
+  pairs.validate();
+  nyu.validate();
+  oni.validate();
 }
 
 void FrameWriterOptions::validate() const {
@@ -162,33 +177,15 @@ std::unique_ptr<FrameSource> openFrameSource(const std::string& path, FrameForma
   options.validate();
   std::error_code ec;
   if (!fs::exists(path, ec)) throw RuntimeError(path + ": does not exist");
-  if (format == FrameFormat::kOni) {
-#ifdef HANDTRACK_HAVE_OPENNI2
-    if (!fs::is_regular_file(path, ec)) {
-      throw InvalidArgument(path + ": an OpenNI2 recording must be an .oni file");
-    }
-    return detail::openOniSource(path, options);
-#else
-    throw RuntimeError(path +
-                       ": cannot read format 'oni': libhandtrack was built without OpenNI2 "
-                       "(install libopenni2-dev and rebuild with HANDTRACK_WITH_OPENNI2=ON)");
-#endif
+  const detail::ReaderEntry& entry = detail::readerEntry(format, "openFrameSource");
+  if (entry.open == nullptr) {
+    throw RuntimeError(path + ": cannot read format '" + entry.name + "': " + entry.unavailable);
   }
-  if (!fs::is_directory(path, ec)) {
-    throw InvalidArgument(path + ": a " + formatName(format) + " dataset must be a directory");
-  }
-  switch (format) {
-    case FrameFormat::kTum:
-      return detail::openTumSource(path, options);
-    case FrameFormat::kPairs:
-      return detail::openPairsSource(path, options);
-    case FrameFormat::kNyu:
-      return detail::openNyuSource(path, options);
-    case FrameFormat::kOni:
-      break;
-  }
-  throw InvalidArgument("openFrameSource: unknown FrameFormat value " +
-                        std::to_string(static_cast<int>(format)));
+  const bool right_kind = entry.kind == detail::RecordingKind::kDirectory
+                              ? fs::is_directory(path, ec)
+                              : fs::is_regular_file(path, ec);
+  if (!right_kind) throw InvalidArgument(path + ": " + entry.wrong_kind);
+  return entry.open(path, options);
 }
 
 std::unique_ptr<FrameWriter> openFrameWriter(const std::string& directory, FrameFormat format,
@@ -196,9 +193,12 @@ std::unique_ptr<FrameWriter> openFrameWriter(const std::string& directory, Frame
                                              const FrameWriterOptions& options) {
   camera.validate();
   options.validate();
-  if (format != FrameFormat::kTum && format != FrameFormat::kPairs) {
-    throw InvalidArgument("openFrameWriter: format must be tum or pairs, got " +
-                          formatName(format));
+  const detail::ReaderEntry& entry = detail::readerEntry(format, "openFrameWriter");
+  if (entry.write == nullptr) {
+    throw InvalidArgument("openFrameWriter: format must be " +
+                          listOf([](const detail::ReaderEntry& e) { return e.write != nullptr; },
+                                 [](const detail::ReaderEntry& e) { return e.name; }, " or ") +
+                          ", got " + entry.name);
   }
   std::error_code ec;
   if (fs::exists(directory, ec)) {
@@ -213,8 +213,7 @@ std::unique_ptr<FrameWriter> openFrameWriter(const std::string& directory, Frame
   } else if (!fs::create_directories(directory, ec)) {
     throw RuntimeError(directory + ": cannot create the directory: " + ec.message());
   }
-  if (format == FrameFormat::kTum) return detail::openTumWriter(directory, camera);
-  return detail::openPairsWriter(directory, camera, options);
+  return entry.write(directory, camera, options);
 }
 
 }  // namespace handtrack::io

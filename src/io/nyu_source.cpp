@@ -50,10 +50,16 @@ CameraIntrinsics nyuCamera() { return CameraIntrinsics{588.03, 587.07, 320.0, 24
 
 }  // namespace
 
+// NYU: rgb_1_N.png, or depth_1_N.png alone (depth-only).
+bool isNyuFolder(const std::string& directory) {
+  return hasFileStartingWith(directory, "rgb_1_", ".png") ||
+         hasFileStartingWith(directory, "depth_1_", ".png");
+}
+
 std::unique_ptr<FrameSource> openNyuSource(const std::string& directory,
                                            const FrameSourceOptions& options) {
   const fs::path dir(directory);
-  const std::string kinect = std::to_string(options.nyu_kinect);
+  const std::string kinect = std::to_string(options.nyu.kinect);
   const std::string source_name = "NYU hand folder " + directory;
   const std::vector<NumberedFile> colors =
       listNumberedFiles(directory, "rgb_" + kinect + "_", ".png");
@@ -67,7 +73,7 @@ std::unique_ptr<FrameSource> openNyuSource(const std::string& directory,
   if (colors.empty()) {  // depth-only: every depth image is a frame
     frames.reserve(depths.size());
     for (std::size_t i = 0; i < depths.size(); ++i) {
-      frames.push_back({"", depths[i].path, static_cast<double>(i) / options.fps});
+      frames.push_back({"", depths[i].path, static_cast<double>(i) / options.nyu.fps});
     }
   } else {
     // Every depth image needs its colour image; the first frame (over both kinds of file, in
@@ -88,7 +94,7 @@ std::unique_ptr<FrameSource> openNyuSource(const std::string& directory,
     for (std::size_t i = 0; i < colors.size(); ++i) {
       frames.push_back({colors[i].path,
                         (dir / ("depth_" + kinect + "_" + colors[i].digits + ".png")).string(),
-                        static_cast<double>(i) / options.fps});
+                        static_cast<double>(i) / options.nyu.fps});
     }
   }
   const std::optional<CameraIntrinsics> given = overrideCamera(options);

@@ -29,9 +29,6 @@ namespace handtrack::io::detail {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
-// How long next() waits for OpenNI2's player to deliver a recorded frame (it reads from the file
-// at once in manual playback; only a broken recording makes it wait).
-constexpr int kFrameTimeoutMs = 2000;
 
 std::string openNiError() {
   std::string text = openni::OpenNI::getExtendedError();
@@ -59,7 +56,7 @@ class OpenNiRuntime {
 class OniSource final : public FrameSource {
  public:
   OniSource(const std::string& path, const FrameSourceOptions& options)
-      : path_(path), runtime_(path) {
+      : path_(path), frame_timeout_ms_(options.oni.frame_timeout_ms), runtime_(path) {
     if (device_.open(path.c_str()) != openni::STATUS_OK) {
       throw RuntimeError(path + ": OpenNI2 cannot open the recording (" + openNiError() +
                          "); is it a whole .oni file?");
@@ -125,8 +122,8 @@ class OniSource final : public FrameSource {
     const std::string context = frameContext("OpenNI2 recording " + path_, index);
     openni::VideoFrameRef depth_frame;
     openni::VideoFrameRef color_frame;
-    readFrame(depth_, depth_frame, "depth", context);
-    if (has_color_) readFrame(color_, color_frame, "colour", context);
+    readFrame(depth_, depth_frame, "depth", frame_timeout_ms_, context);
+    if (has_color_) readFrame(color_, color_frame, "colour", frame_timeout_ms_, context);
     cv::Mat depth = convertDepth(depth_frame, context);
     cv::Mat color;  // stays empty for a depth-only recording
     if (has_color_) color = convertColor(color_frame, context);
@@ -170,17 +167,17 @@ class OniSource final : public FrameSource {
 
   // VideoStream::readFrame() waits without end for a frame that OpenNI2's file player never
   // delivers (a recording whose frame records are cut short or corrupt), so wait for it at most
-  // kFrameTimeoutMs first; readFrame() then returns the frame at once.
+  // timeout_ms (OniOptions::frame_timeout_ms) first; readFrame() then returns the frame at once.
   static void readFrame(openni::VideoStream& stream, openni::VideoFrameRef& frame,
-                        const char* which, const std::string& context) {
+                        const char* which, int timeout_ms, const std::string& context) {
     openni::VideoStream* streams[] = {&stream};
     int ready = -1;
-    const openni::Status waited =
-        openni::OpenNI::waitForAnyStream(streams, 1, &ready, kFrameTimeoutMs);
+    const openni::Status waited = openni::OpenNI::waitForAnyStream(streams, 1, &ready, timeout_ms);
     if (waited == openni::STATUS_TIME_OUT) {
-      throw RuntimeError(context + ": OpenNI2 delivered no " + which + " frame within " +
-                         std::to_string(kFrameTimeoutMs / 1000) +
-                         " s; is the recording cut short or corrupt?");
+      std::ostringstream msg;
+      msg << context << ": OpenNI2 delivered no " << which << " frame within "
+          << timeout_ms / 1000.0 << " s; is the recording cut short or corrupt?";
+      throw RuntimeError(msg.str());
     }
     if (waited != openni::STATUS_OK || stream.readFrame(&frame) != openni::STATUS_OK) {
       throw RuntimeError(context + ": OpenNI2 cannot read the frame: " + openNiError());
@@ -284,6 +281,7 @@ class OniSource final : public FrameSource {
   }
 
   std::string path_;
+  int frame_timeout_ms_;
   OpenNiRuntime runtime_;  // declared before the device and streams: destroyed after them
   openni::Device device_;
   openni::VideoStream depth_;

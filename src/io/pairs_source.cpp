@@ -129,6 +129,18 @@ enum class Layout {
 
 }  // namespace
 
+// Pairs: intrinsics.json with color_N or depth_N files (depth-only), or a plain folder of
+// numbered depth images N.png / N.tiff.
+bool isPairsFolder(const std::string& directory) {
+  const auto numbered = [&](const std::string& prefix) {
+    return !listNumberedFiles(directory, prefix, ".png").empty() ||
+           !listNumberedFiles(directory, prefix, ".tiff").empty();
+  };
+  return (isFile((fs::path(directory) / "intrinsics.json").string()) &&
+          (hasFileStartingWith(directory, "color_", "") || numbered("depth_"))) ||
+         numbered("");
+}
+
 std::unique_ptr<FrameSource> openPairsSource(const std::string& directory,
                                              const FrameSourceOptions& options) {
   const fs::path dir(directory);
@@ -179,12 +191,12 @@ std::unique_ptr<FrameSource> openPairsSource(const std::string& directory,
                               png + " and " + tiff + " exist; keep one");
       }
       frames.push_back(
-          {colors[i].path, isFile(tiff) ? tiff : png, static_cast<double>(i) / options.fps});
+          {colors[i].path, isFile(tiff) ? tiff : png, static_cast<double>(i) / options.pairs.fps});
     }
   } else {
     frames.reserve(depths.size());
     for (std::size_t i = 0; i < depths.size(); ++i) {
-      frames.push_back({"", depths[i].path, static_cast<double>(i) / options.fps});
+      frames.push_back({"", depths[i].path, static_cast<double>(i) / options.pairs.fps});
     }
   }
 

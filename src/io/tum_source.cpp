@@ -120,6 +120,11 @@ CameraIntrinsics rosDefaultCamera() {
 
 }  // namespace
 
+// TUM: depth.txt, with rgb.txt or without (depth-only).
+bool isTumFolder(const std::string& directory) {
+  return isFile((fs::path(directory) / "depth.txt").string());
+}
+
 std::unique_ptr<FrameSource> openTumSource(const std::string& directory,
                                            const FrameSourceOptions& options) {
   const fs::path dir(directory);
@@ -133,12 +138,12 @@ std::unique_ptr<FrameSource> openTumSource(const std::string& directory,
     frames.reserve(depth.size());
     for (const Stamped& d : depth) frames.push_back({"", d.path, d.timestamp_s});
   } else {
-    frames = associate(depth, color, options.tum_max_time_difference_s);
+    frames = associate(depth, color, options.tum.max_time_difference_s);
   }
   if (frames.empty()) {
     std::ostringstream msg;
     msg << directory << ": no depth image of depth.txt has a colour image of rgb.txt within "
-        << options.tum_max_time_difference_s << " s";
+        << options.tum.max_time_difference_s << " s";
     throw InvalidArgument(msg.str());
   }
 
@@ -150,13 +155,13 @@ std::unique_ptr<FrameSource> openTumSource(const std::string& directory,
     camera_origin = "the options";
   } else if (isFile(json_path)) {
     const IntrinsicsFile file = readIntrinsicsFile(json_path);
-    const double expected_unit = 1000.0 / options.tum_depth_per_metre;
+    const double expected_unit = 1000.0 / options.tum.depth_per_metre;
     if (file.depth_unit_mm &&
         std::abs(*file.depth_unit_mm - expected_unit) > 1e-9 * expected_unit) {
       std::ostringstream msg;
       msg << json_path << ": depth_unit_mm is " << *file.depth_unit_mm
-          << " but tum_depth_per_metre = " << options.tum_depth_per_metre << " means "
-          << expected_unit << " mm per unit; set FrameSourceOptions::tum_depth_per_metre to "
+          << " but tum.depth_per_metre = " << options.tum.depth_per_metre << " means "
+          << expected_unit << " mm per unit; set FrameSourceOptions::tum.depth_per_metre to "
           << 1000.0 / *file.depth_unit_mm;
       throw InvalidArgument(msg.str());
     }
@@ -172,12 +177,12 @@ std::unique_ptr<FrameSource> openTumSource(const std::string& directory,
     details << depth.size() << " depth images, no colour (no rgb.txt)";
   } else {
     details << depth.size() << " depth and " << color.size() << " colour images paired within "
-            << options.tum_max_time_difference_s << " s";
+            << options.tum.max_time_difference_s << " s";
   }
-  details << "; depth " << options.tum_depth_per_metre << " per metre; intrinsics "
+  details << "; depth " << options.tum.depth_per_metre << " per metre; intrinsics "
           << describeCamera(camera) << " from " << camera_origin;
   return std::make_unique<TumSource>("TUM RGB-D folder " + directory, details.str(),
-                                     std::move(frames), camera, options.tum_depth_per_metre);
+                                     std::move(frames), camera, options.tum.depth_per_metre);
 }
 
 }  // namespace handtrack::io::detail

@@ -19,15 +19,15 @@
 //                                         lines, timestamps in seconds strictly increasing,
 //                                         paths relative to DIR (e.g. rgb/1305031102.175304.png)
 //            colour: 8-bit 3-channel PNG; depth: 16-bit 1-channel PNG, value / depth_per_metre
-//                                         metres (5000 by default, FrameSourceOptions)
+//                                         metres (5000 by default, TumOptions)
 //          Each depth image is paired with the colour image nearest in time, as TUM's
-//          associate.py does: candidate pairs differ by less than tum_max_time_difference_s,
-//          taken greedily by increasing difference, each image used at most once; frames come in
-//          order of depth timestamps, and a frame's timestamp is its depth image's. Without
-//          rgb.txt the folder is depth-only: every image of depth.txt is a frame. Intrinsics:
-//          DIR/intrinsics.json when it exists (as this library's TUM writer leaves it), else the
-//          ROS default the TUM site gives for its data: fx = fy = 525, cx = 319.5, cy = 239.5,
-//          640 × 480.
+//          associate.py does: candidate pairs differ by less than
+//          TumOptions::max_time_difference_s, taken greedily by increasing difference, each image
+//          used at most once; frames come in order of depth timestamps, and a frame's timestamp is
+//          its depth image's. Without rgb.txt the folder is depth-only: every image of depth.txt is
+//          a frame. Intrinsics: DIR/intrinsics.json when it exists (as this library's TUM writer
+//          leaves it), else the ROS default the TUM site gives for its data: fx = fy = 525, cx =
+//          319.5, cy = 239.5, 640 × 480.
 //
 //  kPairs  This library's own folder of image pairs:
 //            DIR/intrinsics.json     {"width", "height", "fx", "fy", "cx", "cy", "depth_unit_mm"}
@@ -41,9 +41,9 @@
 //            DIR/frames.txt          optional: "# comment" lines and "NNNNNN timestamp_s" lines,
 //                                    one per frame, timestamps strictly increasing
 //          Frames come in increasing frame number (gaps allowed); without frames.txt a frame's
-//          timestamp is index / fps. Without color_* files the folder is depth-only: its
-//          depth_NNNNNN files are the frames. Without color_* and depth_* files, a plain folder of
-//          numbered depth images DIR/N.png (16-bit) or DIR/N.tiff (float), as many depth cameras
+//          timestamp is index / PairsOptions::fps. Without color_* files the folder is depth-only:
+//          its depth_NNNNNN files are the frames. Without color_* and depth_* files, a plain folder
+//          of numbered depth images DIR/N.png (16-bit) or DIR/N.tiff (float), as many depth cameras
 //          and datasets write them, is depth-only too (frame number N, increasing; frames.txt
 //          as above); its intrinsics.json is optional when FrameSourceOptions gives the camera
 //          or an intrinsics_path, and without either opening it is an InvalidArgument saying so.
@@ -51,12 +51,12 @@
 //          states one, else that of DIR/intrinsics.json, else 1 mm.
 //
 //  kNyu    The NYU hand pose dataset (Tompson et al., 2014) frames of one of its three Kinects:
-//            DIR/rgb_K_NNNNNNN.png   8-bit colour, K = 1, 2, 3 (FrameSourceOptions::nyu_kinect)
+//            DIR/rgb_K_NNNNNNN.png   8-bit colour, K = 1, 2, 3 (NyuOptions::kinect)
 //            DIR/depth_K_NNNNNNN.png depth in mm packed in an 8-bit 3-channel PNG as
 //                                    (green << 8) | blue
-//          Frames in increasing frame number; timestamps index / fps; intrinsics fx = 588.03,
-//          fy = 587.07, cx = 320, cy = 240, 640 × 480 (the dataset's own). Without rgb_K_* files
-//          the folder is depth-only: its depth_K_* files are the frames.
+//          Frames in increasing frame number; timestamps index / NyuOptions::fps; intrinsics fx =
+//          588.03, fy = 587.07, cx = 320, cy = 240, 640 × 480 (the dataset's own). Without rgb_K_*
+//          files the folder is depth-only: its depth_K_* files are the frames.
 //
 //  kOni    An OpenNI2 recording (.oni file of a Kinect v1, Xtion or PrimeSense camera), read
 //          frame by frame through OpenNI2's playback control; available only when libhandtrack
@@ -70,8 +70,11 @@
 //
 // Intrinsics: FrameSourceOptions::camera, else FrameSourceOptions::intrinsics_path, else the
 // format's own as above. They must match every frame's image size. Depth units are the
-// format's (TUM: tum_depth_per_metre, NYU and .oni: as stored), except for image-pair folders,
-// where an intrinsics_path file's depth_unit_mm applies when it states one.
+// format's (TUM: TumOptions::depth_per_metre, NYU and .oni: as stored), except for image-pair
+// folders, where an intrinsics_path file's depth_unit_mm applies when it states one.
+//
+// Each format is one reader in src/io/ and one row of its reader registry (src/io/readers.cpp:
+// name, how a path is detected, how it is opened); docs/architecture.md shows how to add one.
 //
 // Errors: InvalidArgument for bad data or arguments (undecodable or truncated images, wrong
 // image types or sizes, bad depth values, malformed index files, bad intrinsics), RuntimeError
@@ -83,6 +86,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include <opencv2/core/mat.hpp>
 
@@ -106,6 +110,10 @@ struct RgbdFrame {
 /// The dataset layouts read (all) and written (kTum, kPairs); see the file comment.
 enum class FrameFormat { kTum, kPairs, kNyu, kOni };
 
+/// Every format of the reader registry, in FrameFormat's order, whether this build can read it
+/// or not (formatAvailable). The reader conformance tests run over it.
+HANDTRACK_EXPORT std::vector<FrameFormat> registeredFrameFormats();
+
 /// "tum", "pairs", "nyu" or "oni"; InvalidArgument listing the valid names otherwise.
 HANDTRACK_EXPORT FrameFormat parseFrameFormat(const std::string& name);
 
@@ -122,7 +130,49 @@ HANDTRACK_EXPORT FrameFormat detectFrameFormat(const std::string& path);
 /// Whether this build can read `format` (kOni needs OpenNI2 at build time; the others always).
 HANDTRACK_EXPORT bool formatAvailable(FrameFormat format);
 
-/// How a source is read.
+/// kTum's options.
+struct HANDTRACK_EXPORT TumOptions {
+  /// Depth PNG values per metre (TUM's data: 5000, i.e. 0.2 mm per unit).
+  double depth_per_metre = 5000.0;
+  /// The largest colour/depth timestamp difference that pairs them, seconds (strict).
+  double max_time_difference_s = 0.02;
+
+  /// InvalidArgument naming the field unless both are finite and > 0.
+  void validate() const;
+};
+
+/// kPairs' options.
+struct HANDTRACK_EXPORT PairsOptions {
+  /// Frames per second giving timestamps index / fps for a folder without frames.txt.
+  double fps = 30.0;
+
+  /// InvalidArgument naming the field unless fps is finite and > 0.
+  void validate() const;
+};
+
+/// kNyu's options.
+struct HANDTRACK_EXPORT NyuOptions {
+  /// Which of the dataset's three Kinects to read (1 = frontal, 2, 3).
+  int kinect = 1;
+  /// Frames per second giving timestamps index / fps (the dataset has no clock).
+  double fps = 30.0;
+
+  /// InvalidArgument naming the field unless kinect is 1, 2 or 3 and fps is finite and > 0.
+  void validate() const;
+};
+
+/// kOni's options.
+struct HANDTRACK_EXPORT OniOptions {
+  /// How long next() waits for OpenNI2's player to deliver a recorded frame, milliseconds (it
+  /// reads from the file at once; only a cut-short or corrupt recording makes it wait).
+  int frame_timeout_ms = 2000;
+
+  /// InvalidArgument naming the field unless frame_timeout_ms is in [1, 600000].
+  void validate() const;
+};
+
+/// How a source is read: what every format shares, then each format's own options (only the
+/// struct of the format opened is used).
 struct HANDTRACK_EXPORT FrameSourceOptions {
   /// Intrinsics to use instead of the source's own (at most one of camera, intrinsics_path).
   std::optional<CameraIntrinsics> camera;
@@ -131,18 +181,15 @@ struct HANDTRACK_EXPORT FrameSourceOptions {
   /// states one: e.g. a folder of numbered depth images without intrinsics.json), while for
   /// the other formats depth units stay the format's.
   std::string intrinsics_path;
-  /// TUM: depth PNG values per metre (TUM's data: 5000, i.e. 0.2 mm per unit).
-  double tum_depth_per_metre = 5000.0;
-  /// TUM: the largest colour/depth timestamp difference that pairs them, seconds (strict).
-  double tum_max_time_difference_s = 0.02;
-  /// Frames per second giving timestamps index / fps where the source has no clock.
-  double fps = 30.0;
-  /// NYU: which of the dataset's three Kinects to read (1 = frontal, 2, 3).
-  int nyu_kinect = 1;
+
+  TumOptions tum;      ///< kTum
+  PairsOptions pairs;  ///< kPairs
+  NyuOptions nyu;      ///< kNyu
+  OniOptions oni;      ///< kOni
 
   /// InvalidArgument naming the field unless camera is valid, camera and intrinsics_path are
-  /// not both set, tum_depth_per_metre and fps are finite and > 0, tum_max_time_difference_s is
-  /// finite and > 0 and nyu_kinect is 1, 2 or 3.
+  /// not both set, and every format's options validate() (each names its struct and field, e.g.
+  /// "TumOptions: depth_per_metre must be finite and > 0, got -1").
   void validate() const;
 };
 
