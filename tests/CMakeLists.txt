@@ -148,10 +148,11 @@ mark_as_advanced(HANDTRACK_REALDATA_DIR)
 # --- frame sources ---
 # The RGB-D readers and writers on small datasets the tests write into temporary folders.
 if(HANDTRACK_BUILD_TESTS)
-  # test_reader_conformance.cpp: every reader of the registry through the same checks.
-  add_executable(handtrack_io_tests test_io.cpp test_reader_conformance.cpp)
+  # test_reader_conformance.cpp: every reader of the registry through the same checks;
+  # test_result_writer.cpp: what ResultWriter writes and its errors.
+  add_executable(handtrack_io_tests test_io.cpp test_reader_conformance.cpp test_result_writer.cpp)
   target_link_libraries(handtrack_io_tests PRIVATE handtrack::handtrack GTest::gtest
-    GTest::gtest_main handtrack_warnings opencv_imgcodecs)
+    GTest::gtest_main nlohmann_json::nlohmann_json handtrack_warnings opencv_imgcodecs)
   # The real depth-only frames of ../shared/realdata read with their intrinsics (skipped without).
   target_compile_definitions(handtrack_io_tests PRIVATE
     HANDTRACK_REALDATA_DIR="${HANDTRACK_REALDATA_DIR}"

@@ -7,6 +7,8 @@
 #include <cerrno>
 #include <cmath>
 #include <cstring>
+#include <fstream>
+#include <memory>
 #include <sstream>
 
 #include <nlohmann/json.hpp>
@@ -89,48 +91,83 @@ std::string ResultWriter::csvRow(const TrackResult& r, double timestamp_s) {
   return row;
 }
 
+struct ResultWriter::Impl {
+  Impl(const std::string& p, ResultFormat f) : path(p), format(f), out(p, std::ios::trunc) {}
+
+  // The line and its newline are handed to the file in one piece and flushed at once: the
+  // stream is flushed after every line, so its buffer is empty here and the whole line leaves
+  // in one write (libstdc++ writes a chunk of 1 KiB or more straight through, a shorter one from
+  // the buffer on flush). A process killed at any moment leaves only whole lines on disk.
+  void writeLine(std::string line) {
+    line += '\n';
+    out.write(line.data(), static_cast<std::streamsize>(line.size()));
+    out.flush();
+  }
+
+  std::string path;
+  ResultFormat format;
+  std::ofstream out;
+  std::int64_t records = 0;
+  bool closed = false;
+};
+
 ResultWriter::ResultWriter(const std::string& path, ResultFormat format)
-    : path_(path), format_(format), out_(path, std::ios::trunc) {
-  if (!out_) {
+    : impl_(std::make_unique<Impl>(path, format)) {
+  if (!impl_->out) {
     throw RuntimeError("ResultWriter: cannot write '" + path + "': " + std::strerror(errno));
   }
-  if (format_ == ResultFormat::kCsv) {
-    writeLine(csvHeader());
-    if (!out_) throw RuntimeError("ResultWriter: writing '" + path_ + "' failed");
+  if (format == ResultFormat::kCsv) {
+    impl_->writeLine(csvHeader());
+    if (!impl_->out) throw RuntimeError("ResultWriter: writing '" + path + "' failed");
   }
 }
 
-// The line and its newline are handed to the file in one piece and flushed at once: the stream
-// is flushed after every line, so its buffer is empty here and the whole line leaves in one
-// write (libstdc++ writes a chunk of 1 KiB or more straight through, a shorter one from the
-// buffer on flush). A process killed at any moment leaves only whole lines on disk.
-void ResultWriter::writeLine(std::string line) {
-  line += '\n';
-  out_.write(line.data(), static_cast<std::streamsize>(line.size()));
-  out_.flush();
+ResultWriter::ResultWriter(ResultWriter&&) noexcept = default;
+
+ResultWriter& ResultWriter::operator=(ResultWriter&& other) noexcept {
+  if (this != &other) {
+    try {
+      if (impl_) close();
+    } catch (...) {  // NOLINT(bugprone-empty-catch): as the destructor; close() can report
+    }
+    impl_ = std::move(other.impl_);
+  }
+  return *this;
 }
 
 ResultWriter::~ResultWriter() {
+  if (!impl_) return;
   try {
     close();
   } catch (...) {  // NOLINT(bugprone-empty-catch): a destructor cannot report; close() can
   }
 }
 
+const std::string& ResultWriter::path() const {
+  static const std::string kNone;
+  return impl_ ? impl_->path : kNone;
+}
+
+std::int64_t ResultWriter::records() const { return impl_ ? impl_->records : 0; }
+
 void ResultWriter::write(const TrackResult& result, double timestamp_s,
                          const std::map<std::string, double>& extra) {
-  if (closed_) throw RuntimeError("ResultWriter: '" + path_ + "' is already closed");
-  writeLine(format_ == ResultFormat::kCsv ? csvRow(result, timestamp_s)
-                                          : jsonLine(result, timestamp_s, extra));
-  if (!out_) throw RuntimeError("ResultWriter: writing '" + path_ + "' failed");
-  ++records_;
+  if (!impl_) throw InvalidArgument("ResultWriter::write: the writer was moved from");
+  Impl& w = *impl_;
+  if (w.closed) throw RuntimeError("ResultWriter: '" + w.path + "' is already closed");
+  w.writeLine(w.format == ResultFormat::kCsv ? csvRow(result, timestamp_s)
+                                             : jsonLine(result, timestamp_s, extra));
+  if (!w.out) throw RuntimeError("ResultWriter: writing '" + w.path + "' failed");
+  ++w.records;
 }
 
 void ResultWriter::close() {
-  if (closed_) return;
-  closed_ = true;
-  out_.close();
-  if (out_.fail()) throw RuntimeError("ResultWriter: closing '" + path_ + "' failed");
+  if (!impl_) throw InvalidArgument("ResultWriter::close: the writer was moved from");
+  Impl& w = *impl_;
+  if (w.closed) return;
+  w.closed = true;
+  w.out.close();
+  if (w.out.fail()) throw RuntimeError("ResultWriter: closing '" + w.path + "' failed");
 }
 
 }  // namespace handtrack::io

@@ -13,8 +13,8 @@
 #pragma once
 
 #include <cstdint>
-#include <fstream>
 #include <map>
+#include <memory>
 #include <string>
 
 #include <handtrack/export.hpp>
@@ -37,6 +37,10 @@ class HANDTRACK_EXPORT ResultWriter {
   ~ResultWriter();
   ResultWriter(const ResultWriter&) = delete;
   ResultWriter& operator=(const ResultWriter&) = delete;
+  /// Moves the open file; the moved-from writer holds none (write() and close() on it throw
+  /// InvalidArgument, its destructor does nothing).
+  ResultWriter(ResultWriter&&) noexcept;
+  ResultWriter& operator=(ResultWriter&&) noexcept;
 
   /// Appends one frame's record as one complete line, in one write, and flushes it: a process
   /// killed (even by SIGKILL) leaves whole lines only and loses at most the frame in flight;
@@ -49,8 +53,9 @@ class HANDTRACK_EXPORT ResultWriter {
   /// report).
   void close();
 
-  const std::string& path() const { return path_; }
-  std::int64_t records() const { return records_; }
+  /// The file written ("" for a moved-from writer) and the records written to it so far.
+  const std::string& path() const;
+  std::int64_t records() const;
 
   /// The JSON object of one result, as written (one line, no newline).
   static std::string jsonLine(const TrackResult& result, double timestamp_s,
@@ -60,13 +65,8 @@ class HANDTRACK_EXPORT ResultWriter {
   static std::string csvRow(const TrackResult& result, double timestamp_s);
 
  private:
-  void writeLine(std::string line);  // line + '\n' in one write, flushed
-
-  std::string path_;
-  ResultFormat format_;
-  std::ofstream out_;
-  std::int64_t records_ = 0;
-  bool closed_ = false;
+  struct Impl;  // the file stream and counters (src/io/result_writer.cpp)
+  std::unique_ptr<Impl> impl_;
 };
 
 }  // namespace handtrack::io
