@@ -26,7 +26,8 @@ target_compile_definitions(handtrack_reproduce PRIVATE HANDTRACK_SOURCE_DIR="${P
 # --- live sensors ---
 # handtrack_live_freenect (Kinect v1 through libfreenect, Debian's libfreenect-dev) and
 # handtrack_live_openni2 (OpenNI2 sensors, libopenni2-dev), each built only when its library is
-# found. Both share live_common.hpp; the on-screen window needs OpenCV's highgui (headless
+# found (OpenNI2: when libhandtrack is built with it, HANDTRACK_WITH_OPENNI2, whose experimental
+# io::OpenNI2Device the program uses). Both share live_common.hpp; the on-screen window needs OpenCV's highgui (headless
 # without it).
 find_package(PkgConfig QUIET)
 if(PKG_CONFIG_FOUND)
@@ -36,11 +37,10 @@ find_path(HANDTRACK_FREENECT_INCLUDE_DIR libfreenect.h
   HINTS ${HANDTRACK_PC_FREENECT_INCLUDE_DIRS} PATH_SUFFIXES libfreenect)
 find_library(HANDTRACK_FREENECT_LIBRARY NAMES freenect HINTS ${HANDTRACK_PC_FREENECT_LIBRARY_DIRS})
 mark_as_advanced(HANDTRACK_FREENECT_INCLUDE_DIR HANDTRACK_FREENECT_LIBRARY)
-# The same search as the library's .oni source (cmake/FindOpenNI2.cmake).
-find_package(OpenNI2 QUIET)
 find_package(OpenCV 4 QUIET COMPONENTS highgui)
 
-# handtrack_live_example(<target> <source> <sensor library> [<include dir>])
+# handtrack_live_example(<target> <source> <sensor library> [<include dir>]) (OpenNI2 comes
+# through libhandtrack itself)
 function(handtrack_live_example target source library)
   add_executable(${target} ${source})
   # The sensor headers are not warning-clean: include them as system headers (an imported
@@ -64,11 +64,11 @@ else()
   message(STATUS "handtrack: handtrack_live_freenect skipped: libfreenect not found "
     "(libfreenect.h: ${HANDTRACK_FREENECT_INCLUDE_DIR}; install libfreenect-dev)")
 endif()
-if(OpenNI2_FOUND)
-  handtrack_live_example(handtrack_live_openni2 handtrack_live_openni2.cpp OpenNI2::OpenNI2)
-  message(STATUS "handtrack: handtrack_live_openni2 built (${OpenNI2_LIBRARY})")
+if(HANDTRACK_WITH_OPENNI2)
+  handtrack_live_example(handtrack_live_openni2 handtrack_live_openni2.cpp handtrack::handtrack)
+  message(STATUS "handtrack: handtrack_live_openni2 built (libhandtrack's OpenNI2Device)")
 else()
-  message(STATUS "handtrack: handtrack_live_openni2 skipped: OpenNI2 not found "
-    "(OpenNI.h: ${OpenNI2_INCLUDE_DIR}; install libopenni2-dev)")
+  message(STATUS "handtrack: handtrack_live_openni2 skipped: libhandtrack built without OpenNI2 "
+    "(install libopenni2-dev; HANDTRACK_WITH_OPENNI2)")
 endif()
 # --- end of live sensors ---

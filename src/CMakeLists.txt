@@ -162,7 +162,8 @@ endif()
 
 # --- frame sources ---
 # RGB-D dataset readers and writers (include/handtrack/io/frame_source.hpp), one row each in the
-# reader registry (io/readers.cpp). The OpenNI2 .oni reader is built when libopenni2-dev is found
+# reader registry (io/readers.cpp). The OpenNI2 .oni reader and io::OpenNI2Device
+# (io/openni2_device.hpp; without OpenNI2 it throws) are built when libopenni2-dev is found
 # (HANDTRACK_WITH_OPENNI2, ON by default then); formatAvailable(FrameFormat::kOni) tells at run
 # time.
 target_sources(handtrack PRIVATE
@@ -175,6 +176,7 @@ target_sources(handtrack PRIVATE
   io/intrinsics_json.cpp
   io/listed_source.cpp
   io/nyu_source.cpp
+  io/openni2_device.cpp
   io/pairs_source.cpp
   io/png_check.cpp
   io/tum_source.cpp
@@ -183,7 +185,8 @@ target_sources(handtrack PRIVATE
 # libhandtrack's package then find_dependency()s OpenNI2 through the same module
 # (cmake/HandtrackInstall.cmake installs it beside handtrackConfig.cmake).
 find_package(OpenNI2 QUIET)
-option(HANDTRACK_WITH_OPENNI2 "Build the OpenNI2 .oni frame source" ${OpenNI2_FOUND})
+option(HANDTRACK_WITH_OPENNI2 "Build the OpenNI2 .oni frame source and io::OpenNI2Device"
+  ${OpenNI2_FOUND})
 if(HANDTRACK_WITH_OPENNI2)
   if(NOT OpenNI2_FOUND)
     message(FATAL_ERROR "HANDTRACK_WITH_OPENNI2 is ON but OpenNI2 was not found (OpenNI.h: "

@@ -61,6 +61,7 @@ set(layer_table
   src/io                                      7     io
   include/handtrack/io/frame_source.hpp       7     io
   include/handtrack/io/result_writer.hpp      7     io
+  include/handtrack/io/openni2_device.hpp     7     io
   src/viz                                     7     viz
   include/handtrack/overlay.hpp               7     viz
   src/synth                                   7     synth

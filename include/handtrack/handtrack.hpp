@@ -10,6 +10,7 @@
 #include <handtrack/hand_pose.hpp>
 #include <handtrack/hand_segmenter.hpp>
 #include <handtrack/io/frame_source.hpp>
+#include <handtrack/io/openni2_device.hpp>
 #include <handtrack/io/result_writer.hpp>
 #include <handtrack/objective.hpp>
 #include <handtrack/observation.hpp>

@@ -23,6 +23,7 @@
 #include "io/formats.hpp"
 #include "io/frame_checks.hpp"
 #include "io/intrinsics_file.hpp"
+#include "io/openni2_support.hpp"
 
 namespace handtrack::io::detail {
 
@@ -30,35 +31,18 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
-std::string openNiError() {
-  std::string text = openni::OpenNI::getExtendedError();
-  while (!text.empty() && std::isspace(static_cast<unsigned char>(text.back()))) text.pop_back();
-  const auto start = text.find_first_not_of(" \t\n");
-  return start == std::string::npos ? "no details" : text.substr(start);
-}
-
-// OpenNI::initialize() / shutdown() for the lifetime of a source (OpenNI2 counts them).
-class OpenNiRuntime {
+class OniSource final : public FrameSource {
  public:
-  explicit OpenNiRuntime(const std::string& path) {
-    if (openni::OpenNI::initialize() != openni::STATUS_OK) {
-      throw RuntimeError(path + ": cannot initialise OpenNI2: " + openNiError() +
+  OniSource(const std::string& path, const FrameSourceOptions& options)
+      : path_(path), frame_timeout_ms_(options.oni.frame_timeout_ms) {
+    if (!runtime_.ok()) {
+      throw RuntimeError(path + ": cannot initialise OpenNI2: " + openNi2Error() +
                          " (OpenNI2 loads its drivers, libOniFile.so among them, from the "
                          "Drivers directory named in its OpenNI.ini; on Debian "
                          "/usr/lib/x86_64-linux-gnu/OpenNI2/Drivers)");
     }
-  }
-  ~OpenNiRuntime() { openni::OpenNI::shutdown(); }
-  OpenNiRuntime(const OpenNiRuntime&) = delete;
-  OpenNiRuntime& operator=(const OpenNiRuntime&) = delete;
-};
-
-class OniSource final : public FrameSource {
- public:
-  OniSource(const std::string& path, const FrameSourceOptions& options)
-      : path_(path), frame_timeout_ms_(options.oni.frame_timeout_ms), runtime_(path) {
     if (device_.open(path.c_str()) != openni::STATUS_OK) {
-      throw RuntimeError(path + ": OpenNI2 cannot open the recording (" + openNiError() +
+      throw RuntimeError(path + ": OpenNI2 cannot open the recording (" + openNi2Error() +
                          "); is it a whole .oni file?");
     }
     if (!device_.hasSensor(openni::SENSOR_DEPTH)) {
@@ -69,7 +53,7 @@ class OniSource final : public FrameSource {
     if (depth_.create(device_, openni::SENSOR_DEPTH) != openni::STATUS_OK ||
         (has_color_ && color_.create(device_, openni::SENSOR_COLOR) != openni::STATUS_OK)) {
       throw RuntimeError(path +
-                         ": OpenNI2 cannot create the recording's streams: " + openNiError());
+                         ": OpenNI2 cannot create the recording's streams: " + openNi2Error());
     }
     if (has_color_) setUpRegistration();
 
@@ -79,7 +63,7 @@ class OniSource final : public FrameSource {
     if (playback_->setRepeatEnabled(false) != openni::STATUS_OK ||
         playback_->setSpeed(-1.0F) != openni::STATUS_OK) {
       throw RuntimeError(path +
-                         ": OpenNI2 cannot set up frame-by-frame playback: " + openNiError());
+                         ": OpenNI2 cannot set up frame-by-frame playback: " + openNi2Error());
     }
     const int depth_frames = playback_->getNumberOfFrames(depth_);
     const int color_frames = has_color_ ? playback_->getNumberOfFrames(color_) : 0;
@@ -94,7 +78,7 @@ class OniSource final : public FrameSource {
     camera_ = given ? *given : cameraFromFieldOfView(has_color_ ? color_ : depth_);
     if (depth_.start() != openni::STATUS_OK ||
         (has_color_ && color_.start() != openni::STATUS_OK)) {
-      throw RuntimeError(path + ": OpenNI2 cannot start the streams: " + openNiError());
+      throw RuntimeError(path + ": OpenNI2 cannot start the streams: " + openNi2Error());
     }
     std::ostringstream details;
     if (has_color_) {
@@ -159,7 +143,7 @@ class OniSource final : public FrameSource {
       registered_ = true;
     } else if (device_.isImageRegistrationModeSupported(kMode)) {
       if (device_.setImageRegistrationMode(kMode) != openni::STATUS_OK) {
-        throw RuntimeError(path_ + ": OpenNI2 cannot register depth to colour: " + openNiError());
+        throw RuntimeError(path_ + ": OpenNI2 cannot register depth to colour: " + openNi2Error());
       }
       registered_ = true;
     }
@@ -170,9 +154,7 @@ class OniSource final : public FrameSource {
   // timeout_ms (OniOptions::frame_timeout_ms) first; readFrame() then returns the frame at once.
   static void readFrame(openni::VideoStream& stream, openni::VideoFrameRef& frame,
                         const char* which, int timeout_ms, const std::string& context) {
-    openni::VideoStream* streams[] = {&stream};
-    int ready = -1;
-    const openni::Status waited = openni::OpenNI::waitForAnyStream(streams, 1, &ready, timeout_ms);
+    const openni::Status waited = waitForFrame(stream, timeout_ms);
     if (waited == openni::STATUS_TIME_OUT) {
       std::ostringstream msg;
       msg << context << ": OpenNI2 delivered no " << which << " frame within "
@@ -180,14 +162,13 @@ class OniSource final : public FrameSource {
       throw RuntimeError(msg.str());
     }
     if (waited != openni::STATUS_OK || stream.readFrame(&frame) != openni::STATUS_OK) {
-      throw RuntimeError(context + ": OpenNI2 cannot read the frame: " + openNiError());
+      throw RuntimeError(context + ": OpenNI2 cannot read the frame: " + openNi2Error());
     }
   }
 
   // From the colour stream, or from the depth stream for a depth-only recording.
   CameraIntrinsics cameraFromFieldOfView(openni::VideoStream& stream) const {
     const char* which = &stream == &color_ ? "colour" : "depth";
-    const openni::VideoMode mode = stream.getVideoMode();
     const double hfov = static_cast<double>(stream.getHorizontalFieldOfView());
     const double vfov = static_cast<double>(stream.getVerticalFieldOfView());
     if (!(hfov > 0.0 && hfov < kPi) || !(vfov > 0.0 && vfov < kPi)) {
@@ -197,13 +178,7 @@ class OniSource final : public FrameSource {
              "intrinsics_path)";
       throw InvalidArgument(msg.str());
     }
-    CameraIntrinsics camera;
-    camera.width = mode.getResolutionX();
-    camera.height = mode.getResolutionY();
-    camera.fx = camera.width / (2.0 * std::tan(hfov / 2.0));
-    camera.fy = camera.height / (2.0 * std::tan(vfov / 2.0));
-    camera.cx = (camera.width - 1) / 2.0;
-    camera.cy = (camera.height - 1) / 2.0;
+    CameraIntrinsics camera = fieldOfViewCamera(stream);
     try {
       camera.validate();
     } catch (const InvalidArgument& e) {
@@ -260,10 +235,7 @@ class OniSource final : public FrameSource {
                               " is not DEPTH_1_MM or DEPTH_100_UM");
     }
     checkFrameData(frame, 2, "depth", context);
-    const cv::Mat raw(frame.getHeight(), frame.getWidth(), CV_16UC1,
-                      const_cast<void*>(frame.getData()),
-                      static_cast<std::size_t>(frame.getStrideInBytes()));
-    return depthFromUnits(raw, mm_per_unit, "(depth stream)", context);
+    return depthFromUnits(frameImage(frame, CV_16UC1), mm_per_unit, "(depth stream)", context);
   }
 
   static cv::Mat convertColor(const openni::VideoFrameRef& frame, const std::string& context) {
@@ -272,17 +244,12 @@ class OniSource final : public FrameSource {
                             std::to_string(pixelFormat(frame)) + " is not RGB888");
     }
     checkFrameData(frame, 3, "colour", context);
-    const cv::Mat rgb(frame.getHeight(), frame.getWidth(), CV_8UC3,
-                      const_cast<void*>(frame.getData()),
-                      static_cast<std::size_t>(frame.getStrideInBytes()));
-    cv::Mat bgr;
-    cv::cvtColor(rgb, bgr, cv::COLOR_RGB2BGR);
-    return bgr;
+    return bgrOfRgbFrame(frame);
   }
 
   std::string path_;
   int frame_timeout_ms_;
-  OpenNiRuntime runtime_;  // declared before the device and streams: destroyed after them
+  OpenNi2Runtime runtime_;  // declared before the device and streams: destroyed after them
   openni::Device device_;
   openni::VideoStream depth_;
   openni::VideoStream color_;
