@@ -44,6 +44,7 @@ set(layer_table
   src/segment                                 2     segment
   include/handtrack/skin_detector.hpp         2     segment
   include/handtrack/observation_builder.hpp   2     segment
+  include/handtrack/hand_segmenter.hpp        2     segment
   generated/default_skin_model.inc            2     segment
   src/render/cpu                              3     render/cpu
   src/render/gl                               3     render/gl
@@ -60,6 +61,7 @@ set(layer_table
   src/io                                      7     io
   include/handtrack/io/frame_source.hpp       7     io
   include/handtrack/io/result_writer.hpp      7     io
+  include/handtrack/io/openni2_device.hpp     7     io
   src/viz                                     7     viz
   include/handtrack/overlay.hpp               7     viz
   src/synth                                   7     synth

@@ -1,6 +1,6 @@
-// SkinDetector and ObservationBuilder: skin classification accuracy on generated images,
-// training and persistence, blob selection, dilation, depth window, ROI, bad input, and the
-// synthetic sequence end to end through builder and objective.
+// ObservationBuilder and its segmenters (HandSegmenter): blob selection, dilation, depth window,
+// ROI, bad input, the synthetic sequence end to end through builder and objective, and a
+// caller's segmenter. SkinDetector's tests are in test_skin_detector.cpp.
 #include <gtest/gtest.h>
 
 #include <handtrack/errors.hpp>
@@ -24,172 +24,6 @@
 
 namespace handtrack {
 namespace {
-
-// Camera-measured skin tones from light to dark (RGB hex), the classic five-tone palette plus
-// photographs' skin swatches.
-const char* const kSkinTones[] = {"ffdbac", "f1c27d", "e0ac69", "c68642", "8d5524", "e8beac",
-                                  "d19f8c", "b57a66", "a05a43", "7d4330", "c58c85", "a1665e"};
-// Backgrounds whose chrominance is not skin's: greys, blues, greens, purples, saturated red
-// and yellow (wood, beige and brown are skin-like in chrominance and excluded; see
-// docs/observation.md).
-const cv::Vec3b kBackgrounds[] = {{128, 128, 128}, {30, 30, 30},   {235, 235, 235}, {200, 60, 40},
-                                  {40, 160, 0},    {160, 40, 120}, {0, 0, 255},     {0, 255, 255},
-                                  {90, 200, 90},   {220, 150, 60}};
-
-cv::Vec3b hexBgr(const char* hex, double k) {
-  unsigned r = 0, g = 0, b = 0;
-  std::sscanf(hex, "%02x%02x%02x", &r, &g, &b);
-  auto q = [k](unsigned v) { return cv::saturate_cast<std::uint8_t>(v * k); };
-  return {q(b), q(g), q(r)};
-}
-
-// An image with a background of one colour (plus noise) and a few skin-coloured ellipses of one
-// tone under a brightness gradient; mask = where the ellipses are.
-void skinScene(std::mt19937& rng, int tone, int background, cv::Mat& image, cv::Mat& mask) {
-  image.create(240, 320, CV_8UC3);
-  mask = cv::Mat::zeros(240, 320, CV_8UC1);
-  image.setTo(kBackgrounds[background]);
-  std::uniform_real_distribution<double> u(0.0, 1.0);
-  for (int e = 0; e < 3; ++e) {
-    const cv::Point c(static_cast<int>(40 + 240 * u(rng)), static_cast<int>(40 + 160 * u(rng)));
-    const cv::Size axes(static_cast<int>(15 + 30 * u(rng)), static_cast<int>(15 + 30 * u(rng)));
-    cv::ellipse(mask, c, axes, 360 * u(rng), 0, 360, cv::Scalar(1), cv::FILLED);
-  }
-  // Brightness from 0.5–0.7 to 1.0 across the image (a dim side and a lit side), sensor noise
-  // of σ = 5 levels per channel.
-  const double k0 = 0.5 + 0.2 * u(rng);
-  std::normal_distribution<double> noise(0.0, 5.0);
-  for (int y = 0; y < image.rows; ++y) {
-    for (int x = 0; x < image.cols; ++x) {
-      cv::Vec3b& px = image.at<cv::Vec3b>(y, x);
-      if (mask.at<std::uint8_t>(y, x) != 0)
-        px = hexBgr(kSkinTones[tone], k0 + (1.0 - k0) * x / 319.0);
-      for (int c = 0; c < 3; ++c) px[c] = cv::saturate_cast<std::uint8_t>(px[c] + noise(rng));
-    }
-  }
-}
-
-TEST(SkinDetector, DefaultModelFindsVariedSkinTonesUnderVariedBrightness) {
-  const SkinDetector detector;
-  std::mt19937 rng(7);
-  std::int64_t tp = 0, fp = 0, fn = 0;
-  cv::Mat image, truth, detected;
-  for (int tone = 0; tone < static_cast<int>(std::size(kSkinTones)); ++tone) {
-    std::int64_t tone_tp = 0, tone_fn = 0;
-    for (int bg = 0; bg < static_cast<int>(std::size(kBackgrounds)); ++bg) {
-      skinScene(rng, tone, bg, image, truth);
-      detector.detect(image, detected);
-      for (int y = 0; y < image.rows; ++y) {
-        for (int x = 0; x < image.cols; ++x) {
-          const bool t = truth.at<std::uint8_t>(y, x) != 0;
-          const bool d = detected.at<std::uint8_t>(y, x) != 0;
-          tp += t && d;
-          fp += !t && d;
-          fn += t && !d;
-          tone_tp += t && d;
-          tone_fn += t && !d;
-        }
-      }
-    }
-    EXPECT_GE(static_cast<double>(tone_tp) / static_cast<double>(tone_tp + tone_fn), 0.9)
-        << "tone " << kSkinTones[tone];
-  }
-  const double precision = static_cast<double>(tp) / static_cast<double>(tp + fp);
-  const double recall = static_cast<double>(tp) / static_cast<double>(tp + fn);
-  std::printf("default skin model: precision %.4f, recall %.4f\n", precision, recall);
-  EXPECT_GE(precision, 0.95);
-  EXPECT_GE(recall, 0.95);
-}
-
-// The (Cr, Cb) bin of a BGR colour as OpenCV's YCrCb conversion computes it.
-std::size_t binOf(const cv::Vec3b& bgr) {
-  cv::Mat px(1, 1, CV_8UC3, cv::Scalar(bgr[0], bgr[1], bgr[2])), ycrcb;
-  cv::cvtColor(px, ycrcb, cv::COLOR_BGR2YCrCb);
-  const cv::Vec3b v = ycrcb.at<cv::Vec3b>(0, 0);
-  return static_cast<std::size_t>((v[1] >> SkinDetector::kShift) * SkinDetector::kBins +
-                                  (v[2] >> SkinDetector::kShift));
-}
-
-TEST(SkinDetector, HysteresisGrowsSeedsOnlyIntoConnectedCandidates) {
-  // A table that is 0 everywhere but 0.3 for the field's colour and 0.9 for the seed's: with
-  // thresholds (high 0.5, low 0.2) the field is a candidate, the seed a seed.
-  const cv::Vec3b field(100, 150, 200), seed(60, 120, 230), wall(255, 0, 0);
-  ASSERT_NE(binOf(field), binOf(seed));
-  std::vector<float> table(SkinDetector::kBins * SkinDetector::kBins, 0.0F);
-  table[binOf(field)] = 0.3F;
-  table[binOf(seed)] = 0.9F;
-  const SkinDetector detector(table);
-  ASSERT_EQ(detector.probabilityOfBgr(field[0], field[1], field[2]), 0.3F);
-  ASSERT_EQ(detector.probabilityOfBgr(seed[0], seed[1], seed[2]), 0.9F);
-  ASSERT_EQ(detector.probabilityOfBgr(wall[0], wall[1], wall[2]), 0.0F);
-
-  // Two fields of candidates split by a wall; no seed: nothing is skin.
-  cv::Mat scene(30, 61, CV_8UC3, cv::Scalar(field[0], field[1], field[2])), mask;
-  scene.col(30).setTo(cv::Scalar(wall[0], wall[1], wall[2]));
-  const SkinThresholds thresholds{0.5, 0.2};
-  detector.detect(scene, mask, thresholds);
-  EXPECT_EQ(cv::countNonZero(mask), 0);
-  // One seed in the left field: the whole left field (30 × 30) and nothing else.
-  scene.at<cv::Vec3b>(5, 5) = seed;
-  detector.detect(scene, mask, thresholds);
-  EXPECT_EQ(cv::countNonZero(mask), 30 * 30);
-  EXPECT_EQ(cv::countNonZero(mask(cv::Rect(0, 0, 30, 30))), 30 * 30);
-  // With low above the field's probability only the seed itself remains.
-  detector.detect(scene, mask, {0.5, 0.4});
-  EXPECT_EQ(cv::countNonZero(mask), 1);
-}
-
-TEST(SkinDetector, TrainedModelRoundTripsThroughSaveAndLoad) {
-  std::mt19937 rng(3);
-  std::vector<cv::Mat> images, masks;
-  for (int i = 0; i < 4; ++i) {
-    cv::Mat image, mask;
-    skinScene(rng, i % 5, i % 4, image, mask);
-    images.push_back(image);
-    masks.push_back(mask);
-  }
-  const SkinDetector trained = SkinDetector::train(images, masks);
-  const std::string path =
-      (std::filesystem::temp_directory_path() / "handtrack_skin_model_test.json").string();
-  trained.save(path);
-  const SkinDetector loaded = SkinDetector::load(path);
-  EXPECT_EQ(loaded.table(), trained.table());
-  cv::Mat a, b, image, mask;
-  skinScene(rng, 2, 5, image, mask);
-  trained.detect(image, a);
-  loaded.detect(image, b);
-  EXPECT_EQ(cv::countNonZero(a != b), 0);
-  // The trained model finds the tones it was trained on.
-  EXPECT_GT(cv::countNonZero(a & mask), 0.9 * cv::countNonZero(mask));
-  std::filesystem::remove(path);
-}
-
-TEST(SkinDetector, BadInputGivesClearErrors) {
-  const SkinDetector detector;
-  cv::Mat mask;
-  EXPECT_THROW(detector.detect(cv::Mat(), mask), InvalidArgument);
-  EXPECT_THROW(detector.detect(cv::Mat(4, 4, CV_8UC1, cv::Scalar(0)), mask), InvalidArgument);
-  EXPECT_THROW(detector.detect(cv::Mat(4, 4, CV_8UC3, cv::Scalar(0)), mask, {0.2, 0.5}),
-               InvalidArgument);
-  EXPECT_THROW(SkinDetector(std::vector<float>(10, 0.5F)), InvalidArgument);
-  EXPECT_THROW(SkinDetector(std::vector<float>(4096, 1.5F)), InvalidArgument);
-  EXPECT_THROW(SkinDetector::load("/nonexistent/model.json"), RuntimeError);
-  const std::string path =
-      (std::filesystem::temp_directory_path() / "handtrack_skin_model_bad.json").string();
-  std::ofstream(path) << "{\"format\": \"something-else\"}";
-  try {
-    SkinDetector::load(path);
-    FAIL() << "expected InvalidArgument";
-  } catch (const InvalidArgument& e) {
-    EXPECT_NE(std::string(e.what()).find(path), std::string::npos) << e.what();
-  }
-  std::ofstream(path) << "{not json";
-  EXPECT_THROW(SkinDetector::load(path), InvalidArgument);
-  std::filesystem::remove(path);
-  cv::Mat image(4, 4, CV_8UC3), wrong(5, 4, CV_8UC1);
-  EXPECT_THROW(SkinDetector::train({image}, {wrong}), InvalidArgument);
-  EXPECT_THROW(SkinDetector::train({image}, {cv::Mat::zeros(4, 4, CV_8UC1)}), InvalidArgument);
-}
 
 // ---- ObservationBuilder ---------------------------------------------------------------------
 
@@ -222,6 +56,102 @@ cv::Mat sceneDepthOf(const synth::SyntheticFrame& f) {
 void drawDisc(cv::Mat& color, cv::Mat& depth, cv::Point centre, int radius, std::uint16_t z) {
   cv::circle(color, centre, radius, cv::Scalar(105, 150, 210), cv::FILLED);  // BGR skin
   cv::circle(depth, centre, radius, cv::Scalar(z), cv::FILLED);
+}
+
+// A caller's segmenter: every reading nearer than 700 mm is the hand, the ROI its box.
+class NearerThan700 final : public HandSegmenter {
+ public:
+  std::unique_ptr<HandSegmenter> clone() const override {
+    return std::make_unique<NearerThan700>();
+  }
+  SegmentationMethod method() const override { return SegmentationMethod::kDepth; }
+  bool needsColor() const override { return false; }
+  bool usesColor() const override { return false; }
+  void segment(const SegmentationFrame& frame, Observation& out, BuildReport& report) override {
+    const CameraIntrinsics& c = frame.camera;
+    out.camera = c;
+    out.depth.assign(static_cast<std::size_t>(c.width * c.height), 0.0F);
+    out.skin.assign(out.depth.size(), 0);
+    cv::compare(frame.depth_mm, 700.0, region_, cv::CMP_LT);
+    region_ &= frame.depth_mm > 0.0F;
+    region_ /= 255;
+    const cv::Rect box = cv::boundingRect(region_);
+    for (int y = 0; y < c.height; ++y) {
+      for (int x = 0; x < c.width; ++x) {
+        if (region_.at<std::uint8_t>(y, x) == 0) continue;
+        const std::size_t p = static_cast<std::size_t>(y * c.width + x);
+        out.depth[p] = frame.depth_mm.at<float>(y, x);
+        out.skin[p] = 1;
+        ++report.depth_pixels;
+      }
+    }
+    out.roi = {box.x, box.y, box.width, box.height};
+    report.hand_found = report.depth_pixels > 0;
+    report.roi = out.roi;
+    ++calls;
+  }
+  const cv::Mat& skinMask() const override { return empty_; }
+  const cv::Mat& region() const override { return region_; }
+  const cv::Mat& keptRegion() const override { return region_; }
+
+  int calls = 0;
+
+ private:
+  cv::Mat region_, empty_;
+};
+
+TEST(ObservationBuilder, BuiltInSegmentersAreTheMethodsAndACallersSegmenterRuns) {
+  cv::Mat color(kSmallH, kSmallW, CV_8UC3, cv::Scalar(200, 60, 40));
+  cv::Mat depth(kSmallH, kSmallW, CV_16UC1, cv::Scalar(900));
+  drawDisc(color, depth, {50, 60}, 20, 500);
+  drawDisc(color, depth, {130, 30}, 8, 520);
+  // The enum's method and createHandSegmenter's give the same observation and report.
+  for (const SegmentationMethod m :
+       {SegmentationMethod::kSkin, SegmentationMethod::kDepth, SegmentationMethod::kCombined}) {
+    SCOPED_TRACE(toString(m));
+    ObservationBuilderOptions o;
+    o.method = m;
+    ObservationBuilder by_enum(o);
+    ObservationBuilder by_factory(o, createHandSegmenter(m, o));
+    EXPECT_EQ(by_enum.segmenter().method(), m);
+    BuildReport ra, rb;
+    const Observation a = by_enum.build(color, depth, smallCamera(), {}, &ra);
+    const Observation b = by_factory.build(color, depth, smallCamera(), {}, &rb);
+    EXPECT_EQ(a.depth, b.depth);
+    EXPECT_EQ(a.skin, b.skin);
+    EXPECT_EQ(a.roi.x, b.roi.x);
+    EXPECT_EQ(a.roi.width, b.roi.width);
+    EXPECT_EQ(ra.hand_found, rb.hand_found);
+    EXPECT_EQ(ra.depth_pixels, rb.depth_pixels);
+    EXPECT_EQ(ra.method, m);
+    // A copy segments alike, with its own buffers.
+    ObservationBuilder copy(by_enum);
+    const Observation c = copy.build(color, depth, smallCamera());
+    EXPECT_EQ(c.depth, a.depth);
+    EXPECT_NE(copy.lastBlob().data, by_enum.lastBlob().data);
+  }
+  auto mine = std::make_unique<NearerThan700>();
+  NearerThan700* raw = mine.get();
+  ObservationBuilder builder(ObservationBuilderOptions{}, std::move(mine));
+  BuildReport report;
+  // No colour needed: the segmenter says so.
+  const Observation obs = builder.build(cv::Mat(), depth, smallCamera(), {}, &report);
+  EXPECT_EQ(raw->calls, 1);
+  EXPECT_TRUE(report.hand_found);
+  EXPECT_EQ(report.depth_pixels, cv::countNonZero(builder.lastBlob()));
+  // Both discs (500 and 520 mm) and nothing of the 900 mm wall.
+  EXPECT_EQ(obs.roi.x, 30);
+  EXPECT_EQ(obs.roi.y, 22);
+  EXPECT_EQ(obs.roi.x + obs.roi.width, 139);
+  EXPECT_GT(report.depth_pixels, 0);
+  EXPECT_EQ(&builder.lastDilatedBlob(), &raw->keptRegion());
+  // A copy clones it.
+  ObservationBuilder copy(builder);
+  EXPECT_NE(&copy.segmenter(), &builder.segmenter());
+  copy.build(cv::Mat(), depth, smallCamera());
+  EXPECT_EQ(raw->calls, 1);
+  EXPECT_THROW(ObservationBuilder(ObservationBuilderOptions{}, std::unique_ptr<HandSegmenter>()),
+               InvalidArgument);
 }
 
 TEST(ObservationBuilder, KeepsTheLargestBlobDilatesItAndWindowsItsDepth) {
