@@ -226,7 +226,7 @@ TEST(SkinDetector, TrainOptionsValidateNamesTheBadField) {
       FAIL() << "expected InvalidArgument for " << field;
     } catch (const InvalidArgument& e) {
       const std::string what = e.what();
-      EXPECT_NE(what.find("SkinTrainOptions: " + field), std::string::npos) << what;
+      EXPECT_NE(what.find("SkinTrainOptions::" + field), std::string::npos) << what;
       EXPECT_NE(what.find("got " + value), std::string::npos) << what;
     }
   };

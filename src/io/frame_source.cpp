@@ -9,6 +9,8 @@
 #include <handtrack/errors.hpp>
 #include <handtrack/io/frame_source.hpp>
 
+#include "core/option_error.hpp"
+
 #include "io/formats.hpp"
 #include "io/readers.hpp"
 
@@ -20,9 +22,7 @@ namespace {
 
 [[noreturn]] void badOption(const char* options, const char* field, double value,
                             const char* requirement) {
-  std::ostringstream msg;
-  msg << options << ": " << field << " must be " << requirement << ", got " << value;
-  throw InvalidArgument(msg.str());
+  handtrack::detail::failOption(options, field, requirement, value);
 }
 
 bool positive(double value) { return std::isfinite(value) && value > 0.0; }
@@ -155,7 +155,7 @@ void FrameSourceOptions::validate() const {
   if (camera) camera->validate();
   if (camera && !intrinsics_path.empty()) {
     throw InvalidArgument(
-        "FrameSourceOptions: set at most one of camera and intrinsics_path, got both (" +
+        "FrameSourceOptions::camera and intrinsics_path: set at most one, got both (" +
         intrinsics_path + ")");
   }
   tum.validate();
@@ -166,9 +166,8 @@ void FrameSourceOptions::validate() const {
 
 void FrameWriterOptions::validate() const {
   if (!std::isfinite(depth_unit_mm) || depth_unit_mm <= 0.0) {
-    std::ostringstream msg;
-    msg << "FrameWriterOptions: depth_unit_mm must be finite and > 0, got " << depth_unit_mm;
-    throw InvalidArgument(msg.str());
+    handtrack::detail::failOption("FrameWriterOptions", "depth_unit_mm", "finite and > 0",
+                                  depth_unit_mm);
   }
 }
 

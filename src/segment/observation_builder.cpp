@@ -6,6 +6,8 @@
 #include <handtrack/errors.hpp>
 #include <handtrack/observation_builder.hpp>
 
+#include "core/option_error.hpp"
+
 #include "segment/builtin_segmenters.hpp"
 
 #include <algorithm>
@@ -146,9 +148,7 @@ void HandPrior::validate() const {
 void ObservationBuilderOptions::validate() const {
   skin.validate();
   auto fail = [](const char* field, double value, const char* need) {
-    std::ostringstream msg;
-    msg << "ObservationBuilderOptions::" << field << " must be " << need << ", got " << value;
-    throw InvalidArgument(msg.str());
+    detail::failOption("ObservationBuilderOptions", field, need, value);
   };
   if (dilation_radius_px < 0 || dilation_radius_px > 100) {
     fail("dilation_radius_px", dilation_radius_px, "in [0, 100]");

@@ -3,6 +3,8 @@
 #include <handtrack/errors.hpp>
 #include <handtrack/skin_detector.hpp>
 
+#include "core/option_error.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <fstream>
@@ -118,9 +120,9 @@ void blurHistogram(std::vector<double>& h, double sigma_bins) {
 
 void SkinThresholds::validate() const {
   if (!(low >= 0.0 && low <= 1.0) || !(high >= 0.0 && high <= 1.0) || !(low <= high)) {
-    std::ostringstream msg;
-    msg << "SkinThresholds: need 0 <= low <= high <= 1, got low " << low << ", high " << high;
-    throw InvalidArgument(msg.str());
+    std::ostringstream got;
+    got << "low " << low << ", high " << high;
+    detail::throwBadOption("SkinThresholds", "low and high", "0 <= low <= high <= 1", got.str());
   }
 }
 
@@ -137,9 +139,7 @@ float SkinDetector::probabilityOfBgr(std::uint8_t b, std::uint8_t g, std::uint8_
 
 void SkinTrainOptions::validate() const {
   const auto fail = [](const char* field, double value, const char* need) {
-    std::ostringstream msg;
-    msg << "SkinTrainOptions: " << field << " must be " << need << ", got " << value;
-    throw InvalidArgument(msg.str());
+    detail::failOption("SkinTrainOptions", field, need, value);
   };
   if (!(smoothing >= 0.0) || !std::isfinite(smoothing)) {
     fail("smoothing", smoothing, "finite and >= 0");

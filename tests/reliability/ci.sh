@@ -21,11 +21,14 @@
 #   tidy    clang-tidy with the project's .clang-tidy on every source of src/, any finding an
 #           error, with the compile database of the README's build (--main-build); the examples
 #           are left to the clang -Werror builds, for CI's 30 minutes.
+#   abi     build-abi: the shared library with debug information (gcc, as the README builds),
+#           its ABI compared with the 1.x baseline tests/abi/libhandtrack.abi.xz by abidiff
+#           (tests/abi/check.sh; docs/api.md): a removed or changed symbol or type fails.
 # Prints each step's wall time; exits non-zero at the first step that fails.
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/../.."
 
-steps="asan,fuzz,tsan,shared,tidy"
+steps="asan,fuzz,tsan,shared,tidy,abi"
 fuzz_seconds=30
 fuzz_jobs=4  # four fuzzers at a time on 2 cores, as in the 10-minute campaign
 jobs=2
@@ -48,8 +51,8 @@ while [[ $# -gt 0 ]]; do
 done
 for s in ${steps//,/ }; do
   case "${s}" in
-    asan | fuzz | tsan | shared | tidy) ;;
-    *) echo "ci.sh: unknown step '${s}' in --steps (asan, fuzz, tsan, shared, tidy)" >&2; exit 2 ;;
+    asan | fuzz | tsan | shared | tidy | abi) ;;
+    *) echo "ci.sh: unknown step '${s}' in --steps (asan, fuzz, tsan, shared, tidy, abi)" >&2; exit 2 ;;
   esac
 done
 if ! [[ "${fuzz_seconds}" =~ ^[0-9]+$ ]] || [[ "${fuzz_seconds}" -lt 1 ]]; then
@@ -58,11 +61,12 @@ if ! [[ "${fuzz_seconds}" =~ ^[0-9]+$ ]] || [[ "${fuzz_seconds}" -lt 1 ]]; then
 fi
 want() { [[ ",${steps}," == *",$1,"* ]]; }
 
-# clang, libFuzzer, clang-tidy and llvm-symbolizer (idempotent: nothing to do when installed).
+# clang, libFuzzer, clang-tidy, llvm-symbolizer and abigail-tools (idempotent: nothing to do when
+# installed).
 ./cmake/install-deps.sh --with-reliability
-for tool in clang clang++ clang-tidy llvm-symbolizer; do
+for tool in clang clang++ clang-tidy llvm-symbolizer abidiff; do
   if ! command -v "${tool}" >/dev/null 2>&1; then
-    echo "ci.sh: ${tool} not found (apt-get install clang clang-tidy libclang-rt-14-dev, or ./cmake/install-deps.sh)" >&2
+    echo "ci.sh: ${tool} not found (apt-get install clang clang-tidy libclang-rt-14-dev llvm abigail-tools, or ./cmake/install-deps.sh --with-reliability)" >&2
     exit 1
   fi
 done
@@ -152,7 +156,11 @@ tidy() {
   xargs -P "${jobs}" -n 1 clang-tidy -p "${main_build}" --quiet --warnings-as-errors='*' <<<"${sources}"
 }
 
-for s in asan fuzz tsan shared tidy; do
+abi() {
+  tests/abi/check.sh --build build-abi
+}
+
+for s in asan fuzz tsan shared tidy abi; do
   if want "${s}"; then step "${s}" "${s}"; fi
 done
 printf 'ci.sh: all steps passed (%s)\n' "$(IFS=';'; echo "${summary[*]}")"
