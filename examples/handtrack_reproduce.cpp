@@ -336,7 +336,7 @@ int runInitExperiment(int repetitions, int frames, int threads, long long seed,
 
     const handtrack::HandModel model;
     handtrack::RendererOptions ro;
-    ro.backend = "cpu";
+    ro.backend = handtrack::RendererBackend::kCpu;
     ro.threads = threads;
     auto renderer = handtrack::createRenderer(ro);
     handtrack::synth::SequenceOptions so;  // the default sequence: 360 frames at 0.5 m
@@ -693,7 +693,7 @@ int runSceneExperiment(const SceneArgs& a) {
 
     const handtrack::HandModel model;
     handtrack::RendererOptions ro;
-    ro.backend = "cpu";
+    ro.backend = handtrack::RendererBackend::kCpu;
     ro.threads = a.threads;
     auto frame_renderer = handtrack::createRenderer(ro);
     const bool live = isatty(STDERR_FILENO) != 0;
@@ -970,7 +970,7 @@ int runShapeExperiment(const std::vector<double>& scales, int variants, int fram
     }
 
     ht::RendererOptions ro;
-    ro.backend = "cpu";
+    ro.backend = handtrack::RendererBackend::kCpu;
     ro.threads = threads;
     auto renderer = ht::createRenderer(ro);
     const ht::HandModel default_model;
@@ -1435,7 +1435,7 @@ int main(int argc, char** argv) {
 
     const handtrack::HandModel model;
     handtrack::RendererOptions ro;
-    ro.backend = "cpu";
+    ro.backend = handtrack::RendererBackend::kCpu;
     ro.threads = threads;
     auto frame_renderer = handtrack::createRenderer(ro);
     const bool live = isatty(STDERR_FILENO) != 0;

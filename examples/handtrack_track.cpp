@@ -181,9 +181,9 @@ int main(int argc, char** argv) {
     ht::TrackerOptions to;
     to.particles = particles;
     to.generations = generations;
-    to.renderer.backend = backend;
+    to.renderer.backend = ht::parseRendererBackend(backend);
     to.renderer.threads = threads;
-    to.renderer.cpu_isa = cpu_isa;
+    to.renderer.cpu_isa = ht::parseCpuIsa(cpu_isa);
     to.seed = seed;
     ht::Tracker tracker(model, to);
     const bool init_every = init == "every";

@@ -235,7 +235,7 @@ class LiveTracker {
     handtrack::TrackerOptions to;
     to.particles = o.particles;
     to.generations = o.generations;
-    to.renderer.backend = o.backend;
+    to.renderer.backend = handtrack::parseRendererBackend(o.backend);
     to.renderer.threads = o.threads;
     return to;
   }

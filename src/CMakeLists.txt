@@ -25,6 +25,7 @@ add_library(handtrack
   segment/wrist_cut.cpp
   render/renderer.cpp
   render/factory/renderer_factory.cpp
+  render/factory/backend_registry.cpp
   render/prepare.cpp
   render/observation_layout.cpp
   render/reference/reference_renderer.cpp

@@ -137,10 +137,13 @@ struct HANDTRACK_EXPORT ShapeCalibratorOptions {
   /// Spread of the initial shape swarm around the current shape (factor units, > 0).
   double shape_sigma = 0.04;
   int tile_size = 64;
-  /// Renderer backend; the CPU backend unless told otherwise.
+  /// Renderer options. Unlike RendererOptions' own default (kAuto), the backend defaults to
+  /// kCpu here, so that calibration results do not depend on whether the machine has a GPU (the GL
+  /// backend's sums differ from the CPU backend's in the last digits, enough to change a PSO
+  /// run); set backend = RendererBackend::kAuto (or kGl) to use a GPU: it is honoured as given.
   RendererOptions renderer = [] {
     RendererOptions r;
-    r.backend = "cpu";
+    r.backend = RendererBackend::kCpu;
     return r;
   }();
   ObjectiveParams objective;

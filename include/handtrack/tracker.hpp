@@ -38,10 +38,13 @@ struct HANDTRACK_EXPORT TrackerOptions {
   int particles = 64;    ///< PSO swarm size (paper: 64)
   int generations = 25;  ///< PSO generations per frame, the initial one included (paper: 25)
   int tile_size = 64;    ///< hypotheses are rendered into tile_size × tile_size tiles
-  /// Renderer backend; the CPU backend unless told otherwise.
+  /// Renderer options. Unlike RendererOptions' own default (kAuto), the backend defaults to
+  /// kCpu here, so that tracker results do not depend on whether the machine has a GPU (the GL
+  /// backend's sums differ from the CPU backend's in the last digits, enough to change a PSO
+  /// run); set backend = RendererBackend::kAuto (or kGl) to use a GPU: it is honoured as given.
   RendererOptions renderer = [] {
     RendererOptions r;
-    r.backend = "cpu";
+    r.backend = RendererBackend::kCpu;
     return r;
   }();
   ObjectiveParams objective;

@@ -1,20 +1,10 @@
 #include "render/observation_layout.hpp"
 
-#include <handtrack/errors.hpp>
-
 #include <cmath>
-#include <sstream>
 
 namespace handtrack::render {
 
 void PaddedObservation::assign(const ObservationTile& tile, const CompareThresholds& t, int pad) {
-  tile.validate();
-  if (!std::isfinite(t.d_m) || t.d_m <= 0.0F || !std::isfinite(t.d_M) || t.d_M <= 0.0F) {
-    std::ostringstream msg;
-    msg << "Renderer::setObservation: thresholds d_m and d_M must be finite and > 0, got d_m = "
-        << t.d_m << ", d_M = " << t.d_M;
-    throw InvalidArgument(msg.str());
-  }
   camera = tile.camera;
   thresholds = t;
   const int w = tile.camera.width, h = tile.camera.height;
@@ -36,7 +26,6 @@ void PaddedObservation::assign(const ObservationTile& tile, const CompareThresho
       base_skin += tile.skin[src] != 0 ? 1 : 0;
     }
   }
-  set = true;
 }
 
 KernelObservation PaddedObservation::view() const {

@@ -20,9 +20,9 @@ struct PaddedObservation {
   CompareThresholds thresholds;
   double base_depth = 0.0;     // Σ min(o_d, d_M): the depth sum of an empty render
   std::int64_t base_skin = 0;  // Σ o_s: the or-sum of an empty render
-  bool set = false;
 
-  /// Validates and copies `tile`; `pad` extra floats per row (>= the widest vector).
+  /// Copies `tile`, which Renderer::setObservation() has validated (as the thresholds); `pad`
+  /// extra floats per row (>= the widest vector).
   void assign(const ObservationTile& tile, const CompareThresholds& thresholds, int pad);
   KernelObservation view() const;
 };

@@ -21,54 +21,48 @@ namespace {
 constexpr int kPad = 16;
 constexpr int kBandRows = 16;  // rows per task of renderDepth
 
-// Every kernel cpu_isa names, widest first: "auto" takes the first this CPU runs. The portable
+// Every kernel cpu_isa names, widest first: kAuto takes the first this CPU runs. The portable
 // one (no intrinsics) is built on every architecture and runs on every CPU.
-constexpr const char* kIsas[] = {"avx512", "avx2", "sse2", "portable"};
+constexpr CpuIsa kIsas[] = {CpuIsa::kAvx512, CpuIsa::kAvx2, CpuIsa::kSse2, CpuIsa::kPortable};
 
-bool cpuHas(const std::string& isa) {
-  if (isa == "portable") return true;
+bool cpuHas(CpuIsa isa) {
+  if (isa == CpuIsa::kPortable) return true;
 #if defined(HANDTRACK_HAVE_X86_KERNELS) && defined(__GNUC__)
   __builtin_cpu_init();
-  if (isa == "avx512") {
+  if (isa == CpuIsa::kAvx512) {
     return __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq") &&
            __builtin_cpu_supports("avx512bw") && __builtin_cpu_supports("avx512vl");
   }
-  if (isa == "avx2") {
+  if (isa == CpuIsa::kAvx2) {
     return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
   }
-  return isa == "sse2";
+  return isa == CpuIsa::kSse2;
 #else
   return false;  // the x86 kernels are not built for this architecture
 #endif
 }
 
-const KernelTable* tableFor(const std::string& isa) {
+const KernelTable* tableFor(CpuIsa isa) {
 #ifdef HANDTRACK_HAVE_X86_KERNELS
-  if (isa == "avx512") return &avx512::kTable;
-  if (isa == "avx2") return &avx2::kTable;
-  if (isa == "sse2") return &sse2::kTable;
+  if (isa == CpuIsa::kAvx512) return &avx512::kTable;
+  if (isa == CpuIsa::kAvx2) return &avx2::kTable;
+  if (isa == CpuIsa::kSse2) return &sse2::kTable;
 #endif
-  if (isa == "portable") return &portable::kTable;
+  if (isa == CpuIsa::kPortable) return &portable::kTable;
   return nullptr;
 }
 
-const KernelTable* chooseKernel(const std::string& wanted) {
-  if (wanted == "auto") {
-    for (const char* isa : kIsas) {
+// `wanted` is an enumerator (RendererOptions::validate()).
+const KernelTable* chooseKernel(CpuIsa wanted) {
+  if (wanted == CpuIsa::kAuto) {
+    for (const CpuIsa isa : kIsas) {
       if (cpuHas(isa)) return tableFor(isa);
     }
     return &portable::kTable;  // not reached: the portable kernels run everywhere
   }
-  bool known = false;
-  for (const char* isa : kIsas) known = known || wanted == isa;
-  if (!known) {
-    throw InvalidArgument(
-        "RendererOptions::cpu_isa must be auto, avx512, avx2, sse2 or portable, got '" + wanted +
-        "'");
-  }
   const KernelTable* t = cpuHas(wanted) ? tableFor(wanted) : nullptr;
   if (t == nullptr) {
-    throw RuntimeError("CPU renderer: cpu_isa '" + wanted +
+    throw RuntimeError("CPU renderer: cpu_isa '" + toString(wanted) +
                        "' was asked for but this CPU lacks it (it runs: " + supportedIsas() +
                        "); use cpu_isa = auto");
   }
@@ -77,46 +71,46 @@ const KernelTable* chooseKernel(const std::string& wanted) {
 
 class CpuRenderer final : public Renderer {
  public:
-  CpuRenderer(const KernelTable* kernel, int threads) : kernel_(kernel), pool_(threads) {
+  CpuRenderer(const KernelTable* kernel, int threads)
+      : Renderer(RendererBackend::kCpu), kernel_(kernel), pool_(threads) {
     scratch_.resize(static_cast<std::size_t>(pool_.threads()));
   }
 
-  std::string name() const override { return "cpu"; }
-
-  std::string info() const override {
+ private:
+  std::string doInfo() const override {
     std::ostringstream s;
     s << "cpu: analytic ray casting, " << pool_.threads() << " thread(s), " << kernel_->name
       << " kernels (" << kernel_->lanes << " lanes)";
     return s.str();
   }
 
-  void setObservation(const ObservationTile& tile, const CompareThresholds& thresholds) override {
+  void doSetObservation(const ObservationTile& tile, const CompareThresholds& thresholds) override {
     obs_.assign(tile, thresholds, kPad);
     camera_ = render::kernelCamera(obs_.camera);
   }
 
-  void score(const PrimitiveInstance* prims, std::size_t per_hypothesis, std::size_t count,
-             HypothesisSums* out) override {
-    if (count == 0) return;
-    if (prims == nullptr) {
-      throw InvalidArgument("Renderer::score: primitives is null for count " +
-                            std::to_string(count));
-    }
+  // The base has checked the instances of this path.
+  void doScore(const PrimitiveInstance* prims, std::size_t per_hypothesis, std::size_t count,
+               HypothesisSums* out) override {
     scoreImpl(per_hypothesis, count, out, [&](std::size_t h, std::vector<PrimitiveInstance>&) {
       return prims + h * per_hypothesis;
     });
   }
 
-  void score(const InstanceSource& source, std::size_t per_hypothesis, std::size_t count,
-             HypothesisSums* out) override {
+  // Each hypothesis is produced, and its instances checked, on the worker that renders it.
+  void doScoreFromSource(const InstanceSource& source, std::size_t per_hypothesis,
+                         std::size_t count, HypothesisSums* out) override {
     scoreImpl(per_hypothesis, count, out, [&](std::size_t h, std::vector<PrimitiveInstance>& buf) {
       if (buf.size() < per_hypothesis) buf.resize(per_hypothesis);
       source.produce(h, buf.data());
+      for (std::size_t i = 0; i < per_hypothesis; ++i) {
+        render::validateInstance(buf[i], h * per_hypothesis + i);
+      }
       return static_cast<const PrimitiveInstance*>(buf.data());
     });
   }
 
-  RendererStats stats() const override {
+  RendererStats doStats() const override {
     RendererStats total;
     for (const Scratch& s : scratch_) {
       total.hypotheses += s.stats.hypotheses;
@@ -129,13 +123,12 @@ class CpuRenderer final : public Renderer {
     return total;
   }
 
-  void resetStats() override {
+  void doResetStats() override {
     for (Scratch& s : scratch_) s.stats = {};
   }
 
-  void renderDepth(const CameraIntrinsics& camera, const PrimitiveInstance* prims,
-                   std::size_t count, float* depth_out) override {
-    render::validateRenderDepth(camera, prims, count, depth_out);
+  void doRenderDepth(const CameraIntrinsics& camera, const PrimitiveInstance* prims,
+                     std::size_t count, float* depth_out) override {
     const int w = camera.width, h = camera.height, stride = w + kPad;
     prepared_.resize(count);
     if (count > 0) {
@@ -162,7 +155,6 @@ class CpuRenderer final : public Renderer {
     });
   }
 
- private:
   struct Scratch {
     std::vector<float> zbuf;
     std::vector<PreparedPrimitive> prims;
@@ -171,17 +163,10 @@ class CpuRenderer final : public Renderer {
     char pad[64]{};       // keep workers' counters on separate cache lines
   };
 
-  // Scores `count` hypotheses whose instances `get(h, scratch)` returns, each hypothesis wholly
-  // on one worker (so the sums do not depend on the thread count).
+  // Scores `count` hypotheses whose (valid) instances `get(h, scratch)` returns, each
+  // hypothesis wholly on one worker (so the sums do not depend on the thread count).
   template <typename Get>
   void scoreImpl(std::size_t per_hypothesis, std::size_t count, HypothesisSums* out, Get&& get) {
-    if (!obs_.set) {
-      throw InvalidArgument("Renderer::score: no observation set; call setObservation() first");
-    }
-    if (count == 0) return;
-    if (out == nullptr) {
-      throw InvalidArgument("Renderer::score: out is null for count " + std::to_string(count));
-    }
     const std::size_t zsize =
         static_cast<std::size_t>(obs_.stride) * static_cast<std::size_t>(obs_.camera.height);
     const cpu::KernelObservation view = obs_.view();
@@ -197,9 +182,6 @@ class CpuRenderer final : public Renderer {
       Scratch& s = scratch_[static_cast<std::size_t>(worker)];
       const PrimitiveInstance* prims = get(h, s.instances);
       // Prepare (culling rectangles included) and find the union of what the hypothesis covers.
-      for (std::size_t i = 0; i < per_hypothesis; ++i) {
-        render::validateInstance(prims[i], h * per_hypothesis + i);
-      }
       kernel_->prepare(prims, static_cast<int>(per_hypothesis), camera_, s.prims.data());
       PixelRect u{tile.x1 + 1, tile.y1 + 1, -1, -1};
       int n = 0;
@@ -245,8 +227,8 @@ class CpuRenderer final : public Renderer {
 
 std::string supportedIsas() {
   std::string s;
-  for (const char* isa : kIsas) {
-    if (cpuHas(isa)) s += (s.empty() ? "" : ", ") + std::string(isa);
+  for (const CpuIsa isa : kIsas) {
+    if (cpuHas(isa)) s += (s.empty() ? "" : ", ") + toString(isa);
   }
   return s;
 }

@@ -174,11 +174,10 @@ struct TileUniforms {
 
 class GlRenderer final : public Renderer {
  public:
-  using Renderer::score;
-
   explicit GlRenderer(const RendererOptions& options)
-      : per_pass_requested_(options.gl_hypotheses_per_pass),
-        meshes_(options.gl_geometry == "meshes"),
+      : Renderer(RendererBackend::kGl),
+        per_pass_requested_(options.gl_hypotheses_per_pass),
+        meshes_(options.gl_geometry == GlGeometry::kMeshes),
         mesh_segments_(options.gl_mesh_segments) {
     ScopedCurrent current(context_);
     try {
@@ -201,11 +200,12 @@ class GlRenderer final : public Renderer {
     }
   }
 
-  std::string name() const override { return "gl"; }
-  std::string info() const override { return info_; }
   bool hardware() const { return hardware_; }
 
-  void setObservation(const ObservationTile& tile, const CompareThresholds& thresholds) override {
+ private:
+  std::string doInfo() const override { return info_; }
+
+  void doSetObservation(const ObservationTile& tile, const CompareThresholds& thresholds) override {
     ScopedCurrent current(context_);  // first: a refused binding must leave the state as it was
     obs_.assign(tile, thresholds, 0);
     const Api& gl = api();
@@ -228,21 +228,10 @@ class GlRenderer final : public Renderer {
     checkErrors("uploading the observation tile");
   }
 
-  void score(const PrimitiveInstance* prims, std::size_t per_hypothesis, std::size_t count,
-             HypothesisSums* out) override {
-    if (count == 0) return;
-    if (!obs_.set) {
-      throw InvalidArgument("Renderer::score: no observation set; call setObservation() first");
-    }
-    if (out == nullptr) {
-      throw InvalidArgument("Renderer::score: out is null for count " + std::to_string(count));
-    }
-    if (prims == nullptr && per_hypothesis > 0) {
-      throw InvalidArgument("Renderer::score: primitives is null for count " +
-                            std::to_string(count));
-    }
+  // What is particular to GL: the instances of one pass must fit one draw.
+  void doScore(const PrimitiveInstance* prims, std::size_t per_hypothesis, std::size_t count,
+               HypothesisSums* out) override {
     const std::size_t total = per_hypothesis * count;
-    for (std::size_t i = 0; i < total; ++i) render::validateInstance(prims[i], i);
     if (per_hypothesis * static_cast<std::size_t>(layout_.hypotheses) > kMaxInstancesPerDraw) {
       throw InvalidArgument("Renderer::score: " + std::to_string(per_hypothesis) +
                             " primitives per hypothesis exceed what one GL pass of " +
@@ -279,16 +268,15 @@ class GlRenderer final : public Renderer {
                               static_cast<std::int64_t>(layout_.tile.y);
   }
 
-  RendererBinding bindThread() override {
+  RendererBinding doBindThread() override {
     return RendererBinding(std::make_unique<Binding>(context_));
   }
 
-  RendererStats stats() const override { return stats_; }
-  void resetStats() override { stats_ = {}; }
+  RendererStats doStats() const override { return stats_; }
+  void doResetStats() override { stats_ = {}; }
 
-  void renderDepth(const CameraIntrinsics& camera, const PrimitiveInstance* prims,
-                   std::size_t count, float* depth_out) override {
-    render::validateRenderDepth(camera, prims, count, depth_out);
+  void doRenderDepth(const CameraIntrinsics& camera, const PrimitiveInstance* prims,
+                     std::size_t count, float* depth_out) override {
     if (count > kMaxInstancesPerDraw) {
       throw InvalidArgument("Renderer::renderDepth: count " + std::to_string(count) +
                             " exceeds the GL backend's " + std::to_string(kMaxInstancesPerDraw) +
@@ -314,7 +302,6 @@ class GlRenderer final : public Renderer {
     checkErrors("renderDepth");
   }
 
- private:
   // The context current on the binding thread; ScopedCurrent restores what was current before.
   struct Binding final : RendererBinding::State {
     explicit Binding(const Context& context) : current(context) {}

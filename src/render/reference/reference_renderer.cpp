@@ -6,8 +6,6 @@
 // tests.
 #include "render/reference/reference_renderer.hpp"
 
-#include <handtrack/errors.hpp>
-
 #include <cmath>
 #include <limits>
 #include <vector>
@@ -90,22 +88,19 @@ float nearest(const std::vector<PreparedPrimitive>& prims, int x, int y) {
 
 class ReferenceRenderer final : public Renderer {
  public:
-  using Renderer::score;
+  ReferenceRenderer() : Renderer(RendererBackend::kReference) {}
 
-  std::string name() const override { return "reference"; }
-  std::string info() const override {
+ private:
+  std::string doInfo() const override {
     return "reference: naive scalar ray casting, every pixel against every primitive, 1 thread";
   }
 
-  void setObservation(const ObservationTile& tile, const CompareThresholds& thresholds) override {
+  void doSetObservation(const ObservationTile& tile, const CompareThresholds& thresholds) override {
     obs_.assign(tile, thresholds, 0);
   }
 
-  void score(const PrimitiveInstance* prims, std::size_t per_hypothesis, std::size_t count,
-             HypothesisSums* out) override {
-    if (!obs_.set) {
-      throw InvalidArgument("Renderer::score: no observation set; call setObservation() first");
-    }
+  void doScore(const PrimitiveInstance* prims, std::size_t per_hypothesis, std::size_t count,
+               HypothesisSums* out) override {
     const int w = obs_.camera.width, h = obs_.camera.height;
     const float dm = obs_.thresholds.d_m, dM = obs_.thresholds.d_M;
     for (std::size_t n = 0; n < count; ++n) {
@@ -134,9 +129,8 @@ class ReferenceRenderer final : public Renderer {
     }
   }
 
-  void renderDepth(const CameraIntrinsics& camera, const PrimitiveInstance* prims,
-                   std::size_t count, float* depth_out) override {
-    render::validateRenderDepth(camera, prims, count, depth_out);
+  void doRenderDepth(const CameraIntrinsics& camera, const PrimitiveInstance* prims,
+                     std::size_t count, float* depth_out) override {
     prepare(prims, count, camera);
     for (int y = 0; y < camera.height; ++y) {
       for (int x = 0; x < camera.width; ++x) {
@@ -148,13 +142,10 @@ class ReferenceRenderer final : public Renderer {
     }
   }
 
- private:
+  // The instances are valid (the base checked them).
   void prepare(const PrimitiveInstance* prims, std::size_t count, const CameraIntrinsics& cam) {
     prepared_.resize(count);
-    for (std::size_t i = 0; i < count; ++i) {
-      render::validateInstance(prims[i], i);
-      render::preparePrimitive(prims[i], cam, &prepared_[i]);
-    }
+    for (std::size_t i = 0; i < count; ++i) render::preparePrimitive(prims[i], cam, &prepared_[i]);
   }
 
   render::PaddedObservation obs_;
