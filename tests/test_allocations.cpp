@@ -18,7 +18,7 @@
 #include <handtrack/synth/sequence.hpp>
 #include <handtrack/tracker.hpp>
 
-#include "test_support.hpp"
+#include "support/test_support.hpp"
 
 namespace {
 std::atomic<long> g_allocations{0};
@@ -62,7 +62,7 @@ TEST(Allocations, ScoringAGenerationAllocatesNothingOnceWarm) {
   const HandModel model;
   for (int threads : {1, 2}) {
     RendererOptions o;
-    o.backend = "cpu";
+    o.backend = RendererBackend::kCpu;
     o.threads = threads;
     auto renderer = createRenderer(o);
     std::mt19937 rng(5);

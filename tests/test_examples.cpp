@@ -81,7 +81,7 @@ class Examples : public ::testing::Test {
     // The first frames of the synthetic sequence as an image-pair recording.
     const HandModel model;
     RendererOptions ro;
-    ro.backend = "cpu";
+    ro.backend = RendererBackend::kCpu;
     auto renderer = createRenderer(ro);
     synth::SyntheticSequence sequence(model, *renderer);
     auto writer = io::openFrameWriter((*dir_ / "recording").string(), io::FrameFormat::kPairs,
@@ -523,7 +523,7 @@ class ExampleFaults : public ::testing::Test {
     fs::create_directories(*dir_);
     const HandModel model;
     RendererOptions ro;
-    ro.backend = "cpu";
+    ro.backend = RendererBackend::kCpu;
     auto renderer = createRenderer(ro);
     synth::SyntheticSequence sequence(model, *renderer);
     auto writer = io::openFrameWriter(recording().string(), io::FrameFormat::kPairs,
@@ -899,8 +899,8 @@ TEST_F(ExampleFaults, TrackIsByteIdenticalAcrossRunsAndThreadsAndBoundedAcrossKe
   std::vector<std::string> kernels;
   for (const char* isa : {"avx512", "avx2", "sse2"}) {
     RendererOptions ro;
-    ro.backend = "cpu";
-    ro.cpu_isa = isa;
+    ro.backend = RendererBackend::kCpu;
+    ro.cpu_isa = parseCpuIsa(isa);
     try {
       (void)createRenderer(ro);
       kernels.emplace_back(isa);

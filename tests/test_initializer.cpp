@@ -10,7 +10,7 @@
 #include <handtrack/synth/sequence.hpp>
 #include <handtrack/tracker.hpp>
 
-#include "test_support.hpp"
+#include "support/test_support.hpp"
 
 #include <cstdio>
 

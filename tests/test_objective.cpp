@@ -7,7 +7,7 @@
 #include <handtrack/errors.hpp>
 #include <handtrack/objective.hpp>
 
-#include "test_support.hpp"
+#include "support/test_support.hpp"
 
 namespace handtrack {
 namespace {

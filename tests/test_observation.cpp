@@ -9,7 +9,7 @@
 #include <handtrack/observation.hpp>
 #include <handtrack/renderer.hpp>
 
-#include "test_support.hpp"
+#include "support/test_support.hpp"
 
 namespace handtrack {
 namespace {
@@ -85,7 +85,7 @@ TEST(Camera, RenderingWithTheTileCameraMatchesTheCroppedFullFrame) {
   // equal the full-frame depth pixel for pixel.
   const HandModel model;
   RendererOptions opts;
-  opts.backend = "cpu";
+  opts.backend = RendererBackend::kCpu;
   auto r = createRenderer(opts);
   const CameraIntrinsics full = test::vgaCamera();
   const HandPose pose = model.defaultPose();

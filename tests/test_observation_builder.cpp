@@ -11,7 +11,7 @@
 #include <handtrack/skin_detector.hpp>
 #include <handtrack/synth/sequence.hpp>
 
-#include "test_support.hpp"
+#include "support/test_support.hpp"
 
 #include <cmath>
 #include <cstdio>
@@ -196,7 +196,8 @@ TEST(SkinDetector, BadInputGivesClearErrors) {
 constexpr int kSmallW = 160;
 constexpr int kSmallH = 120;
 
-CameraIntrinsics smallCamera() {
+// The builder tests' own 160×120 camera (not test::smallCamera(), the renderer scenes').
+CameraIntrinsics builderCamera() {
   return CameraIntrinsics{150.0, 150.0, 79.5, 59.5, kSmallW, kSmallH};
 }
 
@@ -231,7 +232,7 @@ TEST(ObservationBuilder, KeepsTheLargestBlobDilatesItAndWindowsItsDepth) {
   drawDisc(color, depth, {130, 30}, 8, 520);                   // a smaller skin blob
   ObservationBuilder builder(skinMethod());
   BuildReport report;
-  const Observation obs = builder.build(color, depth, smallCamera(), {}, &report);
+  const Observation obs = builder.build(color, depth, builderCamera(), {}, &report);
   ASSERT_TRUE(report.hand_found);
   EXPECT_EQ(report.blobs, 2);
   EXPECT_NEAR(report.reference_depth_mm, 500.0, 1e-9);
@@ -284,7 +285,7 @@ TEST(ObservationBuilder, DepthWindowIsExactlyPlusMinus250mmAroundTheReference) {
   ObservationBuilder builder(skinMethod());
   BuildReport report;
   const Observation obs =
-      builder.build(color, depth, smallCamera(), Eigen::Vector3d(10.0, 0.0, 700.0), &report);
+      builder.build(color, depth, builderCamera(), Eigen::Vector3d(10.0, 0.0, 700.0), &report);
   ASSERT_TRUE(report.hand_found);
   EXPECT_EQ(report.reference_depth_mm, 700.0);
   for (std::size_t p = 0; p < obs.depth.size(); ++p) {
@@ -310,7 +311,7 @@ TEST(ObservationBuilder, DepthWindowIsExactlyPlusMinus250mmAroundTheReference) {
   narrow.depth_window_mm = 10.0;
   ObservationBuilder narrow_builder(narrow);
   const Observation n =
-      narrow_builder.build(color, depth, smallCamera(), Eigen::Vector3d(0, 0, 700));
+      narrow_builder.build(color, depth, builderCamera(), Eigen::Vector3d(0, 0, 700));
   std::set<float> kept_narrow(n.depth.begin(), n.depth.end());
   EXPECT_EQ(kept_narrow, (std::set<float>{0.0F, 700.0F}));
 }
@@ -322,7 +323,7 @@ TEST(ObservationBuilder, CallerMaskReplacesSkinDetection) {
   ObservationBuilder builder(skinMethod());
   Observation obs;
   BuildReport report;
-  builder.buildFromMask(mask, depth, smallCamera(), obs, {}, &report);
+  builder.buildFromMask(mask, depth, builderCamera(), obs, {}, &report);
   ASSERT_TRUE(report.hand_found);
   EXPECT_EQ(report.blob_pixels, 600);
   EXPECT_EQ(std::count(obs.skin.begin(), obs.skin.end(), 1), 600);
@@ -335,7 +336,7 @@ TEST(ObservationBuilder, FramesWithoutAHandGiveAnEmptyObservationNotAnError) {
   BuildReport report;
   cv::Mat color(kSmallH, kSmallW, CV_8UC3, cv::Scalar(200, 60, 40));
   cv::Mat depth(kSmallH, kSmallW, CV_16UC1, cv::Scalar(800));
-  Observation obs = builder.build(color, depth, smallCamera(), {}, &report);
+  Observation obs = builder.build(color, depth, builderCamera(), {}, &report);
   EXPECT_FALSE(report.hand_found);
   EXPECT_EQ(std::count(obs.skin.begin(), obs.skin.end(), 1), 0);
   EXPECT_EQ(std::count_if(obs.depth.begin(), obs.depth.end(), [](float d) { return d > 0; }), 0);
@@ -343,17 +344,17 @@ TEST(ObservationBuilder, FramesWithoutAHandGiveAnEmptyObservationNotAnError) {
   EXPECT_NO_THROW(obs.validate());
   // A tiny blob is no hand either, nor a skin blob with no depth readings.
   cv::circle(color, {20, 20}, 2, cv::Scalar(105, 150, 210), cv::FILLED);
-  obs = builder.build(color, depth, smallCamera(), {}, &report);
+  obs = builder.build(color, depth, builderCamera(), {}, &report);
   EXPECT_FALSE(report.hand_found);
   EXPECT_GT(report.blob_pixels, 0);
   cv::circle(color, {80, 60}, 20, cv::Scalar(105, 150, 210), cv::FILLED);
-  obs = builder.build(color, cv::Mat(kSmallH, kSmallW, CV_16UC1, cv::Scalar(0)), smallCamera(), {},
-                      &report);
+  obs = builder.build(color, cv::Mat(kSmallH, kSmallW, CV_16UC1, cv::Scalar(0)), builderCamera(),
+                      {}, &report);
   EXPECT_FALSE(report.hand_found);
   // A blob at the image border: found, and the ROI is clipped to the image.
   cv::Mat edge(kSmallH, kSmallW, CV_8UC3, cv::Scalar(200, 60, 40));
   cv::circle(edge, {0, 0}, 25, cv::Scalar(105, 150, 210), cv::FILLED);
-  obs = builder.build(edge, depth, smallCamera(), {}, &report);
+  obs = builder.build(edge, depth, builderCamera(), {}, &report);
   EXPECT_TRUE(report.hand_found);
   EXPECT_EQ(obs.roi.x, 0);
   EXPECT_EQ(obs.roi.y, 0);
@@ -362,7 +363,7 @@ TEST(ObservationBuilder, FramesWithoutAHandGiveAnEmptyObservationNotAnError) {
 
 TEST(ObservationBuilder, BadInputGivesClearErrors) {
   ObservationBuilder builder(skinMethod());
-  const CameraIntrinsics cam = smallCamera();
+  const CameraIntrinsics cam = builderCamera();
   cv::Mat color(kSmallH, kSmallW, CV_8UC3, cv::Scalar(0)),
       depth(kSmallH, kSmallW, CV_16UC1, cv::Scalar(0));
   auto expectMessage = [](auto&& call, const std::string& needle) {

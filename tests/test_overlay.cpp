@@ -16,7 +16,7 @@
 #include <handtrack/overlay.hpp>
 #include <handtrack/renderer.hpp>
 
-#include "test_support.hpp"
+#include "support/test_support.hpp"
 
 namespace handtrack {
 namespace {

@@ -1,15 +1,18 @@
-// The renderer conformance suite: one set of tests that every backend built must pass ("cpu"
-// always, "reference", and "gl" when the library has the GL backend), with the CPU backend as
-// the yardstick where no closed form exists.
+// The renderer conformance suite: one set of tests that every renderer configuration of
+// tests/support/renderer_configs.hpp must pass (the CPU backend with each instruction set this
+// machine runs, "portable" included; "reference"; "gl" where it starts here), with the CPU
+// backend as the yardstick where no closed form exists.
 //
 //  - depths at covered pixels within 0.5 mm of double-precision analytic ray casting (spheres,
-//    ellipsoids, cylinders, cones, caps, occlusion), tile and full 640×480 frames;
+//    ellipsoids, cylinders, cones, caps, occlusion, hands), tile and full 640×480 frames; the
+//    exact backends (all but GL) within 1e-3 mm;
 //  - coverage agreeing with the CPU backend on >= 99.5 % of tile pixels;
 //  - the three sums of Eq. 2 within 1 % of the CPU backend's on seeded random poses (tile
 //    sizes 32, 64, 128), and the same ranking of hypotheses whose energies differ clearly;
 //  - batches larger than one GL pass, empty batches, hypotheses partly outside the tile or
 //    behind the camera, several renderers in one process, use from another thread, thread
 //    bindings (Renderer::bindThread);
+//  - the argument checks of the Renderer base, the same for every backend;
 //  - HANDTRACK_DISABLE_EGL=1: "gl" fails clearly and "auto" gives a working CPU renderer.
 //
 // Kept small enough to run in well under a minute on llvmpipe with 2 cores (it runs in CI on
@@ -37,8 +40,9 @@
 #include <handtrack/renderer.hpp>
 #include <handtrack/tracker.hpp>
 
-#include "analytic.hpp"
-#include "test_support.hpp"
+#include "support/analytic.hpp"
+#include "support/renderer_configs.hpp"
+#include "support/test_support.hpp"
 
 namespace handtrack {
 namespace {
@@ -46,6 +50,7 @@ namespace {
 using Eigen::Vector3d;
 using test::analyticDepth;
 using test::makeInstance;
+using test::RendererConfig;
 using test::smallCamera;
 using test::someRotation;
 
@@ -53,29 +58,37 @@ constexpr double kDepthTolerance = 0.5;       // mm, against the analytic depth
 constexpr double kCoverageAgreement = 0.995;  // fraction of tile pixels
 constexpr double kSumTolerance = 0.01;        // relative, against the CPU backend
 
-std::vector<std::string> backendsBuilt() {
-  std::vector<std::string> out{"cpu", "reference"};
-  if (availableRenderers().find("gl") != std::string::npos) out.emplace_back("gl");
-  return out;
+bool glBuilt() {
+  const auto names = availableRenderers();
+  return std::find(names.begin(), names.end(), "gl") != names.end();
 }
 
-std::unique_ptr<Renderer> make(const std::string& backend, int per_pass = 64) {
-  RendererOptions o;
-  o.backend = backend;
+std::unique_ptr<Renderer> make(const RendererOptions& options, int per_pass = 64) {
+  RendererOptions o = options;
   o.gl_hypotheses_per_pass = per_pass;
   return createRenderer(o);
 }
 
-// One renderer per backend for the whole suite (a GL context and its shaders are not free on
-// llvmpipe).
-Renderer& shared(const std::string& backend) {
+std::unique_ptr<Renderer> make(RendererBackend backend) {
+  RendererOptions o;
+  o.backend = backend;
+  return make(o);
+}
+
+// One renderer per configuration for the whole suite (a GL context and its shaders are not free
+// on llvmpipe).
+Renderer& shared(const RendererConfig& config) {
   static std::map<std::string, std::unique_ptr<Renderer>> renderers;
-  auto& r = renderers[backend];
-  if (!r) r = make(backend);
+  auto& r = renderers[config.label];
+  if (!r) r = make(config.options);
   return *r;
 }
 
-Renderer& cpu() { return shared("cpu"); }
+// The yardstick: the CPU backend with its default (widest) kernels.
+Renderer& cpu() {
+  static const std::unique_ptr<Renderer> r = make(RendererBackend::kCpu);
+  return *r;
+}
 
 std::vector<float> depthOf(Renderer& r, const CameraIntrinsics& cam,
                            const std::vector<PrimitiveInstance>& prims) {
@@ -85,46 +98,21 @@ std::vector<float> depthOf(Renderer& r, const CameraIntrinsics& cam,
   return depth;
 }
 
-// Depth at covered pixels within kDepthTolerance of the analytic value; coverage differs only
-// on a handful of silhouette pixels.
-void expectAnalytic(Renderer& r, const std::vector<PrimitiveInstance>& prims) {
-  const CameraIntrinsics cam = smallCamera();
-  const std::vector<float> depth = depthOf(r, cam, prims);
-  int covered = 0, disagree = 0;
-  double worst = 0.0;
-  for (int y = 0; y < cam.height; ++y) {
-    for (int x = 0; x < cam.width; ++x) {
-      double truth = std::numeric_limits<double>::quiet_NaN();
-      for (const auto& p : prims) {
-        const double z = analyticDepth(p, cam, x, y);
-        if (!std::isnan(z) && (std::isnan(truth) || z < truth)) truth = z;
-      }
-      const float got = depth[static_cast<std::size_t>(y * cam.width + x)];
-      if (std::isnan(truth) || got == 0.0F) {
-        disagree += (std::isnan(truth) != (got == 0.0F)) ? 1 : 0;
-        continue;
-      }
-      ++covered;
-      worst = std::max(worst, std::fabs(static_cast<double>(got) - truth));
-      ASSERT_NEAR(got, truth, kDepthTolerance) << r.info() << " pixel " << x << "," << y;
-    }
-  }
-  EXPECT_GT(covered, 100) << r.info();
-  EXPECT_LE(disagree, 2 + covered / 1000) << r.info();
-  EXPECT_LT(worst, 0.05) << r.info() << ": far inside the tolerance on these simple scenes";
-}
-
-class Conformance : public ::testing::TestWithParam<std::string> {
+class Conformance : public ::testing::TestWithParam<RendererConfig> {
  protected:
   Renderer& renderer() { return shared(GetParam()); }
-  bool slow() const { return GetParam() == "reference"; }  // naive: keep its batches small
+  bool slow() const { return GetParam().is(RendererBackend::kReference); }  // naive: small batches
+  bool gl() const { return GetParam().is(RendererBackend::kGl); }
+  void expectAnalytic(const std::vector<PrimitiveInstance>& prims) {
+    test::expectAnalytic(renderer(), prims, GetParam().analyticTolerance());
+  }
 };
 
 TEST_P(Conformance, SphereAndEllipsoidDepthsAreAnalytic) {
-  expectAnalytic(renderer(), {makeInstance(PrimitiveType::kEllipsoid, Eigen::Matrix3d::Identity(),
-                                           Vector3d(12, -7, 480), 25, 25, 25, 0)});
-  expectAnalytic(renderer(), {makeInstance(PrimitiveType::kEllipsoid, someRotation(0.3, 0.9, -0.4),
-                                           Vector3d(-15, 10, 520), 40, 15, 25, 0)});
+  expectAnalytic({makeInstance(PrimitiveType::kEllipsoid, Eigen::Matrix3d::Identity(),
+                               Vector3d(12, -7, 480), 25, 25, 25, 0)});
+  expectAnalytic({makeInstance(PrimitiveType::kEllipsoid, someRotation(0.3, 0.9, -0.4),
+                               Vector3d(-15, 10, 520), 40, 15, 25, 0)});
 }
 
 TEST_P(Conformance, CylinderAndConeDepthsAreAnalytic) {
@@ -133,7 +121,7 @@ TEST_P(Conformance, CylinderAndConeDepthsAreAnalytic) {
                           someRotation(0.1, 0.15, 0.0)}) {
     for (float taper : {1.0F, 0.6F}) {
       auto c = makeInstance(PrimitiveType::kCylinder, rot, Vector3d(5, 3, 450), 18, 12, 60, taper);
-      expectAnalytic(renderer(), {c});
+      expectAnalytic({c});
     }
   }
   // Caps inside other primitives (as in the hand model): a cone capped by its end spheres.
@@ -142,11 +130,11 @@ TEST_P(Conformance, CylinderAndConeDepthsAreAnalytic) {
   cone.flags = kPrimitiveCapsInside;
   const Eigen::Matrix3d r = someRotation(0.4, 0.7, 0.2);
   const Vector3d end = Vector3d(5, 3, 450) + 50.0 * r.col(2);
-  expectAnalytic(renderer(), {cone,
-                              makeInstance(PrimitiveType::kEllipsoid, Eigen::Matrix3d::Identity(),
-                                           Vector3d(5, 3, 450), 12, 12, 12, 0),
-                              makeInstance(PrimitiveType::kEllipsoid, Eigen::Matrix3d::Identity(),
-                                           end, 8.4F, 8.4F, 8.4F, 0)});
+  expectAnalytic({cone,
+                  makeInstance(PrimitiveType::kEllipsoid, Eigen::Matrix3d::Identity(),
+                               Vector3d(5, 3, 450), 12, 12, 12, 0),
+                  makeInstance(PrimitiveType::kEllipsoid, Eigen::Matrix3d::Identity(), end, 8.4F,
+                               8.4F, 8.4F, 0)});
 }
 
 TEST_P(Conformance, CapAndOcclusionAreExact) {
@@ -161,8 +149,18 @@ TEST_P(Conformance, CapAndOcclusionAreExact) {
                                 Vector3d(0, 0, 600), 60, 60, 60, 0);
   const auto near = makeInstance(PrimitiveType::kEllipsoid, Eigen::Matrix3d::Identity(),
                                  Vector3d(10, 5, 450), 20, 20, 20, 0);
-  expectAnalytic(renderer(), {far, near});
-  expectAnalytic(renderer(), {near, far});
+  expectAnalytic({far, near});  // order must not matter
+  expectAnalytic({near, far});
+}
+
+TEST_P(Conformance, HandDepthIsAnalyticForRandomPoses) {
+  const HandModel model;
+  std::mt19937 rng(11);
+  for (int trial = 0; trial < 5; ++trial) {
+    HandPose pose = test::randomPose(model, rng, 0.0);
+    pose.setPosition(Eigen::Vector3d(0, 0, 700));
+    expectAnalytic(model.primitives(pose));
+  }
 }
 
 TEST_P(Conformance, HandDepthIsAnalyticOnAFullVgaFrame) {
@@ -302,7 +300,7 @@ TEST_P(Conformance, HypothesesRankAsOnTheCpuBackend) {
 
 TEST_P(Conformance, BatchesLargerThanOnePassMatchSingleHypotheses) {
   // The GL backend with 8 hypotheses per pass: 21 hypotheses take 3 passes, the last partial.
-  const auto r = make(GetParam(), 8);
+  const auto r = make(GetParam().options, 8);
   const HandModel model;
   std::mt19937 rng(9);
   const HandPose gt = test::randomPose(model, rng);
@@ -359,10 +357,15 @@ TEST_P(Conformance, EmptyBatchesAndHypothesesPartlyOutsideTheTile) {
   const auto got = scoreWith(r, tile, prims, poses.size());
   expectSumsNear(got, scoreWith(cpu(), tile, prims, poses.size()), r.name() + " outside");
   std::int64_t skin = 0;
-  for (auto s : tile.skin) skin += s;
+  double base = 0.0;  // Σ min(o_d, d_M): the depth sum of an empty render
+  for (std::size_t i = 0; i < tile.skin.size(); ++i) {
+    skin += tile.skin[i];
+    base += static_cast<double>(std::min(tile.depth[i], CompareThresholds{}.d_M));
+  }
   for (std::size_t i : {4U, 5U}) {  // nothing of the hand in the tile
     EXPECT_EQ(got[i].skin_and_match, 0);
     EXPECT_EQ(got[i].skin_or_match, skin);
+    EXPECT_NEAR(got[i].depth_difference, base, 1e-6 * base);
   }
 }
 
@@ -395,7 +398,7 @@ TEST_P(Conformance, RenderersMayMoveBetweenThreadsAndCoexist) {
   // one used there too.
   std::vector<HypothesisSums> other, moved;
   std::thread worker([&] {
-    const auto second = make(GetParam());
+    const auto second = make(GetParam().options);
     other = scoreWith(*second, tile, prims, n);
     moved = scoreWith(renderer(), tile, prims, n);
   });
@@ -420,7 +423,7 @@ TEST_P(Conformance, ThreadBindingsKeepResultsNestAndOwnTheRenderer) {
   std::vector<HypothesisSums> bound, nested, moved;
   {
     RendererBinding outer = r.bindThread();
-    EXPECT_EQ(outer.active(), GetParam() == "gl") << r.info();
+    EXPECT_EQ(outer.active(), gl()) << r.info();
     bound = scoreWith(r, tile, prims, n);
     {
       const RendererBinding inner = r.bindThread();
@@ -468,33 +471,139 @@ TEST_P(Conformance, ThreadBindingsKeepResultsNestAndOwnTheRenderer) {
   }
 }
 
-TEST_P(Conformance, InvalidInputsThrowClearErrors) {
-  const auto r = make(GetParam());
-  const HandModel model;
-  auto prims = model.primitives(model.defaultPose());
-  HypothesisSums sums;
-  EXPECT_THROW(r->score(prims.data(), prims.size(), 1, &sums), InvalidArgument);
-  r->setObservation(test::renderedTile(cpu(), model, model.defaultPose(), test::vgaCamera(), 32),
-                    {});
-  prims[3].translation[2] = std::numeric_limits<float>::infinity();
-  try {
-    r->score(prims.data(), prims.size(), 1, &sums);
-    FAIL();
-  } catch (const InvalidArgument& e) {
-    EXPECT_NE(std::string(e.what()).find("instance 3"), std::string::npos) << e.what();
+// An InstanceSource over a vector of instances (HandModel layout).
+class VectorSource final : public InstanceSource {
+ public:
+  explicit VectorSource(const std::vector<PrimitiveInstance>& prims) : prims_(prims) {}
+  void produce(std::size_t h, PrimitiveInstance* out) const override {
+    std::copy_n(prims_.begin() + static_cast<std::ptrdiff_t>(h * HandModel::kNumPrimitives),
+                HandModel::kNumPrimitives, out);
   }
+
+ private:
+  const std::vector<PrimitiveInstance>& prims_;
+};
+
+// The message of the InvalidArgument `call` throws ("" if it throws none, which fails).
+template <typename Call>
+std::string invalidArgument(Call&& call) {
+  try {
+    call();
+  } catch (const InvalidArgument& e) {
+    return e.what();
+  }
+  ADD_FAILURE() << "expected InvalidArgument";
+  return "";
 }
 
-INSTANTIATE_TEST_SUITE_P(Backends, Conformance, ::testing::ValuesIn(backendsBuilt()),
-                         [](const ::testing::TestParamInfo<std::string>& p) { return p.param; });
+// The Renderer base checks the arguments once for every backend: the same errors, in the same
+// order, through both score() overloads.
+TEST_P(Conformance, InvalidInputsThrowClearErrors) {
+  const auto r = make(GetParam().options);
+  const HandModel model;
+  auto prims = model.primitives(model.defaultPose());
+  const VectorSource source(prims);
+  HypothesisSums sums;
+  // No observation yet: an error even for an empty batch.
+  for (std::size_t count : {0U, 1U}) {
+    EXPECT_NE(invalidArgument([&] {
+                r->score(prims.data(), prims.size(), count, &sums);
+              }).find("setObservation"),
+              std::string::npos);
+    EXPECT_NE(invalidArgument([&] {
+                r->score(source, prims.size(), count, &sums);
+              }).find("setObservation"),
+              std::string::npos);
+  }
+  const ObservationTile tile =
+      test::renderedTile(cpu(), model, model.defaultPose(), test::vgaCamera(), 32);
+  ObservationTile bad = tile;
+  bad.depth.pop_back();
+  EXPECT_THROW(r->setObservation(bad, {}), InvalidArgument);
+  EXPECT_NE(invalidArgument([&] {
+              r->setObservation(tile, {0.0F, 40.0F});
+            }).find("d_m"),
+            std::string::npos);
+  EXPECT_THROW(r->setObservation(tile, {10.0F, std::numeric_limits<float>::quiet_NaN()}),
+               InvalidArgument);
+  EXPECT_THROW(r->setObservation(tile, {10.0F, std::numeric_limits<float>::infinity()}),
+               InvalidArgument);
+  // A rejected observation is not one: score() still asks for setObservation().
+  EXPECT_NE(invalidArgument([&] {
+              r->score(prims.data(), prims.size(), 1, &sums);
+            }).find("setObservation"),
+            std::string::npos);
+  r->setObservation(tile, {});
+  // An empty batch is a no-op once an observation is set, whatever the pointers.
+  r->score(nullptr, HandModel::kNumPrimitives, 0, nullptr);
+  r->score(nullptr, 0, 0, nullptr);
+  r->score(source, HandModel::kNumPrimitives, 0, nullptr);
+  // Null pointers and an empty hypothesis, each named.
+  EXPECT_NE(invalidArgument([&] {
+              r->score(prims.data(), prims.size(), 1, nullptr);
+            }).find("out is null"),
+            std::string::npos);
+  EXPECT_NE(
+      invalidArgument([&] { r->score(source, prims.size(), 1, nullptr); }).find("out is null"),
+      std::string::npos);
+  EXPECT_NE(invalidArgument([&] {
+              r->score(nullptr, prims.size(), 1, &sums);
+            }).find("primitives is null"),
+            std::string::npos);
+  EXPECT_NE(invalidArgument([&] {
+              r->score(prims.data(), 0, 1, &sums);
+            }).find("primitives_per_hypothesis"),
+            std::string::npos);
+  EXPECT_NE(
+      invalidArgument([&] { r->score(source, 0, 1, &sums); }).find("primitives_per_hypothesis"),
+      std::string::npos);
+  // Invalid instances, named by index, from the array and from a source.
+  prims[5].dims[1] = std::numeric_limits<float>::quiet_NaN();
+  EXPECT_NE(
+      invalidArgument([&] { r->score(prims.data(), prims.size(), 1, &sums); }).find("instance 5"),
+      std::string::npos);
+  prims = model.primitives(model.defaultPose());
+  prims[3].translation[2] = std::numeric_limits<float>::infinity();
+  EXPECT_NE(
+      invalidArgument([&] { r->score(prims.data(), prims.size(), 1, &sums); }).find("instance 3"),
+      std::string::npos);
+  EXPECT_NE(invalidArgument([&] { r->score(source, prims.size(), 1, &sums); }).find("instance 3"),
+            std::string::npos);
+  // The renderer still works after the errors, and both overloads agree.
+  prims = model.primitives(model.defaultPose());
+  HypothesisSums from_array, from_source;
+  r->score(prims.data(), prims.size(), 1, &from_array);
+  r->score(source, prims.size(), 1, &from_source);
+  EXPECT_EQ(from_array.depth_difference, from_source.depth_difference);
+  EXPECT_EQ(from_array.skin_and_match, from_source.skin_and_match);
+  EXPECT_GT(from_array.skin_and_match, 100);
+  // renderDepth: camera, buffers and instances.
+  CameraIntrinsics cam = test::vgaCamera();
+  std::vector<float> depth(static_cast<std::size_t>(cam.width * cam.height));
+  EXPECT_THROW(r->renderDepth(cam, nullptr, 1, depth.data()), InvalidArgument);
+  EXPECT_THROW(r->renderDepth(cam, prims.data(), prims.size(), nullptr), InvalidArgument);
+  cam.fx = 0;
+  EXPECT_THROW(r->renderDepth(cam, prims.data(), prims.size(), depth.data()), InvalidArgument);
+  cam = test::vgaCamera();
+  prims[2].type = static_cast<PrimitiveType>(7);
+  EXPECT_NE(invalidArgument([&] {
+              r->renderDepth(cam, prims.data(), prims.size(), depth.data());
+            }).find("instance 2"),
+            std::string::npos);
+}
+
+INSTANTIATE_TEST_SUITE_P(Backends, Conformance, ::testing::ValuesIn(test::rendererConfigs()),
+                         [](const ::testing::TestParamInfo<RendererConfig>& p) {
+                           return p.param.label;
+                         });
 
 // Tracker::track() holds one binding per frame and releases it on return: the next frame may
 // come from another thread, also with the GL backend.
 TEST(ConformanceTracker, FramesLeaveTheRendererFreeForAnotherThread) {
-  if (availableRenderers().find("gl") == std::string::npos) GTEST_SKIP() << "no GL backend";
+  if (!glBuilt()) GTEST_SKIP() << "no GL backend";
   const HandModel model;
   TrackerOptions o;
-  o.renderer.backend = "gl";
+  o.renderer.backend = RendererBackend::kGl;
   o.tile_size = 32;
   o.particles = 8;
   o.generations = 3;
@@ -526,10 +635,10 @@ TEST(ConformanceTracker, FramesLeaveTheRendererFreeForAnotherThread) {
 // pixel is covered by the exact solid too and lies at or behind its depth, by at most the
 // tessellation's sagitta where the surface faces the camera; hypotheses rank as on the CPU.
 TEST(ConformanceGlMeshes, InscribedPolygonsLieInsideTheSurfacesAndRankAsTheCpu) {
-  if (availableRenderers().find("gl") == std::string::npos) GTEST_SKIP() << "no GL backend";
+  if (!glBuilt()) GTEST_SKIP() << "no GL backend";
   RendererOptions o;
-  o.backend = "gl";
-  o.gl_geometry = "meshes";
+  o.backend = RendererBackend::kGl;
+  o.gl_geometry = GlGeometry::kMeshes;
   o.gl_mesh_segments = 32;
   const auto r = createRenderer(o);
   EXPECT_NE(r->info().find("instanced meshes (32 segments)"), std::string::npos) << r->info();
@@ -670,16 +779,16 @@ class ScopedEnv {
 TEST(ConformanceFactory, WithoutEglGlFailsClearlyAndAutoFallsBackToCpu) {
   const ScopedEnv no_egl("HANDTRACK_DISABLE_EGL", "1");
   try {
-    make("gl");
+    make(RendererBackend::kGl);
     FAIL() << "the gl backend was created with HANDTRACK_DISABLE_EGL=1";
   } catch (const RuntimeError& e) {
     const std::string what = e.what();
     // A build without the GL backend says so instead.
-    const bool built = availableRenderers().find("gl") != std::string::npos;
-    EXPECT_NE(what.find(built ? "HANDTRACK_DISABLE_EGL" : "HANDTRACK_WITH_GL"), std::string::npos)
+    EXPECT_NE(what.find(glBuilt() ? "HANDTRACK_DISABLE_EGL" : "HANDTRACK_WITH_GL"),
+              std::string::npos)
         << what;
   }
-  const auto r = make("auto");
+  const auto r = make(RendererBackend::kAuto);
   EXPECT_EQ(r->name(), "cpu");
   EXPECT_NE(r->info().find("auto: cpu backend because"), std::string::npos) << r->info();
   const HandModel model;
@@ -691,22 +800,53 @@ TEST(ConformanceFactory, WithoutEglGlFailsClearlyAndAutoFallsBackToCpu) {
   EXPECT_EQ(sums[0].skin_and_match, sums[0].skin_or_match);
 }
 
+// "auto" resolves to a concrete backend at creation; info() ends with the choice and its reason.
 TEST(ConformanceFactory, AutoSaysWhatItChoseAndWhy) {
-  const auto r = make("auto");
+  const std::string no_gl_reason =
+      glBuilt() ? "EGL is disabled by the environment (HANDTRACK_DISABLE_EGL is set)"
+                : "this build has no GL backend (HANDTRACK_WITH_GL=OFF)";
+  {
+    const ScopedEnv no_egl("HANDTRACK_DISABLE_EGL", "1");
+    const auto r = make(RendererBackend::kAuto);
+    EXPECT_EQ(r->backend(), RendererBackend::kCpu);
+    EXPECT_EQ(r->name(), "cpu");
+    const std::string info = r->info();
+    EXPECT_EQ(info.find("cpu: "), 0U) << info;
+    const std::string suffix = " [auto: cpu backend because " + no_gl_reason + "]";
+    ASSERT_GE(info.size(), suffix.size()) << info;
+    EXPECT_EQ(info.substr(info.size() - suffix.size()), suffix) << info;
+    EXPECT_FALSE(r->bindThread().active());
+  }
+  // A backend named explicitly says nothing about auto.
+  EXPECT_EQ(make(RendererBackend::kCpu)->info().find("[auto"), std::string::npos);
+  const auto r = make(RendererBackend::kAuto);
+  EXPECT_NE(r->backend(), RendererBackend::kAuto);
   EXPECT_NE(r->info().find("[auto: " + r->name() + " backend because "), std::string::npos)
       << r->info();
-  if (r->name() == "gl") {
-    EXPECT_NE(r->info().find("hardware GPU"), std::string::npos) << r->info();
+  // A GL renderer chosen by auto binds its context as one created by name does.
+  EXPECT_EQ(r->bindThread().active(), r->backend() == RendererBackend::kGl) << r->info();
+  bool gl_runs = false;
+  for (const RendererConfig& c : test::rendererConfigs()) {
+    gl_runs = gl_runs || c.is(RendererBackend::kGl);
   }
-  // The wrapper forwards the binding: a GL renderer chosen by auto binds its context too.
-  EXPECT_EQ(r->bindThread().active(), r->name() == "gl") << r->info();
-  if (availableRenderers().find("gl") != std::string::npos) {
-    const auto gl = make("gl");
-    EXPECT_NE(gl->info().find("OpenGL"), std::string::npos) << gl->info();
-    // On a machine whose only GL is a software rasterizer, auto must not pick it.
-    if (gl->info().find("software rasterizer") != std::string::npos) {
-      EXPECT_EQ(r->name(), "cpu");
-    }
+  if (!gl_runs) {
+    // No GL here (not built, or EGL unavailable): the CPU backend, saying why.
+    EXPECT_EQ(r->backend(), RendererBackend::kCpu) << r->info();
+    return;
+  }
+  const auto gl = make(RendererBackend::kGl);
+  EXPECT_NE(gl->info().find("OpenGL"), std::string::npos) << gl->info();
+  if (gl->info().find("software rasterizer") != std::string::npos) {
+    // A software rasterizer only (llvmpipe): auto must not pick it, and says so.
+    EXPECT_EQ(r->backend(), RendererBackend::kCpu) << r->info();
+    const std::string info = r->info();
+    EXPECT_TRUE(info.find("because no hardware GPU: EGL lists only") != std::string::npos ||
+                info.find("because the GL renderer is a software rasterizer") != std::string::npos)
+        << info;
+  } else {
+    EXPECT_EQ(r->backend(), RendererBackend::kGl) << r->info();
+    EXPECT_NE(r->info().find("hardware GPU"), std::string::npos) << r->info();
+    EXPECT_NE(r->info().find("is a hardware device]"), std::string::npos) << r->info();
   }
 }
 

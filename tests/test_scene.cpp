@@ -14,7 +14,7 @@
 #include <string>
 #include <vector>
 
-#include "test_support.hpp"
+#include "support/test_support.hpp"
 
 #include <handtrack/errors.hpp>
 #include <handtrack/hand_model.hpp>

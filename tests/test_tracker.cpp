@@ -14,7 +14,7 @@
 #include <handtrack/synth/sequence.hpp>
 #include <handtrack/tracker.hpp>
 
-#include "test_support.hpp"
+#include "support/test_support.hpp"
 
 namespace handtrack {
 namespace {
@@ -49,13 +49,13 @@ TEST(Tracker, OptionsValidation) {
   // A backend that is not available here (no EGL, simulated) is a RuntimeError.
   ::setenv("HANDTRACK_DISABLE_EGL", "1", 1);
   o = {};
-  o.renderer.backend = "gl";
+  o.renderer.backend = RendererBackend::kGl;
   EXPECT_THROW(Tracker(HandModel(), o), RuntimeError);
   ::unsetenv("HANDTRACK_DISABLE_EGL");
   EXPECT_EQ(TrackerOptions{}.particles, 64);
   EXPECT_EQ(TrackerOptions{}.generations, 25);
   EXPECT_EQ(TrackerOptions{}.tile_size, 64);
-  EXPECT_EQ(TrackerOptions{}.renderer.backend, "cpu");
+  EXPECT_EQ(TrackerOptions{}.renderer.backend, RendererBackend::kCpu);
 }
 
 TEST(Tracker, StaysAtTheGroundTruthOfAStaticFrame) {

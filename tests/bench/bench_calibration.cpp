@@ -35,7 +35,7 @@ const Frames& frames() {
     shape.finger_length = {1.0, 1.1, 0.92, 1.06, 0.9};
     const handtrack::HandModel truth(shape.apply(handtrack::HandDescription::defaultRight()));
     handtrack::RendererOptions ro;
-    ro.backend = "cpu";
+    ro.backend = handtrack::RendererBackend::kCpu;
     auto renderer = handtrack::createRenderer(ro);
     handtrack::synth::SequenceOptions so;
     so.frames = 120;

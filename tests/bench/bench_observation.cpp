@@ -39,7 +39,7 @@ const Frame& frame() {
   static const Frame f = [] {
     const handtrack::HandModel model;
     handtrack::RendererOptions ro;
-    ro.backend = "cpu";
+    ro.backend = handtrack::RendererBackend::kCpu;
     auto renderer = handtrack::createRenderer(ro);
     handtrack::synth::SyntheticSequence sequence(model, *renderer);
     const handtrack::synth::SyntheticFrame s = sequence.frame(0);
@@ -66,7 +66,7 @@ struct SceneFrame {
 SceneFrame makeSceneFrame(bool scene) {
   const handtrack::HandModel model;
   handtrack::RendererOptions ro;
-  ro.backend = "cpu";
+  ro.backend = handtrack::RendererBackend::kCpu;
   auto renderer = handtrack::createRenderer(ro);
   handtrack::synth::SequenceOptions so;
   if (scene) so.scene = handtrack::synth::SceneOptions::all();
@@ -174,7 +174,7 @@ void BM_DrawOverlay(benchmark::State& state) {
   const Frame& f = frame();
   const handtrack::HandModel model;
   handtrack::RendererOptions ro;
-  ro.backend = "cpu";
+  ro.backend = handtrack::RendererBackend::kCpu;
   auto renderer = handtrack::createRenderer(ro);
   handtrack::HandPose pose = model.defaultPose();
   pose.setPosition(Eigen::Vector3d(0, 0, 500));

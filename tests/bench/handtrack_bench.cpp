@@ -26,7 +26,7 @@
 
 #include <handtrack/handtrack.hpp>
 
-#include "../test_support.hpp"
+#include "../support/test_support.hpp"
 #include "soak.hpp"
 
 namespace {
@@ -281,10 +281,10 @@ int main(int argc, char** argv) {
 
   try {
     RendererOptions opts;
-    opts.backend = backend;
-    opts.cpu_isa = isa;
+    opts.backend = parseRendererBackend(backend);
+    opts.cpu_isa = parseCpuIsa(isa);
     opts.threads = threads;
-    opts.gl_geometry = gl_geometry;
+    opts.gl_geometry = parseGlGeometry(gl_geometry);
     opts.gl_mesh_segments = gl_mesh_segments;
     if (mode == "soak") {
       soak.frames = frames > 0 ? frames : 10000;
@@ -302,7 +302,7 @@ int main(int argc, char** argv) {
     auto renderer = createRenderer(opts);
     std::cerr << "renderer: " << renderer->info() << "\n";
     RendererOptions cpu_options;
-    cpu_options.backend = "cpu";
+    cpu_options.backend = RendererBackend::kCpu;
     auto cpu_renderer = createRenderer(cpu_options);
     const auto data = makeFrames(model, *cpu_renderer, frames, tile, particles, generations, seed);
 
@@ -339,7 +339,7 @@ int main(int argc, char** argv) {
       fps_binding_per_call = results.back().fps;
     }
     if (compare_isas && renderer->name() == "cpu" && isa == "auto") {
-      for (const char* other : {"avx2", "sse2"}) {
+      for (const CpuIsa other : {CpuIsa::kAvx2, CpuIsa::kSse2}) {
         RendererOptions o = opts;
         o.cpu_isa = other;
         try {
@@ -355,7 +355,7 @@ int main(int argc, char** argv) {
     double reference_ms_per_generation = 0.0;
     if (reference_generations > 0) {
       RendererOptions o;
-      o.backend = "reference";
+      o.backend = RendererBackend::kReference;
       auto ref = createRenderer(o);
       const auto one = std::vector<Frame>(data.begin(), data.begin() + 1);
       const int g = std::min(reference_generations, generations);

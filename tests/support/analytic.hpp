@@ -1,16 +1,23 @@
 // Independent closed forms for the renderer tests: single primitive instances built by hand,
-// and double-precision ray casting of an instance (the analytic depth every backend must
-// reproduce). Shared by tests/test_renderer.cpp and tests/test_renderer_conformance.cpp.
+// double-precision ray casting of an instance (the analytic depth every backend must
+// reproduce), the small camera those scenes are seen by, and expectAnalytic(), the one check of
+// a rendered depth map against them. Shared by tests/test_renderer.cpp and
+// tests/test_renderer_conformance.cpp.
 #pragma once
 
+#include <gtest/gtest.h>
+
+#include <algorithm>
 #include <cmath>
 #include <limits>
+#include <vector>
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
 #include <handtrack/camera.hpp>
 #include <handtrack/primitive.hpp>
+#include <handtrack/renderer.hpp>
 
 namespace handtrack::test {
 
@@ -82,6 +89,7 @@ inline double analyticDepth(const PrimitiveInstance& p, const CameraIntrinsics& 
   return best;
 }
 
+/// The 160×120 camera the analytic scenes are seen by.
 inline CameraIntrinsics smallCamera() {
   CameraIntrinsics c;
   c.fx = 300.0;
@@ -91,6 +99,45 @@ inline CameraIntrinsics smallCamera() {
   c.width = 160;
   c.height = 120;
   return c;
+}
+
+/// Renders `prims` with `r` and smallCamera() and checks every pixel against the analytic depth:
+/// covered pixels within `tolerance_mm` (and all of them within 0.05 mm of it: the scenes are
+/// simple), more than 100 of them, and coverage differing only on a few silhouette pixels (at
+/// most 2 + 1 per 1000 covered) where the ray grazes the surface.
+inline void expectAnalytic(Renderer& r, const std::vector<PrimitiveInstance>& prims,
+                           double tolerance_mm) {
+  const CameraIntrinsics cam = smallCamera();
+  std::vector<float> depth(static_cast<std::size_t>(cam.width) *
+                           static_cast<std::size_t>(cam.height));
+  r.renderDepth(cam, prims.data(), prims.size(), depth.data());
+  int covered = 0, disagree = 0;
+  double worst = 0.0;
+  for (int y = 0; y < cam.height; ++y) {
+    for (int x = 0; x < cam.width; ++x) {
+      double truth = std::numeric_limits<double>::quiet_NaN();
+      int which = -1;
+      for (std::size_t i = 0; i < prims.size(); ++i) {
+        const double z = analyticDepth(prims[i], cam, x, y);
+        if (!std::isnan(z) && (std::isnan(truth) || z < truth)) {
+          truth = z;
+          which = static_cast<int>(i);
+        }
+      }
+      const float got = depth[static_cast<std::size_t>(y * cam.width + x)];
+      if (std::isnan(truth) || got == 0.0F) {
+        disagree += (std::isnan(truth) != (got == 0.0F)) ? 1 : 0;
+        continue;
+      }
+      ++covered;
+      worst = std::max(worst, std::fabs(static_cast<double>(got) - truth));
+      ASSERT_NEAR(got, truth, tolerance_mm)
+          << r.info() << " pixel " << x << "," << y << " primitive " << which;
+    }
+  }
+  EXPECT_GT(covered, 100) << r.info();
+  EXPECT_LE(disagree, 2 + covered / 1000) << r.info();
+  EXPECT_LT(worst, 0.05) << r.info() << ": far inside the tolerance on these simple scenes";
 }
 
 }  // namespace handtrack::test

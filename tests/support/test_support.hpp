@@ -18,7 +18,7 @@ namespace handtrack::test {
 /// The CPU backend with all cores (tests that need a renderer but test something else).
 inline std::unique_ptr<Renderer> cpuRenderer() {
   RendererOptions o;
-  o.backend = "cpu";
+  o.backend = RendererBackend::kCpu;
   return createRenderer(o);
 }
 
