@@ -56,6 +56,12 @@ TEST(Tracker, OptionsValidation) {
   EXPECT_EQ(TrackerOptions{}.generations, 25);
   EXPECT_EQ(TrackerOptions{}.tile_size, 64);
   EXPECT_EQ(TrackerOptions{}.renderer.backend, RendererBackend::kCpu);
+  // The CPU backend by default, named rather than chosen by "auto"; an explicit kAuto is
+  // honoured (the renderer says auto chose it, and why).
+  EXPECT_EQ(Tracker(HandModel()).renderer().info().find("[auto"), std::string::npos);
+  o = {};
+  o.renderer.backend = RendererBackend::kAuto;
+  EXPECT_NE(Tracker(HandModel(), o).renderer().info().find("[auto: "), std::string::npos);
 }
 
 TEST(Tracker, StaysAtTheGroundTruthOfAStaticFrame) {
