@@ -303,7 +303,7 @@ int runInitExperiment(int repetitions, int frames, int threads, long long seed,
 
     const handtrack::HandModel model;
     handtrack::RendererOptions ro;
-    ro.backend = "cpu";
+    ro.backend = handtrack::RendererBackend::kCpu;
     ro.threads = threads;
     auto renderer = handtrack::createRenderer(ro);
     handtrack::synth::SequenceOptions so;  // the default sequence: 360 frames at 0.5 m
@@ -663,7 +663,7 @@ int runSceneExperiment(const SceneArgs& a) {
 
     const handtrack::HandModel model;
     handtrack::RendererOptions ro;
-    ro.backend = "cpu";
+    ro.backend = handtrack::RendererBackend::kCpu;
     ro.threads = a.threads;
     auto frame_renderer = handtrack::createRenderer(ro);
     const bool live = isatty(STDERR_FILENO) != 0;
@@ -938,7 +938,7 @@ int runShapeExperiment(const std::vector<double>& scales, int variants, int fram
     }
 
     ht::RendererOptions ro;
-    ro.backend = "cpu";
+    ro.backend = handtrack::RendererBackend::kCpu;
     ro.threads = threads;
     auto renderer = ht::createRenderer(ro);
     const ht::HandModel default_model;
@@ -1529,7 +1529,7 @@ int runPaperExperiment(const PaperArgs& a) {
 
     const handtrack::HandModel model;
     handtrack::RendererOptions ro;
-    ro.backend = "cpu";
+    ro.backend = handtrack::RendererBackend::kCpu;
     ro.threads = a.threads;
     auto frame_renderer = handtrack::createRenderer(ro);
     const bool live = isatty(STDERR_FILENO) != 0;

@@ -9,7 +9,7 @@
 #include <handtrack/renderer.hpp>
 #include <handtrack/synth/sequence.hpp>
 
-#include "test_support.hpp"
+#include "support/test_support.hpp"
 
 #include <cstdio>
 

@@ -19,7 +19,7 @@
 #include <handtrack/synth/sequence.hpp>
 #include <handtrack/tracker.hpp>
 
-#include "test_support.hpp"
+#include "support/test_support.hpp"
 
 namespace handtrack {
 namespace {
@@ -54,13 +54,19 @@ TEST(Tracker, OptionsValidation) {
   // A backend that is not available here (no EGL, simulated) is a RuntimeError.
   ::setenv("HANDTRACK_DISABLE_EGL", "1", 1);
   o = {};
-  o.renderer.backend = "gl";
+  o.renderer.backend = RendererBackend::kGl;
   EXPECT_THROW(Tracker(HandModel(), o), RuntimeError);
   ::unsetenv("HANDTRACK_DISABLE_EGL");
   EXPECT_EQ(TrackerOptions{}.particles, 64);
   EXPECT_EQ(TrackerOptions{}.generations, 25);
   EXPECT_EQ(TrackerOptions{}.tile_size, 64);
-  EXPECT_EQ(TrackerOptions{}.renderer.backend, "cpu");
+  EXPECT_EQ(TrackerOptions{}.renderer.backend, RendererBackend::kCpu);
+  // The CPU backend by default, named rather than chosen by "auto"; an explicit kAuto is
+  // honoured (the renderer says auto chose it, and why).
+  EXPECT_EQ(Tracker(HandModel()).renderer().info().find("[auto"), std::string::npos);
+  o = {};
+  o.renderer.backend = RendererBackend::kAuto;
+  EXPECT_NE(Tracker(HandModel(), o).renderer().info().find("[auto: "), std::string::npos);
 }
 
 TEST(Tracker, StaysAtTheGroundTruthOfAStaticFrame) {
