@@ -151,9 +151,8 @@ mark_as_advanced(HANDTRACK_REALDATA_DIR)
 # --- frame sources ---
 # The RGB-D readers and writers on small datasets the tests write into temporary folders.
 if(HANDTRACK_BUILD_TESTS)
-  # test_reader_conformance.cpp: every reader of the registry through the same checks;
   # test_result_writer.cpp: what ResultWriter writes and its errors.
-  add_executable(handtrack_io_tests test_io.cpp test_reader_conformance.cpp test_result_writer.cpp)
+  add_executable(handtrack_io_tests test_io.cpp test_result_writer.cpp)
   target_link_libraries(handtrack_io_tests PRIVATE handtrack::handtrack GTest::gtest
     GTest::gtest_main nlohmann_json::nlohmann_json handtrack_warnings opencv_imgcodecs)
   # The real depth-only frames of ../shared/realdata read with their intrinsics (skipped without).
@@ -162,6 +161,18 @@ if(HANDTRACK_BUILD_TESTS)
     HANDTRACK_SR305_INTRINSICS="${PROJECT_SOURCE_DIR}/examples/data/sr305_intrinsics.json")
   gtest_discover_tests(handtrack_io_tests DISCOVERY_TIMEOUT 60
     PROPERTIES ${HANDTRACK_DRIVER_TEST_ENV})
+endif()
+
+# Every registered reader through the same checks, one at a time (RUN_SERIAL): OpenNI2's file
+# player thread races with the device being closed after a depth-only recording is read to its
+# end (a SEGV inside libOniFile in about 1 of 20 runs with four copies at once on 2 cores, none in
+# 60 alone; docs/reliability.md). The same for the .oni tests below.
+if(HANDTRACK_BUILD_TESTS)
+  add_executable(handtrack_reader_tests test_reader_conformance.cpp)
+  target_link_libraries(handtrack_reader_tests PRIVATE handtrack::handtrack GTest::gtest
+    GTest::gtest_main handtrack_warnings opencv_imgcodecs)
+  gtest_discover_tests(handtrack_reader_tests DISCOVERY_TIMEOUT 60
+    PROPERTIES ${HANDTRACK_DRIVER_TEST_ENV} RUN_SERIAL TRUE)
 endif()
 
 # --- example programs ---
@@ -299,7 +310,7 @@ if(HANDTRACK_BUILD_TESTS)
     target_compile_definitions(handtrack_oni_tests PRIVATE HANDTRACK_HAVE_OPENNI2)
   endif()
   gtest_discover_tests(handtrack_oni_tests DISCOVERY_TIMEOUT 60
-    PROPERTIES ${HANDTRACK_DRIVER_TEST_ENV})
+    PROPERTIES ${HANDTRACK_DRIVER_TEST_ENV} RUN_SERIAL TRUE)
 endif()
 # --- end of OpenNI2 recording ---
 

@@ -116,8 +116,8 @@ TEST(ObservationBuilder, BuiltInSegmentersAreTheMethodsAndACallersSegmenterRuns)
     ObservationBuilder by_factory(o, createHandSegmenter(m, o));
     EXPECT_EQ(by_enum.segmenter().method(), m);
     BuildReport ra, rb;
-    const Observation a = by_enum.build(color, depth, smallCamera(), {}, &ra);
-    const Observation b = by_factory.build(color, depth, smallCamera(), {}, &rb);
+    const Observation a = by_enum.build(color, depth, builderCamera(), {}, &ra);
+    const Observation b = by_factory.build(color, depth, builderCamera(), {}, &rb);
     EXPECT_EQ(a.depth, b.depth);
     EXPECT_EQ(a.skin, b.skin);
     EXPECT_EQ(a.roi.x, b.roi.x);
@@ -127,7 +127,7 @@ TEST(ObservationBuilder, BuiltInSegmentersAreTheMethodsAndACallersSegmenterRuns)
     EXPECT_EQ(ra.method, m);
     // A copy segments alike, with its own buffers.
     ObservationBuilder copy(by_enum);
-    const Observation c = copy.build(color, depth, smallCamera());
+    const Observation c = copy.build(color, depth, builderCamera());
     EXPECT_EQ(c.depth, a.depth);
     EXPECT_NE(copy.lastBlob().data, by_enum.lastBlob().data);
   }
@@ -136,7 +136,7 @@ TEST(ObservationBuilder, BuiltInSegmentersAreTheMethodsAndACallersSegmenterRuns)
   ObservationBuilder builder(ObservationBuilderOptions{}, std::move(mine));
   BuildReport report;
   // No colour needed: the segmenter says so.
-  const Observation obs = builder.build(cv::Mat(), depth, smallCamera(), {}, &report);
+  const Observation obs = builder.build(cv::Mat(), depth, builderCamera(), {}, &report);
   EXPECT_EQ(raw->calls, 1);
   EXPECT_TRUE(report.hand_found);
   EXPECT_EQ(report.depth_pixels, cv::countNonZero(builder.lastBlob()));
@@ -149,7 +149,7 @@ TEST(ObservationBuilder, BuiltInSegmentersAreTheMethodsAndACallersSegmenterRuns)
   // A copy clones it.
   ObservationBuilder copy(builder);
   EXPECT_NE(&copy.segmenter(), &builder.segmenter());
-  copy.build(cv::Mat(), depth, smallCamera());
+  copy.build(cv::Mat(), depth, builderCamera());
   EXPECT_EQ(raw->calls, 1);
   EXPECT_THROW(ObservationBuilder(ObservationBuilderOptions{}, std::unique_ptr<HandSegmenter>()),
                InvalidArgument);

@@ -240,11 +240,18 @@ TEST_P(ReaderConformance, HasANameThatParsesBackAndARecordingMaker) {
   EXPECT_NO_THROW(maker());
 }
 
-TEST_P(ReaderConformance, ReadsBackWhatWasRecorded) {
+// One recording per test (process): the .oni reader's OpenNI2 is initialised and shut down once.
+TEST_P(ReaderConformance, ReadsBackAColourAndDepthRecording) {
   if (!formatAvailable(GetParam())) {
     GTEST_SKIP() << "this build cannot read '" << formatName(GetParam()) << "'";
   }
   readsBack(true);
+}
+
+TEST_P(ReaderConformance, ReadsBackADepthOnlyRecording) {
+  if (!formatAvailable(GetParam())) {
+    GTEST_SKIP() << "this build cannot read '" << formatName(GetParam()) << "'";
+  }
   readsBack(false);
 }
 

@@ -5,7 +5,7 @@
 #include <handtrack/errors.hpp>
 #include <handtrack/skin_detector.hpp>
 
-#include "test_support.hpp"
+#include "support/test_support.hpp"
 
 #include <cmath>
 #include <cstdio>
