@@ -75,6 +75,7 @@ std::vector<OpenNI2DeviceInfo> OpenNI2Device::devices() const {
   openni::Array<openni::DeviceInfo> list;
   openni::OpenNI::enumerateDevices(&list);
   std::vector<OpenNI2DeviceInfo> out;
+  out.reserve(static_cast<std::size_t>(list.getSize()));
   for (int i = 0; i < list.getSize(); ++i) {
     out.push_back({list[i].getVendor(), list[i].getName(), list[i].getUri()});
   }

@@ -47,7 +47,7 @@ inline bool acceptRegion(const ObservationBuilderOptions& o, const Eigen::Vector
 // dilation → depth window → ROI (observation_builder.hpp, kSkin steps 1–5).
 class SkinSegmenter final : public HandSegmenter {
  public:
-  SkinSegmenter(const ObservationBuilderOptions& options, const SkinDetector& detector);
+  SkinSegmenter(const ObservationBuilderOptions& options, SkinDetector detector);
 
   std::unique_ptr<HandSegmenter> clone() const override;
   SegmentationMethod method() const override { return SegmentationMethod::kSkin; }
@@ -77,7 +77,7 @@ class SkinSegmenter final : public HandSegmenter {
 class SurfaceSegmenter final : public HandSegmenter {
  public:
   SurfaceSegmenter(SegmentationMethod method, const ObservationBuilderOptions& options,
-                   const SkinDetector& detector);
+                   SkinDetector detector);
 
   std::unique_ptr<HandSegmenter> clone() const override;
   SegmentationMethod method() const override { return method_; }

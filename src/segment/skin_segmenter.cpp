@@ -8,14 +8,16 @@
 #include <algorithm>
 #include <cstddef>
 
+#include <utility>
+
 #include <opencv2/imgproc.hpp>
 
 #include "segment/builtin_segmenters.hpp"
 
 namespace handtrack::detail {
 
-SkinSegmenter::SkinSegmenter(const ObservationBuilderOptions& options, const SkinDetector& detector)
-    : options_(options), detector_(detector) {
+SkinSegmenter::SkinSegmenter(const ObservationBuilderOptions& options, SkinDetector detector)
+    : options_(options), detector_(std::move(detector)) {
   options_.validate();
   const int r = options_.dilation_radius_px;
   kernel_ = cv::Mat::zeros(2 * r + 1, 2 * r + 1, CV_8UC1);

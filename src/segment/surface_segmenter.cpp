@@ -2,6 +2,7 @@
 // kCombined; docs/observation.md, "Real scenes"): depth surfaces → the hand's part (weighed by
 // skin evidence for kCombined) → wrist cut → ROI.
 #include <cstddef>
+#include <utility>
 
 #include <opencv2/imgproc.hpp>
 
@@ -10,9 +11,8 @@
 namespace handtrack::detail {
 
 SurfaceSegmenter::SurfaceSegmenter(SegmentationMethod method,
-                                   const ObservationBuilderOptions& options,
-                                   const SkinDetector& detector)
-    : method_(method), options_(options), detector_(detector) {
+                                   const ObservationBuilderOptions& options, SkinDetector detector)
+    : method_(method), options_(options), detector_(std::move(detector)) {
   options_.validate();
 }
 
@@ -87,7 +87,7 @@ void SurfaceSegmenter::segment(const SegmentationFrame& frame, Observation& out,
     std::uint8_t* sk = color.empty() ? nullptr : skin_.ptr<std::uint8_t>(y);
     const std::uint8_t* c = color.empty() ? nullptr : color.ptr<std::uint8_t>(y);
     for (int x = box.x; x < box.x + box.width; ++x) {
-      if (sk != nullptr) {
+      if (sk != nullptr && c != nullptr) {
         const std::uint8_t* p = c + 3 * x;
         sk[x] =
             colorIsInformative(p[0], p[1], p[2]) &&
