@@ -28,7 +28,8 @@ namespace fs = std::filesystem;
 constexpr int kWidth = 32;
 constexpr int kHeight = 24;
 
-CameraIntrinsics smallCamera() {
+// The camera of the recordings these tests write (not test::smallCamera(), the renderer scenes').
+CameraIntrinsics recordingCamera() {
   CameraIntrinsics c;
   c.fx = 40.0;
   c.fy = 41.0;
@@ -131,11 +132,11 @@ class IoTest : public ::testing::Test {
   }
   void TearDown() override { fs::remove_all(root_); }
 
-  // A pairs folder with `n` frames (16-bit depth in mm) and intrinsics of smallCamera().
+  // A pairs folder with `n` frames (16-bit depth in mm) and intrinsics of recordingCamera().
   fs::path makePairs(int n, const std::string& name = "pairs") {
     const fs::path dir = root_ / name;
     fs::create_directories(dir);
-    writeIntrinsicsJson((dir / "intrinsics.json").string(), smallCamera(), 1.0);
+    writeIntrinsicsJson((dir / "intrinsics.json").string(), recordingCamera(), 1.0);
     for (int i = 0; i < n; ++i) {
       char digits[16];
       std::snprintf(digits, sizeof digits, "%06d", i);
@@ -164,7 +165,7 @@ class IoTest : public ::testing::Test {
 
   FrameSourceOptions smallOptions() const {
     FrameSourceOptions options;
-    options.camera = smallCamera();
+    options.camera = recordingCamera();
     return options;
   }
 
@@ -210,7 +211,7 @@ TEST_F(IoTest, OptionsValidateNamesTheBadField) {
   tum.depth_per_metre = 0.0;
   expectError<InvalidArgument>([&] { tum.validate(); }, {"TumOptions", "depth_per_metre"});
   o = {};
-  o.camera = smallCamera();
+  o.camera = recordingCamera();
   o.intrinsics_path = "x.json";
   expectError<InvalidArgument>([&] { o.validate(); }, {"camera", "intrinsics_path"});
   o = {};
@@ -287,7 +288,7 @@ TEST_F(IoTest, TumPairsDepthWithNearestColourDespiteJitter) {
     EXPECT_EQ(frames[k].timestamp_s, expected[k].t);
     EXPECT_TRUE(equal(frames[k].color, colorImage(expected[k].color_seed)));
     EXPECT_TRUE(equal(frames[k].depth, scaled(depthUnits(expected[k].depth_seed), 0.2)));
-    EXPECT_EQ(frames[k].camera, smallCamera());
+    EXPECT_EQ(frames[k].camera, recordingCamera());
     EXPECT_NE(frames[k].depth_path.find("depth/"), std::string::npos);
   }
   RgbdFrame untouched;
@@ -351,7 +352,7 @@ TEST_F(IoTest, TumDefaultsToTheRosCameraAndReadsAnIntrinsicsFileInTheFolder) {
 TEST_F(IoTest, PairsReadsDepthUnitTimestampsAndNumberGaps) {
   const fs::path dir = root_ / "pairs";
   fs::create_directories(dir);
-  writeIntrinsicsJson((dir / "intrinsics.json").string(), smallCamera(), 0.5);
+  writeIntrinsicsJson((dir / "intrinsics.json").string(), recordingCamera(), 0.5);
   writePng(dir / "color_000000.png", colorImage(0));
   writePng(dir / "depth_000000.png", depthUnits(0));
   writePng(dir / "color_000002.png", colorImage(2));  // a gap in the numbering
@@ -368,7 +369,7 @@ TEST_F(IoTest, PairsReadsDepthUnitTimestampsAndNumberGaps) {
   EXPECT_EQ(frames[1].timestamp_s, 7.25);
   EXPECT_TRUE(equal(frames[1].color, colorImage(2)));
   EXPECT_TRUE(equal(frames[1].depth, scaled(depthUnits(2), 0.5)));
-  EXPECT_EQ(frames[1].camera, smallCamera());
+  EXPECT_EQ(frames[1].camera, recordingCamera());
   EXPECT_EQ(frames[1].color_path, (dir / "color_000002.png").string());
 }
 
@@ -396,16 +397,16 @@ TEST_F(IoTest, PairsReadsFloatTiffDepth) {
 
 TEST_F(IoTest, ReadsOwnAndOpen3dIntrinsicsJson) {
   const fs::path own = root_ / "own.json";
-  writeIntrinsicsJson(own.string(), smallCamera(), 0.125);
+  writeIntrinsicsJson(own.string(), recordingCamera(), 0.125);
   double unit = 0.0;
-  EXPECT_EQ(readIntrinsicsJson(own.string(), &unit), smallCamera());
+  EXPECT_EQ(readIntrinsicsJson(own.string(), &unit), recordingCamera());
   EXPECT_EQ(unit, 0.125);
 
   const fs::path open3d = root_ / "open3d.json";
   writeText(
       open3d,
       R"({"width": 32, "height": 24, "intrinsic_matrix": [40.0, 0, 0, 0, 41.0, 0, 15.5, 11.5, 1]})");
-  EXPECT_EQ(readIntrinsicsJson(open3d.string(), &unit), smallCamera());
+  EXPECT_EQ(readIntrinsicsJson(open3d.string(), &unit), recordingCamera());
   EXPECT_EQ(unit, 1.0);
 
   // An intrinsics file given in the options overrides the folder's own.
@@ -415,7 +416,7 @@ TEST_F(IoTest, ReadsOwnAndOpen3dIntrinsicsJson) {
   options.intrinsics_path = open3d.string();
   RgbdFrame frame;
   ASSERT_TRUE(openFrameSource(dir.string(), FrameFormat::kPairs, options)->next(frame));
-  EXPECT_EQ(frame.camera, smallCamera());
+  EXPECT_EQ(frame.camera, recordingCamera());
 }
 
 // Depth values spanning both bytes, the hole and the maximum decode exactly from (G << 8) | B.
@@ -465,7 +466,7 @@ std::vector<RgbdFrame> sampleFrames(double mm_per_unit) {
     f.timestamp_s = times[i];
     f.color = colorImage(i);
     f.depth = scaled(depthUnits(i), mm_per_unit);
-    f.camera = smallCamera();
+    f.camera = recordingCamera();
     frames.push_back(f);
   }
   return frames;
@@ -489,7 +490,7 @@ TEST_F(IoTest, TumWriterRoundTrips) {
   const std::vector<RgbdFrame> frames = sampleFrames(0.2);  // TUM's 0.2 mm steps
   const fs::path dir = root_ / "out_tum";
   {
-    auto writer = openFrameWriter(dir.string(), FrameFormat::kTum, smallCamera());
+    auto writer = openFrameWriter(dir.string(), FrameFormat::kTum, recordingCamera());
     for (const RgbdFrame& f : frames) writer->write(f);
     writer->close();
     expectError<InvalidArgument>([&] { writer->write(frames[0]); }, {dir.string(), "close"});
@@ -503,7 +504,7 @@ TEST_F(IoTest, PairsWriterRoundTripsWithItsDepthUnit) {
   FrameWriterOptions options;
   options.depth_unit_mm = 0.5;
   {
-    auto writer = openFrameWriter(dir.string(), FrameFormat::kPairs, smallCamera(), options);
+    auto writer = openFrameWriter(dir.string(), FrameFormat::kPairs, recordingCamera(), options);
     for (const RgbdFrame& f : frames) writer->write(f);
   }  // closed by the destructor
   expectRoundTrip(dir, FrameFormat::kPairs, frames);
@@ -524,14 +525,14 @@ TEST_F(IoTest, ASourceRecordedAsTumReplaysTheSameFrames) {
 TEST_F(IoTest, WriterRejectsBadFramesAndDirectories) {
   const fs::path busy = makePairs(1, "busy");
   expectError<InvalidArgument>(
-      [&] { openFrameWriter(busy.string(), FrameFormat::kPairs, smallCamera()); },
+      [&] { openFrameWriter(busy.string(), FrameFormat::kPairs, recordingCamera()); },
       {busy.string(), "not empty"});
   expectError<InvalidArgument>(
-      [&] { openFrameWriter((root_ / "n").string(), FrameFormat::kNyu, smallCamera()); },
+      [&] { openFrameWriter((root_ / "n").string(), FrameFormat::kNyu, recordingCamera()); },
       {"tum or pairs"});
 
   const fs::path dir = root_ / "w";
-  auto writer = openFrameWriter(dir.string(), FrameFormat::kTum, smallCamera());
+  auto writer = openFrameWriter(dir.string(), FrameFormat::kTum, recordingCamera());
   RgbdFrame frame = sampleFrames(1.0)[0];
   frame.index = 4;
   RgbdFrame wrong = frame;
@@ -805,7 +806,7 @@ void expectDepthOnly(FrameSource& source, const std::vector<cv::Mat>& depths_mm,
 TEST_F(IoTest, PairsFolderWithoutColourIsDepthOnly) {
   const fs::path dir = root_ / "pairs";
   fs::create_directories(dir);
-  writeIntrinsicsJson((dir / "intrinsics.json").string(), smallCamera(), 0.5);
+  writeIntrinsicsJson((dir / "intrinsics.json").string(), recordingCamera(), 0.5);
   writePng(dir / "depth_000003.png", depthUnits(3));
   writePng(dir / "depth_000001.png", depthUnits(1));
   const cv::Mat tiff = scaled(depthUnits(7), 0.25);
@@ -814,7 +815,7 @@ TEST_F(IoTest, PairsFolderWithoutColourIsDepthOnly) {
   auto source = openFrameSource(dir.string(), FrameFormat::kPairs);
   EXPECT_NE(source->description().find("depth only"), std::string::npos) << source->description();
   expectDepthOnly(*source, {scaled(depthUnits(1), 0.5), scaled(depthUnits(3), 0.5), tiff * 0.5},
-                  smallCamera());
+                  recordingCamera());
 
   // frames.txt works as for colour folders and names the depth file a number lacks.
   writeText(dir / "frames.txt", "000001 1.5\n000003 2.5\n000009 3.5\n");
@@ -843,7 +844,7 @@ TEST_F(IoTest, PlainFolderOfNumberedDepthImages) {
 
   const double unit = 0.12498664727900177;  // a RealSense SR305's 1/8000 m
   const fs::path json = root_ / "sr305.json";
-  writeIntrinsicsJson(json.string(), smallCamera(), unit);
+  writeIntrinsicsJson(json.string(), recordingCamera(), unit);
   FrameSourceOptions options;
   options.intrinsics_path = json.string();
   auto source = openFrameSource(dir.string(), FrameFormat::kPairs, options);
@@ -852,25 +853,25 @@ TEST_F(IoTest, PlainFolderOfNumberedDepthImages) {
   expectDepthOnly(
       *source,
       {scaled(depthUnits(0), unit), scaled(depthUnits(2), unit), scaled(depthUnits(5), unit)},
-      smallCamera());
+      recordingCamera());
 
   // The camera alone from the options: the folder's intrinsics.json (when there) gives the unit.
   FrameSourceOptions camera_only;
-  camera_only.camera = smallCamera();
+  camera_only.camera = recordingCamera();
   expectDepthOnly(
       *openFrameSource(dir.string(), FrameFormat::kPairs, camera_only),
       {scaled(depthUnits(0), 1.0), scaled(depthUnits(2), 1.0), scaled(depthUnits(5), 1.0)},
-      smallCamera());
-  writeIntrinsicsJson((dir / "intrinsics.json").string(), smallCamera(), 2.0);
+      recordingCamera());
+  writeIntrinsicsJson((dir / "intrinsics.json").string(), recordingCamera(), 2.0);
   expectDepthOnly(
       *openFrameSource(dir.string(), FrameFormat::kPairs),
       {scaled(depthUnits(0), 2.0), scaled(depthUnits(2), 2.0), scaled(depthUnits(5), 2.0)},
-      smallCamera());
+      recordingCamera());
   // An intrinsics file in the options that states a unit overrides the folder's.
   expectDepthOnly(
       *openFrameSource(dir.string(), FrameFormat::kPairs, options),
       {scaled(depthUnits(0), unit), scaled(depthUnits(2), unit), scaled(depthUnits(5), unit)},
-      smallCamera());
+      recordingCamera());
 
   // A float TIFF and a PNG of the same number: one frame, two files.
   ASSERT_TRUE(cv::imwrite((dir / "20.tiff").string(), scaled(depthUnits(2), 1.0)));
@@ -881,7 +882,7 @@ TEST_F(IoTest, PlainFolderOfNumberedDepthImages) {
 TEST_F(IoTest, PairsIntrinsicsFileInTheOptionsGivesTheDepthUnitWhenItStatesOne) {
   const fs::path dir = makePairs(1);  // its intrinsics.json says 1 mm
   const fs::path json = root_ / "mine.json";
-  writeIntrinsicsJson(json.string(), smallCamera(), 0.25);
+  writeIntrinsicsJson(json.string(), recordingCamera(), 0.25);
   FrameSourceOptions options;
   options.intrinsics_path = json.string();
   RgbdFrame frame;
@@ -893,7 +894,7 @@ TEST_F(IoTest, PairsIntrinsicsFileInTheOptionsGivesTheDepthUnitWhenItStatesOne) 
 TEST_F(IoTest, EmptyPairsFolderSaysWhatWasLookedFor) {
   const fs::path dir = root_ / "nothing";
   fs::create_directories(dir);
-  writeIntrinsicsJson((dir / "intrinsics.json").string(), smallCamera(), 1.0);
+  writeIntrinsicsJson((dir / "intrinsics.json").string(), recordingCamera(), 1.0);
   expectError<InvalidArgument>(
       [&] { openFrameSource(dir.string(), FrameFormat::kPairs); },
       {dir.string(), "color_<number>.png", "depth_<number>.png", "<number>.png"});
@@ -963,7 +964,7 @@ TEST_F(IoTest, DepthOnlyRecordingsRoundTripThroughBothWriters) {
     SCOPED_TRACE(formatName(format));
     const std::vector<RgbdFrame> frames = depthOnlyFrames(format == FrameFormat::kTum ? 0.2 : 1.0);
     const fs::path dir = root_ / ("out_" + formatName(format));
-    auto writer = openFrameWriter(dir.string(), format, smallCamera());
+    auto writer = openFrameWriter(dir.string(), format, recordingCamera());
     for (const RgbdFrame& f : frames) writer->write(f);
     writer->close();
     EXPECT_FALSE(fs::exists(dir / "rgb.txt"));
@@ -981,14 +982,14 @@ TEST_F(IoTest, WriterRefusesToMixColourAndDepthOnlyFrames) {
     SCOPED_TRACE(formatName(format));
     std::vector<RgbdFrame> frames = sampleFrames(1.0);
     const fs::path dir = root_ / ("mixed_" + formatName(format));
-    auto writer = openFrameWriter(dir.string(), format, smallCamera());
+    auto writer = openFrameWriter(dir.string(), format, recordingCamera());
     writer->write(frames[0]);
     frames[1].color = cv::Mat();
     expectError<InvalidArgument>([&] { writer->write(frames[1]); },
                                  {dir.string(), "frame 1", "no colour image", "first frame"});
 
     const fs::path dir2 = root_ / ("mixed2_" + formatName(format));
-    auto depth_only = openFrameWriter(dir2.string(), format, smallCamera());
+    auto depth_only = openFrameWriter(dir2.string(), format, recordingCamera());
     depth_only->write(frames[1]);
     expectError<InvalidArgument>([&] { depth_only->write(frames[2]); },
                                  {dir2.string(), "frame 2", "has a colour image", "depth-only"});

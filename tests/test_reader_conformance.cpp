@@ -36,7 +36,10 @@ constexpr int kHeight = 24;
 constexpr int kFrames = 3;
 constexpr double kFps = 30.0;
 
-CameraIntrinsics smallCamera() { return CameraIntrinsics{40.0, 41.0, 15.5, 11.5, kWidth, kHeight}; }
+// The camera of the recordings written here (not test::smallCamera(), the renderer scenes').
+CameraIntrinsics recordingCamera() {
+  return CameraIntrinsics{40.0, 41.0, 15.5, 11.5, kWidth, kHeight};
+}
 
 cv::Mat colorImage(int seed) {
   cv::Mat image(kHeight, kWidth, CV_8UC3);
@@ -74,14 +77,14 @@ struct Recording {
 using Maker = std::function<Recording(const fs::path& root, bool with_color)>;
 
 void writeWith(FrameFormat format, const std::string& dir, bool with_color) {
-  auto writer = openFrameWriter(dir, format, smallCamera());
+  auto writer = openFrameWriter(dir, format, recordingCamera());
   for (int i = 0; i < kFrames; ++i) {
     RgbdFrame frame;
     frame.index = i;
     frame.timestamp_s = 1.5 + i / kFps;
     if (with_color) frame.color = colorImage(i);
     depthMm16(i).convertTo(frame.depth, CV_32F);
-    frame.camera = smallCamera();
+    frame.camera = recordingCamera();
     writer->write(frame);
   }
   writer->close();
@@ -91,7 +94,7 @@ Recording written(FrameFormat format, const fs::path& root, bool with_color) {
   Recording r;
   r.path = (root / formatName(format)).string();
   writeWith(format, r.path, with_color);
-  r.camera = smallCamera();
+  r.camera = recordingCamera();
   for (int i = 0; i < kFrames; ++i) r.timestamps_s.push_back(1.5 + i / kFps);
   return r;
 }
@@ -126,8 +129,8 @@ const std::map<std::string, Maker>& makers() {
            r.timestamps_s.push_back(i / kFps);
          }
          // The dataset's own intrinsics are for 640 x 480: give the small camera's.
-         r.options.camera = smallCamera();
-         r.camera = smallCamera();
+         r.options.camera = recordingCamera();
+         r.camera = recordingCamera();
          return r;
        }},
       {"oni",
@@ -143,7 +146,7 @@ const std::map<std::string, Maker>& makers() {
          const double vfov = 2.0 * std::atan(kHeight / 2.0 / 41.0);
          test::writeOniRecording(r.path, colors, depths, hfov, vfov, kFps);
          // fx = w / (2 tan(hfov / 2)), the fields of view kept as float by OpenNI2.
-         r.camera = smallCamera();
+         r.camera = recordingCamera();
          r.camera.fx =
              kWidth / (2.0 * std::tan(static_cast<double>(static_cast<float>(hfov)) / 2.0));
          r.camera.fy =
