@@ -59,6 +59,10 @@ if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64|x64)$")
   set_source_files_properties(render/cpu/kernel_avx512.cpp PROPERTIES
     COMPILE_OPTIONS "-mavx512f;-mavx512dq;-mavx512bw;-mavx512vl;-mavx2;-mfma")
   target_compile_definitions(handtrack PRIVATE HANDTRACK_HAVE_X86_KERNELS)
+  # Each kernel file defines HT_ISA and includes kernel_impl.inl: never two in one unity batch
+  # (the sanitizer builds of tests/reliability/ci.sh use CMAKE_UNITY_BUILD).
+  set_source_files_properties(render/cpu/kernel_sse2.cpp render/cpu/kernel_portable.cpp
+    PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
   message(STATUS "handtrack: CPU renderer kernels: avx512, avx2, sse2, portable")
 else()
   message(STATUS "handtrack: CPU renderer kernels: portable only (no SIMD kernels for "

@@ -20,6 +20,8 @@
 #include <handtrack/errors.hpp>
 #include <handtrack/io/frame_source.hpp>
 
+#include "support/files.hpp"
+
 namespace handtrack::io {
 namespace {
 
@@ -85,13 +87,6 @@ void writePng(const fs::path& path, const cv::Mat& image) {
 }
 
 void writeText(const fs::path& path, const std::string& text) { std::ofstream(path) << text; }
-
-std::string readAll(const fs::path& path) {
-  std::string bytes(fs::file_size(path), '\0');
-  std::ifstream(path, std::ios::binary)
-      .read(bytes.data(), static_cast<std::streamsize>(bytes.size()));
-  return bytes;
-}
 
 void writeBytes(const fs::path& path, const std::string& bytes) {
   std::ofstream(path, std::ios::binary)
@@ -610,7 +605,7 @@ TEST_F(IoTest, EmptyImageFile) {
 TEST_F(IoTest, TruncatedPng) {
   const fs::path dir = makePairs(1);
   const fs::path color = dir / "color_000000.png";
-  const std::string bytes = readAll(color);
+  const std::string bytes = test::readFile(color);
   for (const std::size_t keep :
        {std::size_t{8}, std::size_t{30}, bytes.size() / 2, bytes.size() - 6}) {
     SCOPED_TRACE(keep);
@@ -625,7 +620,7 @@ TEST_F(IoTest, TruncatedPng) {
 TEST_F(IoTest, CorruptPng) {
   const fs::path dir = makePairs(1);
   const fs::path depth = dir / "depth_000000.png";
-  std::string bytes = readAll(depth);
+  std::string bytes = test::readFile(depth);
   const std::size_t idat = bytes.find("IDAT");
   ASSERT_NE(idat, std::string::npos);
   bytes[idat + 10] = static_cast<char>(bytes[idat + 10] ^ 0x5A);

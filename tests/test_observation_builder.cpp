@@ -74,7 +74,7 @@ class NearerThan700 final : public HandSegmenter {
     out.depth.assign(static_cast<std::size_t>(c.width * c.height), 0.0F);
     out.skin.assign(out.depth.size(), 0);
     cv::compare(frame.depth_mm, 700.0, region_, cv::CMP_LT);
-    region_ &= frame.depth_mm > 0.0F;
+    region_ &= frame.depth_mm > 0.0;
     region_ /= 255;
     const cv::Rect box = cv::boundingRect(region_);
     for (int y = 0; y < c.height; ++y) {

@@ -18,6 +18,8 @@
 #include <handtrack/hand_model.hpp>
 #include <handtrack/io/result_writer.hpp>
 
+#include "support/files.hpp"
+
 namespace handtrack::io {
 namespace {
 
@@ -41,13 +43,6 @@ std::vector<std::string> lines(const fs::path& path) {
   std::vector<std::string> out;
   for (std::string line; std::getline(in, line);) out.push_back(line);
   return out;
-}
-
-std::string readAll(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
 }
 
 std::vector<std::string> split(const std::string& row) {
@@ -99,7 +94,7 @@ TEST_F(ResultWriterTest, JsonLinesHoldOneWholeRecordPerFrameWithUnitsAndExtraFie
     EXPECT_EQ(lines(path).size(), 2U);
     writer.close();
   }
-  const std::string text = readAll(path);
+  const std::string text = test::readFile(path);
   ASSERT_FALSE(text.empty());
   EXPECT_EQ(text.back(), '\n');
   const std::vector<std::string> records = lines(path);
