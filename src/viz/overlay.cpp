@@ -36,18 +36,6 @@ cv::Scalar partColor(HandPart part) {
   return colours[std::min(static_cast<int>(part), kParts - 1)];
 }
 
-namespace {
-
-// Full-frame work images of an OverlayDrawer, kept between calls: allocating ~10 of them per call
-// made glibc hand the memory back to the OS and page-fault it in again every frame: 13.5-13.9 ms
-// per 640x480 overlay on this VM against 2.9-3.1 ms with the buffers reused (BM_DrawOverlay).
-struct Scratch {
-  cv::Mat nearest, part, depth, scaled, valid, invalid, silhouette, outline, colored;
-  std::vector<PrimitiveInstance> mine;
-};
-
-}  // namespace
-
 void OverlayOptions::validate() const {
   if (!(alpha >= 0.0 && alpha <= 1.0)) {
     detail::failOption("OverlayOptions", "alpha", "in [0, 1]", alpha);
@@ -61,6 +49,14 @@ void OverlayOptions::validate() const {
 }
 
 struct OverlayDrawer::Impl {
+  // Full-frame work images, kept between calls: allocating ~10 of them per call made glibc hand
+  // the memory back to the OS and page-fault it in again every frame: 13.5-13.9 ms per 640x480
+  // overlay on this VM against 2.9-3.1 ms with the buffers reused (BM_DrawOverlay). A member type
+  // of Impl, not of an anonymous namespace (gcc's -Wsubobject-linkage in unity builds).
+  struct Scratch {
+    cv::Mat nearest, part, depth, scaled, valid, invalid, silhouette, outline, colored;
+    std::vector<PrimitiveInstance> mine;
+  };
   OverlayOptions options;
   Scratch scratch;
 };
@@ -101,7 +97,7 @@ void OverlayDrawer::draw(Renderer& renderer, const HandModel& model, const HandP
       (!depth_mm.empty() && out.data == depth_mm.data)) {
     throw InvalidArgument("drawOverlay: the output image must not share the input images' memory");
   }
-  Scratch& s = impl_->scratch;
+  Impl::Scratch& s = impl_->scratch;
 
   // The nearest part at every pixel: each part rendered on its own, nearest depth wins.
   const int w = camera.width, h = camera.height;
