@@ -15,7 +15,7 @@
 #           (default 4: each fuzzer gets about half a core, as in the campaign; tests/fuzz/run.sh).
 #   tsan    build-tsan: ThreadSanitizer, shared libraries, without the GL and OpenNI2 drivers;
 #           runs the tests that start threads (the renderer's pool, the tracker, two trackers at
-#           once, the overlay's buffers, the renderer conformance suite's thread bindings).
+#           once, the overlay drawers, the renderer conformance suite's thread bindings).
 #   shared  the same seeded handtrack_track run from build/ (static) and build-tsan (shared):
 #           byte-identical track.jsonl (tests/determinism/compare_builds.sh).
 #   tidy    clang-tidy with the project's .clang-tidy on every source of src/, any finding an
@@ -122,7 +122,7 @@ fuzz() {
 }
 
 # The tests that start threads: the CPU renderer's pool (every test that renders with threads >
-# 1, the default on this machine), the tracker, two trackers at once, the overlay's buffers, the
+# 1, the default on this machine), the tracker, two trackers at once, the overlay drawers, the
 # conformance suite's thread bindings.
 # (handtrack_tsan_tests: test_tracker, test_renderer, test_overlay; tests/CMakeLists.txt).
 # (test_allocations replaces operator new, which ThreadSanitizer's runtime owns: not here.)
