@@ -2,7 +2,7 @@
 # The ABI/API check of libhandtrack 1.x (docs/api.md): builds the shared library with debug
 # information, describes its public ABI with abidw (the exported symbols of namespace handtrack
 # and the types of include/handtrack/ they use; tests/abi/public.supp) and compares it with the
-# committed baseline tests/abi/libhandtrack.abi.xz (xz-compressed abixml, ~0.2 MB for ~6.7).
+# committed baseline tests/abi/libhandtrack.abi.xz (xz-compressed abixml, ~0.23 MB for ~6.8).
 #
 #   tests/abi/check.sh              # compare (CI: tests/reliability/ci.sh, step abi)
 #   tests/abi/check.sh --update     # write a new baseline (only at a major version, or when a
