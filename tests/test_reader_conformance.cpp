@@ -13,6 +13,7 @@
 #include <fstream>
 #include <functional>
 #include <map>
+#include <ostream>
 #include <string>
 #include <vector>
 
@@ -27,6 +28,12 @@
 #include "make_oni_recording.hpp"
 
 namespace handtrack::io {
+
+// gtest prints a format by its name (ctest lists "GetParam() = tum", not the enum's bytes); found
+// by argument-dependent lookup, so in FrameFormat's namespace.
+void PrintTo(FrameFormat format, std::ostream* os);
+void PrintTo(FrameFormat format, std::ostream* os) { *os << formatName(format); }
+
 namespace {
 
 namespace fs = std::filesystem;
