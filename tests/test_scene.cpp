@@ -381,6 +381,27 @@ TEST(Scene, ForearmJoinsTheHandAtTheWrist) {
   }
 }
 
+// The forearm is the hand's size: every dimension × the hand's palm breadth over the default's,
+// so a hand 0.8 × the default has a forearm of 0.64 × its area in the image (a wrist as wide as
+// a small hand's palm is no person's, and it made the wrist cut take that palm's lower part).
+TEST(Scene, ForearmScalesWithTheHand) {
+  auto renderer = test::cpuRenderer();
+  auto forearmPixels = [&](double scale) {
+    HandDescription d = HandDescription::defaultRight();
+    d.scale = scale;
+    const HandModel model(d);
+    SequenceOptions so;
+    so.distance_mm = 1000;  // the whole forearm in the image
+    so.scene.forearm = Forearm::kBare;
+    SyntheticSequence seq(model, *renderer, so);
+    std::int64_t n = 0;
+    for (int i : {0, 40, 200}) n += count(seq.frame(i), SceneLabel::kForearm);
+    return static_cast<double>(n);
+  };
+  const double ratio = forearmPixels(0.8) / forearmPixels(1.0);
+  EXPECT_NEAR(ratio, 0.64, 0.06);
+}
+
 TEST(Scene, TorsoFrontAtTheConfiguredDistance) {
   const HandModel model;
   auto renderer = test::cpuRenderer();

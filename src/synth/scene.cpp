@@ -118,6 +118,9 @@ constexpr double kForearmInside = 10.0;   // inside the hand in front of the wri
 constexpr double kForearmElbowHalfWidth = 35.0;
 constexpr double kForearmElbowHalfThickness = 25.0;
 constexpr double kForearmTaper = 30.0 / 35.0;  // wrist / elbow cross-section
+// The forearm above is the default hand's; another hand's is scaled by its palm breadth over
+// this (HandDescription::defaultRight()'s palm.half_width × scale).
+constexpr double kDefaultPalmHalfWidth = 41.0;
 const Vec3 kHeadSemiAxes{75.0, 100.0, 90.0};
 constexpr double kFaceInFrontOfTorso = 40.0;
 constexpr double kTorsoHalfWidth = 180.0;
@@ -329,9 +332,15 @@ void composeScene(const SceneOptions& scene, const CameraIntrinsics& cam, const 
     r.col(0) = across;
     r.col(2) = axis;
     r.col(1) = axis.cross(across);
+    // The forearm's size follows the hand's: its dimensions are those of the default hand's
+    // forearm times this hand's palm breadth over the default's (a wrist as wide as a small
+    // hand's palm is no person's, and it made the wrist cut walk into that palm).
+    const HandDescription& d = model.description();
+    const double size = d.palm.half_width * d.scale / kDefaultPalmHalfWidth;
     const PrimitiveInstance arm =
-        instance(PrimitiveType::kCylinder, r, wrist - kForearmLength * axis, kForearmElbowHalfWidth,
-                 kForearmElbowHalfThickness, kForearmLength + kForearmInside, kForearmTaper);
+        instance(PrimitiveType::kCylinder, r, wrist - size * kForearmLength * axis,
+                 size * kForearmElbowHalfWidth, size * kForearmElbowHalfThickness,
+                 size * (kForearmLength + kForearmInside), kForearmTaper);
     renderer.renderDepth(cam, &arm, 1, object_depth.data());
     const Bgr c = scene.forearm == Forearm::kBare ? kForearmSkin : kSleeve;
     composite(cam, object_depth, SceneLabel::kForearm, clean, labels, color,

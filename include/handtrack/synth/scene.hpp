@@ -9,7 +9,9 @@
 //  - forearm: a solid truncated elliptic cone, rigid with the palm: its axis runs from 10 mm
 //    inside the hand at the wrist keypoint backward along −(wrist → middle-finger MCP) for
 //    260 mm (250 mm behind the wrist); cross-section 60 × 43 mm at the wrist widening to
-//    70 × 50 mm, its width along the palm's width. Bare: skin-coloured; sleeve: dark blue cloth.
+//    70 × 50 mm, its width along the palm's width; those are the default hand's, another hand's
+//    forearm is scaled (every dimension) by its palm breadth over the default's (82 mm). Bare:
+//    skin-coloured; sleeve: dark blue cloth.
 //  - body (the person the hand belongs to, beside and behind the raised hand): a head
 //    (ellipsoid, semi-axes 75 × 100 × 90 mm, skin with dark hair on top) and a torso (vertical
 //    elliptic cylinder, half width 180 mm, half depth 110 mm, 650 mm tall, dark T-shirt with a
