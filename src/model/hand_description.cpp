@@ -4,6 +4,7 @@
 #include <cmath>
 #include <fstream>
 #include <sstream>
+#include <utility>
 
 #include <nlohmann/json.hpp>
 
@@ -52,19 +53,30 @@ void setFingerRanges(PoseBounds& b, Finger f, std::array<double, 2> base_flexion
   throw InvalidArgument("HandDescription: field '" + field + "' " + problem);
 }
 
-void checkPositive(const std::string& field, double v) {
+// A field's name for a message: a literal, or a callable that builds it. validate() runs
+// for every hypothesis of a calibration (a HandModel per shape tried), so names are built only
+// when a check fails.
+std::string fieldName(const char* name) { return name; }
+template <typename F, typename = decltype(std::declval<const F&>()())>
+std::string fieldName(const F& build) {
+  return build();
+}
+
+template <typename Name>
+void checkPositive(const Name& field, double v) {
   if (!std::isfinite(v) || v <= 0.0) {
     std::ostringstream msg;
     msg << "must be finite and > 0, got " << v;
-    fail(field, msg.str());
+    fail(fieldName(field), msg.str());
   }
 }
 
-void checkFinite(const std::string& field, double v) {
+template <typename Name>
+void checkFinite(const Name& field, double v) {
   if (!std::isfinite(v)) {
     std::ostringstream msg;
     msg << "must be finite, got " << v;
-    fail(field, msg.str());
+    fail(fieldName(field), msg.str());
   }
 }
 
@@ -181,20 +193,24 @@ void HandDescription::validate() const {
   for (int i = 0; i < 3; ++i) checkFinite("palm.wrist", palm.wrist[static_cast<std::size_t>(i)]);
   for (int f = 0; f < kNumFingers; ++f) {
     const FingerDescription& fd = fingers[static_cast<std::size_t>(f)];
-    const std::string name = std::string("fingers.") + kFingerNames[f];
-    for (double v : fd.base) checkFinite(name + ".base", v);
-    for (double v : fd.rest) checkFinite(name + ".rest", v);
-    for (double v : fd.lengths) checkPositive(name + ".lengths", v);
-    for (double v : fd.radii) checkPositive(name + ".radii", v);
+    auto name = [f](const char* what) {
+      return [f, what] { return std::string("fingers.") + kFingerNames[f] + what; };
+    };
+    for (double v : fd.base) checkFinite(name(".base"), v);
+    for (double v : fd.rest) checkFinite(name(".rest"), v);
+    for (double v : fd.lengths) checkPositive(name(".lengths"), v);
+    for (double v : fd.radii) checkPositive(name(".radii"), v);
   }
   for (int i = 0; i < HandPose::kNumParameters; ++i) {
-    const std::string name = "bounds." + HandPose::parameterName(i);
-    checkFinite(name + ".lower", bounds.lower[i]);
-    checkFinite(name + ".upper", bounds.upper[i]);
+    auto name = [i](const char* what) {
+      return [i, what] { return "bounds." + HandPose::parameterName(i) + what; };
+    };
+    checkFinite(name(".lower"), bounds.lower[i]);
+    checkFinite(name(".upper"), bounds.upper[i]);
     if (!(bounds.lower[i] <= bounds.upper[i])) {
       std::ostringstream msg;
       msg << "must have lower <= upper, got [" << bounds.lower[i] << ", " << bounds.upper[i] << "]";
-      fail(name, msg.str());
+      fail(name("")(), msg.str());
     }
   }
   for (int i = HandPose::kQuaternionX; i <= HandPose::kQuaternionW; ++i) {
