@@ -46,6 +46,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -768,7 +769,8 @@ int runSceneExperiment(const SceneArgs& a) {
 
 // The shape experiment (issue 14): hands of other shapes than the model's, tracked with the
 // default model, with a model calibrated by ShapeCalibrator on `calibration_frames` frames
-// spread over the sequence (with the default model's tracked poses as the starting poses), and
+// spread over the sequence (every frame by default, as handtrack_track --calibrate 120 would
+// see them; with the default model's tracked poses as the starting poses), and
 // with the true model. Errors are measured across models (each pose's keypoints with its own
 // model, eval::keypointError's four-model form). Writes DIR/shape.csv (one row per case and
 // model and tracking run), DIR/shape_calibration.csv (one row per case: the shape's errors),
@@ -777,9 +779,9 @@ int runSceneExperiment(const SceneArgs& a) {
 // e.g. all) every hand is a second case, "<hand>+ROW", seen in that realistic scene: each frame's
 // colour and scene_depth go through ObservationBuilder (combined segmentation, the tracker's
 // hand prior, hand_length_mm of the true hand) before every tracker and the calibration.
-// --calibration-only skips the tracking with the calibrated and the true model. --passes N
-// calibrates N times: each further pass starts from the poses of a tracking run of the last
-// pass's model and uses that model as its base.
+// --calibration-only skips the tracking with the calibrated and the true model. --passes N sets
+// ShapeCalibratorOptions::passes (each further pass tracks the calibration frames again with the
+// last pass's fit and calibrates again from those poses).
 struct ShapeCase {
   std::string key;  ///< "scale0.8", "variant1", ...
   handtrack::ShapeParameters shape;
@@ -995,25 +997,10 @@ int runShapeExperiment(const std::vector<double>& scales, int variants, int fram
         ht::ShapeCalibratorOptions co;
         co.renderer.threads = threads;
         co.seed = s;
+        co.passes = passes;
         ht::ShapeCalibrator calibrator(co);
-        ht::CalibrationResult cal = calibrator.calibrate(obs, poses, conf);
-        double cal_seconds = cal.seconds;
-        // Further passes (--passes): the model of the last pass tracks the sequence once (seed s,
-        // the same frames), and the calibration starts again from that run's poses with that
-        // model as its base: better poses, a better shape (docs/calibration.md).
-        for (int pass = 2; pass <= passes; ++pass) {
-          const ShapeRun again = trackShapeCase(true_model, ht::HandModel(cal.description),
-                                                *renderer, frames, threads, s, scene);
-          for (std::size_t k = 0; k < obs.size(); ++k) {
-            poses[k] = again.poses[k * static_cast<std::size_t>(step)];
-            conf[k] = again.confidences[k * static_cast<std::size_t>(step)];
-          }
-          ht::ShapeCalibratorOptions next = co;
-          next.base = cal.description;
-          ht::ShapeCalibrator recalibrator(next);
-          cal = recalibrator.calibrate(obs, poses, conf);
-          cal_seconds += cal.seconds;
-        }
+        const ht::CalibrationResult cal = calibrator.calibrate(obs, poses, conf);
+        const double cal_seconds = cal.seconds;
         calib_seconds.push_back(cal_seconds);
         const ht::HandModel calibrated(cal.description);
         const int model_runs = calibration_only ? 0 : tracking_runs;
@@ -1144,10 +1131,10 @@ struct CommandLine {
   std::string scene_rows_text;
   bool no_wrist_cut = false;
   std::string shape_scales_text = "0.8,0.9,1.1,1.2";
-  int shape_variants = 4, calibration_frames = 30, tracking_runs = 3;
+  int shape_variants = 4, calibration_frames = 120, tracking_runs = 3;
   std::string shape_scene;
   bool calibration_only = false;
-  int calibration_passes = 1;
+  int calibration_passes = handtrack::ShapeCalibratorOptions().passes;
 
   bool repetitions_given = false, particles_given = false, generations_given = false,
        distances_given = false, frames_given = false;
@@ -1201,8 +1188,9 @@ void addOptions(CLI::App& app, CommandLine& c, std::array<CLI::Option*, 5>& give
   app.add_flag("--no-wrist-cut", c.no_wrist_cut,
                "scene: leave the forearm in the observation (to measure what the wrist cut gains)");
   app.add_option("--passes", c.calibration_passes,
-                 "shape: calibration passes; each further pass tracks the sequence with the last "
-                 "pass's model and calibrates again from those poses, with that model as the base")
+                 "shape: calibration passes (ShapeCalibratorOptions::passes); each further pass "
+                 "tracks the calibration frames again with the last pass's fit and calibrates "
+                 "again from those poses")
       ->capture_default_str();
   app.add_option(
       "--scene", c.shape_scene,
@@ -1217,7 +1205,8 @@ void addOptions(CLI::App& app, CommandLine& c, std::array<CLI::Option*, 5>& give
                  "shape: seeded random finger-proportion variants (each finger x 0.85..1.15)")
       ->capture_default_str();
   app.add_option("--calibration-frames", c.calibration_frames,
-                 "shape: frames the calibration sees, spread over the sequence")
+                 "shape: frames the calibration sees: every (frames / N)-th frame, N of them (the "
+                 "default: every frame of the sequence, as handtrack_track --calibrate 120)")
       ->capture_default_str();
   app.add_option("--tracking-runs", c.tracking_runs,
                  "shape: tracking runs per hand and model (seeds seed..), the median is reported")

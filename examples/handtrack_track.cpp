@@ -295,7 +295,7 @@ int main(int argc, char** argv) {
             "the default hand may not match this one (try --calibrate %lld, or "
             "handtrack_calibrate and --hand-model), or the frames are not consecutive (try "
             "--init every)\n",
-            median, kCalibrateHintConfidence, std::min(30LL, std::max(1LL, frames)));
+            median, kCalibrateHintConfidence, std::min(120LL, std::max(1LL, frames)));
       }
     }
   } catch (const std::exception& e) {

@@ -120,9 +120,9 @@ if(HANDTRACK_BUILD_TESTS)
     add_test(NAME handtrack_reproduce_plot_smoke COMMAND $<TARGET_FILE:handtrack_reproduce> --experiment budget --particles 8 --generations 2,3 --repetitions 1 --frames 2 --threads 2 --output ${CMAKE_CURRENT_BINARY_DIR}/reproduce_plot_smoke)
     set_tests_properties(handtrack_reproduce_plot_smoke PROPERTIES PASS_REGULAR_EXPRESSION "\"plot\":\"[^\"]*reproduce_plot_smoke/budget[.]png\"")
     # The shape experiment (docs/calibration.md) on two hands, 24 frames, 8 of them calibrated on,
-    # two calibration passes.
-    add_test(NAME handtrack_reproduce_shape_smoke COMMAND $<TARGET_FILE:handtrack_reproduce> --experiment shape --scales 0.9 --variants 1 --frames 24 --calibration-frames 8 --tracking-runs 1 --passes 2 --threads 2 --no-plot --output ${CMAKE_CURRENT_BINARY_DIR}/reproduce_shape_smoke)
-    set_tests_properties(handtrack_reproduce_shape_smoke PROPERTIES PASS_REGULAR_EXPRESSION "\"experiment\":\"shape\".*\"variant1\".*\"passes\":2")
+    # one calibration pass (--passes 1; the scene smoke below runs the default two).
+    add_test(NAME handtrack_reproduce_shape_smoke COMMAND $<TARGET_FILE:handtrack_reproduce> --experiment shape --scales 0.9 --variants 1 --frames 24 --calibration-frames 8 --tracking-runs 1 --passes 1 --threads 2 --no-plot --output ${CMAKE_CURRENT_BINARY_DIR}/reproduce_shape_smoke)
+    set_tests_properties(handtrack_reproduce_shape_smoke PROPERTIES PASS_REGULAR_EXPRESSION "\"experiment\":\"shape\".*\"variant1\".*\"passes\":1")
     # The same on the realistic scene (every element of the scene experiment): one more case per
     # hand, its frames through ObservationBuilder.
     add_test(NAME handtrack_reproduce_shape_scene_smoke COMMAND $<TARGET_FILE:handtrack_reproduce> --experiment shape --scales 0.9 --variants 0 --frames 24 --calibration-frames 8 --tracking-runs 1 --scene all --threads 2 --no-plot --output ${CMAKE_CURRENT_BINARY_DIR}/reproduce_shape_scene_smoke)

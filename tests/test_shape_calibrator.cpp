@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdint>
 #include <iostream>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -121,6 +122,20 @@ TEST(ShapeCalibrator, OptionsAreValidated) {
   o = {};
   o.min_confidence = 1.0;
   expectField(o, "min_confidence");
+  o = {};
+  o.passes = 0;
+  expectField(o, "passes");
+  o = {};
+  o.finger_prior_sigma = 0.0;
+  expectField(o, "finger_prior_sigma");
+  o = {};
+  o.palm_prior_sigma = -0.1;
+  expectField(o, "palm_prior_sigma");
+  o = {};
+  o.dip_pip_tolerance = -0.5;
+  expectField(o, "dip_pip_tolerance");
+  o = {};
+  o.min_confidence = 1.0;
   EXPECT_THROW(ShapeCalibrator{o}, InvalidArgument);
 }
 
@@ -135,19 +150,19 @@ std::vector<TrackResult> trackWithDefault(const Frames& f) {
   return out;
 }
 
-// The protocol of handtrack_reproduce --experiment shape: 30 frames spread over the sequence
-// (every 4th of 120), starting from the default model's tracked poses.
-CalibrationResult calibrateSpread(const HandDescription& truth) {
+// The protocol of handtrack_reproduce --experiment shape: the 120 frames of the sequence (open
+// hand, waving, palm turns, each finger flexing, pinch, fist, grasp), starting from the default
+// model's tracked poses, as handtrack_track --calibrate 120 would calibrate.
+CalibrationResult calibrateSequence(const HandDescription& truth) {
   const Frames all = renderFrames(truth, 120, 120, 1);
   const std::vector<TrackResult> tracked = trackWithDefault(all);
-  std::vector<Observation> frames;
   std::vector<HandPose> poses;
   std::vector<double> confidences;
-  for (int i = 0; i < 120; i += 4) {
-    frames.push_back(all.observations[static_cast<std::size_t>(i)]);
-    poses.push_back(tracked[static_cast<std::size_t>(i)].pose);
-    confidences.push_back(tracked[static_cast<std::size_t>(i)].confidence);
+  for (const TrackResult& t : tracked) {
+    poses.push_back(t.pose);
+    confidences.push_back(t.confidence);
   }
+  const std::vector<Observation>& frames = all.observations;
   ShapeCalibrator calibrator;
   CalibrationResult r = calibrator.calibrate(frames, poses, confidences);
   std::cout << r.briefReport() << "\n";
@@ -159,12 +174,12 @@ CalibrationResult calibrateSpread(const HandDescription& truth) {
 }
 
 // A hand 1.1 × the default: the bounds, scale within 2 %, every finger within 3 mm
-// (the default hand is 10 % and 7.7–10.3 mm off).
+// (the default hand is 10 % and 7.7–10.3 mm off; measured: scale 1.112, fingers within 1.5 mm).
 TEST(ShapeCalibrator, RecoversAKnownShapeFromSyntheticFrames) {
   ShapeParameters truth_shape;
   truth_shape.scale = 1.1;
   const HandDescription truth = truth_shape.apply(HandDescription::defaultRight());
-  const CalibrationResult r = calibrateSpread(truth);
+  const CalibrationResult r = calibrateSequence(truth);
   EXPECT_NEAR(r.shape.scale, 1.1, 0.02 * 1.1);
   const ShapeMeasures want = ShapeMeasures::of(truth);
   for (int k = 0; k < kNumFingers; ++k) {
@@ -173,13 +188,13 @@ TEST(ShapeCalibrator, RecoversAKnownShapeFromSyntheticFrames) {
   }
 }
 
-// Scale 0.9 with fingers × (1, 1.1, 0.92, 1.06, 0.9): finger proportions are recovered less well
-// than size (measured: scale 0.913, fingers within 7.4 mm, mean 3.7 mm). Bounds: scale within
-// 2 %, the mean finger error at most half the default hand's (9.8 mm).
-TEST(ShapeCalibrator, RecoversMostOfTheFingerProportions) {
+// Scale 0.9 with fingers × (1, 1.1, 0.92, 1.06, 0.9). Measured: scale 0.917, every finger within
+// 2.8 mm, mean 1.8 mm (the default hand: 9.8 mm). Bounds with a margin: scale within 3 %, every
+// finger within 4 mm, the mean finger error below a third of the default hand's.
+TEST(ShapeCalibrator, RecoversTheFingerProportions) {
   const HandDescription truth = variant().apply(HandDescription::defaultRight());
-  const CalibrationResult r = calibrateSpread(truth);
-  EXPECT_NEAR(r.shape.scale, 0.9, 0.02 * 0.9);
+  const CalibrationResult r = calibrateSequence(truth);
+  EXPECT_NEAR(r.shape.scale, 0.9, 0.03 * 0.9);
   const ShapeMeasures want = ShapeMeasures::of(truth);
   const ShapeMeasures def = ShapeMeasures::of(HandDescription::defaultRight());
   double mine = 0.0, theirs = 0.0;
@@ -187,14 +202,15 @@ TEST(ShapeCalibrator, RecoversMostOfTheFingerProportions) {
     const auto i = static_cast<std::size_t>(k);
     mine += std::abs(r.measures.finger_length_mm[i] - want.finger_length_mm[i]) / kNumFingers;
     theirs += std::abs(def.finger_length_mm[i] - want.finger_length_mm[i]) / kNumFingers;
+    EXPECT_NEAR(r.measures.finger_length_mm[i], want.finger_length_mm[i], 4.0) << "finger " << k;
   }
-  EXPECT_LT(mine, 0.5 * theirs) << "mean finger error " << mine << " mm, default " << theirs;
+  EXPECT_LT(mine, theirs / 3.0) << "mean finger error " << mine << " mm, default " << theirs;
 }
 
 // What handtrack_track --calibrate sees: consecutive frames (the first 40 of 120: open hand,
-// waving, the palm turning), tracked from scratch inside calibrate(). Measured: scale 0.925
-// (truth 0.9), fingers within 4.1 mm. Bounds here: the scale error at most half the default
-// hand's, every finger within 5 mm (the default is up to 17 mm off).
+// waving, the palm turning), tracked from scratch inside calibrate(). Measured: scale 0.913
+// (truth 0.9), fingers within 3.9 mm (4 of 5 within 0.9 mm). Bounds here: the scale error at most
+// half the default hand's, every finger within 5 mm (the default is up to 17 mm off).
 TEST(ShapeCalibrator, ImprovesTheShapeFromConsecutiveFrames) {
   const ShapeParameters truth_shape = variant();
   const HandDescription truth = truth_shape.apply(HandDescription::defaultRight());
@@ -253,6 +269,59 @@ TEST(ShapeCalibrator, BoundsHold) {
   for (const std::string& name : r.at_bound)
     any = any || name == "scale" || name.find("_length") != std::string::npos;
   EXPECT_TRUE(any) << r.briefReport();
+}
+
+// Drops, with probability 0.5 (seeded), the reading and the skin of every hand pixel at a depth
+// edge (a 4-neighbour that is not the hand, or more than max(20 mm, 2 %) nearer or farther: the
+// outline, and a finger in front of the palm): what a structured-light sensor loses
+// (SceneOptions::kinect_depth) and a segmentation that keeps only pixels with a reading.
+void dropOutline(Observation& o, std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  const int w = o.camera.width, h = o.camera.height;
+  const std::vector<float> depth = o.depth;
+  auto smooth = [&](int x, int y, float d) {
+    if (x < 0 || y < 0 || x >= w || y >= h) return false;
+    const float n = depth[static_cast<std::size_t>(y * w + x)];
+    return n > 0.0F && std::abs(n - d) <= std::max(20.0F, 0.02F * d);
+  };
+  for (int y = 0; y < h; ++y) {
+    for (int x = 0; x < w; ++x) {
+      const float d = depth[static_cast<std::size_t>(y * w + x)];
+      if (!(d > 0.0F)) continue;
+      if (smooth(x - 1, y, d) && smooth(x + 1, y, d) && smooth(x, y - 1, d) && smooth(x, y + 1, d))
+        continue;
+      if ((rng() >> 63) != 0) continue;
+      o.depth[static_cast<std::size_t>(y * w + x)] = 0.0F;
+      o.skin[static_cast<std::size_t>(y * w + x)] = 0;
+    }
+  }
+}
+
+// Held at the true poses the shape search finds the true hand; with half of the outline's
+// readings dropped it fits a thinner hand (the radii, and the scale with them, docs/
+// calibration.md "The outline"), unless the outline is closed first (close_outline, default).
+TEST(ShapeCalibrator, ClosingTheOutlineUndoesDroppedOutlineReadings) {
+  ShapeParameters truth_shape;
+  truth_shape.scale = 1.1;
+  const HandDescription truth = truth_shape.apply(HandDescription::defaultRight());
+  const Frames clean = renderFrames(truth, 120, 12, 10);
+  Frames dropped = clean;
+  for (std::size_t i = 0; i < dropped.observations.size(); ++i)
+    dropOutline(dropped.observations[i], 17 + i);
+  ShapeCalibratorOptions o = quick();
+  o.passes = 1;
+  const double on_clean = ShapeCalibrator(o).calibrate(clean.observations, clean.truth).shape.scale;
+  const double closed =
+      ShapeCalibrator(o).calibrate(dropped.observations, dropped.truth).shape.scale;
+  o.close_outline = false;
+  const double open = ShapeCalibrator(o).calibrate(dropped.observations, dropped.truth).shape.scale;
+  std::cout << "scale: clean frames " << on_clean << ", dropped outline " << open
+            << ", dropped and closed " << closed << " (truth 1.1)\n";
+  // Measured: 1.103 on the clean frames, 1.088 with the outline dropped, 1.095 closed.
+  EXPECT_LT(open, on_clean - 0.01);  // the dropped outline shrinks the hand by more than 1 %
+  EXPECT_GT(closed - open, 0.4 * (on_clean - open));  // the closing wins back most of it
+  EXPECT_NEAR(closed, on_clean, 0.01);
+  EXPECT_NEAR(closed, 1.1, 0.02 * 1.1);
 }
 
 TEST(ShapeCalibrator, IsDeterministicAndSeeded) {

@@ -18,8 +18,10 @@
 // tell the two apart.
 //
 // The method, alternating as in Makris & Argyros (docs/calibration.md gives the reasons):
-//  0. Poses: the frames are tracked in order by a Tracker with the base model (it initialises
-//     itself on the first frame with a hand), unless the caller gives a pose per frame.
+//  0. Outline: each frame's hand pixels are closed (close_outline): a depth sensor's dropped
+//     outline readings would otherwise shrink the fitted hand. Poses: the frames are tracked in
+//     order by a Tracker with the base model (it initialises itself on the first frame with a
+//     hand), unless the caller gives a pose per frame.
 //  1. Frame choice: frames with a hand whose initial fit reaches min_confidence are usable; the
 //     better-fitting half of them (at least min_frames) are candidates. Of these, the frame with
 //     the largest silhouette (an open hand facing the camera) is taken first, then, up to
@@ -38,6 +40,8 @@
 //        the paper's Eq. 1 summed over the frames.
 //  3. A last pose search per frame with the final shape pinned (final_pose_generations, without
 //     the coupling) gives the reported per-frame fits.
+//  4. Passes (passes, 2): the frames are tracked again in order with the fit, and 1–3 run again
+//     from those poses with the fit as the base; the last pass's fit is the result.
 // Units: mm, camera frame; factors are dimensionless. Everything random flows from
 // ShapeCalibratorOptions::seed: the same frames, poses and options give the same result.
 // A ShapeCalibrator owns a renderer (threads) and must be used from one thread at a time.
@@ -110,7 +114,7 @@ struct HANDTRACK_EXPORT ShapeCalibratorOptions {
   ShapeBounds bounds;
   bool fit_thickness = false;  ///< also fit the radii and palm thickness (thickness factor)
   int min_frames = 5;          ///< fewer usable frames than this: RuntimeError (>= 1)
-  int max_frames = 20;         ///< frames the rounds work on (>= min_frames)
+  int max_frames = 15;         ///< frames the rounds work on (>= min_frames)
   /// A frame is usable when its initial fit's confidence reaches this (in [0, 1)).
   double min_confidence = 0.2;
   /// Share of the usable frames, the best-fitting first, that are candidates for the frame
@@ -120,6 +124,11 @@ struct HANDTRACK_EXPORT ShapeCalibratorOptions {
   /// ranks by fit alone; larger values prefer open hands facing the camera (>= 0).
   double candidate_area_exponent = 0.0;
   int rounds = 6;  ///< pose search + shape search alternations (>= 1)
+  /// Passes (>= 1): each pass after the first tracks the frames again, in order, with the last
+  /// pass's fit (better poses) and calibrates again from those poses, with that fit as its base
+  /// (its prior is centred there; the bounds stay those of the factors relative to `base`).
+  /// The frames should then be consecutive, as a tracker sees them.
+  int passes = 2;
   int pose_particles = 64;
   int pose_generations = 25;
   int final_pose_generations = 25;  ///< the last pose search with the final shape (>= 1)
@@ -128,12 +137,28 @@ struct HANDTRACK_EXPORT ShapeCalibratorOptions {
   /// Weight of the prior Σ ((f − 1) / 0.1)² over the relative factors (palm width and length,
   /// finger lengths, thickness), in units of the per-frame energy. >= 0.
   double prior_weight = 0.02;
+  /// The prior's spread of each relative factor (> 0): prior_weight · Σ ((f − 1) / sigma)². The
+  /// fingers' is wider: a finger's length varies more between people than the palm's
+  /// proportions do, and a tight finger prior pulls the scale toward the fingers' mean.
+  double palm_prior_sigma = 0.1;
+  double finger_prior_sigma = 0.2;
+  double thickness_prior_sigma = 0.1;
   /// Weight of the anatomical coupling of each finger's distal to its middle joint (DIP ≈ 2/3
-  /// PIP, a soft penalty Σ ((DIP − 2/3·PIP) / 0.25 rad)² over index to pinky, in units of the
-  /// per-frame energy) during the calibration's pose searches. Without it a finger model that is
+  /// PIP, a soft penalty over index to pinky, in units of the per-frame energy; its form under
+  /// dip_pip_tolerance) during the calibration's pose searches. Without it a finger model that is
   /// too long fits nearly as well as the right one by curling its distal phalanx toward the
   /// camera (docs/calibration.md). 0 = off; >= 0.
   double dip_pip_coupling = 4.0;
+  /// The coupling's free band (rad, >= 0): |DIP − 2/3·PIP| up to this costs nothing, beyond it
+  /// the penalty grows as ((|DIP − 2/3·PIP| − tolerance) / 0.25 rad)². People flex the distal
+  /// joint on its own within about this band (a hook grip, a pinch); the curl that hides a too
+  /// long finger lies far outside it (DIP 1.3–1.6 rad at PIP 0.1).
+  double dip_pip_tolerance = 0.5;
+  /// Close the outline of each frame's hand pixels (a 3 × 3 morphological closing) before
+  /// fitting: depth sensors lose about half of the readings on the hand's outline, and a
+  /// segmentation that keeps only pixels with a reading loses them from the silhouette too,
+  /// which would shrink the calibrated hand. Filled pixels get their neighbours' mean depth.
+  bool close_outline = true;
   /// Spread of the initial shape swarm around the current shape (factor units, > 0).
   double shape_sigma = 0.04;
   int tile_size = 64;

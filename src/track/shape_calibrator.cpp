@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
 #include <limits>
 #include <optional>
 #include <random>
@@ -28,6 +29,75 @@ std::string parameterName(int i) {
   if (i == 2) return "palm_length";
   if (i < 8) return std::string(kFingerNames[i - 3]) + "_length";
   return "thickness";
+}
+
+// Depth sensors lose readings at the hand's outline (a structured-light sensor drops about
+// half of its edge pixels: mixed pixels between the hand and what lies behind), and where the
+// segmentation keeps only pixels with a reading the silhouette loses them too: a model that
+// covers them pays d_M, so a calibration shrinks every radius (and with them the scale) by about
+// half a pixel per side. A morphological closing of the hand's pixels (those with a reading)
+// with a 3 × 3 square restores such an outline: the dilation bridges the dropped pixels between
+// the kept ones, the erosion takes the outline back to where it was. A straight or convex
+// outline does not move (a half-plane is closed), only concavities narrower than 3 pixels fill.
+// Each pixel the closing adds becomes skin with the mean depth of its 8-neighbours that have a
+// reading. Within the ROI and 2 pixels around it; `fill` gets the pixels and their depths.
+using PixelFills = std::vector<std::pair<std::size_t, float>>;
+void closeOutline(const Observation& obs, PixelFills& fill) {
+  fill.clear();
+  const int w = obs.camera.width, h = obs.camera.height;
+  const int x0 = std::max(0, obs.roi.x - 2), y0 = std::max(0, obs.roi.y - 2);
+  const int x1 = std::min(w, obs.roi.x + obs.roi.width + 2);
+  const int y1 = std::min(h, obs.roi.y + obs.roi.height + 2);
+  const int bw = x1 - x0, bh = y1 - y0;
+  if (bw <= 0 || bh <= 0) return;
+  auto at = [&](int x, int y) {
+    return static_cast<std::size_t>(y) * static_cast<std::size_t>(w) + static_cast<std::size_t>(x);
+  };
+  auto local = [&](int x, int y) {
+    return static_cast<std::size_t>(y - y0) * static_cast<std::size_t>(bw) +
+           static_cast<std::size_t>(x - x0);
+  };
+  // 3 × 3 dilation, then erosion; outside the box counts as not the hand.
+  std::vector<std::uint8_t> dilated(static_cast<std::size_t>(bw) * static_cast<std::size_t>(bh));
+  for (int y = y0; y < y1; ++y) {
+    for (int x = x0; x < x1; ++x) {
+      bool any = false;
+      for (int dy = -1; dy <= 1 && !any; ++dy) {
+        for (int dx = -1; dx <= 1 && !any; ++dx) {
+          const int xx = x + dx, yy = y + dy;
+          any = xx >= x0 && yy >= y0 && xx < x1 && yy < y1 && obs.depth[at(xx, yy)] > 0.0F;
+        }
+      }
+      dilated[local(x, y)] = any ? 1 : 0;
+    }
+  }
+  for (int y = y0; y < y1; ++y) {
+    for (int x = x0; x < x1; ++x) {
+      if (obs.depth[at(x, y)] > 0.0F) continue;
+      bool all = true;
+      for (int dy = -1; dy <= 1 && all; ++dy) {
+        for (int dx = -1; dx <= 1 && all; ++dx) {
+          const int xx = x + dx, yy = y + dy;
+          all = xx >= x0 && yy >= y0 && xx < x1 && yy < y1 && dilated[local(xx, yy)] != 0;
+        }
+      }
+      if (!all) continue;
+      double sum = 0.0;
+      int n = 0;
+      for (int dy = -1; dy <= 1; ++dy) {
+        for (int dx = -1; dx <= 1; ++dx) {
+          const int xx = x + dx, yy = y + dy;
+          if (xx < 0 || yy < 0 || xx >= w || yy >= h) continue;
+          const float d = obs.depth[at(xx, yy)];
+          if (d > 0.0F) {
+            sum += static_cast<double>(d);
+            ++n;
+          }
+        }
+      }
+      if (n > 0) fill.emplace_back(at(x, y), static_cast<float>(sum / n));
+    }
+  }
 }
 
 }  // namespace
@@ -115,6 +185,9 @@ void ShapeCalibratorOptions::validate() const {
   if (!std::isfinite(candidate_area_exponent) || candidate_area_exponent < 0.0)
     fail("candidate_area_exponent", candidate_area_exponent, "finite and >= 0");
   if (rounds < 1) fail("rounds", rounds, ">= 1");
+  if (passes < 1) fail("passes", passes, ">= 1");
+  if (!std::isfinite(dip_pip_tolerance) || dip_pip_tolerance < 0.0)
+    fail("dip_pip_tolerance", dip_pip_tolerance, "finite and >= 0");
   if (pose_particles < 1) fail("pose_particles", pose_particles, ">= 1");
   if (pose_generations < 1) fail("pose_generations", pose_generations, ">= 1");
   if (final_pose_generations < 1) fail("final_pose_generations", final_pose_generations, ">= 1");
@@ -122,6 +195,12 @@ void ShapeCalibratorOptions::validate() const {
   if (shape_generations < 1) fail("shape_generations", shape_generations, ">= 1");
   if (!std::isfinite(prior_weight) || prior_weight < 0.0)
     fail("prior_weight", prior_weight, "finite and >= 0");
+  for (const auto& [name, sigma] :
+       {std::pair<const char*, double>{"palm_prior_sigma", palm_prior_sigma},
+        {"finger_prior_sigma", finger_prior_sigma},
+        {"thickness_prior_sigma", thickness_prior_sigma}}) {
+    if (!std::isfinite(sigma) || sigma <= 0.0) fail(name, sigma, "finite and > 0");
+  }
   if (!std::isfinite(dip_pip_coupling) || dip_pip_coupling < 0.0)
     fail("dip_pip_coupling", dip_pip_coupling, "finite and >= 0");
   if (!std::isfinite(shape_sigma) || shape_sigma <= 0.0)
@@ -161,6 +240,16 @@ struct ShapeCalibrator::Impl {
   ShapeCalibratorOptions options;
   std::unique_ptr<Renderer> renderer;
   HandModel base_model;
+  // The pass being run: its base (options.base for the first pass, the last pass's fit after
+  // that), the model of it, and that base's factors relative to options.base (all 1 in the first
+  // pass): the bounds are those of the composed factors; the prior is centred on the pass's base.
+  HandDescription pass_base;
+  HandModel pass_model;
+  std::vector<double> center;
+  // ShapeCalibratorOptions::close_outline: per frame, the pixels the closing fills; view() gives
+  // a frame with them filled (one frame at a time, in `scratch`: the frames are not copied).
+  std::vector<PixelFills> fills;
+  Observation scratch;
   PSOOptimizer pose_pso;
   PSOOptimizer shape_pso;
   std::int64_t evaluations = 0;
@@ -169,6 +258,9 @@ struct ShapeCalibrator::Impl {
       : options((o.validate(), o)),
         renderer(createRenderer(options.renderer)),
         base_model(options.base),
+        pass_base(options.base),
+        pass_model(options.base),
+        center(ShapeParameters().toVector(options.fit_thickness)),
         pose_pso(poseOptions(options)),
         shape_pso(shapeOptions(options)) {}
 
@@ -191,10 +283,31 @@ struct ShapeCalibrator::Impl {
 
   int dim() const { return ShapeParameters::dimension(options.fit_thickness); }
 
+  void prepareFills(const std::vector<Observation>& frames) {
+    fills.assign(frames.size(), {});
+    if (!options.close_outline) return;
+    for (std::size_t i = 0; i < frames.size(); ++i) {
+      const Observation& o = frames[i];
+      if (o.roi.width <= 0 || o.roi.height <= 0) continue;
+      o.validate();
+      closeOutline(o, fills[i]);
+    }
+  }
+  const Observation& view(const std::vector<Observation>& frames, std::size_t i) {
+    if (fills.size() != frames.size() || fills[i].empty()) return frames[i];
+    scratch = frames[i];
+    for (const auto& [p, d] : fills[i]) {
+      scratch.depth[p] = d;
+      scratch.skin[p] = 1;
+    }
+    return scratch;
+  }
+
   void shapeBox(Eigen::VectorXd& lower, Eigen::VectorXd& upper) const {
     const ShapeBounds& b = options.bounds;
     lower.resize(dim());
     upper.resize(dim());
+    // (divided by the pass's centre below: the bounds hold for the composed factors)
     lower[0] = b.scale_lower;
     upper[0] = b.scale_upper;
     for (int i = 1; i < 3; ++i) {
@@ -209,6 +322,10 @@ struct ShapeCalibrator::Impl {
       lower[8] = b.thickness_lower;
       upper[8] = b.thickness_upper;
     }
+    for (int i = 0; i < dim(); ++i) {
+      lower[i] /= center[static_cast<std::size_t>(i)];
+      upper[i] /= center[static_cast<std::size_t>(i)];
+    }
   }
 
   // The anatomical DIP–PIP coupling of the four fingers as a soft penalty (see the options).
@@ -218,21 +335,34 @@ struct ShapeCalibrator::Impl {
     for (int f = 1; f < kNumFingers; ++f) {
       const double pip = pose.angle(static_cast<Finger>(f), FingerAngle::kMiddleFlexion);
       const double dip = pose.angle(static_cast<Finger>(f), FingerAngle::kDistalFlexion);
-      const double d = (dip - 2.0 / 3.0 * pip) / 0.25;
+      const double d =
+          std::max(0.0, std::abs(dip - 2.0 / 3.0 * pip) - options.dip_pip_tolerance) / 0.25;
       sum += d * d;
     }
     return options.dip_pip_coupling * sum;
   }
 
+  // The prior of this pass's relative factors, centred on the pass's base.
   double prior(const double* v) const {
     double sum = 0.0;
-    for (int i = 1; i < dim(); ++i) sum += ((v[i] - 1.0) / 0.1) * ((v[i] - 1.0) / 0.1);
+    for (int i = 1; i < dim(); ++i) {
+      const double sigma = i < 3   ? options.palm_prior_sigma
+                           : i < 8 ? options.finger_prior_sigma
+                                   : options.thickness_prior_sigma;
+      const double d = (v[i] - 1.0) / sigma;
+      sum += d * d;
+    }
     return options.prior_weight * sum;
   }
 
   CalibrationResult run(const std::vector<Observation>& frames, std::vector<HandPose> poses,
                         std::vector<double> confidences, std::int64_t tracking_evaluations,
                         std::chrono::steady_clock::time_point t0);
+  // One pass from these poses, with pass_base / pass_model / center set; the result's shape is
+  // relative to pass_base.
+  CalibrationResult runPass(const std::vector<Observation>& frames,
+                            const std::vector<HandPose>& poses,
+                            const std::vector<double>& confidences);
 };
 
 ShapeCalibrator::ShapeCalibrator(const ShapeCalibratorOptions& options)
@@ -260,8 +390,9 @@ CalibrationResult ShapeCalibrator::calibrate(const std::vector<Observation>& fra
   std::vector<HandPose> poses;
   std::vector<double> confidences;
   std::int64_t evaluations = 0;
-  for (const Observation& obs : frames) {
-    const TrackResult r = tracker.track(obs);
+  impl_->prepareFills(frames);
+  for (std::size_t i = 0; i < frames.size(); ++i) {
+    const TrackResult r = tracker.track(impl_->view(frames, i));
     poses.push_back(r.pose);
     confidences.push_back(r.state == TrackerState::kNoHand ? -1.0 : r.confidence);
     evaluations += r.evaluations;
@@ -285,16 +416,13 @@ CalibrationResult ShapeCalibrator::calibrate(const std::vector<Observation>& fra
         " confidences");
   }
   for (const auto& pose : poses) pose.validate();
+  impl_->prepareFills(frames);
   return impl_->run(frames, poses, confidences, 0, t0);
 }
 
-CalibrationResult ShapeCalibrator::Impl::run(const std::vector<Observation>& frames,
-                                             std::vector<HandPose> poses,
-                                             std::vector<double> confidences,
-                                             std::int64_t tracking_evaluations,
-                                             std::chrono::steady_clock::time_point t0) {
-  evaluations = tracking_evaluations;
-  const RendererBinding binding = renderer->bindThread();
+CalibrationResult ShapeCalibrator::Impl::runPass(const std::vector<Observation>& frames,
+                                                 const std::vector<HandPose>& poses,
+                                                 const std::vector<double>& confidences) {
   const int T = options.tile_size;
   const int n = static_cast<int>(frames.size());
   if (n == 0) {
@@ -303,14 +431,14 @@ CalibrationResult ShapeCalibrator::Impl::run(const std::vector<Observation>& fra
   }
 
   // Usable frames: a hand in the tile and, where known, a fit reaching min_confidence.
-  Objective base_objective(base_model, *renderer, options.objective);
+  Objective base_objective(pass_model, *renderer, options.objective);
   std::vector<ObservationTile> tiles(static_cast<std::size_t>(n));
   std::vector<int> usable, candidates;
   std::vector<double> usableConfidence(static_cast<std::size_t>(n), 0.0);
   std::vector<long long> area(static_cast<std::size_t>(n), 0);
   int with_hand = 0;
   for (int i = 0; i < n; ++i) {
-    const Observation& obs = frames[static_cast<std::size_t>(i)];
+    const Observation& obs = view(frames, static_cast<std::size_t>(i));
     if (obs.roi.width <= 0 || obs.roi.height <= 0) {
       obs.camera.validate();
       continue;
@@ -328,7 +456,7 @@ CalibrationResult ShapeCalibrator::Impl::run(const std::vector<Observation>& fra
     if (confidences.empty()) {
       base_objective.setObservation(tile);
       EnergyTerms terms;
-      const HandPose p = base_model.clamp(detail::normalised(poses[static_cast<std::size_t>(i)]));
+      const HandPose p = pass_model.clamp(detail::normalised(poses[static_cast<std::size_t>(i)]));
       base_objective.evaluateTerms(&p, 1, &terms);
       ++evaluations;
       c = base_objective.confidence(terms);
@@ -413,7 +541,7 @@ CalibrationResult ShapeCalibrator::Impl::run(const std::vector<Observation>& fra
   const int K = static_cast<int>(chosen.size());
   std::vector<HandPose> current(static_cast<std::size_t>(K));
   for (int k = 0; k < K; ++k)
-    current[static_cast<std::size_t>(k)] = base_model.clamp(
+    current[static_cast<std::size_t>(k)] = pass_model.clamp(
         detail::normalised(poses[static_cast<std::size_t>(chosen[static_cast<std::size_t>(k)])]));
 
   CalibrationResult result;
@@ -456,7 +584,7 @@ CalibrationResult ShapeCalibrator::Impl::run(const std::vector<Observation>& fra
   Eigen::VectorXd stage_lower = lower, stage_upper = upper;
   auto jointRound = [&](std::uint64_t round_seed, int generations, bool couple) {
     const HandModel model(
-        ShapeParameters::fromVector(shape_vec.data(), options.fit_thickness).apply(options.base));
+        ShapeParameters::fromVector(shape_vec.data(), options.fit_thickness).apply(pass_base));
     const TrackerOptions t;
     PSOOptions po = pose_pso.options();
     po.generations = generations;
@@ -517,7 +645,7 @@ CalibrationResult ShapeCalibrator::Impl::run(const std::vector<Observation>& fra
         for (std::size_t p = 0; p < count; ++p) {
           const double* xp = x + p * dimension;
           models[p].emplace(
-              ShapeParameters::fromVector(xp + PD, options.fit_thickness).apply(options.base));
+              ShapeParameters::fromVector(xp + PD, options.fit_thickness).apply(pass_base));
           placed[p] = HandPose::fromData(xp, static_cast<std::size_t>(PD));
           degenerate[p] = static_cast<char>(!(placed[p].quaternion().norm() > 1e-9));
           if (degenerate[p]) placed[p].setOrientation(Eigen::Quaterniond::Identity());
@@ -557,8 +685,8 @@ CalibrationResult ShapeCalibrator::Impl::run(const std::vector<Observation>& fra
                                  double* costs) {
       models.resize(count);
       for (std::size_t p = 0; p < count; ++p) {
-        models[p].emplace(ShapeParameters::fromVector(x + p * dimension, options.fit_thickness)
-                              .apply(options.base));
+        models[p].emplace(
+            ShapeParameters::fromVector(x + p * dimension, options.fit_thickness).apply(pass_base));
         costs[p] = prior(x + p * dimension);
       }
       instances.resize(count * HandModel::kNumPrimitives);
@@ -596,7 +724,7 @@ CalibrationResult ShapeCalibrator::Impl::run(const std::vector<Observation>& fra
   }
 
   result.shape = ShapeParameters::fromVector(shape_vec.data(), options.fit_thickness);
-  result.description = result.shape.apply(options.base);
+  result.description = result.shape.apply(pass_base);
   result.measures = ShapeMeasures::of(result.description);
   const HandModel final_model(result.description);
   // The last pose search with the shape pinned, without the coupling: the shape is settled, and
@@ -630,6 +758,66 @@ CalibrationResult ShapeCalibrator::Impl::run(const std::vector<Observation>& fra
     if (upper[i] > lower[i] && (v <= lower[i] + margin || v >= upper[i] - margin))
       result.at_bound.push_back(parameterName(i));
   }
+  return result;
+}
+
+CalibrationResult ShapeCalibrator::Impl::run(const std::vector<Observation>& frames,
+                                             std::vector<HandPose> poses,
+                                             std::vector<double> confidences,
+                                             std::int64_t tracking_evaluations,
+                                             std::chrono::steady_clock::time_point t0) {
+  evaluations = tracking_evaluations;
+  const RendererBinding binding = renderer->bindThread();
+  pass_base = options.base;
+  pass_model = base_model;
+  center = ShapeParameters().toVector(options.fit_thickness);
+  CalibrationResult result;
+  std::vector<double> round_objective;
+  double initial_energy = 0.0, initial_confidence = 0.0;
+  for (int pass = 1; pass <= options.passes; ++pass) {
+    if (pass > 1) {
+      // Better poses, a better shape: the frames tracked again, in order, with the last pass's
+      // fit (the first frame's search starts from its last pose), and the calibration repeated
+      // from those poses with that fit as the base (docs/calibration.md, "Passes").
+      pass_base = result.description;
+      pass_model = HandModel(pass_base);
+      center = result.shape.toVector(options.fit_thickness);
+      TrackerOptions to;
+      to.particles = options.pose_particles;
+      to.generations = options.pose_generations;
+      to.tile_size = options.tile_size;
+      to.renderer = options.renderer;
+      to.objective = options.objective;
+      to.seed = detail::mixSeed(options.seed, 0x9A55ULL + static_cast<std::uint64_t>(pass));
+      if (confidences.size() != frames.size()) confidences.assign(frames.size(), -1.0);
+      Tracker tracker(pass_model, to);
+      tracker.reset(pass_model.clamp(detail::normalised(poses.front())));
+      for (std::size_t i = 0; i < frames.size(); ++i) {
+        const TrackResult r = tracker.track(view(frames, i));
+        poses[i] = r.pose;
+        confidences[i] = r.state == TrackerState::kNoHand ? -1.0 : r.confidence;
+        evaluations += r.evaluations;
+      }
+    }
+    CalibrationResult r = runPass(frames, poses, confidences);
+    // The pass's factors are relative to its base: composed with the centre, relative to
+    // options.base (every factor multiplies, ShapeParameters::apply).
+    std::vector<double> v = r.shape.toVector(options.fit_thickness);
+    for (std::size_t i = 0; i < v.size(); ++i) v[i] *= center[i];
+    r.shape = ShapeParameters::fromVector(v.data(), options.fit_thickness);
+    r.description = r.shape.apply(options.base);
+    r.measures = ShapeMeasures::of(r.description);
+    if (pass == 1) {
+      initial_energy = r.initial_energy;
+      initial_confidence = r.initial_confidence;
+    }
+    round_objective.insert(round_objective.end(), r.round_objective.begin(),
+                           r.round_objective.end());
+    result = std::move(r);
+  }
+  result.initial_energy = initial_energy;
+  result.initial_confidence = initial_confidence;
+  result.round_objective = std::move(round_objective);
   result.evaluations = evaluations;
   result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return result;

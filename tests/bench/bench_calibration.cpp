@@ -7,6 +7,10 @@
 //    the default model included (what handtrack_calibrate costs, reading the recording aside);
 //  - BM_Calibrate30FramesFromPoses: calibrate(frames, poses, confidences) from the tracker's
 //    poses (what handtrack_track --calibrate 30 adds after the 30 frames).
+//  - BM_Calibrate120FramesFromPoses: the same from all 120 frames of the sequence (the whole
+//    motion, 4 s at 30 fps: the protocol of handtrack_reproduce --experiment shape).
+// Both passes (ShapeCalibratorOptions::passes, 2) are included: the second one tracks the frames
+// again with the first pass's fit.
 // The counters: hypotheses rendered, frames chosen, and the calibrated scale (truth 0.9).
 // Run: handtrack_bench_calibration --benchmark_repetitions=3
 // --benchmark_report_aggregates_only=true
@@ -28,29 +32,32 @@ struct Frames {
   std::vector<double> confidences;
 };
 
+// The first `count` frames of the sequence, tracked with the default model.
+Frames makeFrames(int count) {
+  handtrack::ShapeParameters shape;
+  shape.scale = 0.9;
+  shape.finger_length = {1.0, 1.1, 0.92, 1.06, 0.9};
+  const handtrack::HandModel truth(shape.apply(handtrack::HandDescription::defaultRight()));
+  handtrack::RendererOptions ro;
+  ro.backend = handtrack::RendererBackend::kCpu;
+  auto renderer = handtrack::createRenderer(ro);
+  handtrack::synth::SequenceOptions so;
+  so.frames = 120;
+  handtrack::synth::SyntheticSequence sequence(truth, *renderer, so);
+  const handtrack::HandModel def;
+  handtrack::Tracker tracker(def);
+  Frames out;
+  for (int i = 0; i < count; ++i) {
+    out.observations.push_back(sequence.frame(i).observation);
+    const handtrack::TrackResult r = tracker.track(out.observations.back());
+    out.poses.push_back(r.pose);
+    out.confidences.push_back(r.confidence);
+  }
+  return out;
+}
+
 const Frames& frames() {
-  static const Frames f = [] {
-    handtrack::ShapeParameters shape;
-    shape.scale = 0.9;
-    shape.finger_length = {1.0, 1.1, 0.92, 1.06, 0.9};
-    const handtrack::HandModel truth(shape.apply(handtrack::HandDescription::defaultRight()));
-    handtrack::RendererOptions ro;
-    ro.backend = handtrack::RendererBackend::kCpu;
-    auto renderer = handtrack::createRenderer(ro);
-    handtrack::synth::SequenceOptions so;
-    so.frames = 120;
-    handtrack::synth::SyntheticSequence sequence(truth, *renderer, so);
-    const handtrack::HandModel def;
-    handtrack::Tracker tracker(def);
-    Frames out;
-    for (int i = 0; i < 30; ++i) {
-      out.observations.push_back(sequence.frame(i).observation);
-      const handtrack::TrackResult r = tracker.track(out.observations.back());
-      out.poses.push_back(r.pose);
-      out.confidences.push_back(r.confidence);
-    }
-    return out;
-  }();
+  static const Frames f = makeFrames(30);
   return f;
 }
 
@@ -84,5 +91,17 @@ void BM_Calibrate30FramesFromPoses(benchmark::State& state) {
   report(state, r);
 }
 BENCHMARK(BM_Calibrate30FramesFromPoses)->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
+
+void BM_Calibrate120FramesFromPoses(benchmark::State& state) {
+  static const Frames f = makeFrames(120);
+  handtrack::ShapeCalibrator calibrator;
+  handtrack::CalibrationResult r;
+  for (auto _ : state) {
+    r = calibrator.calibrate(f.observations, f.poses, f.confidences);
+    benchmark::ClobberMemory();
+  }
+  report(state, r);
+}
+BENCHMARK(BM_Calibrate120FramesFromPoses)->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
 
 }  // namespace
