@@ -283,6 +283,19 @@ struct ShapeCalibrator::Impl {
 
   int dim() const { return ShapeParameters::dimension(options.fit_thickness); }
 
+  // The tracker that gives the frames' poses: the calibration's search budget, tile, renderer
+  // and objective.
+  TrackerOptions trackerOptions(std::uint64_t seed) const {
+    TrackerOptions to;
+    to.particles = options.pose_particles;
+    to.generations = options.pose_generations;
+    to.tile_size = options.tile_size;
+    to.renderer = options.renderer;
+    to.objective = options.objective;
+    to.seed = seed;
+    return to;
+  }
+
   void prepareFills(const std::vector<Observation>& frames) {
     fills.assign(frames.size(), {});
     if (!options.close_outline) return;
@@ -379,14 +392,7 @@ CalibrationResult ShapeCalibrator::calibrate(const std::vector<Observation>& fra
     throw RuntimeError("ShapeCalibrator::calibrate: no frames given; calibration needs at least " +
                        std::to_string(o.min_frames) + " frames that show the hand");
   }
-  TrackerOptions to;
-  to.particles = o.pose_particles;
-  to.generations = o.pose_generations;
-  to.tile_size = o.tile_size;
-  to.renderer = o.renderer;
-  to.objective = o.objective;
-  to.seed = o.seed;
-  Tracker tracker(impl_->base_model, to);
+  Tracker tracker(impl_->base_model, impl_->trackerOptions(o.seed));
   std::vector<HandPose> poses;
   std::vector<double> confidences;
   std::int64_t evaluations = 0;
@@ -782,15 +788,9 @@ CalibrationResult ShapeCalibrator::Impl::run(const std::vector<Observation>& fra
       pass_base = result.description;
       pass_model = HandModel(pass_base);
       center = result.shape.toVector(options.fit_thickness);
-      TrackerOptions to;
-      to.particles = options.pose_particles;
-      to.generations = options.pose_generations;
-      to.tile_size = options.tile_size;
-      to.renderer = options.renderer;
-      to.objective = options.objective;
-      to.seed = detail::mixSeed(options.seed, 0x9A55ULL + static_cast<std::uint64_t>(pass));
       if (confidences.size() != frames.size()) confidences.assign(frames.size(), -1.0);
-      Tracker tracker(pass_model, to);
+      Tracker tracker(pass_model, trackerOptions(detail::mixSeed(
+                                      options.seed, 0x9A55ULL + static_cast<std::uint64_t>(pass))));
       tracker.reset(pass_model.clamp(detail::normalised(poses.front())));
       for (std::size_t i = 0; i < frames.size(); ++i) {
         const TrackResult r = tracker.track(view(frames, i));

@@ -80,8 +80,8 @@ void BM_Calibrate30Frames(benchmark::State& state) {
 }
 BENCHMARK(BM_Calibrate30Frames)->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
 
-void BM_Calibrate30FramesFromPoses(benchmark::State& state) {
-  const Frames& f = frames();
+// Calibrates on `f` from its poses, once per iteration.
+void calibrateFromPoses(benchmark::State& state, const Frames& f) {
   handtrack::ShapeCalibrator calibrator;
   handtrack::CalibrationResult r;
   for (auto _ : state) {
@@ -90,17 +90,13 @@ void BM_Calibrate30FramesFromPoses(benchmark::State& state) {
   }
   report(state, r);
 }
+
+void BM_Calibrate30FramesFromPoses(benchmark::State& state) { calibrateFromPoses(state, frames()); }
 BENCHMARK(BM_Calibrate30FramesFromPoses)->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
 
 void BM_Calibrate120FramesFromPoses(benchmark::State& state) {
   static const Frames f = makeFrames(120);
-  handtrack::ShapeCalibrator calibrator;
-  handtrack::CalibrationResult r;
-  for (auto _ : state) {
-    r = calibrator.calibrate(f.observations, f.poses, f.confidences);
-    benchmark::ClobberMemory();
-  }
-  report(state, r);
+  calibrateFromPoses(state, f);
 }
 BENCHMARK(BM_Calibrate120FramesFromPoses)->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
 
