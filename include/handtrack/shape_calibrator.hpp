@@ -178,13 +178,15 @@ struct HANDTRACK_EXPORT ShapeCalibratorOptions {
   void validate() const;
 };
 
-/// One chosen frame's fit with the final shape.
+/// One chosen frame's fit with the final shape (the frames chosen by the last pass).
 struct HANDTRACK_EXPORT CalibrationFrame {
-  int index = 0;                    ///< index into the frames given to calibrate()
-  HandPose pose;                    ///< the pose with the final shape
-  double energy = 0.0;              ///< E of that pose with the final shape
-  double confidence = 0.0;          ///< Objective::confidence with the final shape
-  double initial_confidence = 0.0;  ///< the same with the base shape and the initial pose
+  int index = 0;            ///< index into the frames given to calibrate()
+  HandPose pose;            ///< the pose with the final shape
+  double energy = 0.0;      ///< E of that pose with the final shape
+  double confidence = 0.0;  ///< Objective::confidence with the final shape
+  /// The same with the last pass's base and its starting pose (with one pass: the base shape
+  /// and the given pose).
+  double initial_confidence = 0.0;
 };
 
 struct HANDTRACK_EXPORT CalibrationResult {
@@ -194,10 +196,11 @@ struct HANDTRACK_EXPORT CalibrationResult {
   std::vector<CalibrationFrame> frames;  ///< the chosen frames, in the order chosen
   int usable_frames = 0;                 ///< frames with a hand whose fit reached min_confidence
   /// Mean energy / confidence over the chosen frames: with the base shape and the initial
-  /// poses, and with the final shape and poses.
+  /// poses (the first pass's frames), and with the final shape and poses (the last pass's).
   double initial_energy = 0.0, final_energy = 0.0;
   double initial_confidence = 0.0, final_confidence = 0.0;
-  /// Mean objective of the shape search (energy + prior) after each round.
+  /// Mean objective of the shape search (energy + prior) after each round, every pass's rounds
+  /// in order (rounds × passes values; each pass's prior is centred on its own base).
   std::vector<double> round_objective;
   /// Parameters that ended within 0.5 % of the search range of a bound ("scale", ...): the
   /// data asked for more than the bounds allow.
