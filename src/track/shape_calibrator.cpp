@@ -250,6 +250,14 @@ struct ShapeCalibrator::Impl {
   // a frame with them filled (one frame at a time, in `scratch`: the frames are not copied).
   std::vector<PixelFills> fills;
   Observation scratch;
+  // Per frame, what every pass reads (prepare()): the tile of the closed frame (empty without a
+  // ROI), whether it shows a hand (>= 20 skin or depth pixels) and its silhouette's area.
+  struct PreparedFrame {
+    ObservationTile tile;
+    bool hand = false;
+    long long area = 0;
+  };
+  std::vector<PreparedFrame> prepared;
   PSOOptimizer pose_pso;
   PSOOptimizer shape_pso;
   std::int64_t evaluations = 0;
@@ -296,14 +304,28 @@ struct ShapeCalibrator::Impl {
     return to;
   }
 
-  void prepareFills(const std::vector<Observation>& frames) {
+  // The fills, then each frame's tile, hand check and area, once for all passes.
+  void prepare(const std::vector<Observation>& frames) {
     fills.assign(frames.size(), {});
-    if (!options.close_outline) return;
+    prepared.assign(frames.size(), {});
     for (std::size_t i = 0; i < frames.size(); ++i) {
       const Observation& o = frames[i];
-      if (o.roi.width <= 0 || o.roi.height <= 0) continue;
+      if (o.roi.width <= 0 || o.roi.height <= 0) {
+        o.camera.validate();
+        continue;
+      }
       o.validate();
-      closeOutline(o, fills[i]);
+      if (options.close_outline) closeOutline(o, fills[i]);
+      const Observation& closed = view(frames, i);
+      PreparedFrame& f = prepared[i];
+      f.tile = makeTile(closed, options.tile_size, options.tile_size);
+      int skin = 0, depth = 0;
+      for (std::size_t p = 0; p < f.tile.skin.size(); ++p) {
+        skin += f.tile.skin[p] != 0;
+        depth += f.tile.depth[p] > 0.0F;
+      }
+      f.hand = skin >= 20 || depth >= 20;
+      for (unsigned char p : closed.skin) f.area += p != 0;
     }
   }
   const Observation& view(const std::vector<Observation>& frames, std::size_t i) {
@@ -396,7 +418,7 @@ CalibrationResult ShapeCalibrator::calibrate(const std::vector<Observation>& fra
   std::vector<HandPose> poses;
   std::vector<double> confidences;
   std::int64_t evaluations = 0;
-  impl_->prepareFills(frames);
+  impl_->prepare(frames);
   for (std::size_t i = 0; i < frames.size(); ++i) {
     const TrackResult r = tracker.track(impl_->view(frames, i));
     poses.push_back(r.pose);
@@ -422,14 +444,13 @@ CalibrationResult ShapeCalibrator::calibrate(const std::vector<Observation>& fra
         " confidences");
   }
   for (const auto& pose : poses) pose.validate();
-  impl_->prepareFills(frames);
+  impl_->prepare(frames);
   return impl_->run(frames, poses, confidences, 0, t0);
 }
 
 CalibrationResult ShapeCalibrator::Impl::runPass(const std::vector<Observation>& frames,
                                                  const std::vector<HandPose>& poses,
                                                  const std::vector<double>& confidences) {
-  const int T = options.tile_size;
   const int n = static_cast<int>(frames.size());
   if (n == 0) {
     throw RuntimeError("ShapeCalibrator::calibrate: no frames given; calibration needs at least " +
@@ -438,25 +459,16 @@ CalibrationResult ShapeCalibrator::Impl::runPass(const std::vector<Observation>&
 
   // Usable frames: a hand in the tile and, where known, a fit reaching min_confidence.
   Objective base_objective(pass_model, *renderer, options.objective);
-  std::vector<ObservationTile> tiles(static_cast<std::size_t>(n));
   std::vector<int> usable, candidates;
   std::vector<double> usableConfidence(static_cast<std::size_t>(n), 0.0);
   std::vector<long long> area(static_cast<std::size_t>(n), 0);
+  auto tileOf = [this](int i) -> const ObservationTile& {
+    return prepared[static_cast<std::size_t>(i)].tile;
+  };
   int with_hand = 0;
   for (int i = 0; i < n; ++i) {
-    const Observation& obs = view(frames, static_cast<std::size_t>(i));
-    if (obs.roi.width <= 0 || obs.roi.height <= 0) {
-      obs.camera.validate();
-      continue;
-    }
-    ObservationTile& tile = tiles[static_cast<std::size_t>(i)];
-    tile = makeTile(obs, T, T);  // validates the observation
-    int skin = 0, depth = 0;
-    for (std::size_t p = 0; p < tile.skin.size(); ++p) {
-      skin += tile.skin[p] != 0;
-      depth += tile.depth[p] > 0.0F;
-    }
-    if (skin < 20 && depth < 20) continue;
+    if (!prepared[static_cast<std::size_t>(i)].hand) continue;
+    const ObservationTile& tile = tileOf(i);
     ++with_hand;
     double c = 0.0;
     if (confidences.empty()) {
@@ -471,7 +483,7 @@ CalibrationResult ShapeCalibrator::Impl::runPass(const std::vector<Observation>&
     }
     usableConfidence[static_cast<std::size_t>(i)] = c;
     if (c < options.min_confidence) continue;
-    for (unsigned char p : obs.skin) area[static_cast<std::size_t>(i)] += p != 0;
+    area[static_cast<std::size_t>(i)] = prepared[static_cast<std::size_t>(i)].area;
     usable.push_back(i);
   }
   if (with_hand == 0) {
@@ -557,8 +569,7 @@ CalibrationResult ShapeCalibrator::Impl::runPass(const std::vector<Observation>&
   {
     double e = 0.0, c = 0.0;
     for (int k = 0; k < K; ++k) {
-      base_objective.setObservation(
-          tiles[static_cast<std::size_t>(chosen[static_cast<std::size_t>(k)])]);
+      base_objective.setObservation(tileOf(chosen[static_cast<std::size_t>(k)]));
       EnergyTerms terms;
       base_objective.evaluateTerms(&current[static_cast<std::size_t>(k)], 1, &terms);
       ++evaluations;
@@ -598,7 +609,7 @@ CalibrationResult ShapeCalibrator::Impl::runPass(const std::vector<Observation>&
     for (int k = 0; k < K; ++k) {
       const std::size_t kk = static_cast<std::size_t>(k);
       const HandPose& start = current[kk];
-      const ObservationTile& tile = tiles[static_cast<std::size_t>(chosen[kk])];
+      const ObservationTile& tile = tileOf(chosen[kk]);
       Eigen::VectorXd lo(PD + D), hi(PD + D);
       lo.head(PD) = model.bounds().lower;
       hi.head(PD) = model.bounds().upper;
@@ -699,8 +710,7 @@ CalibrationResult ShapeCalibrator::Impl::runPass(const std::vector<Observation>&
       sums.resize(count);
       for (int k = 0; k < K; ++k) {
         const HandPose& pose = current[static_cast<std::size_t>(k)];
-        renderer->setObservation(
-            tiles[static_cast<std::size_t>(chosen[static_cast<std::size_t>(k)])], thresholds);
+        renderer->setObservation(tileOf(chosen[static_cast<std::size_t>(k)]), thresholds);
         for (std::size_t p = 0; p < count; ++p)
           models[p]->computePrimitives(&pose, 1, instances.data() + p * HandModel::kNumPrimitives);
         renderer->score(instances.data(), HandModel::kNumPrimitives, count, sums.data());
@@ -746,7 +756,7 @@ CalibrationResult ShapeCalibrator::Impl::runPass(const std::vector<Observation>&
       CalibrationFrame& fr = result.frames[static_cast<std::size_t>(k)];
       fr.index = chosen[static_cast<std::size_t>(k)];
       fr.pose = current[static_cast<std::size_t>(k)];
-      objective.setObservation(tiles[static_cast<std::size_t>(fr.index)]);
+      objective.setObservation(tileOf(fr.index));
       EnergyTerms terms;
       objective.evaluateTerms(&fr.pose, 1, &terms);
       ++evaluations;
