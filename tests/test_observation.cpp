@@ -3,6 +3,7 @@
 #include <cmath>
 #include <limits>
 #include <random>
+#include <string>
 
 #include <handtrack/camera.hpp>
 #include <handtrack/errors.hpp>
@@ -207,6 +208,88 @@ TEST(Observation, UpsamplingTakesThePixelUnderTheCentre) {
       EXPECT_EQ(t.depth[static_cast<std::size_t>(y * 8 + x)],
                 100.0F + static_cast<float>((y / 2) * 4 + x / 2));
     }
+  }
+}
+
+// A disc of radius r source pixels centred at (cx, cy), depth 600 mm.
+Observation discObservation(int w, int h, double cx, double cy, double r) {
+  Observation o = blankObservation(w, h);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x)
+      if ((x - cx) * (x - cx) + (y - cy) * (y - cy) <= r * r) {
+        o.skin[static_cast<std::size_t>(y * w + x)] = 1;
+        o.depth[static_cast<std::size_t>(y * w + x)] = 600.0F;
+      }
+  return o;
+}
+
+long long count(const std::vector<std::uint8_t>& v) {
+  long long n = 0;
+  for (std::uint8_t b : v) n += b != 0 ? 1 : 0;
+  return n;
+}
+
+TEST(Observation, CoverageTileKeepsTheSilhouettesArea) {
+  // The disc's area in tile pixels is π r² / (sx · sy); at 1.9, 2 and 2.9 source pixels per
+  // tile pixel the area-weighted tile keeps it within 1 %, where makeTile()'s tie rule (half of
+  // the centres counts as covered) widens the outline.
+  for (const int roi : {123, 128, 183}) {
+    const Observation o = discObservation(200, 200, 100.3, 99.6, 50.0);
+    Observation cropped = o;
+    cropped.roi = {100 - roi / 2, 100 - roi / 2, roi, roi};
+    const ObservationTile t = makeCoverageTile(cropped, 64, 64);
+    EXPECT_NO_THROW(t.validate());
+    const double s = static_cast<double>(roi) / 64.0;
+    // The source mask's own area (pixel count), in tile pixels.
+    const double want = static_cast<double>(count(o.skin)) / (s * s);
+    EXPECT_NEAR(static_cast<double>(count(t.skin)), want, 0.01 * want) << "roi " << roi;
+    long long depth = 0;
+    for (float d : t.depth) {
+      EXPECT_TRUE(d == 0.0F || d == 600.0F) << d;
+      depth += d > 0.0F ? 1 : 0;
+    }
+    EXPECT_NEAR(static_cast<double>(depth), want, 0.01 * want) << "roi " << roi;
+    const ObservationTile m = makeTile(cropped, 64, 64);
+    EXPECT_GE(count(m.skin), count(t.skin)) << "roi " << roi;
+  }
+}
+
+TEST(Observation, CoverageTileSplitsExactHalvesEvenly) {
+  // Skin on the left 7 columns, 2 × 2 source pixels per tile pixel: tile column 3 is exactly
+  // half covered in every row, and goes to alternate sides (a checkerboard), not all to skin.
+  Observation o = blankObservation(16, 16);
+  for (int y = 0; y < 16; ++y)
+    for (int x = 0; x < 7; ++x) o.skin[static_cast<std::size_t>(y * 16 + x)] = 1;
+  const ObservationTile t = makeCoverageTile(o, 8, 8);
+  int half = 0;
+  for (int y = 0; y < 8; ++y) {
+    for (int x = 0; x < 3; ++x) EXPECT_EQ(t.skin[static_cast<std::size_t>(y * 8 + x)], 1);
+    for (int x = 4; x < 8; ++x) EXPECT_EQ(t.skin[static_cast<std::size_t>(y * 8 + x)], 0);
+    half += t.skin[static_cast<std::size_t>(y * 8 + 3)];
+    EXPECT_NE(t.skin[static_cast<std::size_t>(y * 8 + 3)],
+              y > 0 ? t.skin[static_cast<std::size_t>((y - 1) * 8 + 3)] : 2);
+  }
+  EXPECT_EQ(half, 4);
+  EXPECT_EQ(count(makeTile(o, 8, 8).skin), 8 * 4);  // makeTile: every half counts
+}
+
+TEST(Observation, CoverageTileMatchesMakeTileOnWholePixels) {
+  // One source pixel per tile pixel: both rules take that pixel.
+  Observation o = blankObservation(40, 30);
+  for (int i = 0; i < 40 * 30; ++i) {
+    o.depth[static_cast<std::size_t>(i)] = (i % 7 == 0) ? 0.0F : 300.0F + static_cast<float>(i);
+    o.skin[static_cast<std::size_t>(i)] = (i % 3 == 0) ? 1 : 0;
+  }
+  o.roi = {5, 3, 20, 20};
+  const ObservationTile a = makeCoverageTile(o, 20, 20), b = makeTile(o, 20, 20);
+  EXPECT_EQ(a.skin, b.skin);
+  EXPECT_EQ(a.depth, b.depth);
+  try {
+    (void)makeCoverageTile(o, 0, 20);
+    ADD_FAILURE() << "no throw";
+  } catch (const InvalidArgument& e) {
+    EXPECT_NE(std::string(e.what()).find("makeCoverageTile: tile size"), std::string::npos)
+        << e.what();
   }
 }
 

@@ -63,4 +63,22 @@ HANDTRACK_EXPORT ObservationTile makeTile(const Observation& observation, int ti
 HANDTRACK_EXPORT void makeTile(const Observation& observation, int tile_width, int tile_height,
                                ObservationTile& tile, std::vector<float>& scratch);
 
+/// makeTile() with each tile pixel decided by the share of its *area* that is covered, the
+/// source pixels taken as unit squares weighted by their overlap with it: skin where skin
+/// pixels cover more than half of it, a reading (the same median as makeTile()'s) where pixels
+/// with a reading cover more than half; an exact half goes to alternate sides, checkerboard-wise
+/// over the tile. makeTile() counts the source pixels whose centres lie in the tile pixel and
+/// takes a tie as covered, which widens a silhouette by about half a source pixel on each side
+/// wherever a tile pixel spans an even number of source pixels: on the synthetic sequence, at
+/// 1.9–2.9 source pixels per tile pixel, its hand silhouette is 0.8–2.0 % larger than the hand
+/// rendered straight into the tile, this one's within 0.15 % (docs/calibration.md, "Why the
+/// tiles weigh area"). The ShapeCalibrator fits on these tiles; the Tracker keeps makeTile()
+/// (its published figures were measured with it). Same errors as makeTile().
+HANDTRACK_EXPORT ObservationTile makeCoverageTile(const Observation& observation, int tile_width,
+                                                  int tile_height);
+/// The same into `tile`, reusing its buffers (as makeTile()'s).
+HANDTRACK_EXPORT void makeCoverageTile(const Observation& observation, int tile_width,
+                                       int tile_height, ObservationTile& tile,
+                                       std::vector<float>& scratch);
+
 }  // namespace handtrack

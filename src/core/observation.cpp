@@ -56,20 +56,43 @@ void footprint(double start, double end, int& first, int& last) {
   if (last < first) first = last = static_cast<int>(std::floor(0.5 * (start + end) + 0.5));
 }
 
-}  // namespace
-
-ObservationTile makeTile(const Observation& obs, int tile_width, int tile_height) {
-  ObservationTile tile;
-  std::vector<float> valid;
-  makeTile(obs, tile_width, tile_height, tile, valid);
-  return tile;
+// The area of the tile pixel [x0, x0 + sx) × [y0, y0 + sy) (source pixel coordinates, a
+// pixel i covering [i − 0.5, i + 0.5)) that is covered by skin pixels and by pixels with a depth
+// reading, each source pixel weighted by its overlap; `total` includes the part outside the image.
+struct Coverage {
+  double skin = 0.0, depth = 0.0, total = 0.0;
+};
+Coverage covered(const Observation& obs, double x0, double y0, double sx, double sy) {
+  Coverage c;
+  const double x1 = x0 + sx, y1 = y0 + sy;
+  const int w = obs.camera.width, h = obs.camera.height;
+  c.total = sx * sy;
+  for (int y = static_cast<int>(std::floor(y0 + 0.5)); y <= static_cast<int>(std::ceil(y1 - 0.5));
+       ++y) {
+    const double oy = std::min(y1, y + 0.5) - std::max(y0, y - 0.5);
+    if (oy <= 0.0 || y < 0 || y >= h) continue;
+    const std::size_t row = static_cast<std::size_t>(y) * static_cast<std::size_t>(w);
+    for (int x = static_cast<int>(std::floor(x0 + 0.5)); x <= static_cast<int>(std::ceil(x1 - 0.5));
+         ++x) {
+      const double ox = std::min(x1, x + 0.5) - std::max(x0, x - 0.5);
+      if (ox <= 0.0 || x < 0 || x >= w) continue;
+      const std::size_t i = row + static_cast<std::size_t>(x);
+      const double a = ox * oy;
+      if (obs.skin[i] != 0) c.skin += a;
+      const float d = obs.depth[i];
+      if (std::isfinite(d) && d > 0.0F) c.depth += a;
+    }
+  }
+  return c;
 }
 
-void makeTile(const Observation& obs, int tile_width, int tile_height, ObservationTile& tile,
-              std::vector<float>& scratch) {
+// makeTile() and makeCoverageTile(): `coverage` picks the rule (the public comments).
+void fillTile(const Observation& obs, int tile_width, int tile_height, ObservationTile& tile,
+              std::vector<float>& scratch, bool coverage) {
   if (tile_width < 1 || tile_height < 1) {
     std::ostringstream msg;
-    msg << "makeTile: tile size must be at least 1x1, got " << tile_width << "x" << tile_height;
+    msg << (coverage ? "makeCoverageTile" : "makeTile") << ": tile size must be at least 1x1, got "
+        << tile_width << "x" << tile_height;
     throw InvalidArgument(msg.str());
   }
   obs.validate();
@@ -112,8 +135,20 @@ void makeTile(const Observation& obs, int tile_width, int tile_height, Observati
       }
       const std::size_t t = static_cast<std::size_t>(ty) * static_cast<std::size_t>(tile_width) +
                             static_cast<std::size_t>(tx);
-      tile.skin[t] = 2 * skin >= total ? 1 : 0;
-      if (2 * static_cast<int>(scratch.size()) >= total && !scratch.empty()) {
+      bool is_skin = 2 * skin >= total;
+      bool has_depth = 2 * static_cast<int>(scratch.size()) >= total;
+      if (coverage) {
+        const Coverage c =
+            covered(obs, obs.roi.x - 0.5 + tx * sx, obs.roi.y - 0.5 + ty * sy, sx, sy);
+        // A tie (exactly half covered, as where the ROI is an even multiple of the tile and an
+        // edge runs along a pixel boundary) goes to alternate sides, checkerboard-wise.
+        const bool tie_in = ((tx + ty) & 1) == 0;
+        is_skin = c.skin > 0.5 * c.total || (c.skin == 0.5 * c.total && tie_in && c.skin > 0.0);
+        has_depth =
+            c.depth > 0.5 * c.total || (c.depth == 0.5 * c.total && tie_in && c.depth > 0.0);
+      }
+      tile.skin[t] = is_skin ? 1 : 0;
+      if (has_depth && !scratch.empty()) {
         // Lower median: always one of the readings.
         const auto mid = scratch.begin() + static_cast<std::ptrdiff_t>((scratch.size() - 1) / 2);
         std::nth_element(scratch.begin(), mid, scratch.end());
@@ -121,6 +156,32 @@ void makeTile(const Observation& obs, int tile_width, int tile_height, Observati
       }
     }
   }
+}
+
+}  // namespace
+
+ObservationTile makeTile(const Observation& obs, int tile_width, int tile_height) {
+  ObservationTile tile;
+  std::vector<float> valid;
+  makeTile(obs, tile_width, tile_height, tile, valid);
+  return tile;
+}
+
+void makeTile(const Observation& obs, int tile_width, int tile_height, ObservationTile& tile,
+              std::vector<float>& scratch) {
+  fillTile(obs, tile_width, tile_height, tile, scratch, false);
+}
+
+ObservationTile makeCoverageTile(const Observation& obs, int tile_width, int tile_height) {
+  ObservationTile tile;
+  std::vector<float> valid;
+  makeCoverageTile(obs, tile_width, tile_height, tile, valid);
+  return tile;
+}
+
+void makeCoverageTile(const Observation& obs, int tile_width, int tile_height,
+                      ObservationTile& tile, std::vector<float>& scratch) {
+  fillTile(obs, tile_width, tile_height, tile, scratch, true);
 }
 
 }  // namespace handtrack
