@@ -174,7 +174,7 @@ CalibrationResult calibrateSequence(const HandDescription& truth) {
 }
 
 // A hand 1.1 × the default: the bounds, scale within 2 %, every finger within 3 mm
-// (the default hand is 10 % and 7.7–10.3 mm off; measured: scale 1.112, fingers within 1.5 mm).
+// (the default hand is 10 % and 7.7–10.3 mm off; measured: scale 1.106, fingers within 0.3 mm).
 TEST(ShapeCalibrator, RecoversAKnownShapeFromSyntheticFrames) {
   ShapeParameters truth_shape;
   truth_shape.scale = 1.1;
@@ -188,8 +188,8 @@ TEST(ShapeCalibrator, RecoversAKnownShapeFromSyntheticFrames) {
   }
 }
 
-// Scale 0.9 with fingers × (1, 1.1, 0.92, 1.06, 0.9). Measured: scale 0.917, every finger within
-// 2.8 mm, mean 1.8 mm (the default hand: 9.8 mm). Bounds with a margin: scale within 3 %, every
+// Scale 0.9 with fingers × (1, 1.1, 0.92, 1.06, 0.9). Measured: scale 0.904, every finger within
+// 3.6 mm, mean 2.1 mm (the default hand: 9.8 mm). Bounds with a margin: scale within 3 %, every
 // finger within 4 mm, the mean finger error below a third of the default hand's.
 TEST(ShapeCalibrator, RecoversTheFingerProportions) {
   const HandDescription truth = variant().apply(HandDescription::defaultRight());
@@ -208,8 +208,8 @@ TEST(ShapeCalibrator, RecoversTheFingerProportions) {
 }
 
 // What handtrack_track --calibrate sees: consecutive frames (the first 40 of 120: open hand,
-// waving, the palm turning), tracked from scratch inside calibrate(). Measured: scale 0.913
-// (truth 0.9), fingers within 3.9 mm (4 of 5 within 0.9 mm). Bounds here: the scale error at most
+// waving, the palm turning), tracked from scratch inside calibrate(). Measured: scale 0.906
+// (truth 0.9), fingers within 1.6 mm (4 of 5 within 0.7 mm). Bounds here: the scale error at most
 // half the default hand's, every finger within 5 mm (the default is up to 17 mm off).
 TEST(ShapeCalibrator, ImprovesTheShapeFromConsecutiveFrames) {
   const ShapeParameters truth_shape = variant();
@@ -317,7 +317,7 @@ TEST(ShapeCalibrator, ClosingTheOutlineUndoesDroppedOutlineReadings) {
   const double open = ShapeCalibrator(o).calibrate(dropped.observations, dropped.truth).shape.scale;
   std::cout << "scale: clean frames " << on_clean << ", dropped outline " << open
             << ", dropped and closed " << closed << " (truth 1.1)\n";
-  // Measured: 1.103 on the clean frames, 1.088 with the outline dropped, 1.095 closed.
+  // Measured: 1.102 on the clean frames, 1.087 with the outline dropped, 1.093 closed.
   EXPECT_LT(open, on_clean - 0.01);  // the dropped outline shrinks the hand by more than 1 %
   EXPECT_GT(closed - open, 0.4 * (on_clean - open));  // the closing wins back most of it
   EXPECT_NEAR(closed, on_clean, 0.01);

@@ -40,7 +40,7 @@
 //        the paper's Eq. 1 summed over the frames.
 //  3. A last pose search per frame with the final shape pinned (final_pose_generations, without
 //     the coupling) gives the reported per-frame fits.
-//  4. Passes (passes, 2): the frames are tracked again in order with the fit, and 1–3 run again
+//  4. Passes (passes, 3): the frames are tracked again in order with the fit, and 1–3 run again
 //     from those poses with the fit as the base; the last pass's fit is the result.
 // Units: mm, camera frame; factors are dimensionless. Everything random flows from
 // ShapeCalibratorOptions::seed: the same frames, poses and options give the same result.
@@ -128,7 +128,7 @@ struct HANDTRACK_EXPORT ShapeCalibratorOptions {
   /// pass's fit (better poses) and calibrates again from those poses, with that fit as its base
   /// (its prior is centred there; the bounds stay those of the factors relative to `base`).
   /// The frames should then be consecutive, as a tracker sees them.
-  int passes = 2;
+  int passes = 3;
   int pose_particles = 64;
   int pose_generations = 25;
   int final_pose_generations = 25;  ///< the last pose search with the final shape (>= 1)

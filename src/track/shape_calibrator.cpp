@@ -317,7 +317,8 @@ struct ShapeCalibrator::Impl {
       if (options.close_outline) closeOutline(o, fills[i]);
       const Observation& closed = view(frames, i);
       PreparedFrame& f = prepared[i];
-      f.tile = makeTile(closed, options.tile_size, options.tile_size);
+      // Area-weighted: makeTile()'s tie rule widens the silhouette (observation.hpp).
+      f.tile = makeCoverageTile(closed, options.tile_size, options.tile_size);
       int skin = 0, depth = 0;
       for (std::size_t p = 0; p < f.tile.skin.size(); ++p) {
         skin += f.tile.skin[p] != 0;

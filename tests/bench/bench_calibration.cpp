@@ -9,8 +9,8 @@
 //    poses (what handtrack_track --calibrate 30 adds after the 30 frames).
 //  - BM_Calibrate120FramesFromPoses: the same from all 120 frames of the sequence (the whole
 //    motion, 4 s at 30 fps: the protocol of handtrack_reproduce --experiment shape).
-// Both passes (ShapeCalibratorOptions::passes, 2) are included: the second one tracks the frames
-// again with the first pass's fit.
+// All three passes (ShapeCalibratorOptions::passes, 3) are included: each after the first
+// tracks the frames again with the last pass's fit.
 // The counters: hypotheses rendered, frames chosen, and the calibrated scale (truth 0.9).
 // Run: handtrack_bench_calibration --benchmark_repetitions=3
 // --benchmark_report_aggregates_only=true
