@@ -19,7 +19,8 @@
 //
 // The method, alternating as in Makris & Argyros (docs/calibration.md gives the reasons):
 //  0. Outline: each frame's hand pixels are closed (close_outline): a depth sensor's dropped
-//     outline readings would otherwise shrink the fitted hand. Poses: the frames are tracked in
+//     outline readings would otherwise shrink the fitted hand; each frame's tile is then made by
+//     area (makeCoverageTile: makeTile's tile is 1–2 % too large). Poses: the frames are tracked in
 //     order by a Tracker with the base model (it initialises itself on the first frame with a
 //     hand), unless the caller gives a pose per frame.
 //  1. Frame choice: frames with a hand whose initial fit reaches min_confidence are usable; the
