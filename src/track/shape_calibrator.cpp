@@ -15,6 +15,8 @@
 #include <random>
 #include <sstream>
 
+#include <opencv2/imgproc.hpp>
+
 namespace handtrack {
 
 namespace {
@@ -35,11 +37,11 @@ std::string parameterName(int i) {
 // segmentation keeps only pixels with a reading the silhouette loses them too: a model that
 // covers them pays d_M, so a calibration shrinks every radius (and with them the scale) by about
 // half a pixel per side. A morphological closing of the hand's pixels (those with a reading)
-// with a 3 × 3 square restores such an outline: the dilation bridges the dropped pixels between
-// the kept ones, the erosion takes the outline back to where it was. A straight or convex
-// outline does not move (a half-plane is closed), only concavities narrower than 3 pixels fill.
-// Each pixel the closing adds becomes skin with the mean depth of its 8-neighbours that have a
-// reading. Within the ROI and 2 pixels around it; `fill` gets the pixels and their depths.
+// with a 3 × 3 square (cv::morphologyEx) restores such an outline: the dilation bridges the dropped
+// pixels between the kept ones, the erosion takes the outline back to where it was. A straight or
+// convex outline does not move (a half-plane is closed), only concavities narrower than 3 pixels
+// fill. Each pixel the closing adds becomes skin with the mean depth of its 8-neighbours that have
+// a reading. Within the ROI and 2 pixels around it; `fill` gets the pixels and their depths.
 using PixelFills = std::vector<std::pair<std::size_t, float>>;
 void closeOutline(const Observation& obs, PixelFills& fill) {
   fill.clear();
@@ -52,35 +54,19 @@ void closeOutline(const Observation& obs, PixelFills& fill) {
   auto at = [&](int x, int y) {
     return static_cast<std::size_t>(y) * static_cast<std::size_t>(w) + static_cast<std::size_t>(x);
   };
-  auto local = [&](int x, int y) {
-    return static_cast<std::size_t>(y - y0) * static_cast<std::size_t>(bw) +
-           static_cast<std::size_t>(x - x0);
-  };
-  // 3 × 3 dilation, then erosion; outside the box counts as not the hand.
-  std::vector<std::uint8_t> dilated(static_cast<std::size_t>(bw) * static_cast<std::size_t>(bh));
+  cv::Mat hand(bh, bw, CV_8UC1), closed;
   for (int y = y0; y < y1; ++y) {
-    for (int x = x0; x < x1; ++x) {
-      bool any = false;
-      for (int dy = -1; dy <= 1 && !any; ++dy) {
-        for (int dx = -1; dx <= 1 && !any; ++dx) {
-          const int xx = x + dx, yy = y + dy;
-          any = xx >= x0 && yy >= y0 && xx < x1 && yy < y1 && obs.depth[at(xx, yy)] > 0.0F;
-        }
-      }
-      dilated[local(x, y)] = any ? 1 : 0;
-    }
+    auto* row = hand.ptr<std::uint8_t>(y - y0);
+    for (int x = x0; x < x1; ++x) row[x - x0] = obs.depth[at(x, y)] > 0.0F ? 1 : 0;
   }
+  // Outside the box counts as not the hand, for the dilation and the erosion alike.
+  cv::morphologyEx(hand, closed, cv::MORPH_CLOSE, cv::Mat::ones(3, 3, CV_8UC1), cv::Point(-1, -1),
+                   1, cv::BORDER_CONSTANT, cv::Scalar(0));
   for (int y = y0; y < y1; ++y) {
+    const auto* kept = hand.ptr<std::uint8_t>(y - y0);
+    const auto* both = closed.ptr<std::uint8_t>(y - y0);
     for (int x = x0; x < x1; ++x) {
-      if (obs.depth[at(x, y)] > 0.0F) continue;
-      bool all = true;
-      for (int dy = -1; dy <= 1 && all; ++dy) {
-        for (int dx = -1; dx <= 1 && all; ++dx) {
-          const int xx = x + dx, yy = y + dy;
-          all = xx >= x0 && yy >= y0 && xx < x1 && yy < y1 && dilated[local(xx, yy)] != 0;
-        }
-      }
-      if (!all) continue;
+      if (kept[x - x0] != 0 || both[x - x0] == 0) continue;
       double sum = 0.0;
       int n = 0;
       for (int dy = -1; dy <= 1; ++dy) {
