@@ -573,6 +573,48 @@ TEST(ObservationBuilderScenes, TheWristCutLandsWithin15mmOfTheTrueWrist) {
   }
 }
 
+TEST(ObservationBuilderScenes, ALargeHandIsKeptAsWellAsTheDefaultHandWithoutAPrior) {
+  // Without a prior the candidate part grows from the nearest reading up to search_radius_mm,
+  // scaled by hand_length_mm / 185. Unscaled (250 mm), a hand 1.2 x the default (222 mm long)
+  // seen fingertip first stopped short of its wrist, and the shape-based cut took that edge for
+  // a forearm: in frame 40 it kept only the four fingers (34 % of the hand), where the default
+  // hand is kept whole (docs/observation.md, "Choosing"). Same poses, the same frames: the
+  // large hand keeps within 5 points of the default hand's share in every 10th frame.
+  auto renderer = test::cpuRenderer();
+  auto keptShares = [&](double scale) {
+    HandDescription description = HandDescription::defaultRight();
+    description.scale = scale;
+    const HandModel model(description);
+    synth::SequenceOptions so;
+    so.frames = 120;
+    synth::SyntheticSequence sequence(model, *renderer, so);
+    ObservationBuilderOptions options;
+    options.hand_length_mm = 185.0 * scale;
+    ObservationBuilder builder(options);
+    std::vector<double> shares;
+    for (int i = 0; i < so.frames; i += 10) {
+      const synth::SyntheticFrame frame = sequence.frame(i);
+      Observation built;
+      builder.build(colorOf(frame), sceneDepthOf(frame), frame.observation.camera, built,
+                    std::nullopt, nullptr);
+      long hand = 0, kept = 0;
+      for (std::size_t p = 0; p < built.depth.size(); ++p) {
+        hand += frame.observation.skin[p] != 0;
+        kept += frame.observation.skin[p] != 0 && built.depth[p] > 0.0F;
+      }
+      shares.push_back(static_cast<double>(kept) / static_cast<double>(std::max(1L, hand)));
+    }
+    return shares;
+  };
+  const std::vector<double> standard = keptShares(1.0), large = keptShares(1.2);
+  ASSERT_EQ(standard.size(), large.size());
+  for (std::size_t k = 0; k < large.size(); ++k) {
+    EXPECT_GE(large[k], standard[k] - 0.05)
+        << "frame " << 10 * k << ": the 1.2 hand kept " << large[k] << " of its pixels, the "
+        << "default hand " << standard[k];
+  }
+}
+
 TEST(ObservationBuilderScenes, CombinedSeesTheOverExposedHandAndFallsBackToDepthWithoutSkin) {
   const HandModel model;
   auto renderer = test::cpuRenderer();

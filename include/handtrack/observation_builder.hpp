@@ -91,7 +91,8 @@ struct HANDTRACK_EXPORT ObservationBuilderOptions {
   /// it (> 0).
   double hand_radius_mm = 250.0;
   /// Without a prior: a surface's candidate part is within this geodesic distance of its nearest
-  /// reading (> 0). Geodesic, so a forearm that joins the torso far from the hand does not bring
+  /// reading (> 0), times hand_length_mm / 185 where that is more than 1 (a longer hand reaches
+  /// further). Geodesic, so a forearm that joins the torso far from the hand does not bring
   /// the torso in.
   double search_radius_mm = 250.0;
   /// A candidate's metric area must lie in [min_hand_area_mm2, max_hand_area_mm2] (a hand seen
