@@ -399,11 +399,13 @@ void DepthSegmenter::segment(const cv::Mat& depth_mm, const cv::Mat& color, bool
       return cell_z_[static_cast<std::size_t>(a)] < cell_z_[static_cast<std::size_t>(b)];
     });
     covered_.assign(cells, 0);
-    // A hand longer than the default's 185 mm reaches further from its nearest reading: the
-    // radius grows with hand_length_mm (never shrinks), or a large hand seen fingertip first is
-    // cut short at the radius, and the shape-based wrist cut takes that edge for a forearm
+    // A hand longer than the default's reaches further from its nearest reading: the radius
+    // grows with hand_length_mm (never shrinks), or a large hand seen fingertip first is cut
+    // short at the radius, and the shape-based wrist cut takes that edge for a forearm
     // (docs/observation.md, "Choosing").
-    radius = options.search_radius_mm * std::max(1.0, options.hand_length_mm / 185.0);
+    // The length search_radius_mm is meant for: the options' own default (the default hand's).
+    static const double default_length = ObservationBuilderOptions().hand_length_mm;
+    radius = options.search_radius_mm * std::max(1.0, options.hand_length_mm / default_length);
     const bool weigh_skin = use_skin && !color.empty();
     choice.skin_checked = weigh_skin;
     // Grow the seeds nearest first; each grown part covers its cells (no seed there again).
