@@ -582,9 +582,7 @@ TEST(ObservationBuilderScenes, ALargeHandIsKeptAsWellAsTheDefaultHandWithoutAPri
   // large hand keeps within 5 points of the default hand's share in every 10th frame.
   auto renderer = test::cpuRenderer();
   auto keptShares = [&](double scale) {
-    HandDescription description = HandDescription::defaultRight();
-    description.scale = scale;
-    const HandModel model(description);
+    const HandModel model = test::scaledDefaultHand(scale);
     synth::SequenceOptions so;
     so.frames = 120;
     synth::SyntheticSequence sequence(model, *renderer, so);

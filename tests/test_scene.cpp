@@ -387,9 +387,7 @@ TEST(Scene, ForearmJoinsTheHandAtTheWrist) {
 TEST(Scene, ForearmScalesWithTheHand) {
   auto renderer = test::cpuRenderer();
   auto forearmPixels = [&](double scale) {
-    HandDescription d = HandDescription::defaultRight();
-    d.scale = scale;
-    const HandModel model(d);
+    const HandModel model = test::scaledDefaultHand(scale);
     SequenceOptions so;
     so.distance_mm = 1000;  // the whole forearm in the image
     so.scene.forearm = Forearm::kBare;

@@ -14,6 +14,13 @@
 
 namespace handtrack::test {
 
+/// The default right hand with its description's `scale` set (every length and radius × scale).
+inline HandModel scaledDefaultHand(double scale) {
+  HandDescription description = HandDescription::defaultRight();
+  description.scale = scale;
+  return HandModel(description);
+}
+
 /// A Kinect-v1-like VGA camera.
 /// The CPU backend with all cores (tests that need a renderer but test something else).
 inline std::unique_ptr<Renderer> cpuRenderer() {
