@@ -78,14 +78,17 @@ int main(int argc, char** argv) {
                                      : hand == "left"    ? ht::HandDescription::defaultLeft()
                                                          : ht::HandDescription::defaultRight();
     const ht::HandModel model(base);
+    ht::ObservationBuilderOptions bo;
+    bo.hand_length_mm = ht::handLengthMm(model);  // the base hand's own length
     ht::ObservationBuilder builder(
-        {}, skin_model.empty() ? ht::SkinDetector() : ht::SkinDetector::load(skin_model));
+        bo, skin_model.empty() ? ht::SkinDetector() : ht::SkinDetector::load(skin_model));
     ht::TrackerOptions to;
     to.renderer.threads = threads;
     to.seed = static_cast<std::uint64_t>(seed);
     ht::Tracker tracker(model, to);
 
-    // The frames, segmented and tracked as handtrack_track does.
+    // The frames, segmented and tracked as handtrack_track does, but with the previous frame's
+    // hand position alone as the prior (not Tracker::handPrior()'s wrist plane).
     std::vector<ht::Observation> observations;
     std::vector<ht::HandPose> poses;
     std::vector<double> confidences;

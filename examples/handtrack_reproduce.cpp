@@ -796,18 +796,6 @@ struct ShapeRun {
   std::vector<double> confidences;
 };
 
-// The hand's length, wrist keypoint to middle fingertip at the rest pose, in the convention of
-// ObservationBuilderOptions::hand_length_mm (185 mm for the default hand).
-double handLengthMm(const handtrack::HandModel& model) {
-  static const double default_length = [] {
-    const handtrack::HandModel d;
-    const auto k = d.keypoints(handtrack::HandPose());
-    return static_cast<double>((k[12] - k[0]).norm());
-  }();
-  const auto k = model.keypoints(handtrack::HandPose());
-  return 185.0 * static_cast<double>((k[12] - k[0]).norm()) / default_length;
-}
-
 /// How a shape case's frames reach the tracker: the clean observation, or (scene.any()) the
 /// realistic scene's colour and scene_depth through ObservationBuilder (combined segmentation,
 /// the tracker's hand prior, hand_length_mm of the true hand), as runSceneOnce does.
@@ -975,7 +963,7 @@ int runShapeExperiment(const std::vector<double>& scales, int variants, int fram
         const ht::HandModel true_model(true_desc);
         // The observation builder's wrist cut is told the true hand's length (the experiment
         // knows it; ObservationBuilderOptions::hand_length_mm).
-        scene.hand_length_mm = handLengthMm(true_model);
+        scene.hand_length_mm = handtrack::handLengthMm(true_model);
         const std::uint64_t s = static_cast<std::uint64_t>(seed);
         // Calibration frames: every step-th frame, as the default model's first run saw them
         // (the scene's frames as built for that tracker), with that run's poses.

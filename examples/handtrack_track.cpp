@@ -176,6 +176,7 @@ int main(int argc, char** argv) {
                                             : ht::HandDescription::defaultRight());
     ht::ObservationBuilderOptions bo;
     bo.method = method;
+    bo.hand_length_mm = ht::handLengthMm(model);  // --hand-model's own length
     ht::ObservationBuilder builder(
         bo, skin_model.empty() ? ht::SkinDetector() : ht::SkinDetector::load(skin_model));
     ht::TrackerOptions to;
@@ -235,6 +236,8 @@ int main(int argc, char** argv) {
                                                   threads, output));
           const ht::HandPose last = r.pose;
           tracker = ht::Tracker(model, to);
+          bo.hand_length_mm = ht::handLengthMm(model);  // the rest is segmented for the fit
+          builder = ht::ObservationBuilder(bo, builder.detector());
           tracker.reset(last);
           calibration_frames.clear();
           calibration_frames.shrink_to_fit();

@@ -573,6 +573,21 @@ TEST(ObservationBuilderScenes, TheWristCutLandsWithin15mmOfTheTrueWrist) {
   }
 }
 
+TEST(ObservationBuilderOptions, HandLengthOfAModelIsTheDefaultLengthTimesItsSize) {
+  // handLengthMm(): the builder's convention, 185 mm for the default hand of either side, and
+  // proportional to the wrist-to-middle-fingertip distance otherwise.
+  EXPECT_NEAR(handLengthMm(HandModel()), ObservationBuilderOptions().hand_length_mm, 1e-9);
+  EXPECT_NEAR(handLengthMm(HandModel(HandDescription::defaultLeft())), 185.0, 1e-3);
+  EXPECT_NEAR(handLengthMm(test::scaledDefaultHand(1.2)), 222.0, 1e-3);  // float keypoints
+  EXPECT_NEAR(handLengthMm(test::scaledDefaultHand(0.8)), 148.0, 1e-3);
+  // A longer middle finger makes a longer hand, by less than the finger's own share.
+  HandDescription longer = HandDescription::defaultRight();
+  for (double& l : longer.fingers[static_cast<std::size_t>(Finger::kMiddle)].lengths) l *= 1.1;
+  const double length = handLengthMm(HandModel(longer));
+  EXPECT_GT(length, 190.0);
+  EXPECT_LT(length, 185.0 * 1.1);
+}
+
 TEST(ObservationBuilderScenes, ALargeHandIsKeptAsWellAsTheDefaultHandWithoutAPrior) {
   // Without a prior the candidate part grows from the nearest reading up to search_radius_mm,
   // scaled by hand_length_mm / 185. Unscaled (250 mm), a hand 1.2 x the default (222 mm long)
@@ -587,7 +602,7 @@ TEST(ObservationBuilderScenes, ALargeHandIsKeptAsWellAsTheDefaultHandWithoutAPri
     so.frames = 120;
     synth::SyntheticSequence sequence(model, *renderer, so);
     ObservationBuilderOptions options;
-    options.hand_length_mm = 185.0 * scale;
+    options.hand_length_mm = handLengthMm(model);
     ObservationBuilder builder(options);
     std::vector<double> shares;
     for (int i = 0; i < so.frames; i += 10) {

@@ -143,6 +143,13 @@ struct HANDTRACK_EXPORT ObservationBuilderOptions {
   void validate() const;
 };
 
+/// The hand length of `model` in the convention of ObservationBuilderOptions::hand_length_mm:
+/// 185 mm times the ratio of its wrist-to-middle-fingertip distance at the rest pose (keypoints 0
+/// and 12, HandPose()) to the default hand's. The default right or left hand gives 185 (at scale
+/// 1), a model 1.2 × as large 222, a calibrated model (ShapeCalibrator) its own length. Set it on
+/// the builder of the frames tracked with that model.
+HANDTRACK_EXPORT double handLengthMm(const HandModel& model);
+
 /// The built-in segmenter of `method` (kSkin, kDepth or kCombined; options.method is ignored),
 /// with the settings of `options` (validated: InvalidArgument naming the bad field) and the skin
 /// model `detector`. ObservationBuilder makes its segmenter with it.

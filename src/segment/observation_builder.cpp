@@ -14,6 +14,7 @@
 #include <array>
 #include <cmath>
 #include <sstream>
+#include <vector>
 
 #include <opencv2/imgproc.hpp>
 
@@ -143,6 +144,15 @@ void HandPrior::validate() const {
       throw InvalidArgument(msg.str());
     }
   }
+}
+
+double handLengthMm(const HandModel& model) {
+  const auto length = [](const HandModel& m) {
+    const std::vector<Eigen::Vector3f> k = m.keypoints(HandPose());
+    return static_cast<double>((k[12] - k[0]).norm());
+  };
+  static const double default_length = length(HandModel());
+  return ObservationBuilderOptions().hand_length_mm * length(model) / default_length;
 }
 
 void ObservationBuilderOptions::validate() const {
