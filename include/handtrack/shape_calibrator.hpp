@@ -21,8 +21,8 @@
 //  0. Outline: each frame's hand pixels are closed (close_outline): a depth sensor's dropped
 //     outline readings would otherwise shrink the fitted hand; each frame's tile is then made by
 //     area (makeCoverageTile: makeTile's tile is 1–2 % too large). Poses: the frames are tracked in
-//     order by a Tracker with the base model (it initialises itself on the first frame with a
-//     hand), unless the caller gives a pose per frame.
+//     order by a Tracker with the base model (pose_particles × final_pose_generations; it
+//     initialises itself on the first frame with a hand), unless the caller gives a pose per frame.
 //  1. Frame choice: frames with a hand whose initial fit reaches min_confidence are usable; the
 //     better-fitting half of them (at least min_frames) are candidates. Of these, the frame with
 //     the largest silhouette (an open hand facing the camera) is taken first, then, up to
@@ -41,8 +41,9 @@
 //        the paper's Eq. 1 summed over the frames.
 //  3. A last pose search per frame with the final shape pinned (final_pose_generations, without
 //     the coupling) gives the reported per-frame fits.
-//  4. Passes (passes, 3): the frames are tracked again in order with the fit, and 1–3 run again
-//     from those poses with the fit as the base; the last pass's fit is the result.
+//  4. Passes (passes, 3): the frames are tracked again in order with the fit (the Tracker of
+//     step 0), and 1–3 run again from those poses with the fit as the base; the last pass's fit
+//     is the result.
 // Units: mm, camera frame; factors are dimensionless. Everything random flows from
 // ShapeCalibratorOptions::seed: the same frames, poses and options give the same result.
 // A ShapeCalibrator owns a renderer (threads) and must be used from one thread at a time.
@@ -131,8 +132,14 @@ struct HANDTRACK_EXPORT ShapeCalibratorOptions {
   /// The frames should then be consecutive, as a tracker sees them.
   int passes = 3;
   int pose_particles = 64;
-  int pose_generations = 25;
-  int final_pose_generations = 25;  ///< the last pose search with the final shape (>= 1)
+  /// Generations of the joint pose-and-shape searches of the rounds (step 2a). Twice the
+  /// Tracker's 25: with 25 the shape was fitted to poses whose energy was about twice that of the
+  /// true poses with the same shape, and 50 fits better over the shape experiment's three seeds
+  /// (docs/calibration.md, "Session 11").
+  int pose_generations = 50;
+  /// Generations of the pose searches with the shape held (>= 1): the tracking of the frames
+  /// (step 0 and each further pass) and the last search per frame with the final shape.
+  int final_pose_generations = 25;
   int shape_particles = 32;
   int shape_generations = 30;
   /// Weight of the prior Σ ((f − 1) / 0.1)² over the relative factors (palm width and length,

@@ -276,12 +276,12 @@ struct ShapeCalibrator::Impl {
 
   int dim() const { return ShapeParameters::dimension(options.fit_thickness); }
 
-  // The tracker that gives the frames' poses: the calibration's search budget, tile, renderer
-  // and objective.
+  // The tracker that gives the frames' poses: the calibration's search budget with the shape
+  // held, tile, renderer and objective.
   TrackerOptions trackerOptions(std::uint64_t seed) const {
     TrackerOptions to;
     to.particles = options.pose_particles;
-    to.generations = options.pose_generations;
+    to.generations = options.final_pose_generations;
     to.tile_size = options.tile_size;
     to.renderer = options.renderer;
     to.objective = options.objective;

@@ -10,7 +10,9 @@
 //  - BM_Calibrate120FramesFromPoses: the same from all 120 frames of the sequence (the whole
 //    motion, 4 s at 30 fps: the protocol of handtrack_reproduce --experiment shape).
 // All three passes (ShapeCalibratorOptions::passes, 3) are included: each after the first
-// tracks the frames again with the last pass's fit.
+// tracks the frames again with the last pass's fit. The argument is
+// ShapeCalibratorOptions::pose_generations: 50 (the default since session 11) and 25 (before),
+// the rest of the options the defaults.
 // The counters: hypotheses rendered, frames chosen, and the calibrated scale (truth 0.9).
 // Run: handtrack_bench_calibration --benchmark_repetitions=3
 // --benchmark_report_aggregates_only=true
@@ -68,9 +70,16 @@ void report(benchmark::State& state, const handtrack::CalibrationResult& r) {
   state.counters["calibrated_scale"] = benchmark::Counter(scale);
 }
 
+// The default options with the benchmark's argument as pose_generations.
+handtrack::ShapeCalibratorOptions options(const benchmark::State& state) {
+  handtrack::ShapeCalibratorOptions o;
+  o.pose_generations = static_cast<int>(state.range(0));
+  return o;
+}
+
 void BM_Calibrate30Frames(benchmark::State& state) {
   const Frames& f = frames();
-  handtrack::ShapeCalibrator calibrator;
+  handtrack::ShapeCalibrator calibrator(options(state));
   handtrack::CalibrationResult r;
   for (auto _ : state) {
     r = calibrator.calibrate(f.observations);
@@ -78,11 +87,16 @@ void BM_Calibrate30Frames(benchmark::State& state) {
   }
   report(state, r);
 }
-BENCHMARK(BM_Calibrate30Frames)->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
+BENCHMARK(BM_Calibrate30Frames)
+    ->Arg(50)
+    ->Arg(25)
+    ->Unit(benchmark::kSecond)
+    ->Iterations(1)
+    ->UseRealTime();
 
 // Calibrates on `f` from its poses, once per iteration.
 void calibrateFromPoses(benchmark::State& state, const Frames& f) {
-  handtrack::ShapeCalibrator calibrator;
+  handtrack::ShapeCalibrator calibrator(options(state));
   handtrack::CalibrationResult r;
   for (auto _ : state) {
     r = calibrator.calibrate(f.observations, f.poses, f.confidences);
@@ -92,12 +106,22 @@ void calibrateFromPoses(benchmark::State& state, const Frames& f) {
 }
 
 void BM_Calibrate30FramesFromPoses(benchmark::State& state) { calibrateFromPoses(state, frames()); }
-BENCHMARK(BM_Calibrate30FramesFromPoses)->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
+BENCHMARK(BM_Calibrate30FramesFromPoses)
+    ->Arg(50)
+    ->Arg(25)
+    ->Unit(benchmark::kSecond)
+    ->Iterations(1)
+    ->UseRealTime();
 
 void BM_Calibrate120FramesFromPoses(benchmark::State& state) {
   static const Frames f = makeFrames(120);
   calibrateFromPoses(state, f);
 }
-BENCHMARK(BM_Calibrate120FramesFromPoses)->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
+BENCHMARK(BM_Calibrate120FramesFromPoses)
+    ->Arg(50)
+    ->Arg(25)
+    ->Unit(benchmark::kSecond)
+    ->Iterations(1)
+    ->UseRealTime();
 
 }  // namespace
