@@ -27,6 +27,21 @@
 
 namespace ht = handtrack;
 
+namespace {
+
+// How many of the length factors (the palm's length, the five fingers') ended within 0.5 % of
+// the search range of their lower bound (CalibrationResult::at_bound's margin).
+int lengthsOnTheLowerBound(const ht::ShapeParameters& shape, const ht::ShapeBounds& bounds) {
+  auto low = [](double v, double lower, double upper) {
+    return v <= lower + 0.005 * (upper - lower);
+  };
+  int n = low(shape.palm_length, bounds.palm_lower, bounds.palm_upper) ? 1 : 0;
+  for (double f : shape.finger_length) n += low(f, bounds.finger_lower, bounds.finger_upper);
+  return n;
+}
+
+}  // namespace
+
 int main(int argc, char** argv) {
   CLI::App app{
       "Calibrate the hand model's shape (scale, palm, finger lengths) to the hand in an RGB-D "
@@ -153,6 +168,16 @@ int main(int argc, char** argv) {
     }
     std::printf("wrote %s (calibrated on %zu frames in %.2f s)\n", output.c_str(),
                 observations.size(), result.seconds);
+    if (!thickness) {
+      const int short_lengths = lengthsOnTheLowerBound(result.shape, co.bounds);
+      if (short_lengths > 0 && result.shape.scale > 1.0) {
+        std::printf(
+            "hint: %d of the 6 lengths (palm, fingers) ended on their lower bound with the scale "
+            "at %.3f: a hand thicker for its length than the model reads as a larger hand with "
+            "shorter lengths; try --thickness (docs/calibration.md, \"On the real frames\")\n",
+            short_lengths, result.shape.scale);
+      }
+    }
   } catch (const std::exception& e) {
     std::cerr << "handtrack_calibrate: " << e.what() << "\n";
     return 1;

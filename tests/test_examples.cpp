@@ -106,6 +106,28 @@ class Examples : public ::testing::Test {
     }
     writer->close();
     depth_only->close();
+    // A hand 1.4 x as thick as the default for the same lengths (every radius and the palm's
+    // thickness), its first frames as an image-pair recording.
+    ShapeParameters thick;
+    thick.thickness = 1.4;
+    const HandModel thick_model(thick.apply(HandDescription::defaultRight()));
+    synth::SyntheticSequence thick_sequence(thick_model, *renderer);
+    auto thick_writer = io::openFrameWriter((*dir_ / "thick_recording").string(),
+                                            io::FrameFormat::kPairs, sequence.options().camera);
+    for (int i = 0; i < kFrames; ++i) {
+      synth::SyntheticFrame f = thick_sequence.frame(i);
+      io::RgbdFrame rgbd;
+      rgbd.index = i;
+      rgbd.timestamp_s = f.timestamp_s;
+      rgbd.camera = f.observation.camera;
+      rgbd.color =
+          cv::Mat(rgbd.camera.height, rgbd.camera.width, CV_8UC3, f.color_bgr.data()).clone();
+      rgbd.depth =
+          cv::Mat(rgbd.camera.height, rgbd.camera.width, CV_32FC1, f.observation.depth.data())
+              .clone();
+      thick_writer->write(rgbd);
+    }
+    thick_writer->close();
   }
   static void TearDownTestSuite() {
     fs::remove_all(*dir_);
@@ -339,6 +361,31 @@ TEST_F(Examples, CalibrateWritesAHandThatTrackLoads) {
   EXPECT_EQ(readJsonLines(online / "track.jsonl").size(), static_cast<std::size_t>(kFrames));
   EXPECT_NO_THROW(HandModel{HandDescription::load((online / "hand_calibrated.json").string())});
   EXPECT_NE(r.err.find("calibrated the hand on 5 frames"), std::string::npos) << r.err;
+}
+
+// A hand much thicker for its length than the model: without --thickness the scale takes the
+// radii and the lengths end on their lower bound, and handtrack_calibrate says to try
+// --thickness; with it, or for the default hand, it does not.
+TEST_F(Examples, CalibrateHintsAtThicknessWhenTheLengthsEndOnTheirLowerBound) {
+  auto calibrate = [&](const std::string& recording, const std::string& flags) {
+    const ProgramRun r =
+        run(exe("HANDTRACK_CALIBRATE_EXE") + " --input " + (*dir_ / recording).string() +
+                " --output " + (*dir_ / "hint" / (recording + ".json")).string() + " --frames " +
+                std::to_string(kFrames) + " --threads 2" + flags,
+            *dir_);
+    EXPECT_EQ(r.code, 0) << r.err;
+    std::ifstream in(*dir_ / "stdout.txt");
+    std::stringstream out;
+    out << in.rdbuf();
+    return out.str();
+  };
+  const std::string thick = calibrate("thick_recording", "");
+  EXPECT_NE(thick.find("ended on their lower bound"), std::string::npos) << thick;
+  EXPECT_NE(thick.find("try --thickness"), std::string::npos) << thick;
+  const std::string fitted = calibrate("thick_recording", " --thickness");
+  EXPECT_EQ(fitted.find("try --thickness"), std::string::npos) << fitted;
+  const std::string plain = calibrate("recording", "");
+  EXPECT_EQ(plain.find("try --thickness"), std::string::npos) << plain;
 }
 
 TEST_F(Examples, CalibrateRejectsTooFewFramesAndRecordingsWithoutAHand) {
