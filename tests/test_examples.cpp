@@ -90,16 +90,7 @@ class Examples : public ::testing::Test {
     auto depth_only = io::openFrameWriter((*dir_ / "depth_only").string(), io::FrameFormat::kTum,
                                           sequence.options().camera);
     for (int i = 0; i < kFrames; ++i) {
-      synth::SyntheticFrame f = sequence.frame(i);
-      io::RgbdFrame rgbd;
-      rgbd.index = i;
-      rgbd.timestamp_s = f.timestamp_s;
-      rgbd.camera = f.observation.camera;
-      rgbd.color =
-          cv::Mat(rgbd.camera.height, rgbd.camera.width, CV_8UC3, f.color_bgr.data()).clone();
-      rgbd.depth =
-          cv::Mat(rgbd.camera.height, rgbd.camera.width, CV_32FC1, f.observation.depth.data())
-              .clone();
+      io::RgbdFrame rgbd = recordingFrame(sequence, i);
       writer->write(rgbd);
       rgbd.color = cv::Mat();
       depth_only->write(rgbd);
@@ -114,20 +105,22 @@ class Examples : public ::testing::Test {
     synth::SyntheticSequence thick_sequence(thick_model, *renderer);
     auto thick_writer = io::openFrameWriter((*dir_ / "thick_recording").string(),
                                             io::FrameFormat::kPairs, sequence.options().camera);
-    for (int i = 0; i < kFrames; ++i) {
-      synth::SyntheticFrame f = thick_sequence.frame(i);
-      io::RgbdFrame rgbd;
-      rgbd.index = i;
-      rgbd.timestamp_s = f.timestamp_s;
-      rgbd.camera = f.observation.camera;
-      rgbd.color =
-          cv::Mat(rgbd.camera.height, rgbd.camera.width, CV_8UC3, f.color_bgr.data()).clone();
-      rgbd.depth =
-          cv::Mat(rgbd.camera.height, rgbd.camera.width, CV_32FC1, f.observation.depth.data())
-              .clone();
-      thick_writer->write(rgbd);
-    }
+    for (int i = 0; i < kFrames; ++i) thick_writer->write(recordingFrame(thick_sequence, i));
     thick_writer->close();
+  }
+  // Frame i of `sequence` as a recording's frame: its colour and its clean depth.
+  static io::RgbdFrame recordingFrame(synth::SyntheticSequence& sequence, int i) {
+    synth::SyntheticFrame f = sequence.frame(i);
+    io::RgbdFrame rgbd;
+    rgbd.index = i;
+    rgbd.timestamp_s = f.timestamp_s;
+    rgbd.camera = f.observation.camera;
+    rgbd.color =
+        cv::Mat(rgbd.camera.height, rgbd.camera.width, CV_8UC3, f.color_bgr.data()).clone();
+    rgbd.depth =
+        cv::Mat(rgbd.camera.height, rgbd.camera.width, CV_32FC1, f.observation.depth.data())
+            .clone();
+    return rgbd;
   }
   static void TearDownTestSuite() {
     fs::remove_all(*dir_);
