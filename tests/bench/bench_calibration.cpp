@@ -70,6 +70,16 @@ void report(benchmark::State& state, const handtrack::CalibrationResult& r) {
   state.counters["calibrated_scale"] = benchmark::Counter(scale);
 }
 
+// Every benchmark at the default pose_generations and at session 9's 25, one calibration per
+// repetition, in seconds of wall time.
+void budgets(benchmark::internal::Benchmark* b) {
+  b->Arg(handtrack::ShapeCalibratorOptions().pose_generations)
+      ->Arg(25)
+      ->Unit(benchmark::kSecond)
+      ->Iterations(1)
+      ->UseRealTime();
+}
+
 // The default options with the benchmark's argument as pose_generations.
 handtrack::ShapeCalibratorOptions options(const benchmark::State& state) {
   handtrack::ShapeCalibratorOptions o;
@@ -87,12 +97,7 @@ void BM_Calibrate30Frames(benchmark::State& state) {
   }
   report(state, r);
 }
-BENCHMARK(BM_Calibrate30Frames)
-    ->Arg(50)
-    ->Arg(25)
-    ->Unit(benchmark::kSecond)
-    ->Iterations(1)
-    ->UseRealTime();
+BENCHMARK(BM_Calibrate30Frames)->Apply(budgets);
 
 // Calibrates on `f` from its poses, once per iteration.
 void calibrateFromPoses(benchmark::State& state, const Frames& f) {
@@ -106,22 +111,12 @@ void calibrateFromPoses(benchmark::State& state, const Frames& f) {
 }
 
 void BM_Calibrate30FramesFromPoses(benchmark::State& state) { calibrateFromPoses(state, frames()); }
-BENCHMARK(BM_Calibrate30FramesFromPoses)
-    ->Arg(50)
-    ->Arg(25)
-    ->Unit(benchmark::kSecond)
-    ->Iterations(1)
-    ->UseRealTime();
+BENCHMARK(BM_Calibrate30FramesFromPoses)->Apply(budgets);
 
 void BM_Calibrate120FramesFromPoses(benchmark::State& state) {
   static const Frames f = makeFrames(120);
   calibrateFromPoses(state, f);
 }
-BENCHMARK(BM_Calibrate120FramesFromPoses)
-    ->Arg(50)
-    ->Arg(25)
-    ->Unit(benchmark::kSecond)
-    ->Iterations(1)
-    ->UseRealTime();
+BENCHMARK(BM_Calibrate120FramesFromPoses)->Apply(budgets);
 
 }  // namespace
