@@ -11,7 +11,6 @@
 // Prints the calibration's report; --report FILE also writes it as JSON. Errors: one line on
 // stderr and exit code 1 (bad input data, e.g. no hand in any frame or too few frames) or 2
 // (bad command line).
-#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -27,28 +26,9 @@
 
 #include <handtrack/handtrack.hpp>
 
+#include "calibration_hint.hpp"
+
 namespace ht = handtrack;
-
-namespace {
-
-// How many of the length factors (the palm's length, the five fingers') the calibration reports
-// on a bound (CalibrationResult::at_bound) and below 1, i.e. on their lower bound (the bounds
-// contain 1).
-int lengthsOnTheLowerBound(const ht::CalibrationResult& result) {
-  const ht::ShapeParameters& shape = result.shape;
-  const std::pair<const char*, double> lengths[] = {
-      {"palm_length", shape.palm_length},       {"thumb_length", shape.finger_length[0]},
-      {"index_length", shape.finger_length[1]}, {"middle_length", shape.finger_length[2]},
-      {"ring_length", shape.finger_length[3]},  {"pinky_length", shape.finger_length[4]}};
-  int n = 0;
-  for (const auto& [name, factor] : lengths) {
-    n += factor < 1.0 &&
-         std::find(result.at_bound.begin(), result.at_bound.end(), name) != result.at_bound.end();
-  }
-  return n;
-}
-
-}  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{
@@ -176,16 +156,7 @@ int main(int argc, char** argv) {
     }
     std::printf("wrote %s (calibrated on %zu frames in %.2f s)\n", output.c_str(),
                 observations.size(), result.seconds);
-    if (!thickness) {
-      const int short_lengths = lengthsOnTheLowerBound(result);
-      if (short_lengths > 0 && result.shape.scale > 1.0) {
-        std::printf(
-            "hint: %d of the 6 lengths (palm, fingers) ended on their lower bound with the scale "
-            "at %.3f: a hand thicker for its length than the model reads as a larger hand with "
-            "shorter lengths; try --thickness (docs/calibration.md, \"On the real frames\")\n",
-            short_lengths, result.shape.scale);
-      }
-    }
+    std::fputs(ht::examples::thicknessHint(result, thickness, "--thickness").c_str(), stdout);
   } catch (const std::exception& e) {
     std::cerr << "handtrack_calibrate: " << e.what() << "\n";
     return 1;

@@ -44,6 +44,7 @@
 
 #include <handtrack/handtrack.hpp>
 
+#include "calibration_hint.hpp"
 #include "pose_file.hpp"
 
 namespace {
@@ -52,13 +53,16 @@ namespace ht = handtrack;
 
 // --calibrate N: fits the model's shape on the first N tracked frames (their observations and
 // the tracker's poses), writes it to DIR/hand_calibrated.json and returns it.
+// With `thickness` (--calibrate-thickness) the thickness is fitted too. `hint` gets the
+// thickness hint (calibration_hint.hpp) for the summary, or "".
 ht::HandDescription calibrateOnFrames(const ht::HandDescription& base,
                                       const std::vector<ht::Observation>& observations,
                                       const std::vector<ht::HandPose>& poses,
-                                      const std::vector<double>& confidences, int threads,
-                                      const std::string& output) {
+                                      const std::vector<double>& confidences, bool thickness,
+                                      int threads, const std::string& output, std::string& hint) {
   ht::ShapeCalibratorOptions co;
   co.base = base;
+  co.fit_thickness = thickness;
   co.renderer.threads = threads;
   ht::ShapeCalibrator calibrator(co);
   const ht::CalibrationResult result = calibrator.calibrate(observations, poses, confidences);
@@ -67,6 +71,7 @@ ht::HandDescription calibrateOnFrames(const ht::HandDescription& base,
   std::cerr << "handtrack_track: calibrated the hand on " << observations.size()
             << " frames; wrote " << path << "\n"
             << result.briefReport() << "\n";
+  hint = ht::examples::thicknessHint(result, thickness, "--calibrate-thickness");
   return result.description;
 }
 
@@ -132,6 +137,9 @@ int main(int argc, char** argv) {
                  "Calibrate the hand's shape on the first N tracked frames, then track the rest "
                  "with it (writes DIR/hand_calibrated.json); 0 = off")
       ->capture_default_str();
+  bool calibrate_thickness = false;
+  app.add_flag("--calibrate-thickness", calibrate_thickness,
+               "With --calibrate: also fit the fingers' and palm's thickness");
   app.add_flag("--csv", csv, "Also write track.csv");
   app.add_flag("--overlay", overlay, "Write overlay_NNNNNN.png images of the fit");
   app.add_option("--overlay-every", overlay_every, "With --overlay: every N-th frame")
@@ -146,6 +154,8 @@ int main(int argc, char** argv) {
       throw CLI::ValidationError("--segmentation", e.what());
     }
     if (calibrate < 0) throw CLI::ValidationError("--calibrate must be >= 0");
+    if (calibrate_thickness && calibrate == 0)
+      throw CLI::ValidationError("--calibrate-thickness needs --calibrate N (N >= 1)");
     if (particles < 1 || generations < 1 || threads < 0 || overlay_every < 1 || max_frames < 0) {
       throw CLI::ValidationError(
           "--particles, --generations, --overlay-every must be >= 1, "
@@ -209,6 +219,7 @@ int main(int argc, char** argv) {
     std::vector<ht::Observation> calibration_frames;  // --calibrate: the first N frames
     std::vector<ht::HandPose> calibration_poses;
     std::vector<double> calibration_confidences, tracked_confidences;
+    std::string calibration_hint;  // printed with the summary
     const auto t0 = std::chrono::steady_clock::now();
     while ((max_frames == 0 || frames < max_frames) && source->next(frame)) {
       if (frame.color.empty() && method == ht::SegmentationMethod::kSkin) {
@@ -231,9 +242,9 @@ int main(int argc, char** argv) {
         calibration_confidences.push_back(r.state == ht::TrackerState::kNoHand ? -1.0
                                                                                : r.confidence);
         if (calibration_frames.size() == static_cast<std::size_t>(calibrate)) {
-          model = ht::HandModel(calibrateOnFrames(model.description(), calibration_frames,
-                                                  calibration_poses, calibration_confidences,
-                                                  threads, output));
+          model = ht::HandModel(calibrateOnFrames(
+              model.description(), calibration_frames, calibration_poses, calibration_confidences,
+              calibrate_thickness, threads, output, calibration_hint));
           const ht::HandPose last = r.pose;
           tracker = ht::Tracker(model, to);
           bo.hand_length_mm = ht::handLengthMm(model);  // the rest is segmented for the fit
@@ -285,6 +296,7 @@ int main(int argc, char** argv) {
     const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     std::printf("tracked %lld frames in %.2f s (%.1f frames/s); wrote %s\n", frames, s,
                 static_cast<double>(frames) / std::max(s, 1e-9), jsonl.path().c_str());
+    std::fputs(calibration_hint.c_str(), stdout);
     if (calibrate > 0 && !calibration_frames.empty()) {
       std::printf("--calibrate %d: the recording ended after %zu frames; not calibrated\n",
                   calibrate, calibration_frames.size());

@@ -381,6 +381,43 @@ TEST_F(Examples, CalibrateHintsAtThicknessWhenTheLengthsEndOnTheirLowerBound) {
   EXPECT_EQ(plain.find("try --thickness"), std::string::npos) << plain;
 }
 
+// handtrack_track --calibrate gives the same hint, naming --calibrate-thickness, with the
+// summary; with --calibrate-thickness it fits the thickness (the written hand's radii change,
+// the hint goes), and that flag without --calibrate is a command-line error.
+TEST_F(Examples, TrackCalibrateFitsTheThicknessOnRequestAndHintsAtIt) {
+  auto track = [&](const std::string& name, const std::string& flags) {
+    const fs::path out = *dir_ / name;
+    const ProgramRun r =
+        run(exe("HANDTRACK_TRACK_EXE") + " --input " + (*dir_ / "thick_recording").string() +
+                " --output " + out.string() + " --calibrate " + std::to_string(kFrames) +
+                " --threads 2" + flags,
+            *dir_);
+    EXPECT_EQ(r.code, 0) << r.err;
+    std::ifstream in(*dir_ / "stdout.txt");
+    std::stringstream text;
+    text << in.rdbuf();
+    return std::make_pair(text.str(),
+                          HandDescription::load((out / "hand_calibrated.json").string()));
+  };
+  const auto [plain_out, plain_hand] = track("track_thick", "");
+  EXPECT_NE(plain_out.find("try --calibrate-thickness"), std::string::npos) << plain_out;
+  EXPECT_DOUBLE_EQ(plain_hand.palm.half_thickness,
+                   HandDescription::defaultRight().palm.half_thickness);
+  const auto [thick_out, thick_hand] = track("track_thick_fitted", " --calibrate-thickness");
+  EXPECT_EQ(thick_out.find("try --calibrate-thickness"), std::string::npos) << thick_out;
+  // The frames' hand is 1.4 x as thick: the fitted thickness factor is well above 1.
+  EXPECT_GT(thick_hand.palm.half_thickness,
+            1.1 * HandDescription::defaultRight().palm.half_thickness)
+      << thick_out;
+
+  const ProgramRun bad =
+      run(exe("HANDTRACK_TRACK_EXE") + " --input " + (*dir_ / "recording").string() + " --output " +
+              (*dir_ / "bad_thickness").string() + " --calibrate-thickness",
+          *dir_);
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_NE(bad.err.find("--calibrate-thickness needs --calibrate"), std::string::npos) << bad.err;
+}
+
 TEST_F(Examples, CalibrateRejectsTooFewFramesAndRecordingsWithoutAHand) {
   // Too few frames: 3 of the at least 5 needed.
   ProgramRun r = run(exe("HANDTRACK_CALIBRATE_EXE") + " --input " + (*dir_ / "recording").string() +
