@@ -802,7 +802,8 @@ struct ShapeRun {
 struct ShapeScene {
   std::string key;  ///< "" for the clean frames, else the scene row's key ("all", ...)
   handtrack::synth::SceneOptions scene;
-  double hand_length_mm = 185.0;
+  /// The builder's hand length; set per case to the true hand's (handLengthMm).
+  double hand_length_mm = handtrack::ObservationBuilderOptions().hand_length_mm;
 };
 
 ShapeRun trackShapeCase(const handtrack::HandModel& true_model,
@@ -944,7 +945,7 @@ int runShapeExperiment(const std::vector<double>& scales, int variants, int fram
         throw std::runtime_error("--scene: unknown scene '" + scene_key + "' (none, " + known +
                                  ")");
       }
-      scenes.push_back(ShapeScene{it->key, it->scene, 185.0});
+      scenes.push_back(ShapeScene{it->key, it->scene});
     }
     std::cerr << kProgram << ": shape, " << cases.size() * scenes.size() << " cases ("
               << cases.size() << " hands x " << scenes.size() << " scenes) x " << frames
