@@ -45,20 +45,27 @@ std::string exe(const std::string& variable) {
 
 struct ProgramRun {
   int code = -1;
-  std::string err;
+  std::string out, err;
 };
 
-// Runs a command line with stdout and stderr captured (stderr returned).
+// A file's bytes ("" when it does not exist).
+std::string readText(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// Runs a command line with stdout and stderr captured (both returned; also left in
+// dir/stdout.txt and dir/stderr.txt).
 ProgramRun run(const std::string& command, const fs::path& dir) {
-  const fs::path err = dir / "stderr.txt";
-  const std::string line = command + " > " + (dir / "stdout.txt").string() + " 2> " + err.string();
+  const fs::path out = dir / "stdout.txt", err = dir / "stderr.txt";
+  const std::string line = command + " > " + out.string() + " 2> " + err.string();
   const int status = std::system(line.c_str());
   ProgramRun r;
   r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  std::ifstream in(err);
-  std::stringstream s;
-  s << in.rdbuf();
-  r.err = s.str();
+  r.out = readText(out);
+  r.err = readText(err);
   return r;
 }
 
@@ -367,10 +374,7 @@ TEST_F(Examples, CalibrateHintsAtThicknessWhenTheLengthsEndOnTheirLowerBound) {
                 std::to_string(kFrames) + " --threads 2" + flags,
             *dir_);
     EXPECT_EQ(r.code, 0) << r.err;
-    std::ifstream in(*dir_ / "stdout.txt");
-    std::stringstream out;
-    out << in.rdbuf();
-    return out.str();
+    return r.out;
   };
   const std::string thick = calibrate("thick_recording", "");
   EXPECT_NE(thick.find("ended on their lower bound"), std::string::npos) << thick;
@@ -393,11 +397,7 @@ TEST_F(Examples, TrackCalibrateFitsTheThicknessOnRequestAndHintsAtIt) {
                 " --threads 2" + flags,
             *dir_);
     EXPECT_EQ(r.code, 0) << r.err;
-    std::ifstream in(*dir_ / "stdout.txt");
-    std::stringstream text;
-    text << in.rdbuf();
-    return std::make_pair(text.str(),
-                          HandDescription::load((out / "hand_calibrated.json").string()));
+    return std::make_pair(r.out, HandDescription::load((out / "hand_calibrated.json").string()));
   };
   const auto [plain_out, plain_hand] = track("track_thick", "");
   EXPECT_NE(plain_out.find("try --calibrate-thickness"), std::string::npos) << plain_out;
@@ -511,13 +511,6 @@ class Child {
   std::string err() const { return readText(err_); }
   std::string out() const { return readText(out_); }
 
-  static std::string readText(const fs::path& path) {
-    std::ifstream in(path, std::ios::binary);
-    std::stringstream s;
-    s << in.rdbuf();
-    return s.str();
-  }
-
  private:
   fs::path out_, err_;
   pid_t pid_ = -1;
@@ -526,7 +519,7 @@ class Child {
 
 // Newlines in a file (0 when it does not exist yet).
 std::size_t lineCount(const fs::path& path) {
-  const std::string text = Child::readText(path);
+  const std::string text = readText(path);
   return static_cast<std::size_t>(std::count(text.begin(), text.end(), '\n'));
 }
 
@@ -545,7 +538,7 @@ bool waitForLines(Child& child, const fs::path& path, std::size_t lines,
 // Every line of a JSONL file must be a whole record: it ends with a newline, parses, and has
 // the schema's fields, frames 0, 1, 2, ... Returns the records.
 std::vector<nlohmann::json> wholeRecords(const fs::path& path) {
-  const std::string text = Child::readText(path);
+  const std::string text = readText(path);
   std::vector<nlohmann::json> records;
   if (text.empty()) return records;
   EXPECT_EQ(text.back(), '\n') << path << " ends in a torn line: ..."
@@ -572,7 +565,7 @@ std::vector<nlohmann::json> wholeRecords(const fs::path& path) {
 // Every row of a CSV file is whole: the header, then rows of its column count, each ending with
 // a newline. Returns the number of data rows.
 std::size_t wholeCsvRows(const fs::path& path) {
-  const std::string text = Child::readText(path);
+  const std::string text = readText(path);
   if (text.empty()) return 0;
   EXPECT_EQ(text.back(), '\n') << path << " ends in a torn row";
   std::istringstream in(text);
@@ -732,7 +725,7 @@ TEST_F(ExampleFaults, AKilledRecordingListsOnlyWholeFrames) {
     const int status = child.wait();
     EXPECT_TRUE(WIFSIGNALED(status)) << "the demo finished before the kill";
     const std::vector<nlohmann::json> records = wholeRecords(out / "track.jsonl");
-    const std::string index = Child::readText(out / "frames" / "frames.txt");
+    const std::string index = readText(out / "frames" / "frames.txt");
     ASSERT_FALSE(index.empty());
     EXPECT_EQ(index.back(), '\n') << "frames.txt ends in a torn line";
     std::istringstream in(index);
@@ -799,7 +792,7 @@ TEST_F(ExampleFaults, TrackStopsAtAFrameCutShortWithTheRecordsBeforeIt) {
   fs::create_directories(whole);
   Child reference(track(recording(), whole, {"--frames", "5"}), whole);
   ASSERT_EQ(reference.wait(), 0) << reference.err();
-  EXPECT_EQ(Child::readText(out / "track.jsonl"), Child::readText(whole / "track.jsonl"));
+  EXPECT_EQ(readText(out / "track.jsonl"), readText(whole / "track.jsonl"));
 }
 
 // A frame that goes away while the run is under way (a recording on a disk that was unplugged,
@@ -971,7 +964,7 @@ TEST_F(ExampleFaults, TrackIsByteIdenticalAcrossRunsAndThreadsAndBoundedAcrossKe
     extra.insert(extra.end(), {"--frames", "10"});
     Child child(track(recording(), out, extra), out);
     EXPECT_EQ(child.wait(), 0) << name << ": " << child.err();
-    return Child::readText(out / "track.jsonl");
+    return readText(out / "track.jsonl");
   };
   std::vector<std::string> kernels;
   for (const char* isa : {"avx512", "avx2", "sse2"}) {
