@@ -4,8 +4,8 @@
 #include <handtrack/errors.hpp>
 
 #include <cstdlib>
-#include <map>
 #include <mutex>
+#include <set>
 #include <sstream>
 #include <vector>
 
@@ -19,41 +19,29 @@ bool hasExtension(const char* list, const char* name) {
   return all.find(std::string(" ") + name + " ") != std::string::npos;
 }
 
-// Reference counts of initialised displays (eglGetPlatformDisplay returns the same handle for
-// the same device or platform, so the handle is the key). Never destroyed: renderers held in
-// static storage are destroyed at exit, possibly after any ordinary static here would be.
+// The displays this process has initialised (eglGetPlatformDisplay returns the same handle for
+// the same device or platform, so the handle is the key). None is terminated: see
+// egl_context.hpp. Never destroyed: renderers held in static storage are destroyed at exit,
+// possibly after any ordinary static here would be.
 std::mutex& displayMutex() {
   static auto* m = new std::mutex;
   return *m;
 }
-std::map<EGLDisplay, int>& displayCounts() {
-  static auto* counts = new std::map<EGLDisplay, int>;
-  return *counts;
+std::set<EGLDisplay>& initialisedDisplays() {
+  static auto* displays = new std::set<EGLDisplay>;
+  return *displays;
 }
 
-bool acquireDisplay(EGLDisplay display, std::string* failure) {
+bool initialiseDisplay(EGLDisplay display, std::string* failure) {
   const std::lock_guard<std::mutex> lock(displayMutex());
-  int& count = displayCounts()[display];
-  if (count == 0) {
-    EGLint major = 0, minor = 0;
-    if (eglInitialize(display, &major, &minor) != EGL_TRUE) {
-      *failure = "eglInitialize failed (" + eglErrorName(eglGetError()) + ")";
-      displayCounts().erase(display);
-      return false;
-    }
+  if (initialisedDisplays().count(display) != 0) return true;
+  EGLint major = 0, minor = 0;
+  if (eglInitialize(display, &major, &minor) != EGL_TRUE) {
+    *failure = "eglInitialize failed (" + eglErrorName(eglGetError()) + ")";
+    return false;
   }
-  ++count;
+  initialisedDisplays().insert(display);
   return true;
-}
-
-void releaseDisplay(EGLDisplay display) {
-  const std::lock_guard<std::mutex> lock(displayMutex());
-  auto it = displayCounts().find(display);
-  if (it == displayCounts().end()) return;
-  if (--it->second == 0) {
-    eglTerminate(display);
-    displayCounts().erase(it);
-  }
 }
 
 struct Device {
@@ -231,17 +219,15 @@ Context::Context() {
 }
 
 bool Context::tryDisplay(EGLDisplay display, const std::string& label, std::string* failure) {
-  if (!acquireDisplay(display, failure)) return false;
+  if (!initialiseDisplay(display, failure)) return false;
   const char* ext = eglQueryString(display, EGL_EXTENSIONS);
   if (!hasExtension(ext, "EGL_KHR_surfaceless_context")) {
     *failure = "EGL_KHR_surfaceless_context not supported";
-    releaseDisplay(display);
     return false;
   }
   if (eglBindAPI(EGL_OPENGL_API) != EGL_TRUE) {
     *failure = "eglBindAPI(EGL_OPENGL_API) failed (" + eglErrorName(eglGetError()) +
                "): no desktop OpenGL on this display";
-    releaseDisplay(display);
     return false;
   }
   EGLConfig config = EGL_NO_CONFIG_KHR;
@@ -251,7 +237,6 @@ bool Context::tryDisplay(EGLDisplay display, const std::string& label, std::stri
     EGLint n = 0;
     if (eglChooseConfig(display, wanted, &config, 1, &n) != EGL_TRUE || n < 1) {
       *failure = "no configless contexts and no OpenGL-renderable EGLConfig";
-      releaseDisplay(display);
       return false;
     }
   }
@@ -269,7 +254,6 @@ bool Context::tryDisplay(EGLDisplay display, const std::string& label, std::stri
   EGLContext context = eglCreateContext(display, config, EGL_NO_CONTEXT, attributes);
   if (context == EGL_NO_CONTEXT) {
     *failure = "eglCreateContext(OpenGL 4.3 core) failed (" + eglErrorName(eglGetError()) + ")";
-    releaseDisplay(display);
     return false;
   }
   display_ = display;
@@ -280,7 +264,6 @@ bool Context::tryDisplay(EGLDisplay display, const std::string& label, std::stri
 
 Context::~Context() {
   if (context_ != EGL_NO_CONTEXT) eglDestroyContext(display_, context_);
-  if (display_ != EGL_NO_DISPLAY) releaseDisplay(display_);
 }
 
 ScopedCurrent::ScopedCurrent(const Context& context)
