@@ -69,10 +69,14 @@ xz -d -c "${baseline}" >"${reference}"
 # abidiff's exit status is a bit field: 1 error, 2 usage, 4 ABI change, 8 incompatible change.
 # With --no-added-syms, additions are not changes; anything else that changed fails.
 set +e
-abidiff --no-added-syms "${reference}" "${current}" >"${build}/abidiff.txt"
+# Standard-library template instances the library happens to export are not compared
+# (tests/abi/diff.supp).
+abidiff --no-added-syms --suppressions tests/abi/diff.supp "${reference}" "${current}" \
+  >"${build}/abidiff.txt"
 status=$?
 set -e
-additions=$(abidiff "${reference}" "${current}" | grep -E '^[[:space:]]*\[A\]' || true)
+additions=$(abidiff --suppressions tests/abi/diff.supp "${reference}" "${current}" |
+  grep -E '^[[:space:]]*\[A\]' || true)
 if [[ "${status}" -ne 0 ]]; then
   cat "${build}/abidiff.txt"
   echo "abi/check.sh: the ABI of $(basename "${library}") differs from ${baseline} (abidiff status ${status})." >&2
