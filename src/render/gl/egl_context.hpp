@@ -14,7 +14,7 @@
 // once initialised here, stays initialised until the process exits: eglTerminate makes Mesa
 // unload its driver, which loses what the driver's one-time initialisation allocated (128 bytes
 // per initialise / terminate cycle under LeakSanitizer with llvmpipe, Mesa 22.3) and makes the
-// next renderer load the driver again (9-37 ms on the 2-core development machine). Several
+// next renderer load the driver again (8.5-37 ms on the 2-core development machine). Several
 // contexts (renderers) can live in one process; a context is current on at most one thread at a
 // time.
 //
