@@ -62,22 +62,27 @@ std::string fieldName(const F& build) {
   return build();
 }
 
+// The message of a failed check, built out of line: the checks themselves stay a compare and a
+// branch inlined into validate(), which does about 130 of them (before, each check was a call
+// with a 500-byte stack frame for its ostringstream: 390 ns per validate(), twice per
+// hypothesis of a calibration; BM_DescriptionValidate).
 template <typename Name>
-void checkPositive(const Name& field, double v) {
-  if (!std::isfinite(v) || v <= 0.0) {
-    std::ostringstream msg;
-    msg << "must be finite and > 0, got " << v;
-    fail(fieldName(field), msg.str());
-  }
+[[noreturn]] __attribute__((noinline, cold)) void failValue(const Name& field, const char* need,
+                                                            double v) {
+  std::ostringstream msg;
+  msg << need << ", got " << v;
+  fail(fieldName(field), msg.str());
 }
 
 template <typename Name>
-void checkFinite(const Name& field, double v) {
-  if (!std::isfinite(v)) {
-    std::ostringstream msg;
-    msg << "must be finite, got " << v;
-    fail(fieldName(field), msg.str());
-  }
+inline void checkPositive(const Name& field, double v) {
+  if (__builtin_expect(!std::isfinite(v) || v <= 0.0, 0))
+    failValue(field, "must be finite and > 0", v);
+}
+
+template <typename Name>
+inline void checkFinite(const Name& field, double v) {
+  if (__builtin_expect(!std::isfinite(v), 0)) failValue(field, "must be finite", v);
 }
 
 // ---- JSON ------------------------------------------------------------------------------------

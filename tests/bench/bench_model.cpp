@@ -6,6 +6,7 @@
 #include <benchmark/benchmark.h>
 
 #include <handtrack/hand_model.hpp>
+#include <handtrack/shape_calibrator.hpp>
 
 namespace {
 
@@ -59,3 +60,40 @@ void BM_ForwardKinematicsAll(benchmark::State& state) {
 BENCHMARK(BM_ForwardKinematicsAll)->Arg(64);
 
 }  // namespace
+
+// What the shape calibrator pays per hypothesis before rendering: a HandDescription with the
+// hypothesis' shape factors applied, and a HandModel built from it (both validate).
+void BM_ShapedModelBuild(benchmark::State& state) {
+  const handtrack::HandDescription base = handtrack::HandDescription::defaultRight();
+  handtrack::ShapeParameters shape;
+  shape.scale = 0.93;
+  shape.finger_length = {1.02, 0.97, 1.05, 0.99, 0.95};
+  for (auto _ : state) {
+    const handtrack::HandModel model(shape.apply(base));
+    benchmark::DoNotOptimize(&model);
+  }
+  state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK(BM_ShapedModelBuild);
+
+void BM_ShapeApply(benchmark::State& state) {
+  const handtrack::HandDescription base = handtrack::HandDescription::defaultRight();
+  handtrack::ShapeParameters shape;
+  shape.scale = 0.93;
+  for (auto _ : state) {
+    handtrack::HandDescription d = shape.apply(base);
+    benchmark::DoNotOptimize(&d);
+  }
+  state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK(BM_ShapeApply);
+
+void BM_DescriptionValidate(benchmark::State& state) {
+  const handtrack::HandDescription base = handtrack::HandDescription::defaultRight();
+  for (auto _ : state) {
+    base.validate();
+    benchmark::ClobberMemory();
+  }
+  state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK(BM_DescriptionValidate);
