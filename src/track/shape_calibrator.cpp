@@ -221,6 +221,53 @@ std::string CalibrationResult::briefReport() const {
   return s.str();
 }
 
+namespace {
+
+// The joint searches' hypotheses (27 pose parameters, then the shape factors, `dimension`
+// doubles each): each one's HandModel is built from its own shape and posed in produce(), on
+// the renderer's worker that renders it (a model and its pose cost about 0.8 µs, which on the
+// calling thread left the CPU backend's other workers waiting; BM_ShapedModelBuild).
+class ShapedPoser final : public InstanceSource {
+ public:
+  ShapedPoser(const double* x, std::size_t dimension, int pose_dimension, bool thickness,
+              const HandDescription& base, const std::vector<HandPose>& poses)
+      : x_(x),
+        dimension_(dimension),
+        pose_dimension_(static_cast<std::size_t>(pose_dimension)),
+        thickness_(thickness),
+        base_(base),
+        poses_(poses) {}
+  void produce(std::size_t h, PrimitiveInstance* out) const override {
+    const HandModel model(
+        ShapeParameters::fromVector(x_ + h * dimension_ + pose_dimension_, thickness_)
+            .apply(base_));
+    model.computePrimitives(&poses_[h], 1, out);
+  }
+
+ private:
+  const double* x_;
+  std::size_t dimension_, pose_dimension_;
+  bool thickness_;
+  const HandDescription& base_;
+  const std::vector<HandPose>& poses_;
+};
+
+// The shape search's hypotheses on one frame: every shape's model in that frame's pose.
+class PosedModels final : public InstanceSource {
+ public:
+  PosedModels(const std::vector<std::optional<HandModel>>& models, const HandPose& pose)
+      : models_(models), pose_(pose) {}
+  void produce(std::size_t h, PrimitiveInstance* out) const override {
+    models_[h]->computePrimitives(&pose_, 1, out);
+  }
+
+ private:
+  const std::vector<std::optional<HandModel>>& models_;
+  const HandPose& pose_;
+};
+
+}  // namespace
+
 struct ShapeCalibrator::Impl {
   ShapeCalibratorOptions options;
   std::unique_ptr<Renderer> renderer;
@@ -573,7 +620,6 @@ CalibrationResult ShapeCalibrator::Impl::runPass(const std::vector<Observation>&
   const int D = dim();
   std::vector<double> shape_vec = ShapeParameters().toVector(options.fit_thickness);
   const CompareThresholds thresholds = options.objective.thresholds;
-  std::vector<PrimitiveInstance> instances;
   std::vector<HypothesisSums> sums;
   std::vector<std::optional<HandModel>> models;
   std::vector<HandPose> placed;
@@ -640,22 +686,18 @@ CalibrationResult ShapeCalibrator::Impl::runPass(const std::vector<Observation>&
       renderer->setObservation(tile, thresholds);
       const BatchObjective f = [&](const double* x, std::size_t count, std::size_t dimension,
                                    double* costs) {
-        models.resize(count);
         placed.resize(count);
-        instances.resize(count * HandModel::kNumPrimitives);
         sums.resize(count);
         std::vector<char> degenerate(count, 0);
         for (std::size_t p = 0; p < count; ++p) {
-          const double* xp = x + p * dimension;
-          models[p].emplace(
-              ShapeParameters::fromVector(xp + PD, options.fit_thickness).apply(pass_base));
-          placed[p] = HandPose::fromData(xp, static_cast<std::size_t>(PD));
+          placed[p] = HandPose::fromData(x + p * dimension, static_cast<std::size_t>(PD));
           degenerate[p] = static_cast<char>(!(placed[p].quaternion().norm() > 1e-9));
           if (degenerate[p]) placed[p].setOrientation(Eigen::Quaterniond::Identity());
-          models[p]->computePrimitives(&placed[p], 1,
-                                       instances.data() + p * HandModel::kNumPrimitives);
         }
-        renderer->score(instances.data(), HandModel::kNumPrimitives, count, sums.data());
+        // Each hypothesis' model (its own shape) is built and posed on the renderer's worker
+        // that renders it.
+        renderer->score(ShapedPoser(x, dimension, PD, options.fit_thickness, pass_base, placed),
+                        HandModel::kNumPrimitives, count, sums.data());
         for (std::size_t p = 0; p < count; ++p) {
           costs[p] = degenerate[p]
                          ? std::numeric_limits<double>::infinity()
@@ -692,14 +734,11 @@ CalibrationResult ShapeCalibrator::Impl::runPass(const std::vector<Observation>&
             ShapeParameters::fromVector(x + p * dimension, options.fit_thickness).apply(pass_base));
         costs[p] = prior(x + p * dimension);
       }
-      instances.resize(count * HandModel::kNumPrimitives);
       sums.resize(count);
       for (int k = 0; k < K; ++k) {
         const HandPose& pose = current[static_cast<std::size_t>(k)];
         renderer->setObservation(tileOf(chosen[static_cast<std::size_t>(k)]), thresholds);
-        for (std::size_t p = 0; p < count; ++p)
-          models[p]->computePrimitives(&pose, 1, instances.data() + p * HandModel::kNumPrimitives);
-        renderer->score(instances.data(), HandModel::kNumPrimitives, count, sums.data());
+        renderer->score(PosedModels(models, pose), HandModel::kNumPrimitives, count, sums.data());
         for (std::size_t p = 0; p < count; ++p)
           costs[p] += base_objective.energyFromSums(sums[p], pose).total() / K;
       }
