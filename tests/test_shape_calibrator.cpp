@@ -336,6 +336,20 @@ TEST(ShapeCalibrator, IsDeterministicAndSeeded) {
   EXPECT_NE(a.description, c.description);
 }
 
+// Each hypothesis' model is built and posed on the CPU renderer's worker that renders it: the
+// fit must not depend on how many workers there are (or which one took a hypothesis).
+TEST(ShapeCalibrator, DoesNotDependOnTheThreadCount) {
+  const Frames f = renderFrames(variant().apply(HandDescription::defaultRight()), 120, 8, 2);
+  ShapeCalibratorOptions o = quick();
+  o.renderer.threads = 1;
+  const CalibrationResult one = ShapeCalibrator(o).calibrate(f.observations, f.truth);
+  o.renderer.threads = 3;
+  const CalibrationResult three = ShapeCalibrator(o).calibrate(f.observations, f.truth);
+  EXPECT_EQ(one.description, three.description);
+  EXPECT_EQ(one.evaluations, three.evaluations);
+  EXPECT_EQ(one.final_energy, three.final_energy);
+}
+
 TEST(ShapeCalibrator, BadInputGetsAClearError) {
   ShapeCalibrator calibrator(quick());
   const Frames f = renderFrames(HandDescription::defaultRight(), 120, 8, 2);
