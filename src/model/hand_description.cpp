@@ -64,7 +64,7 @@ std::string fieldName(const F& build) {
 
 // The message of a failed check, built out of line: the checks themselves stay a compare and a
 // branch inlined into validate(), which does about 130 of them (before, each check was a call
-// with a 500-byte stack frame for its ostringstream: 390 ns per validate(), twice per
+// with a 500-byte stack frame for its ostringstream: 387 ns per validate(), twice per
 // hypothesis of a calibration; BM_DescriptionValidate).
 template <typename Name>
 [[noreturn]] __attribute__((noinline, cold)) void failValue(const Name& field, const char* need,

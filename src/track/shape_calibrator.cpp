@@ -107,7 +107,12 @@ ShapeParameters ShapeParameters::fromVector(const double* v, bool with_thickness
 }
 
 HandDescription ShapeParameters::apply(const HandDescription& base) const {
-  const std::vector<double> v = toVector(true);
+  // The factors in toVector(true)'s order, without its allocation: apply() runs for every
+  // hypothesis of a calibration, on the renderer's workers.
+  std::array<double, 9> v{scale, palm_width, palm_length};
+  for (int f = 0; f < kNumFingers; ++f)
+    v[static_cast<std::size_t>(3 + f)] = finger_length[static_cast<std::size_t>(f)];
+  v[8] = thickness;
   for (std::size_t i = 0; i < v.size(); ++i) {
     if (!std::isfinite(v[i]) || v[i] <= 0.0) {
       std::ostringstream m;
@@ -623,6 +628,7 @@ CalibrationResult ShapeCalibrator::Impl::runPass(const std::vector<Observation>&
   std::vector<HypothesisSums> sums;
   std::vector<std::optional<HandModel>> models;
   std::vector<HandPose> placed;
+  std::vector<char> degenerate;
 
   // Joint search of one frame's pose and the shape (pose + shape in one swarm, the shape's
   // part seeded around the current shape): lets articulation and position move with the shape
@@ -688,7 +694,7 @@ CalibrationResult ShapeCalibrator::Impl::runPass(const std::vector<Observation>&
                                    double* costs) {
         placed.resize(count);
         sums.resize(count);
-        std::vector<char> degenerate(count, 0);
+        degenerate.assign(count, 0);
         for (std::size_t p = 0; p < count; ++p) {
           placed[p] = HandPose::fromData(x + p * dimension, static_cast<std::size_t>(PD));
           degenerate[p] = static_cast<char>(!(placed[p].quaternion().norm() > 1e-9));

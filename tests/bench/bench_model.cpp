@@ -59,15 +59,18 @@ void BM_ForwardKinematicsAll(benchmark::State& state) {
 }
 BENCHMARK(BM_ForwardKinematicsAll)->Arg(64);
 
-}  // namespace
-
 // What the shape calibrator pays per hypothesis before rendering: a HandDescription with the
 // hypothesis' shape factors applied, and a HandModel built from it (both validate).
-void BM_ShapedModelBuild(benchmark::State& state) {
-  const handtrack::HandDescription base = handtrack::HandDescription::defaultRight();
+handtrack::ShapeParameters someShape() {
   handtrack::ShapeParameters shape;
   shape.scale = 0.93;
   shape.finger_length = {1.02, 0.97, 1.05, 0.99, 0.95};
+  return shape;
+}
+
+void BM_ShapedModelBuild(benchmark::State& state) {
+  const handtrack::HandDescription base = handtrack::HandDescription::defaultRight();
+  const handtrack::ShapeParameters shape = someShape();
   for (auto _ : state) {
     const handtrack::HandModel model(shape.apply(base));
     benchmark::DoNotOptimize(&model);
@@ -78,8 +81,7 @@ BENCHMARK(BM_ShapedModelBuild);
 
 void BM_ShapeApply(benchmark::State& state) {
   const handtrack::HandDescription base = handtrack::HandDescription::defaultRight();
-  handtrack::ShapeParameters shape;
-  shape.scale = 0.93;
+  const handtrack::ShapeParameters shape = someShape();
   for (auto _ : state) {
     handtrack::HandDescription d = shape.apply(base);
     benchmark::DoNotOptimize(&d);
@@ -97,3 +99,5 @@ void BM_DescriptionValidate(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations());
 }
 BENCHMARK(BM_DescriptionValidate);
+
+}  // namespace
