@@ -217,6 +217,7 @@ int main(int argc, char** argv) {
     ht::io::RgbdFrame frame;
     ht::Observation observation;
     std::vector<ht::Observation> calibration_frames;  // --calibrate: the first N frames
+    bool calibrated = false;                          // once, on the first N frames only
     std::vector<ht::HandPose> calibration_poses;
     std::vector<double> calibration_confidences, tracked_confidences;
     std::string calibration_hint;  // printed with the summary
@@ -236,7 +237,7 @@ int main(int argc, char** argv) {
       ht::TrackResult r = tracker.track(observation);
       if (init_every) r.frame = frames;  // reset() restarts the tracker's own count
       if (r.state == ht::TrackerState::kTracking) tracked_confidences.push_back(r.confidence);
-      if (calibrate > 0 && calibration_frames.size() < static_cast<std::size_t>(calibrate)) {
+      if (calibrate > 0 && !calibrated) {
         calibration_frames.push_back(observation);
         calibration_poses.push_back(r.pose);
         calibration_confidences.push_back(r.state == ht::TrackerState::kNoHand ? -1.0
@@ -252,6 +253,7 @@ int main(int argc, char** argv) {
           tracker.reset(last);
           calibration_frames.clear();
           calibration_frames.shrink_to_fit();
+          calibrated = true;
         }
       }
       jsonl.write(r, frame.timestamp_s, {{"source_index", static_cast<double>(frame.index)}});

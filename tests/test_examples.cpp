@@ -361,6 +361,11 @@ TEST_F(Examples, CalibrateWritesAHandThatTrackLoads) {
   EXPECT_EQ(readJsonLines(online / "track.jsonl").size(), static_cast<std::size_t>(kFrames));
   EXPECT_NO_THROW(HandModel{HandDescription::load((online / "hand_calibrated.json").string())});
   EXPECT_NE(r.err.find("calibrated the hand on 5 frames"), std::string::npos) << r.err;
+  // Once, on the first 5 frames: the frames after them are tracked, not collected again.
+  EXPECT_EQ(r.err.find("calibrated the hand on", r.err.find("calibrated the hand on") + 1),
+            std::string::npos)
+      << r.err;
+  EXPECT_EQ(r.out.find("not calibrated"), std::string::npos) << r.out;
 }
 
 // A hand much thicker for its length than the model: without --thickness the scale takes the
