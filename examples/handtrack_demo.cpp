@@ -3,7 +3,12 @@
 // frames are tracked: each colour + depth frame goes through the ObservationBuilder (depth
 // surfaces with skin evidence, told the tracker's prior), and the tracker starts by
 // itself (single-frame initialisation on the first frame; --init truth starts it from the
-// ground truth instead). Writes
+// ground truth instead). --scene puts the hand in one of the realistic synthetic scenes
+// (docs/scenes.md: a forearm, a face and torso, clutter, bad exposure, Kinect-like depth, or all
+// of them) and --hand-scale renders a hand of another size than the model that tracks it (the
+// user's own hand before calibration, docs/calibration.md); with --save-frames the frames are
+// written as a camera would give them, for handtrack_track, handtrack_calibrate and
+// handtrack_segment. Writes
 //   out/track.jsonl        one JSON object per frame: state, confidence, pose (27 named
 //                          parameters), 21 named keypoints (mm, camera frame), energy, delta to
 //                          the ground truth
@@ -33,6 +38,8 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include <handtrack/handtrack.hpp>
+
+#include "scene_rows.hpp"
 
 namespace {
 
@@ -74,6 +81,9 @@ int main(int argc, char** argv) {
   int frames = 360, particles = 64, generations = 25, threads = 0, overlay_every = 60;
   std::string init = "auto";
   std::string save_frames;
+  std::string scene_key = "none";
+  double hand_scale = 1.0;
+  std::uint64_t seed = 1;
   app.add_option("-o,--output", output, "Folder for the outputs")->capture_default_str();
   app.add_option("--frames", frames, "Frames of the synthetic sequence")
       ->check(CLI::Range(1, 100000))
@@ -92,6 +102,18 @@ int main(int argc, char** argv) {
   app.add_option("--save-frames", save_frames,
                  "Also write the sequence's colour + depth frames to this folder (image-pair "
                  "format) for handtrack_track and handtrack_segment");
+  app.add_option("--scene", scene_key,
+                 "none, or a realistic synthetic scene to put the hand in (docs/scenes.md): " +
+                     handtrack_examples::sceneRowKeys())
+      ->capture_default_str();
+  app.add_option("--hand-scale", hand_scale,
+                 "Size of the hand in the frames, times the default hand (the tracking model "
+                 "stays the default: a user's hand before calibration)")
+      ->check(CLI::Range(0.7, 1.3))
+      ->capture_default_str();
+  app.add_option("--seed", seed,
+                 "Seed of the scene's sensor noise and of the tracker (every draw comes from it)")
+      ->capture_default_str();
   app.add_option("--threads", threads, "Renderer threads (0 = all cores)")
       ->check(CLI::Range(0, 1024))
       ->capture_default_str();
@@ -100,6 +122,19 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0, 100000))
       ->capture_default_str();
   CLI11_PARSE(app, argc, argv);
+
+  handtrack::synth::SceneOptions scene;
+  if (scene_key != "none") {
+    const std::vector<handtrack_examples::SceneRow> rows = handtrack_examples::sceneRows();
+    const auto row =
+        std::find_if(rows.begin(), rows.end(), [&](const auto& r) { return r.key == scene_key; });
+    if (row == rows.end()) {
+      std::cerr << "handtrack_demo: --scene: unknown scene '" << scene_key << "' (none, "
+                << handtrack_examples::sceneRowKeys() << ")\n";
+      return 1;
+    }
+    scene = row->scene;
+  }
 
   try {
     std::filesystem::create_directories(output);
@@ -139,11 +174,18 @@ int main(int argc, char** argv) {
       }
     }
 
-    // Tracking.
+    // Tracking. The frames show the true hand (the default one, or --hand-scale times it);
+    // the default model tracks it, and delta is measured across the two models.
+    handtrack::HandDescription true_description = handtrack::HandDescription::defaultRight();
+    true_description.scale *= hand_scale;
+    const HandModel true_model(true_description);
     handtrack::synth::SequenceOptions so;
     so.frames = frames;
-    handtrack::synth::SyntheticSequence sequence(model, *renderer, so);
+    so.seed = seed;
+    so.scene = scene;
+    handtrack::synth::SyntheticSequence sequence(true_model, *renderer, so);
     handtrack::TrackerOptions to;
+    to.seed = seed;
     to.particles = particles;
     to.generations = generations;
     to.renderer.threads = threads;
@@ -168,7 +210,8 @@ int main(int argc, char** argv) {
       // The frame as a camera gives it: colour and depth images, segmented by the builder.
       const handtrack::CameraIntrinsics& cam = frame.observation.camera;
       const cv::Mat color(cam.height, cam.width, CV_8UC3, frame.color_bgr.data());
-      const cv::Mat depth(cam.height, cam.width, CV_32FC1, frame.observation.depth.data());
+      // The depth the scene's sensor gave (without a scene: the hand's own depth).
+      const cv::Mat depth(cam.height, cam.width, CV_32FC1, frame.scene_depth.data());
       handtrack::BuildReport report;
       // The tracker's prior: its hand and wrist plane while tracking, none when it initialises.
       builder.build(color, depth, cam, observation, tracker.handPrior(), &report);
@@ -187,7 +230,8 @@ int main(int argc, char** argv) {
       } else {
         track_seconds += r.seconds;
       }
-      const double delta = handtrack::eval::phalanxEndpointError(model, r.pose, frame.truth);
+      const double delta =
+          handtrack::eval::phalanxEndpointError(model, r.pose, true_model, frame.truth);
       errors.push_back(delta);
       states.push_back(r.state);
       jsonl.write(r, frame.timestamp_s,
@@ -217,6 +261,10 @@ int main(int argc, char** argv) {
     const auto e = handtrack::eval::summarize(errors);
     std::printf("tracked %d frames of the synthetic sequence (%dx%d, CPU renderer: %s)\n",
                 sequence.size(), particles, generations, tracker.renderer().info().c_str());
+    if (scene.any() || hand_scale != 1.0) {
+      std::printf("scene %s, hand %.3g x the default (tracked with the default model)\n",
+                  scene_key.c_str(), hand_scale);
+    }
     std::printf("delta (mean phalanx end point error): mean %.2f mm, median %.2f mm, max %.2f mm\n",
                 e.mean, e.median, e.max);
     const long tracked = std::count_if(states.begin(), states.end(), [](handtrack::TrackerState t) {

@@ -66,6 +66,7 @@
 #include <handtrack/handtrack.hpp>
 
 #include "reproduce_plots.hpp"
+#include "scene_rows.hpp"
 
 namespace {
 
@@ -404,10 +405,8 @@ int runInitExperiment(int repetitions, int frames, int threads, long long seed,
 // ObservationBuilder::build with the tracker's hand prior, then Tracker::track with
 // automatic initialisation (the first frame and every loss initialise from the frame alone).
 
-struct SceneRow {
-  std::string key;
-  handtrack::synth::SceneOptions scene;
-};
+using handtrack_examples::SceneRow;
+using handtrack_examples::sceneRows;
 
 struct SceneSeries {
   std::string key;  ///< "colour_depth", "depth_only", "skin"
@@ -415,30 +414,6 @@ struct SceneSeries {
   bool colour;
   bool cut_wrist = true;  ///< ObservationBuilderOptions::cut_wrist (--no-wrist-cut: off)
 };
-
-std::vector<SceneRow> sceneRows() {
-  using handtrack::synth::Forearm;
-  using handtrack::synth::SceneOptions;
-  std::vector<SceneRow> rows;
-  auto add = [&](const std::string& key, auto change) {
-    SceneRow r{key, SceneOptions()};
-    change(r.scene);
-    rows.push_back(r);
-  };
-  add("hand_only", [](SceneOptions&) {});
-  add("forearm_bare", [](SceneOptions& s) { s.forearm = Forearm::kBare; });
-  add("forearm_sleeve", [](SceneOptions& s) { s.forearm = Forearm::kSleeve; });
-  add("body", [](SceneOptions& s) { s.body = true; });
-  add("skin_distractor", [](SceneOptions& s) { s.skin_distractor = true; });
-  add("background", [](SceneOptions& s) { s.background = true; });
-  add("over_exposure", [](SceneOptions& s) { s.exposure = SceneOptions::all().exposure; });
-  add("under_exposure", [](SceneOptions& s) { s.exposure = 0.4; });
-  add("white_balance",
-      [](SceneOptions& s) { s.white_balance = SceneOptions::all().white_balance; });
-  add("kinect_depth", [](SceneOptions& s) { s.kinect_depth = true; });
-  add("all", [](SceneOptions& s) { s = SceneOptions::all(); });
-  return rows;
-}
 
 /// The row "all, skin (paper)" is "all" in the "skin" series.
 constexpr const char* kSceneSkinRow = "all";
@@ -940,10 +915,8 @@ int runShapeExperiment(const std::vector<double>& scales, int variants, int fram
       const auto it = std::find_if(rows.begin(), rows.end(),
                                    [&](const SceneRow& r) { return r.key == scene_key; });
       if (it == rows.end()) {
-        std::string known;
-        for (const SceneRow& r : rows) known += (known.empty() ? "" : ", ") + r.key;
-        throw std::runtime_error("--scene: unknown scene '" + scene_key + "' (none, " + known +
-                                 ")");
+        throw std::runtime_error("--scene: unknown scene '" + scene_key + "' (none, " +
+                                 handtrack_examples::sceneRowKeys() + ")");
       }
       scenes.push_back(ShapeScene{it->key, it->scene});
     }

@@ -457,6 +457,69 @@ TEST_F(Examples, CalibrateRejectsTooFewFramesAndRecordingsWithoutAHand) {
             2);
 }
 
+// handtrack_demo --scene all --hand-scale 0.8 --save-frames writes the realistic scene of a
+// smaller hand as a camera would give it: the recording's depth is the scene sensor's depth of
+// that hand (holes, the wall and the body behind it), frame for frame what the library renders;
+// an unknown scene or a hand scale off the model's range is an error that names what is wrong.
+TEST_F(Examples, DemoRecordsARealisticSceneOfAnotherHand) {
+#ifndef HANDTRACK_DEMO_EXE
+  GTEST_SKIP() << "handtrack_demo was not built";
+#else
+  const std::string demo = HANDTRACK_DEMO_EXE;
+  const fs::path out = *dir_ / "demo_scene";
+  ProgramRun r = run(demo +
+                         " --scene all --hand-scale 0.8 --frames 3 --particles 8 "
+                         "--generations 3 --threads 2 --overlay-every 0 --output " +
+                         out.string() + " --save-frames " + (out / "frames").string(),
+                     *dir_);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("scene all, hand 0.8 x the default"), std::string::npos) << r.out;
+  EXPECT_EQ(readJsonLines(out / "track.jsonl").size(), 3U);
+
+  HandDescription small = HandDescription::defaultRight();
+  small.scale *= 0.8;
+  const HandModel small_model(small);
+  RendererOptions ro;
+  ro.backend = RendererBackend::kCpu;
+  auto renderer = createRenderer(ro);
+  synth::SequenceOptions so;
+  so.frames = 3;
+  so.scene = synth::SceneOptions::all();
+  synth::SyntheticSequence sequence(small_model, *renderer, so);
+  auto source = io::openFrameSource((out / "frames").string(), io::FrameFormat::kPairs);
+  io::RgbdFrame frame;
+  int frames = 0;
+  while (source->next(frame)) {
+    SCOPED_TRACE("frame " + std::to_string(frames));
+    const synth::SyntheticFrame truth = sequence.frame(frames);
+    const cv::Mat& depth_mm = frame.depth;
+    const cv::Mat expected(frame.camera.height, frame.camera.width, CV_32FC1,
+                           const_cast<float*>(truth.scene_depth.data()));
+    // The recording holds whole millimetres (at most); the scene's sensor gives the wall and
+    // the body behind the hand, and drops readings on the hand.
+    EXPECT_LE(cv::norm(depth_mm, expected, cv::NORM_INF), 0.5 + 1e-3);
+    int scene_readings = 0, hand_readings = 0, dropped = 0;
+    for (std::size_t p = 0; p < truth.scene_depth.size(); ++p) {
+      scene_readings += truth.scene_depth[p] > 0.0F;
+      hand_readings += truth.observation.depth[p] > 0.0F;
+      dropped += truth.observation.depth[p] > 0.0F && truth.scene_depth[p] <= 0.0F;
+    }
+    EXPECT_GT(scene_readings, 10 * hand_readings);
+    EXPECT_GT(dropped, 0);
+    ++frames;
+  }
+  EXPECT_EQ(frames, 3);
+
+  r = run(demo + " --scene nope --frames 1 --output " + out.string(), *dir_);
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("unknown scene 'nope'"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("kinect_depth"), std::string::npos) << r.err;
+  r = run(demo + " --hand-scale 1.5 --frames 1 --output " + out.string(), *dir_);
+  EXPECT_NE(r.code, 0);
+  EXPECT_NE(r.err.find("--hand-scale"), std::string::npos) << r.err;
+#endif
+}
+
 // ---------------------------------------------------------------------------------------------
 // Faults in a run and determinism (docs/reliability_faults.md): a run killed with SIGKILL leaves
 // only whole records; a recording that fails mid-run stops the run at that frame with one line
