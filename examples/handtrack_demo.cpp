@@ -102,9 +102,12 @@ int main(int argc, char** argv) {
   app.add_option("--save-frames", save_frames,
                  "Also write the sequence's colour + depth frames to this folder (image-pair "
                  "format) for handtrack_track and handtrack_segment");
+  std::vector<std::string> scene_keys{"none"};
+  for (const handtrack_examples::SceneRow& r : handtrack_examples::sceneRows())
+    scene_keys.push_back(r.key);
   app.add_option("--scene", scene_key,
-                 "none, or a realistic synthetic scene to put the hand in (docs/scenes.md): " +
-                     handtrack_examples::sceneRowKeys())
+                 "none, or a realistic synthetic scene to put the hand in (docs/scenes.md)")
+      ->check(CLI::IsMember(scene_keys))
       ->capture_default_str();
   app.add_option("--hand-scale", hand_scale,
                  "Size of the hand in the frames, times the default hand (the tracking model "
@@ -121,20 +124,17 @@ int main(int argc, char** argv) {
                  "Write an overlay image every N frames (0 = none)")
       ->check(CLI::Range(0, 100000))
       ->capture_default_str();
-  CLI11_PARSE(app, argc, argv);
-
-  handtrack::synth::SceneOptions scene;
-  if (scene_key != "none") {
-    const std::vector<handtrack_examples::SceneRow> rows = handtrack_examples::sceneRows();
-    const auto row =
-        std::find_if(rows.begin(), rows.end(), [&](const auto& r) { return r.key == scene_key; });
-    if (row == rows.end()) {
-      std::cerr << "handtrack_demo: --scene: unknown scene '" << scene_key << "' (none, "
-                << handtrack_examples::sceneRowKeys() << ")\n";
-      return 1;
-    }
-    scene = row->scene;
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    if (e.get_exit_code() == 0) return app.exit(e);  // --help
+    std::cerr << "handtrack_demo: " << e.what() << " (see --help)\n";
+    return 2;  // a bad command line, as the other programs (docs/examples.md)
   }
+
+  handtrack::synth::SceneOptions scene;  // "none": the hand alone
+  for (const handtrack_examples::SceneRow& r : handtrack_examples::sceneRows())
+    if (r.key == scene_key) scene = r.scene;
 
   try {
     std::filesystem::create_directories(output);

@@ -460,7 +460,8 @@ TEST_F(Examples, CalibrateRejectsTooFewFramesAndRecordingsWithoutAHand) {
 // handtrack_demo --scene all --hand-scale 0.8 --save-frames writes the realistic scene of a
 // smaller hand as a camera would give it: the recording's depth is the scene sensor's depth of
 // that hand (holes, the wall and the body behind it), frame for frame what the library renders;
-// an unknown scene or a hand scale off the model's range is an error that names what is wrong.
+// an unknown scene or a hand scale off the model's range is a bad command line that names what
+// is wrong.
 TEST_F(Examples, DemoRecordsARealisticSceneOfAnotherHand) {
 #ifndef HANDTRACK_DEMO_EXE
   GTEST_SKIP() << "handtrack_demo was not built";
@@ -511,11 +512,11 @@ TEST_F(Examples, DemoRecordsARealisticSceneOfAnotherHand) {
   EXPECT_EQ(frames, 3);
 
   r = run(demo + " --scene nope --frames 1 --output " + out.string(), *dir_);
-  EXPECT_EQ(r.code, 1);
-  EXPECT_NE(r.err.find("unknown scene 'nope'"), std::string::npos) << r.err;
+  EXPECT_EQ(r.code, 2);  // a bad command line
+  EXPECT_NE(r.err.find("--scene: nope not in"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("kinect_depth"), std::string::npos) << r.err;
   r = run(demo + " --hand-scale 1.5 --frames 1 --output " + out.string(), *dir_);
-  EXPECT_NE(r.code, 0);
+  EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.err.find("--hand-scale"), std::string::npos) << r.err;
 #endif
 }
