@@ -102,9 +102,9 @@ int main(int argc, char** argv) {
   app.add_option("--save-frames", save_frames,
                  "Also write the sequence's colour + depth frames to this folder (image-pair "
                  "format) for handtrack_track and handtrack_segment");
+  const std::vector<handtrack_examples::SceneRow> scene_rows = handtrack_examples::sceneRows();
   std::vector<std::string> scene_keys{"none"};
-  for (const handtrack_examples::SceneRow& r : handtrack_examples::sceneRows())
-    scene_keys.push_back(r.key);
+  for (const handtrack_examples::SceneRow& r : scene_rows) scene_keys.push_back(r.key);
   app.add_option("--scene", scene_key,
                  "none, or a realistic synthetic scene to put the hand in (docs/scenes.md)")
       ->check(CLI::IsMember(scene_keys))
@@ -133,7 +133,7 @@ int main(int argc, char** argv) {
   }
 
   handtrack::synth::SceneOptions scene;  // "none": the hand alone
-  for (const handtrack_examples::SceneRow& r : handtrack_examples::sceneRows())
+  for (const handtrack_examples::SceneRow& r : scene_rows)
     if (r.key == scene_key) scene = r.scene;
 
   try {

@@ -89,11 +89,23 @@ void closeOutline(const Observation& obs, PixelFills& fill) {
 
 int ShapeParameters::dimension(bool thickness) { return thickness ? 9 : 8; }
 
-std::vector<double> ShapeParameters::toVector(bool with_thickness) const {
-  std::vector<double> v = {scale, palm_width, palm_length};
-  for (double f : finger_length) v.push_back(f);
-  if (with_thickness) v.push_back(thickness);
+namespace {
+
+// Every factor in parameterName()'s order (scale, palm, fingers, thickness), without allocating:
+// apply() checks them for every hypothesis of a calibration, on the renderer's workers.
+std::array<double, 9> allFactors(const ShapeParameters& s) {
+  std::array<double, 9> v{s.scale, s.palm_width, s.palm_length};
+  for (int f = 0; f < kNumFingers; ++f)
+    v[static_cast<std::size_t>(3 + f)] = s.finger_length[static_cast<std::size_t>(f)];
+  v[8] = s.thickness;
   return v;
+}
+
+}  // namespace
+
+std::vector<double> ShapeParameters::toVector(bool with_thickness) const {
+  const std::array<double, 9> all = allFactors(*this);
+  return {all.begin(), all.begin() + dimension(with_thickness)};
 }
 
 ShapeParameters ShapeParameters::fromVector(const double* v, bool with_thickness) {
@@ -107,12 +119,7 @@ ShapeParameters ShapeParameters::fromVector(const double* v, bool with_thickness
 }
 
 HandDescription ShapeParameters::apply(const HandDescription& base) const {
-  // The factors in toVector(true)'s order, without its allocation: apply() runs for every
-  // hypothesis of a calibration, on the renderer's workers.
-  std::array<double, 9> v{scale, palm_width, palm_length};
-  for (int f = 0; f < kNumFingers; ++f)
-    v[static_cast<std::size_t>(3 + f)] = finger_length[static_cast<std::size_t>(f)];
-  v[8] = thickness;
+  const std::array<double, 9> v = allFactors(*this);
   for (std::size_t i = 0; i < v.size(); ++i) {
     if (!std::isfinite(v[i]) || v[i] <= 0.0) {
       std::ostringstream m;
