@@ -235,7 +235,9 @@ int main(int argc, char** argv) {
       if (init_every) tracker.reset();  // no prior, and the frame initialises
       builder.build(frame.color, frame.depth, frame.camera, observation, tracker.handPrior());
       ht::TrackResult r = tracker.track(observation);
-      if (init_every) r.frame = frames;  // reset() restarts the tracker's own count
+      // The recording's count: reset() (--init every, and after --calibrate N) restarts the
+      // tracker's own.
+      r.frame = frames;
       if (r.state == ht::TrackerState::kTracking) tracked_confidences.push_back(r.confidence);
       if (calibrate > 0 && !calibrated) {
         calibration_frames.push_back(observation);

@@ -358,7 +358,12 @@ TEST_F(Examples, CalibrateWritesAHandThatTrackLoads) {
               online.string() + " --calibrate 5 --threads 2",
           *dir_);
   ASSERT_EQ(r.code, 0) << r.err;
-  EXPECT_EQ(readJsonLines(online / "track.jsonl").size(), static_cast<std::size_t>(kFrames));
+  const std::vector<nlohmann::json> online_records = readJsonLines(online / "track.jsonl");
+  EXPECT_EQ(online_records.size(), static_cast<std::size_t>(kFrames));
+  // The frames after the calibration keep the recording's numbering (the tracker made for the
+  // fit starts its own count again).
+  for (std::size_t i = 0; i < online_records.size(); ++i)
+    EXPECT_EQ(online_records[i]["frame"].get<int>(), static_cast<int>(i));
   EXPECT_NO_THROW(HandModel{HandDescription::load((online / "hand_calibrated.json").string())});
   EXPECT_NE(r.err.find("calibrated the hand on 5 frames"), std::string::npos) << r.err;
   // Once, on the first 5 frames: the frames after them are tracked, not collected again.
