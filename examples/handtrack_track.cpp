@@ -75,6 +75,25 @@ ht::HandDescription calibrateOnFrames(const ht::HandDescription& base,
   return result.description;
 }
 
+// After --calibrate N: the tracker with the fit tracks the N calibration frames again, from
+// where the first tracker started (--init's pose, or its own initialisation), so that the next
+// frame starts from a pose of the fitted hand. The last pose tracked with the old model is no
+// such start: a default model on a smaller hand curls its fingers to fit, and started there the
+// fit kept the curl or lost the hand (docs/calibration.md, "The hand-over after --calibrate").
+void retrack(ht::Tracker& tracker, const std::optional<ht::HandPose>& start,
+             const std::vector<ht::Observation>& frames) {
+  const auto t0 = std::chrono::steady_clock::now();
+  if (start) tracker.reset(*start);
+  ht::TrackResult r;
+  for (const ht::Observation& o : frames) tracker.track(o, r);
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  std::fprintf(stderr,
+               "handtrack_track: tracked the %zu calibration frames again with the fit (%.2f s); "
+               "the frames after them start from there\n",
+               frames.size(), seconds);
+}
+
 // Below this median confidence over the tracked frames the summary suggests calibrating: on
 // the synthetic sequence the default hand tracking hands 0.8-1.2 x its size scores 0.51-0.68,
 // the right hand 0.75-0.79 (docs/calibration.md, "Confidence against the mismatch"). Finger
@@ -135,7 +154,8 @@ int main(int argc, char** argv) {
   int calibrate = 0;
   app.add_option("--calibrate", calibrate,
                  "Calibrate the hand's shape on the first N tracked frames, then track the rest "
-                 "with it (writes DIR/hand_calibrated.json); 0 = off")
+                 "with it, after tracking those N again with it (writes DIR/hand_calibrated.json); "
+                 "0 = off")
       ->capture_default_str();
   bool calibrate_thickness = false;
   app.add_flag("--calibrate-thickness", calibrate_thickness,
@@ -198,7 +218,13 @@ int main(int argc, char** argv) {
     to.seed = seed;
     ht::Tracker tracker(model, to);
     const bool init_every = init == "every";
-    if (init != "auto" && !init_every) tracker.reset(ht::examples::readPoseFile(init));
+    // --init POSE: where tracking starts (and, after --calibrate N, where the fit's re-tracking
+    // of the calibration frames starts).
+    std::optional<ht::HandPose> start_pose;
+    if (init != "auto" && !init_every) {
+      start_pose = ht::examples::readPoseFile(init);
+      tracker.reset(*start_pose);
+    }
 
     fs::create_directories(output);
     ht::io::ResultWriter jsonl((fs::path(output) / "track.jsonl").string(),
@@ -248,11 +274,10 @@ int main(int argc, char** argv) {
           model = ht::HandModel(calibrateOnFrames(
               model.description(), calibration_frames, calibration_poses, calibration_confidences,
               calibrate_thickness, threads, output, calibration_hint));
-          const ht::HandPose last = r.pose;
           tracker = ht::Tracker(model, to);
           bo.hand_length_mm = ht::handLengthMm(model);  // the rest is segmented for the fit
           builder = ht::ObservationBuilder(bo, builder.detector());
-          tracker.reset(last);
+          if (!init_every) retrack(tracker, start_pose, calibration_frames);
           calibration_frames.clear();
           calibration_frames.shrink_to_fit();
           calibrated = true;

@@ -373,6 +373,54 @@ TEST_F(Examples, CalibrateWritesAHandThatTrackLoads) {
   EXPECT_EQ(r.out.find("not calibrated"), std::string::npos) << r.out;
 }
 
+// After --calibrate N the fit takes over from a pose of its own: it tracks the N frames again
+// before the next one. Started from the default model's last pose instead (until session 16),
+// the fit inherited the fingers that the default model had curled to fit a hand 0.8 × its size
+// and lost the hand: on this recording (the demo's 0.8 hand, 90 frames, the motion at 4 ×
+// speed) frames 60–89 were 20.9 mm off on average; with the re-tracking 7.7 mm
+// (docs/calibration.md, "The hand-over after --calibrate").
+TEST_F(Examples, CalibrateHandsOverToTheFitWithoutLosingTheHand) {
+#ifndef HANDTRACK_DEMO_EXE
+  GTEST_SKIP() << "handtrack_demo was not built";
+#else
+  constexpr int kRecorded = 90, kCalibrate = 60;
+  const fs::path rec = *dir_ / "small_hand";
+  ProgramRun r = run(std::string(HANDTRACK_DEMO_EXE) + " --hand-scale 0.8 --frames " +
+                         std::to_string(kRecorded) + " --threads 2 --overlay-every 0 --output " +
+                         rec.string() + " --save-frames " + (rec / "frames").string(),
+                     *dir_);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const fs::path out = *dir_ / "small_hand_track";
+  r = run(exe("HANDTRACK_TRACK_EXE") + " --input " + (rec / "frames").string() + " --output " +
+              out.string() + " --calibrate " + std::to_string(kCalibrate) + " --threads 2",
+          *dir_);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.err.find("tracked the 60 calibration frames again with the fit"), std::string::npos)
+      << r.err;
+
+  HandDescription small = HandDescription::defaultRight();
+  small.scale *= 0.8;
+  const HandModel truth_model(small);
+  const HandModel fit(HandDescription::load((out / "hand_calibrated.json").string()));
+  RendererOptions ro;
+  ro.backend = RendererBackend::kCpu;
+  auto renderer = createRenderer(ro);
+  synth::SequenceOptions so;
+  so.frames = kRecorded;
+  const synth::SyntheticSequence sequence(truth_model, *renderer, so);
+  const std::vector<nlohmann::json> records = readJsonLines(out / "track.jsonl");
+  ASSERT_EQ(records.size(), static_cast<std::size_t>(kRecorded));
+  double sum = 0.0;
+  for (int f = kCalibrate; f < kRecorded; ++f) {
+    HandPose pose;
+    for (int k = 0; k < HandPose::kNumParameters; ++k)
+      pose[k] = records[static_cast<std::size_t>(f)]["pose"][HandPose::parameterName(k)];
+    sum += eval::keypointError(fit, pose, truth_model, sequence.groundTruth(f));
+  }
+  EXPECT_LT(sum / (kRecorded - kCalibrate), 12.0);
+#endif
+}
+
 // A hand much thicker for its length than the model: without --thickness the scale takes the
 // radii and the lengths end on their lower bound, and handtrack_calibrate says to try
 // --thickness; with it, or for the default hand, it does not.

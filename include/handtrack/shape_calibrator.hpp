@@ -44,6 +44,12 @@
 //  4. Passes (passes, 3): the frames are tracked again in order with the fit (the Tracker of
 //     step 0), and 1–3 run again from those poses with the fit as the base; the last pass's fit
 //     is the result.
+// Going on tracking with the fit (online calibration): give a Tracker the fitted description and
+// let it track the calibration frames again in order before the next frame, so that it starts
+// from a pose of its own; a pose tracked with the base model is no such start (a default model
+// on a smaller hand curls its fingers to fit, and the fit started there can keep the curl or
+// lose the hand: docs/calibration.md, "The hand-over after --calibrate").
+// handtrack_track --calibrate N does this.
 // Units: mm, camera frame; factors are dimensionless. Everything random flows from
 // ShapeCalibratorOptions::seed: the same frames, poses and options give the same result.
 // A ShapeCalibrator owns a renderer (threads) and must be used from one thread at a time.

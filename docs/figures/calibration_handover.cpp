@@ -1,0 +1,139 @@
+// The hand-over after an online calibration (docs/calibration.md, "The hand-over after
+// --calibrate"): where the tracker with the fitted model should start. One case per run: a hand
+// (SCALE x the default, VARIANT 0 or a finger variant drawn from SEED), clean or in the realistic
+// scene (SCENE 1), the 360-frame motion in 240 frames. The default model tracks frames 0-119 from
+// the first ground truth, ShapeCalibrator fits them, and frames 120-239 are tracked by (D) the
+// default model going on, (A) the fit from the default model's last pose (handtrack_track before
+// session 16), (B) the fit after tracking the 120 frames again (today's), (C) the true model from
+// the truth at frame 119. Prints the mean keypoint error over frames 120-239 and over the first
+// 10 of them, and the mean confidence over those 10. Not built by CMake; from the repository
+// root after building build/ (one command line):
+//   g++ -O2 -std=c++17 -Iinclude -Ibuild/include -I/usr/include/eigen3 -I/usr/include/opencv4
+//   docs/figures/calibration_handover.cpp build/src/libhandtrack.a -lopencv_imgproc
+//   -lopencv_imgcodecs -lopencv_core -lEGL -lpthread -o /tmp/handover
+// and the documented 48 cases (about 28 s each, one thread):
+//   for seed in 1 2 3 4; do for scene in 0 1; do for c in "0.8 0" "0.9 0" "1.1 0" "1.2 0" "1 1"
+//   "1 2"; do /tmp/handover $c $scene $seed; done; done; done
+#include <cstdio>
+#include <cstdlib>
+#include <handtrack/eval/metrics.hpp>
+#include <handtrack/handtrack.hpp>
+#include <handtrack/shape_calibrator.hpp>
+#include <handtrack/synth/sequence.hpp>
+#include <opencv2/core.hpp>
+#include <string>
+#include <vector>
+namespace ht = handtrack;
+int main(int argc, char** argv) {
+  if (argc != 5) {
+    std::fprintf(stderr, "usage: %s SCALE VARIANT SCENE SEED\n", argv[0]);
+    return 2;
+  }
+  const double scale = std::atof(argv[1]);
+  const int variant = std::atoi(argv[2]);  // 0: none; else seeded finger factors
+  const bool scene = std::atoi(argv[3]) != 0;
+  const std::uint64_t seed = std::strtoull(argv[4], nullptr, 10);
+  const int N = 120, total = 240;
+  ht::ShapeParameters sp;
+  sp.scale = scale;
+  if (variant) {
+    std::uint64_t s = seed * 7919 + variant;
+    for (double& f : sp.finger_length) {
+      s = s * 6364136223846793005ULL + 1442695040888963407ULL;
+      f = 0.85 + 0.30 * double(s >> 11) * 0x1.0p-53;
+    }
+  }
+  const ht::HandModel truem(sp.apply(ht::HandDescription::defaultRight()));
+  const ht::HandModel defm;
+  ht::RendererOptions ro;
+  ro.backend = ht::RendererBackend::kCpu;
+  ro.threads = 1;
+  auto renderer = ht::createRenderer(ro);
+  ht::synth::SequenceOptions so;
+  so.frames = total;
+  so.seed = seed;
+  if (scene) so.scene = ht::synth::SceneOptions::all();
+  ht::synth::SyntheticSequence seq(truem, *renderer, so);
+  ht::TrackerOptions to;
+  to.renderer.threads = 1;
+  to.seed = seed;
+  ht::ObservationBuilderOptions bo;
+  bo.hand_length_mm = ht::handLengthMm(defm);
+  ht::ObservationBuilder builder(bo);
+  std::vector<ht::synth::SyntheticFrame> frames(total);
+  for (int i = 0; i < total; ++i) seq.frame(i, frames[i]);
+  auto build = [&](ht::ObservationBuilder& b, int i, const ht::Tracker& t, ht::Observation& out) {
+    if (!scene) {
+      out = frames[i].observation;
+      return;
+    }
+    const auto& cam = so.camera;
+    const cv::Mat color(cam.height, cam.width, CV_8UC3, frames[i].color_bgr.data());
+    const cv::Mat depth(cam.height, cam.width, CV_32FC1, frames[i].scene_depth.data());
+    b.build(color, depth, cam, out, t.handPrior(), nullptr);
+  };
+  ht::Tracker def(defm, to);
+  def.reset(seq.groundTruth(0));
+  std::vector<ht::Observation> obs(N);
+  std::vector<ht::HandPose> poses;
+  std::vector<double> conf;
+  for (int i = 0; i < N; ++i) {
+    build(builder, i, def, obs[i]);
+    auto r = def.track(obs[i]);
+    poses.push_back(r.pose);
+    conf.push_back(r.confidence);
+  }
+  ht::ShapeCalibratorOptions co;
+  co.renderer.threads = 1;
+  co.seed = seed;
+  ht::ShapeCalibrator cal(co);
+  const ht::CalibrationResult res = cal.calibrate(obs, poses, conf);
+  const ht::HandModel fit(res.description);
+  // after the handoff: track frames N..total-1 with `model` starting from `start`
+  auto after = [&](const ht::HandModel& model, ht::Tracker& t, double& first10, double& conf10) {
+    ht::ObservationBuilderOptions b2 = bo;
+    b2.hand_length_mm = ht::handLengthMm(model);
+    ht::ObservationBuilder bb(b2);
+    ht::Observation o;
+    double sum = 0, s10 = 0, c10 = 0;
+    for (int i = N; i < total; ++i) {
+      build(bb, i, t, o);
+      auto r = t.track(o);
+      double e = ht::eval::keypointError(model, r.pose, truem, frames[i].truth);
+      sum += e;
+      if (i < N + 10) {
+        s10 += e;
+        c10 += r.confidence;
+      }
+    }
+    first10 = s10 / 10;
+    conf10 = c10 / 10;
+    return sum / (total - N);
+  };
+  double f10, c10;
+  // D: the default model goes on
+  ht::Tracker d2 = std::move(def);
+  double eD = after(defm, d2, f10, c10);
+  double fD = f10, cD = c10;
+  // A: fit from the default tracker's last pose (handtrack_track today)
+  ht::Tracker ta(fit, to);
+  ta.reset(poses.back());
+  double eA = after(fit, ta, f10, c10);
+  double fA = f10, cA = c10;
+  // B: fit re-tracks the N calibration frames from the first pose, then goes on
+  ht::Tracker tb(fit, to);
+  tb.reset(poses.front());
+  for (int i = 0; i < N; ++i) tb.track(obs[i]);
+  double eB = after(fit, tb, f10, c10);
+  double fB = f10, cB = c10;
+  // C: the true model from the truth at N-1 (reference)
+  ht::Tracker tc(truem, to);
+  tc.reset(frames[N - 1].truth);
+  double eC = after(truem, tc, f10, c10);
+  double fC = f10, cC = c10;
+  std::printf(
+      "scale %.2f var %d scene %d seed %llu | mean120-239: D %.2f A %.2f B %.2f C %.2f | first10: "
+      "D %.2f A %.2f B %.2f C %.2f | conf10: %.2f %.2f %.2f %.2f | fit %.3f\n",
+      scale, variant, int(scene), (unsigned long long)seed, eD, eA, eB, eC, fD, fA, fB, fC, cD, cA,
+      cB, cC, res.measures.scale);
+}
