@@ -270,19 +270,10 @@ int main(int argc, char** argv) {
         calibration_poses.push_back(r.pose);
         calibration_confidences.push_back(r.state == ht::TrackerState::kNoHand ? -1.0
                                                                                : r.confidence);
-        if (calibration_frames.size() == static_cast<std::size_t>(calibrate)) {
-          model = ht::HandModel(calibrateOnFrames(
-              model.description(), calibration_frames, calibration_poses, calibration_confidences,
-              calibrate_thickness, threads, output, calibration_hint));
-          tracker = ht::Tracker(model, to);
-          bo.hand_length_mm = ht::handLengthMm(model);  // the rest is segmented for the fit
-          builder = ht::ObservationBuilder(bo, builder.detector());
-          if (!init_every) retrack(tracker, start_pose, calibration_frames);
-          calibration_frames.clear();
-          calibration_frames.shrink_to_fit();
-          calibrated = true;
-        }
       }
+      // The N-th frame is written and drawn with the model that tracked it; then the fit.
+      const bool calibrate_now = calibrate > 0 && !calibrated &&
+                                 calibration_frames.size() == static_cast<std::size_t>(calibrate);
       jsonl.write(r, frame.timestamp_s, {{"source_index", static_cast<double>(frame.index)}});
       if (table) table->write(r, frame.timestamp_s);
       if ((overlay && frames % overlay_every == 0) || video) {
@@ -308,6 +299,18 @@ int main(int argc, char** argv) {
           }
           movie.write(picture);
         }
+      }
+      if (calibrate_now) {
+        model = ht::HandModel(calibrateOnFrames(
+            model.description(), calibration_frames, calibration_poses, calibration_confidences,
+            calibrate_thickness, threads, output, calibration_hint));
+        tracker = ht::Tracker(model, to);
+        bo.hand_length_mm = ht::handLengthMm(model);  // the rest is segmented for the fit
+        builder = ht::ObservationBuilder(bo, builder.detector());
+        if (!init_every) retrack(tracker, start_pose, calibration_frames);
+        calibration_frames.clear();
+        calibration_frames.shrink_to_fit();
+        calibrated = true;
       }
       ++frames;
       if (progress) {

@@ -355,9 +355,25 @@ TEST_F(Examples, CalibrateWritesAHandThatTrackLoads) {
 
   const fs::path online = *dir_ / "track_online";
   r = run(exe("HANDTRACK_TRACK_EXE") + " --input " + (*dir_ / "recording").string() + " --output " +
-              online.string() + " --calibrate 5 --threads 2",
+              online.string() + " --calibrate 5 --threads 2 --overlay --overlay-every 1",
           *dir_);
   ASSERT_EQ(r.code, 0) << r.err;
+  // Frame 4, the last of the calibration, is drawn with the model that tracked it, as a run
+  // without the calibration draws it (it was drawn with the fit at that model's pose).
+  const fs::path plain = *dir_ / "track_plain";
+  ProgramRun p =
+      run(exe("HANDTRACK_TRACK_EXE") + " --input " + (*dir_ / "recording").string() + " --output " +
+              plain.string() + " --frames 5 --threads 2 --overlay --overlay-every 1",
+          *dir_);
+  ASSERT_EQ(p.code, 0) << p.err;
+  auto bytes = [](const fs::path& f) {
+    std::ifstream in(f, std::ios::binary);
+    std::ostringstream all;
+    all << in.rdbuf();
+    return all.str();
+  };
+  EXPECT_FALSE(bytes(plain / "overlay_000004.png").empty());
+  EXPECT_EQ(bytes(online / "overlay_000004.png"), bytes(plain / "overlay_000004.png"));
   const std::vector<nlohmann::json> online_records = readJsonLines(online / "track.jsonl");
   EXPECT_EQ(online_records.size(), static_cast<std::size_t>(kFrames));
   // The frames after the calibration keep the recording's numbering (the tracker made for the
