@@ -244,6 +244,7 @@ int main(int argc, char** argv) {
     ht::Observation observation;
     std::vector<ht::Observation> calibration_frames;  // --calibrate: the first N frames
     bool calibrated = false;                          // once, on the first N frames only
+    bool retrack_pending = false;  // the fit tracks the N frames again before frame N
     std::vector<ht::HandPose> calibration_poses;
     std::vector<double> calibration_confidences, tracked_confidences;
     std::string calibration_hint;  // printed with the summary
@@ -257,6 +258,12 @@ int main(int argc, char** argv) {
       if (frames == 0) {  // after the first frame's checks, so that an error stays one line
         std::cerr << "handtrack_track: " << source->description() << "; renderer "
                   << tracker.renderer().info() << "\n";
+      }
+      if (retrack_pending) {
+        retrack(tracker, start_pose, calibration_frames);
+        calibration_frames.clear();
+        calibration_frames.shrink_to_fit();
+        retrack_pending = false;
       }
       if (init_every) tracker.reset();  // no prior, and the frame initialises
       builder.build(frame.color, frame.depth, frame.camera, observation, tracker.handPrior());
@@ -307,10 +314,12 @@ int main(int argc, char** argv) {
         tracker = ht::Tracker(model, to);
         bo.hand_length_mm = ht::handLengthMm(model);  // the rest is segmented for the fit
         builder = ht::ObservationBuilder(bo, builder.detector());
-        if (!init_every) retrack(tracker, start_pose, calibration_frames);
-        calibration_frames.clear();
-        calibration_frames.shrink_to_fit();
         calibrated = true;
+        retrack_pending = !init_every;  // when a frame follows
+        if (!retrack_pending) {
+          calibration_frames.clear();
+          calibration_frames.shrink_to_fit();
+        }
       }
       ++frames;
       if (progress) {
@@ -329,7 +338,7 @@ int main(int argc, char** argv) {
     std::printf("tracked %lld frames in %.2f s (%.1f frames/s); wrote %s\n", frames, s,
                 static_cast<double>(frames) / std::max(s, 1e-9), jsonl.path().c_str());
     std::fputs(calibration_hint.c_str(), stdout);
-    if (calibrate > 0 && !calibration_frames.empty()) {
+    if (calibrate > 0 && !calibrated) {
       std::printf("--calibrate %d: the recording ended after %zu frames; not calibrated\n",
                   calibrate, calibration_frames.size());
     }

@@ -387,6 +387,17 @@ TEST_F(Examples, CalibrateWritesAHandThatTrackLoads) {
             std::string::npos)
       << r.err;
   EXPECT_EQ(r.out.find("not calibrated"), std::string::npos) << r.out;
+
+  // Calibrated on the whole recording: no frame follows, so nothing is tracked again, and the
+  // summary does not call it uncalibrated.
+  r = run(exe("HANDTRACK_TRACK_EXE") + " --input " + (*dir_ / "recording").string() + " --output " +
+              (*dir_ / "track_whole").string() + " --calibrate " + std::to_string(kFrames) +
+              " --threads 2",
+          *dir_);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.err.find("calibrated the hand on 6 frames"), std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find("again with the fit"), std::string::npos) << r.err;
+  EXPECT_EQ(r.out.find("not calibrated"), std::string::npos) << r.out;
 }
 
 // After --calibrate N the fit takes over from a pose of its own: it tracks the N frames again
