@@ -104,12 +104,14 @@ export TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1:suppressions=$(pwd)
 # determinism matrix of handtrack_track (seven runs of what Examples.Track* run; every ISA's
 # kernels run in the conformance suite), the scene experiment's smoke run (TrackerScenes.*,
 # ObservationBuilderScenes.*, Scene.*), the calibrate example's fit (its command line and errors:
-# Examples.CalibrateRejects*) and the real SR305 frames (depth-only PNG recordings:
+# Examples.CalibrateRejects*), the hand-over after --calibrate (a 60-frame calibration, its
+# tracking accuracy) and the real SR305 frames (depth-only PNG recordings:
 # Examples.TrackRunsOnADepthOnlyRecording). Without them CI fits its 30 minutes.
 asan_left_out='^(package[.]|gpu_check_script$|handtrack_reproduce_shape|ShapeCalibrator[.](Recovers|Improves)'
 asan_left_out+='|PoseInitializer[.]EstimatesSeededSyntheticFramesFromNoPrior$'
 asan_left_out+='|ExampleFaults[.]TrackIsByteIdenticalAcrossRunsAndThreadsAndBoundedAcrossKernels$'
 asan_left_out+='|handtrack_reproduce_scene_smoke$|Examples[.]CalibrateWritesAHandThatTrackLoads$'
+asan_left_out+='|Examples[.]CalibrateHandsOverToTheFitWithoutLosingTheHand$'
 asan_left_out+='|handtrack_track[.]realdata_sr305$)'
 asan() {
   cmake -S . -B build-asan "${common[@]}" -DHANDTRACK_SANITIZE=ON -DHANDTRACK_FUZZ=ON
