@@ -15,6 +15,7 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
@@ -40,6 +41,7 @@ struct Options {
   std::string record;      // --record DIR: save the frames as an image-pair folder
   std::string output;      // --output DIR: track.jsonl (and overlays)
   std::string intrinsics;  // --intrinsics FILE: calibrated colour camera instead of the default
+  std::string hand_model;  // --hand-model FILE: a HandDescription JSON (handtrack_calibrate's)
   bool overlay = false;    // --overlay: DIR/overlay_NNNNNN.png
   int overlay_every = 1;
   long long frames = 0;  // 0 = until Ctrl-C
@@ -68,6 +70,9 @@ inline int parseOptions(CLI::App& app, Options& o, int argc, char** argv, const 
   app.add_option("--record", o.record,
                  "Save the frames as an image-pair folder (handtrack_track --input replays it)");
   app.add_option("--intrinsics", o.intrinsics, "Colour camera intrinsics JSON (calibrated)");
+  app.add_option("--hand-model", o.hand_model,
+                 "The user's hand: a HandDescription JSON (handtrack_calibrate writes one); "
+                 "default: the default right hand");
   app.add_option("--particles", o.particles, "PSO particles")
       ->check(CLI::Range(1, 4096))
       ->capture_default_str();
@@ -134,8 +139,10 @@ class LiveTracker {
       : options_(o),
         program_(std::move(program)),
         camera_(o.intrinsics.empty() ? camera : handtrack::io::readIntrinsicsJson(o.intrinsics)),
+        model_(o.hand_model.empty() ? handtrack::HandDescription::defaultRight()
+                                    : handtrack::HandDescription::load(o.hand_model)),
         tracker_(model_, trackerOptions(o)),
-        builder_(builderOptions(o)),
+        builder_(builderOptions(o, model_)),
         progress_(isatty(STDERR_FILENO) != 0) {
     namespace fs = std::filesystem;
     if (!o.output.empty()) {
@@ -156,6 +163,10 @@ class LiveTracker {
     if (window_) setenv("QT_QPA_PLATFORM", "xcb;wayland;offscreen", 0);
 #endif
     std::cerr << program_ << ": renderer " << tracker_.renderer().info() << "\n";
+    if (!o.hand_model.empty()) {
+      std::cerr << program_ << ": hand model " << o.hand_model << " (wrist to middle fingertip "
+                << static_cast<int>(std::lround(handtrack::handLengthMm(model_))) << " mm)\n";
+    }
   }
 
   const handtrack::CameraIntrinsics& camera() const { return camera_; }
@@ -225,9 +236,13 @@ class LiveTracker {
  private:
   using Clock = std::chrono::steady_clock;
 
-  static handtrack::ObservationBuilderOptions builderOptions(const Options& o) {
+  // The builder's hand length is the model's, as handtrack_track sets it for --hand-model: it
+  // scales the search for a hand in a frame without a prior (docs/observation.md).
+  static handtrack::ObservationBuilderOptions builderOptions(const Options& o,
+                                                             const handtrack::HandModel& model) {
     handtrack::ObservationBuilderOptions bo;
     bo.method = o.method;
+    bo.hand_length_mm = handtrack::handLengthMm(model);
     return bo;
   }
 

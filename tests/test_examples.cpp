@@ -1100,6 +1100,81 @@ TEST_F(ExampleFaults, LiveOpenNi2EndsCleanlyWhenItsDeviceStopsSendingFrames) {
 #endif
 }
 
+// The live programs track with the user's hand (--hand-model, a HandDescription JSON such as
+// handtrack_calibrate writes): every record's keypoints are that hand's. The palm is rigid, so
+// the distance from the wrist to the middle finger's MCP keypoint is the model's in any pose: a
+// hand 0.8 x the default gives 0.8 x the default's. A file that cannot be read exits 1 naming it.
+TEST_F(ExampleFaults, LiveOpenNi2TracksWithTheUsersHandModel) {
+#ifndef HANDTRACK_LIVE_OPENNI2_EXE
+  GTEST_SKIP() << "handtrack_live_openni2 was not built (OpenNI2 not found)";
+#else
+  const fs::path oni = *dir_ / "live_hand.oni";
+  test::writeOniRecording(oni.string(), {}, oni_depths(), 2 * std::atan(320 / 575.8),
+                          2 * std::atan(240 / 575.8), 30.0);
+  HandDescription small = HandDescription::defaultRight();
+  small.scale *= 0.8;
+  const fs::path hand = *dir_ / "small_hand.json";
+  small.save(hand.string());
+  const auto live = [&](const fs::path& model, const fs::path& out) {
+    fs::remove_all(out);
+    fs::create_directories(out);
+    return std::vector<std::string>{HANDTRACK_LIVE_OPENNI2_EXE,
+                                    "--device",
+                                    oni.string(),
+                                    "--depth-only",
+                                    "--segmentation",
+                                    "depth",
+                                    "--headless",
+                                    "--frames",
+                                    "3",
+                                    "--particles",
+                                    "16",
+                                    "--generations",
+                                    "6",
+                                    "--threads",
+                                    "2",
+                                    "--hand-model",
+                                    model.string(),
+                                    "--output",
+                                    out.string()};
+  };
+  const auto palm = [](const HandModel& m, const HandPose& pose) {
+    std::vector<Eigen::Vector3f> k(HandModel::kNumKeypoints);
+    m.computeKeypoints(&pose, 1, k.data());
+    return (k[9] - k[0]).norm();  // wrist to middle MCP
+  };
+  const HandModel small_model(small), default_model;
+  const double want = static_cast<double>(palm(small_model, small_model.defaultPose()));
+  ASSERT_NEAR(want, 0.8 * static_cast<double>(palm(default_model, default_model.defaultPose())),
+              1e-3);
+
+  const fs::path out = *dir_ / "live_hand";
+  Child child(live(hand, out), out);
+  const int status = child.wait();
+  ASSERT_TRUE(WIFEXITED(status)) << "ended by a signal: " << child.err();
+  ASSERT_EQ(WEXITSTATUS(status), 0) << child.err();
+  EXPECT_NE(child.err().find("hand model " + hand.string()), std::string::npos) << child.err();
+  const std::vector<nlohmann::json> records = wholeRecords(out / "track.jsonl");
+  ASSERT_EQ(records.size(), 3U);
+  for (const nlohmann::json& r : records) {
+    const auto& k = r["keypoints"];
+    ASSERT_EQ(k[0]["name"], "wrist");
+    ASSERT_EQ(k[9]["name"], "middle_finger_mcp");
+    Eigen::Vector3d d;
+    for (int i = 0; i < 3; ++i)
+      d[i] = k[9]["xyz_mm"][i].get<double>() - k[0]["xyz_mm"][i].get<double>();
+    EXPECT_NEAR(d.norm(), want, 0.01) << "frame " << r["frame"];
+  }
+
+  const fs::path missing = *dir_ / "no_such_hand.json";
+  Child bad(live(missing, *dir_ / "live_no_hand"), *dir_ / "live_no_hand");
+  const int bad_status = bad.wait();
+  ASSERT_TRUE(WIFEXITED(bad_status)) << "ended by a signal: " << bad.err();
+  EXPECT_EQ(WEXITSTATUS(bad_status), 1) << bad.err();
+  EXPECT_NE(bad.err().find(missing.string()), std::string::npos) << bad.err();
+#endif
+}
+
 // The determinism matrix of handtrack_track: the same seed gives the same bytes (track.jsonl
 // holds no timings) across runs and renderer threads 1 / 2 / 4, within each CPU kernel; another
 // seed gives other bytes (so the comparison can fail). Across the kernels (AVX-512 / AVX2 /
