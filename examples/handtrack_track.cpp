@@ -44,55 +44,12 @@
 
 #include <handtrack/handtrack.hpp>
 
-#include "calibration_hint.hpp"
+#include "online_calibration.hpp"
 #include "pose_file.hpp"
 
 namespace {
 
 namespace ht = handtrack;
-
-// --calibrate N: fits the model's shape on the first N tracked frames (their observations and
-// the tracker's poses), writes it to DIR/hand_calibrated.json and returns it.
-// With `thickness` (--calibrate-thickness) the thickness is fitted too. `hint` gets the
-// thickness hint (calibration_hint.hpp) for the summary, or "".
-ht::HandDescription calibrateOnFrames(const ht::HandDescription& base,
-                                      const std::vector<ht::Observation>& observations,
-                                      const std::vector<ht::HandPose>& poses,
-                                      const std::vector<double>& confidences, bool thickness,
-                                      int threads, const std::string& output, std::string& hint) {
-  ht::ShapeCalibratorOptions co;
-  co.base = base;
-  co.fit_thickness = thickness;
-  co.renderer.threads = threads;
-  ht::ShapeCalibrator calibrator(co);
-  const ht::CalibrationResult result = calibrator.calibrate(observations, poses, confidences);
-  const std::string path = (std::filesystem::path(output) / "hand_calibrated.json").string();
-  result.description.save(path);
-  std::cerr << "handtrack_track: calibrated the hand on " << observations.size()
-            << " frames; wrote " << path << "\n"
-            << result.briefReport() << "\n";
-  hint = ht::examples::thicknessHint(result, thickness, "--calibrate-thickness");
-  return result.description;
-}
-
-// After --calibrate N: the tracker with the fit tracks the N calibration frames again, from
-// where the first tracker started (--init's pose, or its own initialisation), so that the next
-// frame starts from a pose of the fitted hand. The last pose tracked with the old model is no
-// such start: a default model on a smaller hand curls its fingers to fit, and started there the
-// fit kept the curl or lost the hand (docs/calibration.md, "The hand-over after --calibrate").
-void retrack(ht::Tracker& tracker, const std::optional<ht::HandPose>& start,
-             const std::vector<ht::Observation>& frames) {
-  const auto t0 = std::chrono::steady_clock::now();
-  if (start) tracker.reset(*start);
-  ht::TrackResult r;
-  for (const ht::Observation& o : frames) tracker.track(o, r);
-  const double seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  std::fprintf(stderr,
-               "handtrack_track: tracked the %zu calibration frames again with the fit (%.2f s); "
-               "the frames after them start from there\n",
-               frames.size(), seconds);
-}
 
 // Below this median confidence over the tracked frames the summary suggests calibrating: on
 // the synthetic sequence the default hand tracking hands 0.8-1.2 x its size scores 0.51-0.68,
@@ -242,12 +199,10 @@ int main(int argc, char** argv) {
     const bool progress = isatty(STDERR_FILENO) != 0;
     ht::io::RgbdFrame frame;
     ht::Observation observation;
-    std::vector<ht::Observation> calibration_frames;  // --calibrate: the first N frames
-    bool calibrated = false;                          // once, on the first N frames only
-    bool retrack_pending = false;  // the fit tracks the N frames again before frame N
-    std::vector<ht::HandPose> calibration_poses;
-    std::vector<double> calibration_confidences, tracked_confidences;
-    std::string calibration_hint;  // printed with the summary
+    // --calibrate N: once, on the first N frames (online_calibration.hpp).
+    ht::examples::OnlineCalibration calibration(calibrate, calibrate_thickness, threads, output,
+                                                "handtrack_track");
+    std::vector<double> tracked_confidences;
     const auto t0 = std::chrono::steady_clock::now();
     while ((max_frames == 0 || frames < max_frames) && source->next(frame)) {
       if (frame.color.empty() && method == ht::SegmentationMethod::kSkin) {
@@ -259,28 +214,16 @@ int main(int argc, char** argv) {
         std::cerr << "handtrack_track: " << source->description() << "; renderer "
                   << tracker.renderer().info() << "\n";
       }
-      if (retrack_pending) {
-        retrack(tracker, start_pose, calibration_frames);
-        calibration_frames.clear();
-        calibration_frames.shrink_to_fit();
-        retrack_pending = false;
-      }
-      if (init_every) tracker.reset();  // no prior, and the frame initialises
+      calibration.handOver(tracker, start_pose);  // the first frame after the calibration
+      if (init_every) tracker.reset();            // no prior, and the frame initialises
       builder.build(frame.color, frame.depth, frame.camera, observation, tracker.handPrior());
       ht::TrackResult r = tracker.track(observation);
       // The recording's count: reset() (--init every, and after --calibrate N) restarts the
       // tracker's own.
       r.frame = frames;
       if (r.state == ht::TrackerState::kTracking) tracked_confidences.push_back(r.confidence);
-      if (calibrate > 0 && !calibrated) {
-        calibration_frames.push_back(observation);
-        calibration_poses.push_back(r.pose);
-        calibration_confidences.push_back(r.state == ht::TrackerState::kNoHand ? -1.0
-                                                                               : r.confidence);
-      }
       // The N-th frame is written and drawn with the model that tracked it; then the fit.
-      const bool calibrate_now = calibrate > 0 && !calibrated &&
-                                 calibration_frames.size() == static_cast<std::size_t>(calibrate);
+      const bool calibrate_now = calibration.add(observation, r);
       jsonl.write(r, frame.timestamp_s, {{"source_index", static_cast<double>(frame.index)}});
       if (table) table->write(r, frame.timestamp_s);
       if ((overlay && frames % overlay_every == 0) || video) {
@@ -308,18 +251,10 @@ int main(int argc, char** argv) {
         }
       }
       if (calibrate_now) {
-        model = ht::HandModel(calibrateOnFrames(
-            model.description(), calibration_frames, calibration_poses, calibration_confidences,
-            calibrate_thickness, threads, output, calibration_hint));
+        model = ht::HandModel(calibration.calibrate(model.description(), !init_every));
         tracker = ht::Tracker(model, to);
         bo.hand_length_mm = ht::handLengthMm(model);  // the rest is segmented for the fit
         builder = ht::ObservationBuilder(bo, builder.detector());
-        calibrated = true;
-        retrack_pending = !init_every;  // when a frame follows
-        if (!retrack_pending) {
-          calibration_frames.clear();
-          calibration_frames.shrink_to_fit();
-        }
       }
       ++frames;
       if (progress) {
@@ -337,10 +272,10 @@ int main(int argc, char** argv) {
     const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     std::printf("tracked %lld frames in %.2f s (%.1f frames/s); wrote %s\n", frames, s,
                 static_cast<double>(frames) / std::max(s, 1e-9), jsonl.path().c_str());
-    std::fputs(calibration_hint.c_str(), stdout);
-    if (calibrate > 0 && !calibrated) {
+    std::fputs(calibration.hint().c_str(), stdout);
+    if (calibration.enabled() && !calibration.calibrated()) {
       std::printf("--calibrate %d: the recording ended after %zu frames; not calibrated\n",
-                  calibrate, calibration_frames.size());
+                  calibrate, calibration.kept());
     }
     if (!tracked_confidences.empty()) {
       std::sort(tracked_confidences.begin(), tracked_confidences.end());

@@ -33,6 +33,8 @@
 
 #include <handtrack/handtrack.hpp>
 
+#include "online_calibration.hpp"
+
 namespace live {
 
 struct Options {
@@ -42,7 +44,9 @@ struct Options {
   std::string output;      // --output DIR: track.jsonl (and overlays)
   std::string intrinsics;  // --intrinsics FILE: calibrated colour camera instead of the default
   std::string hand_model;  // --hand-model FILE: a HandDescription JSON (handtrack_calibrate's)
-  bool overlay = false;    // --overlay: DIR/overlay_NNNNNN.png
+  int calibrate = 0;       // --calibrate N: fit the hand on the first N tracked frames (needs -o)
+  bool calibrate_thickness = false;
+  bool overlay = false;  // --overlay: DIR/overlay_NNNNNN.png
   int overlay_every = 1;
   long long frames = 0;  // 0 = until Ctrl-C
   int particles = 64, generations = 25, threads = 0;
@@ -73,6 +77,14 @@ inline int parseOptions(CLI::App& app, Options& o, int argc, char** argv, const 
   app.add_option("--hand-model", o.hand_model,
                  "The user's hand: a HandDescription JSON (handtrack_calibrate writes one); "
                  "default: the default right hand");
+  app.add_option("--calibrate", o.calibrate,
+                 "Calibrate the hand's shape on the first N tracked frames (show the hand open, "
+                 "then flex each finger), then track with it (writes DIR/hand_calibrated.json; "
+                 "needs -o); 0 = off")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  app.add_flag("--calibrate-thickness", o.calibrate_thickness,
+               "With --calibrate: also fit the fingers' and palm's thickness");
   app.add_option("--particles", o.particles, "PSO particles")
       ->check(CLI::Range(1, 4096))
       ->capture_default_str();
@@ -110,6 +122,10 @@ inline int parseOptions(CLI::App& app, Options& o, int argc, char** argv, const 
       throw CLI::ValidationError("--segmentation",
                                  "skin needs colour; with --depth-only use depth or combined");
     }
+    if (o.calibrate > 0 && o.output.empty())
+      throw CLI::ValidationError("--calibrate", "needs -o DIR for hand_calibrated.json");
+    if (o.calibrate_thickness && o.calibrate == 0)
+      throw CLI::ValidationError("--calibrate-thickness", "needs --calibrate N (N >= 1)");
   } catch (const CLI::ParseError& e) {
     if (e.get_exit_code() == 0) return app.exit(e);
     std::cerr << program << ": " << e.what() << " (see --help)\n";
@@ -143,6 +159,7 @@ class LiveTracker {
                                     : handtrack::HandDescription::load(o.hand_model)),
         tracker_(model_, trackerOptions(o)),
         builder_(builderOptions(o, model_)),
+        calibration_(o.calibrate, o.calibrate_thickness, o.threads, o.output, program_),
         progress_(isatty(STDERR_FILENO) != 0) {
     namespace fs = std::filesystem;
     if (!o.output.empty()) {
@@ -189,8 +206,12 @@ class LiveTracker {
       recorder_->write(frame);
     }
 
+    calibration_.handOver(tracker_, std::nullopt);  // the first frame after --calibrate N
     builder_.build(color, depth, camera_, observation_, tracker_.handPrior());
-    const handtrack::TrackResult r = tracker_.track(observation_);
+    handtrack::TrackResult r = tracker_.track(observation_);
+    r.frame = frames_;  // the tracker made for a --calibrate fit starts its own count
+    // The N-th frame is written and drawn with the model that tracked it; then the fit.
+    const bool calibrate_now = calibration_.add(observation_, r);
     if (jsonl_) jsonl_->write(r, timestamp_s);
 
     bool keep_going = true;
@@ -209,6 +230,11 @@ class LiveTracker {
         if (!cv::imwrite(path, picture)) throw handtrack::RuntimeError("cannot write " + path);
       }
       if (window_) keep_going = show(picture);
+    }
+    if (calibrate_now) {  // the sensor's frames wait meanwhile (several seconds)
+      model_ = handtrack::HandModel(calibration_.calibrate(model_.description(), true));
+      tracker_ = handtrack::Tracker(model_, trackerOptions(options_));
+      builder_ = handtrack::ObservationBuilder(builderOptions(options_, model_));
     }
 
     ++frames_;
@@ -231,6 +257,11 @@ class LiveTracker {
                 static_cast<double>(frames_) / std::max(s, 1e-9),
                 jsonl_ ? ("; wrote " + jsonl_->path()).c_str() : "",
                 recorder_ ? ("; recorded " + options_.record).c_str() : "");
+    std::fputs(calibration_.hint().c_str(), stdout);
+    if (calibration_.enabled() && !calibration_.calibrated()) {
+      std::printf("--calibrate %d: the run ended after %zu frames; not calibrated\n",
+                  options_.calibrate, calibration_.kept());
+    }
   }
 
  private:
@@ -279,6 +310,7 @@ class LiveTracker {
   handtrack::HandModel model_;
   handtrack::Tracker tracker_;
   handtrack::ObservationBuilder builder_;
+  handtrack::examples::OnlineCalibration calibration_;  // --calibrate N
   cv::Mat picture_;                  // the overlay, drawn into the same image every frame
   handtrack::OverlayDrawer drawer_;  // and its work images
   handtrack::Observation observation_;

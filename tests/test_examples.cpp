@@ -1175,6 +1175,45 @@ TEST_F(ExampleFaults, LiveOpenNi2TracksWithTheUsersHandModel) {
 #endif
 }
 
+// --calibrate N live: the first N frames are tracked with the default hand, the fit is written
+// to DIR/hand_calibrated.json, tracks those frames again and goes on; the records keep the
+// stream's numbering. Without -o there is nowhere to write the fit: a bad command line.
+TEST_F(ExampleFaults, LiveOpenNi2CalibratesOnTheFirstFrames) {
+#ifndef HANDTRACK_LIVE_OPENNI2_EXE
+  GTEST_SKIP() << "handtrack_live_openni2 was not built (OpenNI2 not found)";
+#else
+  const fs::path oni = *dir_ / "live_calibrate.oni";
+  test::writeOniRecording(oni.string(), {}, oni_depths(), 2 * std::atan(320 / 575.8),
+                          2 * std::atan(240 / 575.8), 30.0);
+  const fs::path out = *dir_ / "live_calibrate";
+  fs::remove_all(out);
+  fs::create_directories(out);
+  Child child({HANDTRACK_LIVE_OPENNI2_EXE, "--device", oni.string(), "--depth-only",
+               "--segmentation", "depth", "--headless", "--frames", "8", "--threads", "2",
+               "--calibrate", "5", "--output", out.string()},
+              out);
+  const int status = child.wait();
+  ASSERT_TRUE(WIFEXITED(status)) << "ended by a signal: " << child.err();
+  ASSERT_EQ(WEXITSTATUS(status), 0) << child.err();
+  EXPECT_NE(child.err().find("calibrated the hand on 5 frames"), std::string::npos) << child.err();
+  EXPECT_NE(child.err().find("tracked the 5 calibration frames again with the fit"),
+            std::string::npos)
+      << child.err();
+  EXPECT_EQ(child.out().find("not calibrated"), std::string::npos) << child.out();
+  const HandDescription fit = HandDescription::load((out / "hand_calibrated.json").string());
+  EXPECT_NO_THROW(HandModel{fit});
+  EXPECT_NEAR(fit.scale, 1.0, 0.1);  // the frames show the default hand
+  const std::vector<nlohmann::json> records = wholeRecords(out / "track.jsonl");
+  EXPECT_EQ(records.size(), 8U);  // wholeRecords checks frame == 0, 1, ... too
+
+  Child bad({HANDTRACK_LIVE_OPENNI2_EXE, "--device", oni.string(), "--calibrate", "5"}, out);
+  const int bad_status = bad.wait();
+  ASSERT_TRUE(WIFEXITED(bad_status));
+  EXPECT_EQ(WEXITSTATUS(bad_status), 2) << bad.err();
+  EXPECT_NE(bad.err().find("needs -o DIR"), std::string::npos) << bad.err();
+#endif
+}
+
 // The determinism matrix of handtrack_track: the same seed gives the same bytes (track.jsonl
 // holds no timings) across runs and renderer threads 1 / 2 / 4, within each CPU kernel; another
 // seed gives other bytes (so the comparison can fail). Across the kernels (AVX-512 / AVX2 /
