@@ -55,10 +55,15 @@ struct Options {
   bool depth_only = false;                // --depth-only: no colour stream
   std::string segmentation = "combined";  // --segmentation skin|depth|combined
   handtrack::SegmentationMethod method = handtrack::SegmentationMethod::kCombined;
+  // Read by parseOptions, before any device is opened: a bad file then ends the run before the
+  // sensor starts (OpenNI2 may crash when a device is closed right after it was opened).
+  std::optional<handtrack::HandDescription> hand;     // --hand-model's
+  std::optional<handtrack::CameraIntrinsics> camera;  // --intrinsics'
 };
 
 // Parses the command line shared by the live programs. Returns the exit code to leave with
-// (0 after --help, 2 after a bad command line), or -1 to go on.
+// (0 after --help, 2 after a bad command line, 1 when --hand-model or --intrinsics cannot be
+// read), or -1 to go on.
 inline int parseOptions(CLI::App& app, Options& o, int argc, char** argv, const char* program) {
   app.add_flag("--list", o.list, "List the connected devices and exit (exit code 1 if none)");
   app.add_option("--device", o.device, "Device to open: its index in --list, or its URI/serial");
@@ -108,8 +113,9 @@ inline int parseOptions(CLI::App& app, Options& o, int argc, char** argv, const 
   app.footer(
       "Exit status: 0 when the run ended as asked (--frames reached, Ctrl-C, q or Esc, or the "
       "sensor's stream ended without --frames); 1 when the sensor cannot be opened, sends no "
-      "frames mid-run (the device went away), ends before --frames were tracked, or a file "
-      "cannot be written; 2 for a bad command line. Once the sensor runs, every exit prints the "
+      "frames mid-run (the device went away), ends before --frames were tracked, a file "
+      "cannot be written, or --hand-model or --intrinsics cannot be read (before the sensor "
+      "starts); 2 for a bad command line. Once the sensor runs, every exit prints the "
       "summary line, and track.jsonl holds one whole, flushed line per tracked frame.");
   try {
     app.parse(argc, argv);
@@ -130,6 +136,13 @@ inline int parseOptions(CLI::App& app, Options& o, int argc, char** argv, const 
     if (e.get_exit_code() == 0) return app.exit(e);
     std::cerr << program << ": " << e.what() << " (see --help)\n";
     return 2;
+  }
+  try {
+    if (!o.hand_model.empty()) o.hand = handtrack::HandDescription::load(o.hand_model);
+    if (!o.intrinsics.empty()) o.camera = handtrack::io::readIntrinsicsJson(o.intrinsics);
+  } catch (const std::exception& e) {
+    std::cerr << program << ": " << e.what() << "\n";
+    return 1;
   }
   return -1;
 }
@@ -154,9 +167,8 @@ class LiveTracker {
   LiveTracker(const Options& o, const handtrack::CameraIntrinsics& camera, std::string program)
       : options_(o),
         program_(std::move(program)),
-        camera_(o.intrinsics.empty() ? camera : handtrack::io::readIntrinsicsJson(o.intrinsics)),
-        model_(o.hand_model.empty() ? handtrack::HandDescription::defaultRight()
-                                    : handtrack::HandDescription::load(o.hand_model)),
+        camera_(o.camera ? *o.camera : camera),
+        model_(o.hand ? *o.hand : handtrack::HandDescription::defaultRight()),
         tracker_(model_, trackerOptions(o)),
         builder_(builderOptions(o, model_)),
         calibration_(o.calibrate, o.calibrate_thickness, o.threads, o.output, program_),

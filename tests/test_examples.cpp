@@ -1103,7 +1103,8 @@ TEST_F(ExampleFaults, LiveOpenNi2EndsCleanlyWhenItsDeviceStopsSendingFrames) {
 // The live programs track with the user's hand (--hand-model, a HandDescription JSON such as
 // handtrack_calibrate writes): every record's keypoints are that hand's. The palm is rigid, so
 // the distance from the wrist to the middle finger's MCP keypoint is the model's in any pose: a
-// hand 0.8 x the default gives 0.8 x the default's. A file that cannot be read exits 1 naming it.
+// hand 0.8 x the default gives 0.8 x the default's. A file that cannot be read exits 1 naming it,
+// before the sensor starts.
 TEST_F(ExampleFaults, LiveOpenNi2TracksWithTheUsersHandModel) {
 #ifndef HANDTRACK_LIVE_OPENNI2_EXE
   GTEST_SKIP() << "handtrack_live_openni2 was not built (OpenNI2 not found)";
