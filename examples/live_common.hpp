@@ -243,7 +243,7 @@ class LiveTracker {
       }
       if (window_) keep_going = show(picture);
     }
-    if (calibrate_now) {  // the sensor's frames wait meanwhile (several seconds)
+    if (calibrate_now) {  // the frames the sensor sends meanwhile (seconds) are not tracked
       model_ = handtrack::HandModel(calibration_.calibrate(model_.description(), true));
       tracker_ = handtrack::Tracker(model_, trackerOptions(options_));
       builder_ = handtrack::ObservationBuilder(builderOptions(options_, model_));
