@@ -250,13 +250,13 @@ int main(int argc, char** argv) {
           movie.write(picture);
         }
       }
+      ++frames;  // frame N's record is written: a failed calibration reports it
       if (calibrate_now) {
         model = ht::HandModel(calibration.calibrate(model.description(), !init_every));
         tracker = ht::Tracker(model, to);
         bo.hand_length_mm = ht::handLengthMm(model);  // the rest is segmented for the fit
         builder = ht::ObservationBuilder(bo, builder.detector());
       }
-      ++frames;
       if (progress) {
         const double s =
             std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

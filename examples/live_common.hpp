@@ -193,8 +193,9 @@ class LiveTracker {
 #endif
     std::cerr << program_ << ": renderer " << tracker_.renderer().info() << "\n";
     if (!o.hand_model.empty()) {
-      std::cerr << program_ << ": hand model " << o.hand_model << " (wrist to middle fingertip "
-                << static_cast<int>(std::lround(handtrack::handLengthMm(model_))) << " mm)\n";
+      std::cerr << program_ << ": hand model " << o.hand_model << " (hand length "
+                << static_cast<int>(std::lround(handtrack::handLengthMm(model_)))
+                << " mm; the default hand: 185)\n";
     }
   }
 

@@ -49,7 +49,7 @@
 // from a pose of its own; a pose tracked with the base model is no such start (a default model
 // on a smaller hand curls its fingers to fit, and the fit started there can keep the curl or
 // lose the hand: docs/calibration.md, "The hand-over after --calibrate").
-// handtrack_track --calibrate N does this.
+// handtrack_track --calibrate N and the live programs' --calibrate N do this.
 // Units: mm, camera frame; factors are dimensionless. Everything random flows from
 // ShapeCalibratorOptions::seed: the same frames, poses and options give the same result.
 // A ShapeCalibrator owns a renderer (threads) and must be used from one thread at a time.
