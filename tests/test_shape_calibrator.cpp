@@ -324,6 +324,22 @@ TEST(ShapeCalibrator, ClosingTheOutlineUndoesDroppedOutlineReadings) {
   EXPECT_NEAR(closed, 1.1, 0.02 * 1.1);
 }
 
+// Frames that are not consecutive (every 20th of the sequence, as the real SR305 frames are
+// every 20th of a recording) with good poses: a later pass's re-tracking in order cannot follow
+// them, and a frame it loses keeps the last pass's pose, so every frame stays usable (before,
+// the second pass found 3 of 6 usable and calibrate() threw although the first pass had 6).
+TEST(ShapeCalibrator, LaterPassesKeepTheFramesTheirReTrackingLoses) {
+  const HandDescription truth = variant().apply(HandDescription::defaultRight());
+  const Frames f = renderFrames(truth, 120, 6, 20);
+  ShapeCalibratorOptions o = quick();
+  o.passes = 2;
+  ShapeCalibrator calibrator(o);
+  const std::vector<double> confidences(f.truth.size(), 0.9);
+  const CalibrationResult r = calibrator.calibrate(f.observations, f.truth, confidences);
+  EXPECT_EQ(r.usable_frames, 6);
+  EXPECT_EQ(static_cast<int>(r.frames.size()), o.min_frames);  // the better-fitting half, >= 5
+}
+
 TEST(ShapeCalibrator, IsDeterministicAndSeeded) {
   const Frames f = renderFrames(variant().apply(HandDescription::defaultRight()), 120, 8, 2);
   ShapeCalibratorOptions o = quick();

@@ -135,7 +135,9 @@ struct HANDTRACK_EXPORT ShapeCalibratorOptions {
   /// Passes (>= 1): each pass after the first tracks the frames again, in order, with the last
   /// pass's fit (better poses) and calibrates again from those poses, with that fit as its base
   /// (its prior is centred there; the bounds stay those of the factors relative to `base`).
-  /// The frames should then be consecutive, as a tracker sees them.
+  /// The frames should then be consecutive, as a tracker sees them; a frame that this
+  /// re-tracking loses (confidence below min_confidence) keeps the last pass's pose where that
+  /// fits the new shape better, so frames far apart still calibrate.
   int passes = 3;
   int pose_particles = 64;
   /// Generations of the joint pose-and-shape searches of the rounds (step 2a). Twice the

@@ -840,11 +840,35 @@ CalibrationResult ShapeCalibrator::Impl::run(const std::vector<Observation>& fra
       Tracker tracker(pass_model, trackerOptions(detail::mixSeed(
                                       options.seed, 0x9A55ULL + static_cast<std::uint64_t>(pass))));
       tracker.reset(pass_model.clamp(detail::normalised(poses.front())));
+      // The last pass's pose of each frame: its final fit where the frame was chosen.
+      std::vector<HandPose> last = poses;
+      for (const CalibrationFrame& f : result.frames)
+        last[static_cast<std::size_t>(f.index)] = f.pose;
+      Objective objective(pass_model, *renderer, options.objective);
       for (std::size_t i = 0; i < frames.size(); ++i) {
-        const TrackResult r = tracker.track(view(frames, i));
+        const Observation& frame = view(frames, i);
+        const TrackResult r = tracker.track(frame);
         poses[i] = r.pose;
         confidences[i] = r.state == TrackerState::kNoHand ? -1.0 : r.confidence;
         evaluations += r.evaluations;
+        // A frame that this re-tracking loses (below min_confidence) keeps the last pass's pose
+        // where that fits better with the new shape: frames that are not consecutive (every
+        // 20th of a recording, or frames that each initialise by themselves) are more than a
+        // tracker can follow, and without this a later pass could drop below min_frames usable
+        // frames although the first one had them.
+        if (confidences[i] < options.min_confidence && frame.roi.width > 0 &&
+            frame.roi.height > 0) {
+          objective.setObservation(makeTile(frame, options.tile_size, options.tile_size));
+          const HandPose kept = pass_model.clamp(detail::normalised(last[i]));
+          EnergyTerms terms;
+          objective.evaluateTerms(&kept, 1, &terms);
+          ++evaluations;
+          const double c = objective.confidence(terms);
+          if (c > confidences[i]) {
+            poses[i] = kept;
+            confidences[i] = c;
+          }
+        }
       }
     }
     CalibrationResult r = runPass(frames, poses, confidences);
