@@ -23,7 +23,9 @@
 #include <iostream>
 #include <memory>
 #include <optional>
+#include <stdexcept>
 #include <string>
+#include <system_error>
 
 #include <CLI/CLI.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -61,9 +63,25 @@ struct Options {
   std::optional<handtrack::CameraIntrinsics> camera;  // --intrinsics'
 };
 
+// Makes the folder `dir` of `flag` (-o, --record): std::runtime_error naming both when it cannot
+// be made, or when `empty` asks for a new or empty folder (a recording's) and it is not.
+inline void makeFolder(const std::string& dir, const char* flag, bool empty) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec || !fs::is_directory(dir)) {
+    throw std::runtime_error(std::string(flag) + " " + dir + ": cannot make the folder (" +
+                             (ec ? ec.message() : std::string("not a folder")) + ")");
+  }
+  if (empty && !fs::is_empty(dir)) {
+    throw std::runtime_error(std::string(flag) + " " + dir +
+                             ": the folder is not empty (a recording needs a new or empty one)");
+  }
+}
+
 // Parses the command line shared by the live programs. Returns the exit code to leave with
 // (0 after --help, 2 after a bad command line, 1 when --hand-model or --intrinsics cannot be
-// read), or -1 to go on.
+// read or a folder cannot be made), or -1 to go on.
 inline int parseOptions(CLI::App& app, Options& o, int argc, char** argv, const char* program) {
   app.add_flag("--list", o.list, "List the connected devices and exit (exit code 1 if none)");
   app.add_option("--device", o.device, "Device to open: its index in --list, or its URI/serial");
@@ -114,8 +132,9 @@ inline int parseOptions(CLI::App& app, Options& o, int argc, char** argv, const 
       "Exit status: 0 when the run ended as asked (--frames reached, Ctrl-C, q or Esc, or the "
       "sensor's stream ended without --frames); 1 when the sensor cannot be opened, sends no "
       "frames mid-run (the device went away), ends before --frames were tracked, a file "
-      "cannot be written, or --hand-model or --intrinsics cannot be read (before the sensor "
-      "starts); 2 for a bad command line. Once the sensor runs, every exit prints the "
+      "cannot be written, or --hand-model or --intrinsics cannot be read or the folder of -o or "
+      "--record cannot be made (these before the sensor starts); 2 for a bad command line. Once "
+      "the sensor runs, every exit prints the "
       "summary line, and track.jsonl holds one whole, flushed line per tracked frame.");
   try {
     app.parse(argc, argv);
@@ -140,6 +159,10 @@ inline int parseOptions(CLI::App& app, Options& o, int argc, char** argv, const 
   try {
     if (!o.hand_model.empty()) o.hand = handtrack::HandDescription::load(o.hand_model);
     if (!o.intrinsics.empty()) o.camera = handtrack::io::readIntrinsicsJson(o.intrinsics);
+    // The folders too, before the sensor opens: a failure after it would close a device that
+    // has just started (OpenNI2 has died of that mid-close).
+    if (!o.output.empty()) makeFolder(o.output, "-o", false);
+    if (!o.record.empty()) makeFolder(o.record, "--record", true);
   } catch (const std::exception& e) {
     std::cerr << program << ": " << e.what() << "\n";
     return 1;

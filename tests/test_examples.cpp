@@ -1215,6 +1215,54 @@ TEST_F(ExampleFaults, LiveOpenNi2CalibratesOnTheFirstFrames) {
 #endif
 }
 
+// The live programs make their folders (-o, --record) before the sensor opens, as they read
+// --hand-model and --intrinsics: a folder that cannot be made, or a --record folder that is not
+// empty, exits 1 naming it, and the device is never opened (no renderer line, which the tracker
+// prints once the sensor runs).
+TEST_F(ExampleFaults, LiveOpenNi2MakesItsFoldersBeforeTheSensorStarts) {
+#ifndef HANDTRACK_LIVE_OPENNI2_EXE
+  GTEST_SKIP() << "handtrack_live_openni2 was not built (OpenNI2 not found)";
+#else
+  const fs::path oni = *dir_ / "live_folders.oni";
+  test::writeOniRecording(oni.string(), {}, oni_depths(), 2 * std::atan(320 / 575.8),
+                          2 * std::atan(240 / 575.8), 30.0);
+  const fs::path file = *dir_ / "a_file";
+  std::ofstream(file) << "not a folder\n";
+  const fs::path full = *dir_ / "full_record";
+  fs::create_directories(full);
+  std::ofstream(full / "frame_0.txt") << "taken\n";
+  const fs::path out = *dir_ / "live_folders";
+  fs::remove_all(out);
+  const std::vector<std::string> base = {HANDTRACK_LIVE_OPENNI2_EXE,
+                                         "--device",
+                                         oni.string(),
+                                         "--depth-only",
+                                         "--segmentation",
+                                         "depth",
+                                         "--headless",
+                                         "--frames",
+                                         "2"};
+  struct Case {
+    std::vector<std::string> extra;
+    std::string message;
+  };
+  const fs::path under_file = file / "out";
+  for (const Case& c : {Case{{"--output", under_file.string()},
+                             "-o " + under_file.string() + ": cannot make the folder"},
+                        Case{{"--output", out.string(), "--record", full.string()},
+                             "--record " + full.string() + ": the folder is not empty"}}) {
+    std::vector<std::string> args = base;
+    args.insert(args.end(), c.extra.begin(), c.extra.end());
+    Child child(args, *dir_);
+    const int status = child.wait();
+    ASSERT_TRUE(WIFEXITED(status)) << "ended by a signal: " << child.err();
+    EXPECT_EQ(WEXITSTATUS(status), 1) << child.err();
+    EXPECT_NE(child.err().find(c.message), std::string::npos) << child.err();
+    EXPECT_EQ(child.err().find("renderer "), std::string::npos) << child.err();
+  }
+#endif
+}
+
 // The determinism matrix of handtrack_track: the same seed gives the same bytes (track.jsonl
 // holds no timings) across runs and renderer threads 1 / 2 / 4, within each CPU kernel; another
 // seed gives other bytes (so the comparison can fail). Across the kernels (AVX-512 / AVX2 /
