@@ -786,6 +786,36 @@ class ExampleFaults : public ::testing::Test {
     fs::copy(recording(), copy, fs::copy_options::recursive);
     return copy;
   }
+#ifdef HANDTRACK_LIVE_OPENNI2_EXE
+  // The live OpenNI2 tests' device: the recording's depth frames as DIR/name, an .oni file that
+  // OpenNI2 opens as a device (depth only: its file device cannot register depth to colour).
+  static fs::path liveOni(const std::string& name) {
+    const fs::path oni = *dir_ / name;
+    test::writeOniRecording(oni.string(), {}, oni_depths(), 2 * std::atan(320 / 575.8),
+                            2 * std::atan(240 / 575.8), 30.0);
+    return oni;
+  }
+  // handtrack_live_openni2 on `oni`: depth only, headless, `frames` frames, two threads, small
+  // PSO budgets unless `quick` is false; `extra` appended.
+  static std::vector<std::string> liveOpenNi2(const fs::path& oni, const std::string& frames,
+                                              const std::vector<std::string>& extra,
+                                              bool quick = true) {
+    std::vector<std::string> a = {HANDTRACK_LIVE_OPENNI2_EXE,
+                                  "--device",
+                                  oni.string(),
+                                  "--depth-only",
+                                  "--segmentation",
+                                  "depth",
+                                  "--headless",
+                                  "--frames",
+                                  frames,
+                                  "--threads",
+                                  "2"};
+    if (quick) a.insert(a.end(), {"--particles", "16", "--generations", "6"});
+    a.insert(a.end(), extra.begin(), extra.end());
+    return a;
+  }
+#endif
   // handtrack_track's command line: small PSO budgets unless `extra` names them.
   static std::vector<std::string> track(const fs::path& input, const fs::path& output,
                                         const std::vector<std::string>& extra = {}) {
@@ -1036,31 +1066,12 @@ TEST_F(ExampleFaults, LiveOpenNi2EndsCleanlyWhenItsDeviceStopsSendingFrames) {
 #ifndef HANDTRACK_LIVE_OPENNI2_EXE
   GTEST_SKIP() << "handtrack_live_openni2 was not built (OpenNI2 not found)";
 #else
-  const fs::path oni = *dir_ / "live.oni";
-  // Depth only: OpenNI2's file device cannot register depth to colour.
-  test::writeOniRecording(oni.string(), {}, oni_depths(), 2 * std::atan(320 / 575.8),
-                          2 * std::atan(240 / 575.8), 30.0);
+  const fs::path oni = liveOni("live.oni");
   const auto size = fs::file_size(oni);
   const auto live = [&](const fs::path& device, const fs::path& out, const char* frames) {
     fs::remove_all(out);
     fs::create_directories(out);
-    return std::vector<std::string>{HANDTRACK_LIVE_OPENNI2_EXE,
-                                    "--device",
-                                    device.string(),
-                                    "--depth-only",
-                                    "--segmentation",
-                                    "depth",
-                                    "--headless",
-                                    "--frames",
-                                    frames,
-                                    "--particles",
-                                    "16",
-                                    "--generations",
-                                    "6",
-                                    "--threads",
-                                    "2",
-                                    "--output",
-                                    out.string()};
+    return liveOpenNi2(device, frames, {"--output", out.string()});
   };
   {  // The whole recording: --frames reached, exit 0.
     const fs::path out = *dir_ / "live_whole";
@@ -1109,9 +1120,7 @@ TEST_F(ExampleFaults, LiveOpenNi2TracksWithTheUsersHandModel) {
 #ifndef HANDTRACK_LIVE_OPENNI2_EXE
   GTEST_SKIP() << "handtrack_live_openni2 was not built (OpenNI2 not found)";
 #else
-  const fs::path oni = *dir_ / "live_hand.oni";
-  test::writeOniRecording(oni.string(), {}, oni_depths(), 2 * std::atan(320 / 575.8),
-                          2 * std::atan(240 / 575.8), 30.0);
+  const fs::path oni = liveOni("live_hand.oni");
   HandDescription small = HandDescription::defaultRight();
   small.scale *= 0.8;
   const fs::path hand = *dir_ / "small_hand.json";
@@ -1119,25 +1128,7 @@ TEST_F(ExampleFaults, LiveOpenNi2TracksWithTheUsersHandModel) {
   const auto live = [&](const fs::path& model, const fs::path& out) {
     fs::remove_all(out);
     fs::create_directories(out);
-    return std::vector<std::string>{HANDTRACK_LIVE_OPENNI2_EXE,
-                                    "--device",
-                                    oni.string(),
-                                    "--depth-only",
-                                    "--segmentation",
-                                    "depth",
-                                    "--headless",
-                                    "--frames",
-                                    "3",
-                                    "--particles",
-                                    "16",
-                                    "--generations",
-                                    "6",
-                                    "--threads",
-                                    "2",
-                                    "--hand-model",
-                                    model.string(),
-                                    "--output",
-                                    out.string()};
+    return liveOpenNi2(oni, "3", {"--hand-model", model.string(), "--output", out.string()});
   };
   const auto palm = [](const HandModel& m, const HandPose& pose) {
     std::vector<Eigen::Vector3f> k(HandModel::kNumKeypoints);
@@ -1183,16 +1174,11 @@ TEST_F(ExampleFaults, LiveOpenNi2CalibratesOnTheFirstFrames) {
 #ifndef HANDTRACK_LIVE_OPENNI2_EXE
   GTEST_SKIP() << "handtrack_live_openni2 was not built (OpenNI2 not found)";
 #else
-  const fs::path oni = *dir_ / "live_calibrate.oni";
-  test::writeOniRecording(oni.string(), {}, oni_depths(), 2 * std::atan(320 / 575.8),
-                          2 * std::atan(240 / 575.8), 30.0);
+  const fs::path oni = liveOni("live_calibrate.oni");
   const fs::path out = *dir_ / "live_calibrate";
   fs::remove_all(out);
   fs::create_directories(out);
-  Child child({HANDTRACK_LIVE_OPENNI2_EXE, "--device", oni.string(), "--depth-only",
-               "--segmentation", "depth", "--headless", "--frames", "8", "--threads", "2",
-               "--calibrate", "5", "--output", out.string()},
-              out);
+  Child child(liveOpenNi2(oni, "8", {"--calibrate", "5", "--output", out.string()}, false), out);
   const int status = child.wait();
   ASSERT_TRUE(WIFEXITED(status)) << "ended by a signal: " << child.err();
   ASSERT_EQ(WEXITSTATUS(status), 0) << child.err();
@@ -1223,9 +1209,7 @@ TEST_F(ExampleFaults, LiveOpenNi2MakesItsFoldersBeforeTheSensorStarts) {
 #ifndef HANDTRACK_LIVE_OPENNI2_EXE
   GTEST_SKIP() << "handtrack_live_openni2 was not built (OpenNI2 not found)";
 #else
-  const fs::path oni = *dir_ / "live_folders.oni";
-  test::writeOniRecording(oni.string(), {}, oni_depths(), 2 * std::atan(320 / 575.8),
-                          2 * std::atan(240 / 575.8), 30.0);
+  const fs::path oni = liveOni("live_folders.oni");
   const fs::path file = *dir_ / "a_file";
   std::ofstream(file) << "not a folder\n";
   const fs::path full = *dir_ / "full_record";
@@ -1233,15 +1217,6 @@ TEST_F(ExampleFaults, LiveOpenNi2MakesItsFoldersBeforeTheSensorStarts) {
   std::ofstream(full / "frame_0.txt") << "taken\n";
   const fs::path out = *dir_ / "live_folders";
   fs::remove_all(out);
-  const std::vector<std::string> base = {HANDTRACK_LIVE_OPENNI2_EXE,
-                                         "--device",
-                                         oni.string(),
-                                         "--depth-only",
-                                         "--segmentation",
-                                         "depth",
-                                         "--headless",
-                                         "--frames",
-                                         "2"};
   struct Case {
     std::vector<std::string> extra;
     std::string message;
@@ -1251,9 +1226,7 @@ TEST_F(ExampleFaults, LiveOpenNi2MakesItsFoldersBeforeTheSensorStarts) {
                              "-o " + under_file.string() + ": cannot make the folder"},
                         Case{{"--output", out.string(), "--record", full.string()},
                              "--record " + full.string() + ": the folder is not empty"}}) {
-    std::vector<std::string> args = base;
-    args.insert(args.end(), c.extra.begin(), c.extra.end());
-    Child child(args, *dir_);
+    Child child(liveOpenNi2(oni, "2", c.extra), *dir_);
     const int status = child.wait();
     ASSERT_TRUE(WIFEXITED(status)) << "ended by a signal: " << child.err();
     EXPECT_EQ(WEXITSTATUS(status), 1) << child.err();
