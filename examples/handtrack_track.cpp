@@ -272,11 +272,7 @@ int main(int argc, char** argv) {
     const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     std::printf("tracked %lld frames in %.2f s (%.1f frames/s); wrote %s\n", frames, s,
                 static_cast<double>(frames) / std::max(s, 1e-9), jsonl.path().c_str());
-    std::fputs(calibration.hint().c_str(), stdout);
-    if (calibration.enabled() && !calibration.calibrated()) {
-      std::printf("--calibrate %d: the recording ended after %zu frames; not calibrated\n",
-                  calibrate, calibration.kept());
-    }
+    std::fputs(calibration.summary("recording").c_str(), stdout);
     if (!tracked_confidences.empty()) {
       std::sort(tracked_confidences.begin(), tracked_confidences.end());
       const double median = tracked_confidences[tracked_confidences.size() / 2];

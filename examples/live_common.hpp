@@ -293,11 +293,7 @@ class LiveTracker {
                 static_cast<double>(frames_) / std::max(s, 1e-9),
                 jsonl_ ? ("; wrote " + jsonl_->path()).c_str() : "",
                 recorder_ ? ("; recorded " + options_.record).c_str() : "");
-    std::fputs(calibration_.hint().c_str(), stdout);
-    if (calibration_.enabled() && !calibration_.calibrated()) {
-      std::printf("--calibrate %d: the run ended after %zu frames; not calibrated\n",
-                  options_.calibrate, calibration_.kept());
-    }
+    std::fputs(calibration_.summary("run").c_str(), stdout);
   }
 
  private:

@@ -45,7 +45,7 @@ class OnlineCalibration {
   }
 
   // Fits the shape on the kept frames (relative to `base`), writes DIR/hand_calibrated.json and
-  // returns the fit; hint() then holds the thickness hint (calibration_hint.hpp) or "". With
+  // returns the fit; summary() then ends with the thickness hint (calibration_hint.hpp). With
   // `retrack` the kept frames stay for handOver(); without (each frame initialises by itself)
   // they are dropped.
   HandDescription calibrate(const HandDescription& base, bool retrack) {
@@ -92,7 +92,16 @@ class OnlineCalibration {
   bool calibrated() const { return calibrated_; }
   // Frames kept so far (before the calibration).
   std::size_t kept() const { return calibrated_ ? 0 : observations_.size(); }
-  const std::string& hint() const { return hint_; }
+  // The lines the run's summary ends with (stdout): the thickness hint after a calibration, or,
+  // when the `source` ("recording", "run") ended before the N frames, that nothing was fitted.
+  std::string summary(const char* source) const {
+    std::string s = hint_;
+    if (enabled() && !calibrated()) {
+      s += "--calibrate " + std::to_string(frames_) + ": the " + source + " ended after " +
+           std::to_string(kept()) + " frames; not calibrated\n";
+    }
+    return s;
+  }
 
  private:
   void release() {

@@ -398,6 +398,21 @@ TEST_F(Examples, CalibrateWritesAHandThatTrackLoads) {
   EXPECT_NE(r.err.find("calibrated the hand on 6 frames"), std::string::npos) << r.err;
   EXPECT_EQ(r.err.find("again with the fit"), std::string::npos) << r.err;
   EXPECT_EQ(r.out.find("not calibrated"), std::string::npos) << r.out;
+
+  // More frames asked for than the recording has: every frame tracked, nothing fitted, and the
+  // summary says so.
+  const fs::path longer = *dir_ / "track_longer";
+  r = run(exe("HANDTRACK_TRACK_EXE") + " --input " + (*dir_ / "recording").string() + " --output " +
+              longer.string() + " --calibrate " + std::to_string(kFrames + 1) + " --threads 2",
+          *dir_);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(
+      r.out.find("--calibrate " + std::to_string(kFrames + 1) + ": the recording ended after " +
+                 std::to_string(kFrames) + " frames; not calibrated"),
+      std::string::npos)
+      << r.out;
+  EXPECT_FALSE(fs::exists(longer / "hand_calibrated.json"));
+  EXPECT_EQ(readJsonLines(longer / "track.jsonl").size(), static_cast<std::size_t>(kFrames));
 }
 
 // After --calibrate N the fit takes over from a pose of its own: it tracks the N frames again
