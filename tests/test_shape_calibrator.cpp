@@ -328,6 +328,9 @@ TEST(ShapeCalibrator, ClosingTheOutlineUndoesDroppedOutlineReadings) {
 // every 20th of a recording) with good poses: a later pass's re-tracking in order cannot follow
 // them, and a frame it loses keeps the last pass's pose, so every frame stays usable (before,
 // the second pass found 3 of 6 usable and calibrate() threw although the first pass had 6).
+// A frame it fits poorly (0.21–0.27, below the tracker's lost_confidence 0.35 but usable)
+// keeps the last pass's pose too: the second pass then fits from five good poses, not two
+// (final confidence 0.856; when only frames below min_confidence kept theirs, 0.760).
 TEST(ShapeCalibrator, LaterPassesKeepTheFramesTheirReTrackingLoses) {
   const HandDescription truth = variant().apply(HandDescription::defaultRight());
   const Frames f = renderFrames(truth, 120, 6, 20);
@@ -338,6 +341,25 @@ TEST(ShapeCalibrator, LaterPassesKeepTheFramesTheirReTrackingLoses) {
   const CalibrationResult r = calibrator.calibrate(f.observations, f.truth, confidences);
   EXPECT_EQ(r.usable_frames, 6);
   EXPECT_EQ(static_cast<int>(r.frames.size()), o.min_frames);  // the better-fitting half, >= 5
+  EXPECT_GT(r.final_confidence, 0.82);
+  EXPECT_NEAR(r.shape.scale, 0.9, 0.02 * 0.9);  // variant(): scale 0.9
+}
+
+// The report says so when the fit scores lower than the base model did: before session 18,
+// handtrack_track --init every --calibrate 6 --calibrate-thickness on the SR305 frames fitted
+// scale 1.300 (on its bound) at confidence 0.596 -> 0.466 and only printed the numbers.
+TEST(ShapeCalibrator, TheReportWarnsWhenTheFitScoresLowerThanTheBase) {
+  const Frames f = renderFrames(variant().apply(HandDescription::defaultRight()), 120, 8, 2);
+  CalibrationResult r = ShapeCalibrator(quick()).calibrate(f.observations, f.truth);
+  ASSERT_GT(r.final_confidence, r.initial_confidence);  // from the default hand to the variant
+  EXPECT_EQ(r.briefReport().find("warning"), std::string::npos) << r.briefReport();
+  r.initial_confidence = 0.596;
+  r.final_confidence = 0.466;
+  const std::string report = r.briefReport();
+  EXPECT_NE(report.find("warning: the fit scores lower on its chosen frames than the base model "
+                        "did on the first pass's (confidence 0.596 -> 0.466)"),
+            std::string::npos)
+      << report;
 }
 
 TEST(ShapeCalibrator, IsDeterministicAndSeeded) {

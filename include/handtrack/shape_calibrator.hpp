@@ -136,8 +136,9 @@ struct HANDTRACK_EXPORT ShapeCalibratorOptions {
   /// pass's fit (better poses) and calibrates again from those poses, with that fit as its base
   /// (its prior is centred there; the bounds stay those of the factors relative to `base`).
   /// The frames should then be consecutive, as a tracker sees them; a frame that this
-  /// re-tracking loses (confidence below min_confidence) keeps the last pass's pose where that
-  /// fits the new shape better, so frames far apart still calibrate.
+  /// re-tracking fits poorly (confidence below the tracker's lost_confidence, 0.35, or below
+  /// min_confidence if that is higher) keeps the last pass's pose where that fits the new
+  /// shape better, so frames far apart still calibrate.
   int passes = 3;
   int pose_particles = 64;
   /// Generations of the joint pose-and-shape searches of the rounds (step 2a). Twice the
@@ -225,7 +226,8 @@ struct HANDTRACK_EXPORT CalibrationResult {
   double seconds = 0.0;          ///< wall time of calibrate()
 
   /// A few lines: the shape, the measures (mm), the fit before and after, frames, bounds hit,
-  /// evaluations and time.
+  /// evaluations and time; and a warning line when the final confidence is below the initial
+  /// one (the fit scores lower than the base model did).
   std::string briefReport() const;
 };
 

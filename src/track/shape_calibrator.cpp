@@ -230,6 +230,14 @@ std::string CalibrationResult::briefReport() const {
   for (std::size_t i = 0; i < at_bound.size(); ++i) s << (i ? ", " : "") << at_bound[i];
   s.precision(2);
   s << "; " << evaluations << " hypotheses, " << seconds << " s";
+  if (!frames.empty() && final_confidence < initial_confidence) {
+    s.precision(3);
+    s << "\nwarning: the fit scores lower on its chosen frames than the base model did on the "
+         "first pass's (confidence "
+      << initial_confidence << " -> " << final_confidence
+      << "); the frames may be too few, or too far apart for the passes' re-tracking: look at "
+         "the overlays, or calibrate on more consecutive frames";
+  }
   return s.str();
 }
 
@@ -851,13 +859,15 @@ CalibrationResult ShapeCalibrator::Impl::run(const std::vector<Observation>& fra
         poses[i] = r.pose;
         confidences[i] = r.state == TrackerState::kNoHand ? -1.0 : r.confidence;
         evaluations += r.evaluations;
-        // A frame that this re-tracking loses (below min_confidence) keeps the last pass's pose
-        // where that fits better with the new shape: frames that are not consecutive (every
-        // 20th of a recording, or frames that each initialise by themselves) are more than a
-        // tracker can follow, and without this a later pass could drop below min_frames usable
-        // frames although the first one had them.
-        if (confidences[i] < options.min_confidence && frame.roi.width > 0 &&
-            frame.roi.height > 0) {
+        // A frame that this re-tracking fits poorly (below the tracker's lost_confidence, a poor
+        // fit by the tracker's own measure) keeps the last pass's pose where that fits better
+        // with the new shape: frames that are not consecutive (every 20th of a recording, or
+        // frames that each initialise by themselves) are more than a tracker can follow.
+        // Without this a later pass could drop below min_frames usable frames although the
+        // first one had them, or fit the shape to the poor poses and end far from the last
+        // pass's fit (docs/calibration.md, "Session 18").
+        if (confidences[i] < std::max(options.min_confidence, tracker.options().lost_confidence) &&
+            frame.roi.width > 0 && frame.roi.height > 0) {
           objective.setObservation(makeTile(frame, options.tile_size, options.tile_size));
           const HandPose kept = pass_model.clamp(detail::normalised(last[i]));
           EnergyTerms terms;
