@@ -356,6 +356,15 @@ struct ShapeCalibrator::Impl {
     return to;
   }
 
+  // One pose scored on one tile with `objective`, counted in `evaluations`.
+  EnergyTerms evaluateOne(Objective& objective, const ObservationTile& tile, const HandPose& pose) {
+    objective.setObservation(tile);
+    EnergyTerms terms;
+    objective.evaluateTerms(&pose, 1, &terms);
+    ++evaluations;
+    return terms;
+  }
+
   // The fills, then each frame's tile, hand check and area, once for all passes.
   void prepare(const std::vector<Observation>& frames) {
     fills.assign(frames.size(), {});
@@ -525,12 +534,8 @@ CalibrationResult ShapeCalibrator::Impl::runPass(const std::vector<Observation>&
     ++with_hand;
     double c = 0.0;
     if (confidences.empty()) {
-      base_objective.setObservation(tile);
-      EnergyTerms terms;
       const HandPose p = pass_model.clamp(detail::normalised(poses[static_cast<std::size_t>(i)]));
-      base_objective.evaluateTerms(&p, 1, &terms);
-      ++evaluations;
-      c = base_objective.confidence(terms);
+      c = base_objective.confidence(evaluateOne(base_objective, tile, p));
     } else {
       c = confidences[static_cast<std::size_t>(i)];
     }
@@ -622,10 +627,9 @@ CalibrationResult ShapeCalibrator::Impl::runPass(const std::vector<Observation>&
   {
     double e = 0.0, c = 0.0;
     for (int k = 0; k < K; ++k) {
-      base_objective.setObservation(tileOf(chosen[static_cast<std::size_t>(k)]));
-      EnergyTerms terms;
-      base_objective.evaluateTerms(&current[static_cast<std::size_t>(k)], 1, &terms);
-      ++evaluations;
+      const EnergyTerms terms =
+          evaluateOne(base_objective, tileOf(chosen[static_cast<std::size_t>(k)]),
+                      current[static_cast<std::size_t>(k)]);
       e += terms.total();
       c += base_objective.confidence(terms);
       result.frames[static_cast<std::size_t>(k)].initial_confidence =
@@ -802,10 +806,7 @@ CalibrationResult ShapeCalibrator::Impl::runPass(const std::vector<Observation>&
       CalibrationFrame& fr = result.frames[static_cast<std::size_t>(k)];
       fr.index = chosen[static_cast<std::size_t>(k)];
       fr.pose = current[static_cast<std::size_t>(k)];
-      objective.setObservation(tileOf(fr.index));
-      EnergyTerms terms;
-      objective.evaluateTerms(&fr.pose, 1, &terms);
-      ++evaluations;
+      const EnergyTerms terms = evaluateOne(objective, tileOf(fr.index), fr.pose);
       fr.energy = terms.total();
       fr.confidence = objective.confidence(terms);
       e += fr.energy;
@@ -853,6 +854,8 @@ CalibrationResult ShapeCalibrator::Impl::run(const std::vector<Observation>& fra
       for (const CalibrationFrame& f : result.frames)
         last[static_cast<std::size_t>(f.index)] = f.pose;
       Objective objective(pass_model, *renderer, options.objective);
+      ObservationTile tile;  // a poorly re-tracked frame's, as the tracker made it (makeTile)
+      std::vector<float> readings;  // makeTile()'s work buffer
       for (std::size_t i = 0; i < frames.size(); ++i) {
         const Observation& frame = view(frames, i);
         const TrackResult r = tracker.track(frame);
@@ -865,15 +868,14 @@ CalibrationResult ShapeCalibrator::Impl::run(const std::vector<Observation>& fra
         // frames that each initialise by themselves) are more than a tracker can follow.
         // Without this a later pass could drop below min_frames usable frames although the
         // first one had them, or fit the shape to the poor poses and end far from the last
-        // pass's fit (docs/calibration.md, "Session 18").
+        // pass's fit (docs/calibration.md, "Session 18"). The kept pose is scored on the
+        // tracker's kind of tile (makeTile, not the calibrator's closed area-weighted one), so
+        // that its confidence compares with the re-tracked one.
         if (confidences[i] < std::max(options.min_confidence, tracker.options().lost_confidence) &&
             frame.roi.width > 0 && frame.roi.height > 0) {
-          objective.setObservation(makeTile(frame, options.tile_size, options.tile_size));
+          makeTile(frame, options.tile_size, options.tile_size, tile, readings);
           const HandPose kept = pass_model.clamp(detail::normalised(last[i]));
-          EnergyTerms terms;
-          objective.evaluateTerms(&kept, 1, &terms);
-          ++evaluations;
-          const double c = objective.confidence(terms);
+          const double c = objective.confidence(evaluateOne(objective, tile, kept));
           if (c > confidences[i]) {
             poses[i] = kept;
             confidences[i] = c;
