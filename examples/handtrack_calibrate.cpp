@@ -97,10 +97,36 @@ int main(int argc, char** argv) {
     std::vector<double> confidences;
     ht::io::RgbdFrame frame;
     std::optional<Eigen::Vector3d> previous_hand;
+    std::vector<int> reinitialised;  // the frames whose own initialisation fitted better
     while (static_cast<int>(observations.size()) < frames && source->next(frame)) {
       ht::Observation obs;
       builder.build(frame.color, frame.depth, frame.camera, obs, previous_hand);
-      const ht::TrackResult r = tracker.track(obs);
+      ht::TrackResult r = tracker.track(obs);
+      // A frame the tracker followed from the last one but fits poorly (below its own
+      // lost_confidence) is tracked again from its own initialisation, segmented without a prior
+      // as the first frame was, and the better fit kept: the calibration fits the shape to these
+      // poses, and a recording's frames may lie far apart (every 20th of the SR305 recording of
+      // docs/calibration.md) or the hand may move faster than the tracker follows. The tracker
+      // would re-initialise by itself only after lost_frames poor fits in a row.
+      const bool followed_fit =
+          r.state == ht::TrackerState::kTracking || r.state == ht::TrackerState::kLost;
+      if (followed_fit && r.confidence < to.lost_confidence) {
+        ht::Observation fresh;
+        builder.build(frame.color, frame.depth, frame.camera, fresh, std::nullopt);
+        const ht::HandPose followed = r.pose;
+        const bool lost = r.state == ht::TrackerState::kLost;
+        tracker.reset();
+        ht::TrackResult again = tracker.track(fresh);
+        if (again.state != ht::TrackerState::kNoHand && again.confidence > r.confidence) {
+          r = std::move(again);
+          obs = std::move(fresh);
+          reinitialised.push_back(static_cast<int>(observations.size()));
+        } else if (lost) {
+          tracker.reset();  // the next frame initialises, as it would have
+        } else {
+          tracker.reset(followed);  // go on from the followed fit, as without this
+        }
+      }
       previous_hand = r.state == ht::TrackerState::kNoHand
                           ? std::nullopt
                           : std::optional<Eigen::Vector3d>(r.pose.position());
@@ -110,6 +136,13 @@ int main(int argc, char** argv) {
     }
     if (observations.empty()) {
       throw ht::RuntimeError("'" + input + "' holds no frames");
+    }
+    if (!reinitialised.empty()) {
+      std::cerr << "handtrack_calibrate: " << reinitialised.size() << " of the "
+                << observations.size()
+                << " frames fitted better from their own initialisation than followed from the "
+                   "frame before (a fit below "
+                << to.lost_confidence << "); those poses start the calibration\n";
     }
     if (static_cast<int>(observations.size()) < frames) {
       std::cerr << "handtrack_calibrate: the recording ends after " << observations.size()
@@ -134,6 +167,8 @@ int main(int argc, char** argv) {
       j["output"] = output;
       j["frames"] = observations.size();
       j["usable_frames"] = result.usable_frames;
+      j["tracking_confidence"] = confidences;  // per frame; -1: no hand
+      j["reinitialised_frames"] = reinitialised;
       std::vector<int> chosen;
       for (const auto& f : result.frames) chosen.push_back(f.index);
       j["chosen_frames"] = chosen;

@@ -79,6 +79,7 @@ std::vector<nlohmann::json> readJsonLines(const fs::path& path) {
 class Examples : public ::testing::Test {
  protected:
   static constexpr int kFrames = 6;
+  static constexpr int kFarStep = 60;  // far_recording: every 60th frame of the sequence
 
   static void SetUpTestSuite() {
     dir_ = new fs::path(fs::temp_directory_path() /
@@ -114,6 +115,17 @@ class Examples : public ::testing::Test {
                                             io::FrameFormat::kPairs, sequence.options().camera);
     for (int i = 0; i < kFrames; ++i) thick_writer->write(recordingFrame(thick_sequence, i));
     thick_writer->close();
+    // Every 60th frame of the sequence, renumbered: frames farther apart than the tracker
+    // follows (as in the SR305 recording of docs/calibration.md, "On the real frames", every
+    // 20th frame of faster motion).
+    auto far_writer = io::openFrameWriter((*dir_ / "far_recording").string(),
+                                          io::FrameFormat::kPairs, sequence.options().camera);
+    for (int i = 0; i < kFrames; ++i) {
+      io::RgbdFrame rgbd = recordingFrame(sequence, kFarStep * i);
+      rgbd.index = i;
+      far_writer->write(rgbd);
+    }
+    far_writer->close();
   }
   // Frame i of `sequence` as a recording's frame: its colour and its clean depth.
   static io::RgbdFrame recordingFrame(synth::SyntheticSequence& sequence, int i) {
@@ -461,6 +473,30 @@ TEST_F(Examples, CalibrateHandsOverToTheFitWithoutLosingTheHand) {
   }
   EXPECT_LT(sum / (kRecorded - kCalibrate), 12.0);
 #endif
+}
+
+// Frames farther apart than the tracker follows: handtrack_calibrate tracks a frame it fits
+// poorly (below the tracker's lost_confidence) again from that frame's own initialisation and
+// starts the calibration from the better fit; it says how many, and the report lists them with
+// every frame's tracking confidence.
+TEST_F(Examples, CalibrateInitialisesTheFramesItCannotFollow) {
+  const fs::path report = *dir_ / "far" / "report.json";
+  const ProgramRun r =
+      run(exe("HANDTRACK_CALIBRATE_EXE") + " --input " + (*dir_ / "far_recording").string() +
+              " --output " + (*dir_ / "far" / "hand.json").string() + " --frames " +
+              std::to_string(kFrames) + " --threads 2 --report " + report.string(),
+          *dir_);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.err.find("fitted better from their own initialisation"), std::string::npos) << r.err;
+  std::ifstream rin(report);
+  const nlohmann::json rep = nlohmann::json::parse(rin);
+  ASSERT_EQ(rep["tracking_confidence"].size(), static_cast<std::size_t>(kFrames));
+  ASSERT_FALSE(rep["reinitialised_frames"].empty());
+  double lowest = 1.0;
+  for (const auto& c : rep["tracking_confidence"]) lowest = std::min(lowest, c.get<double>());
+  EXPECT_GE(lowest, TrackerOptions().lost_confidence);
+  const HandDescription d = HandDescription::load((*dir_ / "far" / "hand.json").string());
+  EXPECT_NEAR(d.scale, 1.0, 0.05);  // the frames are the default hand
 }
 
 // A hand much thicker for its length than the model: without --thickness the scale takes the

@@ -345,6 +345,21 @@ TEST(ShapeCalibrator, LaterPassesKeepTheFramesTheirReTrackingLoses) {
   EXPECT_NEAR(r.shape.scale, 0.9, 0.02 * 0.9);  // variant(): scale 0.9
 }
 
+// The same frames from scratch: calibrate() tracks them itself, and a frame that the tracker,
+// following the frame before, fits below its lost_confidence is tracked again from its own
+// initialisation, the better fit kept. Measured: all 6 frames usable, the chosen frames' mean
+// confidence 0.603 with the base model; before, 5 usable at 0.395 (the tracker re-initialised
+// only after lost_frames poor fits in a row).
+TEST(ShapeCalibrator, TracksAgainFromItsOwnInitialisationAFrameItCannotFollow) {
+  const HandDescription truth = variant().apply(HandDescription::defaultRight());
+  const Frames f = renderFrames(truth, 120, 6, 20);
+  ShapeCalibratorOptions o = quick();
+  o.passes = 1;
+  const CalibrationResult r = ShapeCalibrator(o).calibrate(f.observations);
+  EXPECT_EQ(r.usable_frames, 6);
+  EXPECT_GT(r.initial_confidence, 0.55);
+}
+
 // The report says so when the fit scores lower than the base model did: before session 18,
 // handtrack_track --init every --calibrate 6 --calibrate-thickness on the SR305 frames fitted
 // scale 1.300 (on its bound) at confidence 0.596 -> 0.466 and only printed the numbers.

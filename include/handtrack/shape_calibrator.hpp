@@ -246,7 +246,9 @@ class HANDTRACK_EXPORT ShapeCalibrator {
   const ShapeCalibratorOptions& options() const;
 
   /// Calibrates on `frames` (consecutive frames of one hand, as a tracker would see them). The
-  /// poses to start from come from tracking the frames in order with the base model.
+  /// poses to start from come from tracking the frames in order with the base model; a frame
+  /// that tracking fits below TrackerOptions::lost_confidence is tracked again from its own
+  /// initialisation and the better fit kept (frames farther apart than the tracker follows).
   CalibrationResult calibrate(const std::vector<Observation>& frames);
   /// The same starting from the caller's pose of each frame (e.g. the tracker's results; one
   /// per frame, of the base model's parameters). `confidences`, if not empty, one per frame,

@@ -482,7 +482,30 @@ CalibrationResult ShapeCalibrator::calibrate(const std::vector<Observation>& fra
   std::int64_t evaluations = 0;
   impl_->prepare(frames);
   for (std::size_t i = 0; i < frames.size(); ++i) {
-    const TrackResult r = tracker.track(impl_->view(frames, i));
+    const Observation& frame = impl_->view(frames, i);
+    TrackResult r = tracker.track(frame);
+    // A frame followed from the last one but fitted poorly (below the tracker's lost_confidence)
+    // is tracked again from its own initialisation, and the better fit kept: frames may lie
+    // farther apart than a tracker follows, and the tracker would re-initialise by itself only
+    // after lost_frames poor fits in a row (handtrack_calibrate does the same).
+    const bool followed = r.state == TrackerState::kTracking || r.state == TrackerState::kLost;
+    if (followed && r.confidence < tracker.options().lost_confidence) {
+      const HandPose followed_pose = r.pose;
+      const bool lost = r.state == TrackerState::kLost;
+      evaluations += r.evaluations;
+      tracker.reset();
+      TrackResult again = tracker.track(frame);
+      if (again.state != TrackerState::kNoHand && again.confidence > r.confidence) {
+        r = std::move(again);
+      } else {
+        evaluations += again.evaluations;
+        if (lost) {
+          tracker.reset();  // the next frame initialises, as it would have
+        } else {
+          tracker.reset(followed_pose);
+        }
+      }
+    }
     poses.push_back(r.pose);
     confidences.push_back(r.state == TrackerState::kNoHand ? -1.0 : r.confidence);
     evaluations += r.evaluations;
