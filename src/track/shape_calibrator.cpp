@@ -365,6 +365,30 @@ struct ShapeCalibrator::Impl {
     return terms;
   }
 
+  // One frame tracked in order, counted in `evaluations`. A frame followed from the last one but
+  // fitted poorly (below the tracker's lost_confidence) is tracked again from its own
+  // initialisation and the better fit kept: frames may lie farther apart than a tracker follows,
+  // and the tracker would re-initialise by itself only after lost_frames poor fits in a row
+  // (docs/calibration.md, "Session 19"; handtrack_calibrate does the same).
+  TrackResult trackFrame(Tracker& tracker, const Observation& frame) {
+    TrackResult r = tracker.track(frame);
+    evaluations += r.evaluations;
+    const bool followed = r.state == TrackerState::kTracking || r.state == TrackerState::kLost;
+    if (!followed || !(r.confidence < tracker.options().lost_confidence)) return r;
+    const HandPose followed_pose = r.pose;
+    const bool lost = r.state == TrackerState::kLost;
+    tracker.reset();
+    TrackResult again = tracker.track(frame);
+    evaluations += again.evaluations;
+    if (again.state != TrackerState::kNoHand && again.confidence > r.confidence) return again;
+    if (lost) {
+      tracker.reset();  // the next frame initialises, as it would have
+    } else {
+      tracker.reset(followed_pose);
+    }
+    return r;
+  }
+
   // The fills, then each frame's tile, hand check and area, once for all passes.
   void prepare(const std::vector<Observation>& frames) {
     fills.assign(frames.size(), {});
@@ -479,38 +503,14 @@ CalibrationResult ShapeCalibrator::calibrate(const std::vector<Observation>& fra
   Tracker tracker(impl_->base_model, impl_->trackerOptions(o.seed));
   std::vector<HandPose> poses;
   std::vector<double> confidences;
-  std::int64_t evaluations = 0;
   impl_->prepare(frames);
+  impl_->evaluations = 0;
   for (std::size_t i = 0; i < frames.size(); ++i) {
-    const Observation& frame = impl_->view(frames, i);
-    TrackResult r = tracker.track(frame);
-    // A frame followed from the last one but fitted poorly (below the tracker's lost_confidence)
-    // is tracked again from its own initialisation, and the better fit kept: frames may lie
-    // farther apart than a tracker follows, and the tracker would re-initialise by itself only
-    // after lost_frames poor fits in a row (handtrack_calibrate does the same).
-    const bool followed = r.state == TrackerState::kTracking || r.state == TrackerState::kLost;
-    if (followed && r.confidence < tracker.options().lost_confidence) {
-      const HandPose followed_pose = r.pose;
-      const bool lost = r.state == TrackerState::kLost;
-      evaluations += r.evaluations;
-      tracker.reset();
-      TrackResult again = tracker.track(frame);
-      if (again.state != TrackerState::kNoHand && again.confidence > r.confidence) {
-        r = std::move(again);
-      } else {
-        evaluations += again.evaluations;
-        if (lost) {
-          tracker.reset();  // the next frame initialises, as it would have
-        } else {
-          tracker.reset(followed_pose);
-        }
-      }
-    }
+    const TrackResult r = impl_->trackFrame(tracker, impl_->view(frames, i));
     poses.push_back(r.pose);
     confidences.push_back(r.state == TrackerState::kNoHand ? -1.0 : r.confidence);
-    evaluations += r.evaluations;
   }
-  return impl_->run(frames, std::move(poses), std::move(confidences), evaluations, t0);
+  return impl_->run(frames, std::move(poses), std::move(confidences), impl_->evaluations, t0);
 }
 
 CalibrationResult ShapeCalibrator::calibrate(const std::vector<Observation>& frames,
