@@ -350,14 +350,30 @@ TEST(ShapeCalibrator, LaterPassesKeepTheFramesTheirReTrackingLoses) {
 // initialisation, the better fit kept. Measured: all 6 frames usable, the chosen frames' mean
 // confidence 0.603 with the base model; before, 5 usable at 0.395 (the tracker re-initialised
 // only after lost_frames poor fits in a row).
-TEST(ShapeCalibrator, TracksAgainFromItsOwnInitialisationAFrameItCannotFollow) {
-  const HandDescription truth = variant().apply(HandDescription::defaultRight());
-  const Frames f = renderFrames(truth, 120, 6, 20);
+// Six frames 20 apart of a `length`-frame sequence of variant()'s hand, calibrated from scratch
+// (calibrate() tracks them itself) with quick() and `passes`.
+CalibrationResult calibrateFramesFarApart(int length, int passes) {
+  const Frames f = renderFrames(variant().apply(HandDescription::defaultRight()), length, 6, 20);
   ShapeCalibratorOptions o = quick();
-  o.passes = 1;
-  const CalibrationResult r = ShapeCalibrator(o).calibrate(f.observations);
+  o.passes = passes;
+  return ShapeCalibrator(o).calibrate(f.observations);
+}
+
+TEST(ShapeCalibrator, TracksAgainFromItsOwnInitialisationAFrameItCannotFollow) {
+  const CalibrationResult r = calibrateFramesFarApart(120, 1);
   EXPECT_EQ(r.usable_frames, 6);
   EXPECT_GT(r.initial_confidence, 0.55);
+}
+
+// The later passes re-track the frames in order with the new shape and re-initialise a frame
+// they cannot follow in the same way (the kept last pass's pose compared whenever the followed
+// fit was poor). Every 20th frame of a 180-frame sequence, from scratch, two passes: final
+// confidence 0.741, scale 0.907; before (the passes only followed), 0.623 and 0.923, 2.5 % off.
+TEST(ShapeCalibrator, LaterPassesTrackAgainFromItsOwnInitialisationAFrameTheyCannotFollow) {
+  const CalibrationResult r = calibrateFramesFarApart(180, 2);
+  EXPECT_EQ(r.usable_frames, 6);
+  EXPECT_GT(r.final_confidence, 0.70);
+  EXPECT_NEAR(r.shape.scale, 0.9, 0.015 * 0.9);
 }
 
 // The report says so when the fit scores lower than the base model did: before session 18,

@@ -22,7 +22,9 @@
 //     outline readings would otherwise shrink the fitted hand; each frame's tile is then made by
 //     area (makeCoverageTile: makeTile's tile is 1–2 % too large). Poses: the frames are tracked in
 //     order by a Tracker with the base model (pose_particles × final_pose_generations; it
-//     initialises itself on the first frame with a hand), unless the caller gives a pose per frame.
+//     initialises itself on the first frame with a hand; a frame it fits below its
+//     lost_confidence, following the frame before, is tracked again from its own initialisation
+//     and the better fit kept), unless the caller gives a pose per frame.
 //  1. Frame choice: frames with a hand whose initial fit reaches min_confidence are usable; the
 //     better-fitting half of them (at least min_frames) are candidates. Of these, the frame with
 //     the largest silhouette (an open hand facing the camera) is taken first, then, up to
@@ -42,8 +44,8 @@
 //  3. A last pose search per frame with the final shape pinned (final_pose_generations, without
 //     the coupling) gives the reported per-frame fits.
 //  4. Passes (passes, 3): the frames are tracked again in order with the fit (the Tracker of
-//     step 0), and 1–3 run again from those poses with the fit as the base; the last pass's fit
-//     is the result.
+//     step 0, re-initialising a frame it cannot follow as step 0 does), and 1–3 run again from
+//     those poses with the fit as the base; the last pass's fit is the result.
 // Going on tracking with the fit (online calibration): give a Tracker the fitted description and
 // let it track the calibration frames again in order before the next frame, so that it starts
 // from a pose of its own; a pose tracked with the base model is no such start (a default model
@@ -136,9 +138,11 @@ struct HANDTRACK_EXPORT ShapeCalibratorOptions {
   /// pass's fit (better poses) and calibrates again from those poses, with that fit as its base
   /// (its prior is centred there; the bounds stay those of the factors relative to `base`).
   /// The frames should then be consecutive, as a tracker sees them; a frame that this
-  /// re-tracking fits poorly (confidence below the tracker's lost_confidence, 0.35, or below
-  /// min_confidence if that is higher) keeps the last pass's pose where that fits the new
-  /// shape better, so frames far apart still calibrate.
+  /// re-tracking, following the frame before, fits below the tracker's lost_confidence (0.35)
+  /// is tracked again from its own initialisation (the better fit kept), and a frame whose
+  /// followed fit was poor, or that still fits below lost_confidence (or min_confidence if that
+  /// is higher), keeps the last pass's pose where that fits the new shape better, so frames
+  /// far apart still calibrate.
   int passes = 3;
   int pose_particles = 64;
   /// Generations of the joint pose-and-shape searches of the rounds (step 2a). Twice the

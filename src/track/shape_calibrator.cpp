@@ -369,12 +369,16 @@ struct ShapeCalibrator::Impl {
   // fitted poorly (below the tracker's lost_confidence) is tracked again from its own
   // initialisation and the better fit kept: frames may lie farther apart than a tracker follows,
   // and the tracker would re-initialise by itself only after lost_frames poor fits in a row
-  // (docs/calibration.md, "Session 19"; handtrack_calibrate does the same).
-  TrackResult trackFrame(Tracker& tracker, const Observation& frame) {
+  // (docs/calibration.md, "Session 19"; handtrack_calibrate does the same). The first tracking
+  // and every pass's re-tracking use it ("Session 20").
+  // `poor`, if given, says whether the followed fit was poor (whichever fit is returned).
+  TrackResult trackFrame(Tracker& tracker, const Observation& frame, bool* poor = nullptr) {
     TrackResult r = tracker.track(frame);
     evaluations += r.evaluations;
     const bool followed = r.state == TrackerState::kTracking || r.state == TrackerState::kLost;
-    if (!followed || !(r.confidence < tracker.options().lost_confidence)) return r;
+    const bool poor_fit = followed && r.confidence < tracker.options().lost_confidence;
+    if (poor != nullptr) *poor = poor_fit;
+    if (!poor_fit) return r;
     const HandPose followed_pose = r.pose;
     const bool lost = r.state == TrackerState::kLost;
     tracker.reset();
@@ -881,20 +885,24 @@ CalibrationResult ShapeCalibrator::Impl::run(const std::vector<Observation>& fra
       std::vector<float> readings;  // makeTile()'s work buffer
       for (std::size_t i = 0; i < frames.size(); ++i) {
         const Observation& frame = view(frames, i);
-        const TrackResult r = tracker.track(frame);
+        bool poor = false;
+        const TrackResult r = trackFrame(tracker, frame, &poor);
         poses[i] = r.pose;
         confidences[i] = r.state == TrackerState::kNoHand ? -1.0 : r.confidence;
-        evaluations += r.evaluations;
-        // A frame that this re-tracking fits poorly (below the tracker's lost_confidence, a poor
-        // fit by the tracker's own measure) keeps the last pass's pose where that fits better
-        // with the new shape: frames that are not consecutive (every 20th of a recording, or
-        // frames that each initialise by themselves) are more than a tracker can follow.
-        // Without this a later pass could drop below min_frames usable frames although the
-        // first one had them, or fit the shape to the poor poses and end far from the last
-        // pass's fit (docs/calibration.md, "Session 18"). The kept pose is scored on the
-        // tracker's kind of tile (makeTile, not the calibrator's closed area-weighted one), so
-        // that its confidence compares with the re-tracked one.
-        if (confidences[i] < std::max(options.min_confidence, tracker.options().lost_confidence) &&
+        // The re-tracking re-initialises a frame it cannot follow, as the first tracking does
+        // (trackFrame; docs/calibration.md, "Session 20"). A frame whose followed fit was poor,
+        // or that still fits poorly (below the tracker's lost_confidence, a poor fit by the
+        // tracker's own measure), keeps the last pass's pose where that fits better with the
+        // new shape: frames that are not consecutive (every 20th of a recording, or frames that
+        // each initialise by themselves) are more than a tracker can follow, and a pose from the
+        // frame's own initialisation can still fit worse than the last pass's (without `poor`
+        // here one at 0.5 replaced one at 0.9). Without this a later pass could drop below
+        // min_frames usable frames although the first one had them, or fit the shape to the
+        // poor poses and end far from the last pass's fit ("Session 18"). The kept pose is
+        // scored on the tracker's kind of tile (makeTile, not the calibrator's closed
+        // area-weighted one), so that its confidence compares with the re-tracked one.
+        if ((poor || confidences[i] <
+                         std::max(options.min_confidence, tracker.options().lost_confidence)) &&
             frame.roi.width > 0 && frame.roi.height > 0) {
           makeTile(frame, options.tile_size, options.tile_size, tile, readings);
           const HandPose kept = pass_model.clamp(detail::normalised(last[i]));
