@@ -101,32 +101,22 @@ int main(int argc, char** argv) {
     while (static_cast<int>(observations.size()) < frames && source->next(frame)) {
       ht::Observation obs;
       builder.build(frame.color, frame.depth, frame.camera, obs, previous_hand);
-      ht::TrackResult r = tracker.track(obs);
       // A frame the tracker followed from the last one but fits poorly (below its own
       // lost_confidence) is tracked again from its own initialisation, segmented without a prior
-      // as the first frame was, and the better fit kept: the calibration fits the shape to these
-      // poses, and a recording's frames may lie far apart (every 20th of the SR305 recording of
-      // docs/calibration.md) or the hand may move faster than the tracker follows. The tracker
-      // would re-initialise by itself only after lost_frames poor fits in a row.
-      const bool followed_fit =
-          r.state == ht::TrackerState::kTracking || r.state == ht::TrackerState::kLost;
-      if (followed_fit && r.confidence < to.lost_confidence) {
-        ht::Observation fresh;
+      // as the first frame was, and the better fit kept (ht::trackCalibrationFrame, as the
+      // library's calibration does): the calibration fits the shape to these poses, and a
+      // recording's frames may lie far apart (every 20th of the SR305 recording of
+      // docs/calibration.md) or the hand may move faster than the tracker follows.
+      ht::Observation fresh;
+      ht::FrameTrack t = ht::trackCalibrationFrame(tracker, obs, [&]() -> const ht::Observation& {
         builder.build(frame.color, frame.depth, frame.camera, fresh, std::nullopt);
-        const ht::HandPose followed = r.pose;
-        const bool lost = r.state == ht::TrackerState::kLost;
-        tracker.reset();
-        ht::TrackResult again = tracker.track(fresh);
-        if (again.state != ht::TrackerState::kNoHand && again.confidence > r.confidence) {
-          r = std::move(again);
-          obs = std::move(fresh);
-          reinitialised.push_back(static_cast<int>(observations.size()));
-        } else if (lost) {
-          tracker.reset();  // the next frame initialises, as it would have
-        } else {
-          tracker.reset(followed);  // go on from the followed fit, as without this
-        }
+        return fresh;
+      });
+      if (t.reinitialised) {
+        obs = std::move(fresh);
+        reinitialised.push_back(static_cast<int>(observations.size()));
       }
+      const ht::TrackResult& r = t.result;
       previous_hand = r.state == ht::TrackerState::kNoHand
                           ? std::nullopt
                           : std::optional<Eigen::Vector3d>(r.pose.position());

@@ -376,6 +376,36 @@ TEST(ShapeCalibrator, LaterPassesTrackAgainFromItsOwnInitialisationAFrameTheyCan
   EXPECT_NEAR(r.shape.scale, 0.9, 0.015 * 0.9);
 }
 
+// trackCalibrationFrame(), the rule of the two tests above on its own: a frame the tracker
+// follows well is tracked once; one it follows from a pose 150 mm off (beyond the tracker's
+// ±60 mm search window) fits poorly and is tracked again from its own initialisation, on the
+// caller's observation, and that fit is kept.
+TEST(ShapeCalibrator, TrackCalibrationFrameTracksAgainOnlyAFrameItFollowsPoorly) {
+  const Frames f = renderFrames(HandDescription::defaultRight(), 120, 2, 1);
+  Tracker tracker{HandModel()};
+  int fresh_calls = 0;
+  const auto fresh = [&]() -> const Observation& {
+    ++fresh_calls;
+    return f.observations[1];
+  };
+  tracker.reset(f.truth[0]);
+  const FrameTrack good = trackCalibrationFrame(tracker, f.observations[1], fresh);
+  EXPECT_FALSE(good.poor_followed_fit);
+  EXPECT_FALSE(good.reinitialised);
+  EXPECT_EQ(fresh_calls, 0);
+  EXPECT_EQ(good.evaluations, good.result.evaluations);
+
+  HandPose off = f.truth[1];
+  off.setPosition(off.position() + Eigen::Vector3d(150.0, 0.0, 0.0));
+  tracker.reset(off);
+  const FrameTrack poor = trackCalibrationFrame(tracker, f.observations[1], fresh);
+  EXPECT_TRUE(poor.poor_followed_fit);
+  EXPECT_TRUE(poor.reinitialised);
+  EXPECT_EQ(fresh_calls, 1);
+  EXPECT_GT(poor.result.confidence, tracker.options().lost_confidence);
+  EXPECT_GT(poor.evaluations, poor.result.evaluations);
+}
+
 // The report says so when the fit scores lower than the base model did: before session 18,
 // handtrack_track --init every --calibrate 6 --calibrate-thickness on the SR305 frames fitted
 // scale 1.300 (on its bound) at confidence 0.596 -> 0.466 and only printed the numbers.

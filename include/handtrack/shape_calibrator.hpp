@@ -62,6 +62,7 @@
 
 #include <array>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -73,8 +74,11 @@
 #include <handtrack/objective.hpp>
 #include <handtrack/observation.hpp>
 #include <handtrack/renderer.hpp>
+#include <handtrack/track_result.hpp>
 
 namespace handtrack {
+
+class Tracker;
 
 /// The calibrated quantities (see the file comment for what each one multiplies).
 struct HANDTRACK_EXPORT ShapeParameters {
@@ -234,6 +238,30 @@ struct HANDTRACK_EXPORT CalibrationResult {
   /// one (the fit scores lower than the base model did).
   std::string briefReport() const;
 };
+
+/// What trackCalibrationFrame() did with one frame.
+struct HANDTRACK_EXPORT FrameTrack {
+  TrackResult result;  ///< the fit kept
+  /// The tracker followed the frame before (state kTracking or kLost) and fitted the frame below
+  /// its lost_confidence, whichever fit was kept.
+  bool poor_followed_fit = false;
+  bool reinitialised = false;    ///< `result` is the fit from the frame's own initialisation
+  std::int64_t evaluations = 0;  ///< hypotheses rendered, both trackings
+};
+
+/// One frame of a calibration's tracking in order, as ShapeCalibrator::calibrate (the first
+/// tracking and every pass's) and handtrack_calibrate do it: `tracker.track(frame)`; a fit that
+/// followed the frame before but is below the tracker's lost_confidence is tracked again from
+/// the frame's own initialisation (Tracker::reset()), on `fresh()`'s observation if `fresh` is
+/// given (say the frame segmented again without a prior; called once, only then) and on
+/// `frame` otherwise, and the better fit kept. Where the followed fit stays, the tracker goes on
+/// from it, or initialises on the next frame if it was kLost, as it would have. Frames may lie
+/// farther apart than a tracker follows (every 20th of a recording), and a Tracker
+/// re-initialises by itself only after lost_frames poor fits in a row (docs/calibration.md,
+/// "Session 19" and "Session 20"). Errors: those of Tracker::track.
+HANDTRACK_EXPORT FrameTrack
+trackCalibrationFrame(Tracker& tracker, const Observation& frame,
+                      const std::function<const Observation&()>& fresh = {});
 
 /// Threads: owns a renderer: one thread at a time; distinct calibrators may run concurrently.
 class HANDTRACK_EXPORT ShapeCalibrator {

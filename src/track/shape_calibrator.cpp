@@ -365,32 +365,13 @@ struct ShapeCalibrator::Impl {
     return terms;
   }
 
-  // One frame tracked in order, counted in `evaluations`. A frame followed from the last one but
-  // fitted poorly (below the tracker's lost_confidence) is tracked again from its own
-  // initialisation and the better fit kept: frames may lie farther apart than a tracker follows,
-  // and the tracker would re-initialise by itself only after lost_frames poor fits in a row
-  // (docs/calibration.md, "Session 19"; handtrack_calibrate does the same). The first tracking
-  // and every pass's re-tracking use it ("Session 20").
-  // `poor`, if given, says whether the followed fit was poor (whichever fit is returned).
+  // One frame tracked in order (trackCalibrationFrame), counted in `evaluations`. `poor`, if
+  // given, says whether the followed fit was poor (whichever fit is returned).
   TrackResult trackFrame(Tracker& tracker, const Observation& frame, bool* poor = nullptr) {
-    TrackResult r = tracker.track(frame);
-    evaluations += r.evaluations;
-    const bool followed = r.state == TrackerState::kTracking || r.state == TrackerState::kLost;
-    const bool poor_fit = followed && r.confidence < tracker.options().lost_confidence;
-    if (poor != nullptr) *poor = poor_fit;
-    if (!poor_fit) return r;
-    const HandPose followed_pose = r.pose;
-    const bool lost = r.state == TrackerState::kLost;
-    tracker.reset();
-    TrackResult again = tracker.track(frame);
-    evaluations += again.evaluations;
-    if (again.state != TrackerState::kNoHand && again.confidence > r.confidence) return again;
-    if (lost) {
-      tracker.reset();  // the next frame initialises, as it would have
-    } else {
-      tracker.reset(followed_pose);
-    }
-    return r;
+    FrameTrack t = trackCalibrationFrame(tracker, frame);
+    evaluations += t.evaluations;
+    if (poor != nullptr) *poor = t.poor_followed_fit;
+    return std::move(t.result);
   }
 
   // The fills, then each frame's tile, hand check and area, once for all passes.
@@ -496,6 +477,30 @@ ShapeCalibrator::~ShapeCalibrator() = default;
 ShapeCalibrator::ShapeCalibrator(ShapeCalibrator&&) noexcept = default;
 ShapeCalibrator& ShapeCalibrator::operator=(ShapeCalibrator&&) noexcept = default;
 const ShapeCalibratorOptions& ShapeCalibrator::options() const { return impl_->options; }
+
+FrameTrack trackCalibrationFrame(Tracker& tracker, const Observation& frame,
+                                 const std::function<const Observation&()>& fresh) {
+  FrameTrack t;
+  t.result = tracker.track(frame);
+  t.evaluations = t.result.evaluations;
+  const TrackerState state = t.result.state;
+  const bool followed = state == TrackerState::kTracking || state == TrackerState::kLost;
+  t.poor_followed_fit = followed && t.result.confidence < tracker.options().lost_confidence;
+  if (!t.poor_followed_fit) return t;
+  const HandPose followed_pose = t.result.pose;
+  tracker.reset();
+  TrackResult again = tracker.track(fresh ? fresh() : frame);
+  t.evaluations += again.evaluations;
+  if (again.state != TrackerState::kNoHand && again.confidence > t.result.confidence) {
+    t.result = std::move(again);
+    t.reinitialised = true;
+  } else if (state == TrackerState::kLost) {
+    tracker.reset();  // the next frame initialises, as it would have
+  } else {
+    tracker.reset(followed_pose);  // go on from the followed fit, as without this
+  }
+  return t;
+}
 
 CalibrationResult ShapeCalibrator::calibrate(const std::vector<Observation>& frames) {
   const auto t0 = std::chrono::steady_clock::now();
