@@ -200,7 +200,8 @@ int main(int argc, char** argv) {
     ht::io::RgbdFrame frame;
     ht::Observation observation;
     // --calibrate N: once, on the first N frames (online_calibration.hpp).
-    ht::examples::OnlineCalibration calibration(calibrate, calibrate_thickness, threads, output,
+    ht::examples::OnlineCalibration calibration(calibrate, calibrate_thickness, !init_every,
+                                                model.description(), threads, output,
                                                 "handtrack_track");
     std::vector<double> tracked_confidences;
     const auto t0 = std::chrono::steady_clock::now();
@@ -252,7 +253,7 @@ int main(int argc, char** argv) {
       }
       ++frames;  // frame N's record is written: a failed calibration reports it
       if (calibrate_now) {
-        model = ht::HandModel(calibration.calibrate(model.description(), !init_every));
+        model = ht::HandModel(calibration.calibrate());
         tracker = ht::Tracker(model, to);
         bo.hand_length_mm = ht::handLengthMm(model);  // the rest is segmented for the fit
         builder = ht::ObservationBuilder(bo, builder.detector());

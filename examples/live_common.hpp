@@ -194,7 +194,8 @@ class LiveTracker {
         model_(o.hand ? *o.hand : handtrack::HandDescription::defaultRight()),
         tracker_(model_, trackerOptions(o)),
         builder_(builderOptions(o, model_)),
-        calibration_(o.calibrate, o.calibrate_thickness, o.threads, o.output, program_),
+        calibration_(o.calibrate, o.calibrate_thickness, true, model_.description(), o.threads,
+                     o.output, program_),
         progress_(isatty(STDERR_FILENO) != 0) {
     namespace fs = std::filesystem;
     if (!o.output.empty()) {
@@ -268,7 +269,7 @@ class LiveTracker {
       if (window_) keep_going = show(picture);
     }
     if (calibrate_now) {  // the frames the sensor sends meanwhile (seconds) are not tracked
-      model_ = handtrack::HandModel(calibration_.calibrate(model_.description(), true));
+      model_ = handtrack::HandModel(calibration_.calibrate());
       tracker_ = handtrack::Tracker(model_, trackerOptions(options_));
       builder_ = handtrack::ObservationBuilder(builderOptions(options_, model_));
     }

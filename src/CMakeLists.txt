@@ -14,6 +14,7 @@ add_library(handtrack
   solve/pso_optimizer.cpp
   track/pose_initializer.cpp
   track/shape_calibrator.cpp
+  track/online_calibration.cpp
   viz/overlay.cpp
   io/result_writer.cpp
   synth/sequence.cpp

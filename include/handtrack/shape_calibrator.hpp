@@ -51,7 +51,8 @@
 // from a pose of its own; a pose tracked with the base model is no such start (a default model
 // on a smaller hand curls its fingers to fit, and the fit started there can keep the curl or
 // lose the hand: docs/calibration.md, "The hand-over after --calibrate").
-// handtrack_track --calibrate N and the live programs' --calibrate N do this.
+// OnlineShapeCalibration (below) does both, and handtrack_track --calibrate N and the live
+// programs' --calibrate N use it.
 // Units: mm, camera frame; factors are dimensionless. Everything random flows from
 // ShapeCalibratorOptions::seed: the same frames, poses and options give the same result.
 // A ShapeCalibrator owns a renderer (threads) and must be used from one thread at a time.
@@ -64,6 +65,7 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -288,6 +290,99 @@ class HANDTRACK_EXPORT ShapeCalibrator {
   CalibrationResult calibrate(const std::vector<Observation>& frames,
                               const std::vector<HandPose>& poses,
                               const std::vector<double>& confidences = {});
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+/// Options of OnlineShapeCalibration.
+struct HANDTRACK_EXPORT OnlineCalibrationOptions {
+  /// The tracked frames to calibrate on: the first `frames` the caller adds (>= 1). At least
+  /// calibrator.min_frames of them must show a hand that fits, or calibrate() throws; 120 (4 s at
+  /// 30 fps: show the open hand, then flex each finger) is what docs/calibration.md measured.
+  int frames = 120;
+  /// Keep the frames after calibrate() for handOver() (the frames' images stay in memory until
+  /// then). Off when every frame is tracked from its own initialisation (Tracker::reset()
+  /// before each): there is then no tracking history to hand over, and the frames are freed at
+  /// once.
+  bool hand_over = true;
+  /// The calibration; its `base` must be the description of the model the frames were tracked
+  /// with (the poses are that model's).
+  ShapeCalibratorOptions calibrator;
+
+  /// Throws InvalidArgument naming the first bad field and its value.
+  void validate() const;
+};
+
+/// Calibration while tracking (handtrack_track --calibrate N, the live programs' --calibrate N):
+/// the caller tracks with a model, add()s every tracked frame until due(), calibrate()s, makes a
+/// Tracker with the fit's description, and lets handOver() track the kept frames again with it
+/// before the next frame, so that the new tracker goes on from a pose of its own:
+///
+///   OnlineCalibrationOptions oc;
+///   oc.calibrator.base = model.description();
+///   OnlineShapeCalibration calibration(oc);
+///   for (each frame) {
+///     const TrackResult r = tracker.track(observation);   // (use r)
+///     if (calibration.add(observation, r)) {              // the N-th frame
+///       const CalibrationResult fit = calibration.calibrate();   // seconds; fit.description
+///       tracker = Tracker(HandModel(fit.description), tracker.options());
+///       calibration.handOver(tracker);                    // from the first tracker's start
+///       // (and ObservationBuilderOptions::hand_length_mm = handLengthMm(the fit's model))
+///     }
+///   }
+///
+/// The frames kept are the caller's observations as given (copies) with the tracker's poses
+/// and confidences (a frame without a hand is kept and counts as unusable). Deterministic as
+/// ShapeCalibrator is. Measured: after the hand-over the fit tracks the rest of the synthetic
+/// sequence as well as the true model does (5.05 against 4.98 mm mean keypoint error over 48
+/// cases; the default model going on: 5.6–28.4 mm; docs/calibration.md, "The hand-over after
+/// --calibrate").
+/// Threads: one thread at a time; it owns a ShapeCalibrator while calibrate() runs.
+class HANDTRACK_EXPORT OnlineShapeCalibration {
+ public:
+  /// Validates the options (InvalidArgument).
+  explicit OnlineShapeCalibration(const OnlineCalibrationOptions& options = {});
+  ~OnlineShapeCalibration();
+  OnlineShapeCalibration(OnlineShapeCalibration&&) noexcept;
+  OnlineShapeCalibration& operator=(OnlineShapeCalibration&&) noexcept;
+  OnlineShapeCalibration(const OnlineShapeCalibration&) = delete;
+  OnlineShapeCalibration& operator=(const OnlineShapeCalibration&) = delete;
+
+  const OnlineCalibrationOptions& options() const;
+
+  /// Keeps one tracked frame (the observation, result.pose, result.confidence; a kNoHand result
+  /// counts as unusable) while fewer than `frames` are kept and nothing was calibrated. Returns
+  /// true when this frame was the last one needed: calibrate() is due. Otherwise (before, and
+  /// after the calibration) false.
+  bool add(const Observation& observation, const TrackResult& result);
+  /// `frames` frames are kept and not yet calibrated.
+  bool due() const;
+  /// calibrate() has succeeded.
+  bool calibrated() const;
+  /// Frames kept for the calibration (0 once calibrated).
+  int kept() const;
+
+  /// Fits the shape on the frames kept so far (usually all `frames`; fewer, say when a live run
+  /// stops early, are allowed) with the tracker's poses as the starting poses
+  /// (ShapeCalibrator::calibrate(frames, poses, confidences)). With hand_over the frames stay for
+  /// handOver(), else they are freed. Errors: RuntimeError when no frame is kept or the
+  /// calibration already ran; those of ShapeCalibrator (RuntimeError when too few frames show a
+  /// hand), after which nothing has changed: the frames are still kept, add() still stops at
+  /// `frames`, and the caller decides (go on with the model it has, or start over with a new
+  /// OnlineShapeCalibration).
+  CalibrationResult calibrate();
+
+  /// A hand-over is due: calibrate() succeeded with hand_over and handOver() has not run.
+  bool handOverPending() const;
+  /// `tracker` (made with the fit: its model's description must be the CalibrationResult's)
+  /// tracks the kept frames again, in order, from `start` if given (Tracker::reset(start)),
+  /// else from its own initialisation (Tracker::reset()), as the first tracker did; the frames
+  /// are then freed. Returns the number of frames tracked (0 when no hand-over is pending; the
+  /// tracker is then untouched). The next frame the caller tracks starts from the last of them.
+  /// Errors: InvalidArgument when the tracker's model is not the fit; those of Tracker::track.
+  int handOver(Tracker& tracker, const std::optional<HandPose>& start = std::nullopt);
 
  private:
   struct Impl;
