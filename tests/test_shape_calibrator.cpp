@@ -449,37 +449,40 @@ TEST(ShapeCalibrator, DoesNotDependOnTheThreadCount) {
   EXPECT_EQ(one.final_energy, three.final_energy);
 }
 
+// What `call` throws (its what()), or "no exception".
+template <typename Call>
+std::string messageOf(Call&& call) {
+  try {
+    call();
+  } catch (const std::exception& e) {
+    return e.what();
+  }
+  return "no exception";
+}
+
 TEST(ShapeCalibrator, BadInputGetsAClearError) {
   ShapeCalibrator calibrator(quick());
   const Frames f = renderFrames(HandDescription::defaultRight(), 120, 8, 2);
-  auto message = [&](auto&& call) -> std::string {
-    try {
-      call();
-    } catch (const std::exception& e) {
-      return e.what();
-    }
-    return "no exception";
-  };
   // No frames.
-  EXPECT_NE(message([&] { calibrator.calibrate({}); }).find("no frames"), std::string::npos);
+  EXPECT_NE(messageOf([&] { calibrator.calibrate({}); }).find("no frames"), std::string::npos);
   // No hand in any frame: the same frames with nothing in them.
   std::vector<Observation> empty = f.observations;
   for (Observation& o : empty) {
     std::fill(o.depth.begin(), o.depth.end(), 0.0F);
     std::fill(o.skin.begin(), o.skin.end(), std::uint8_t{0});
   }
-  std::string m = message([&] { calibrator.calibrate(empty); });
+  std::string m = messageOf([&] { calibrator.calibrate(empty); });
   EXPECT_NE(m.find("no hand in any of the 8 frames"), std::string::npos) << m;
   EXPECT_THROW(calibrator.calibrate(empty), RuntimeError);
   // Too few frames with a hand: 3 of 8.
   std::vector<Observation> few = empty;
   for (int i = 0; i < 3; ++i)
     few[static_cast<std::size_t>(i)] = f.observations[static_cast<std::size_t>(i)];
-  m = message([&] { calibrator.calibrate(few, f.truth); });
+  m = messageOf([&] { calibrator.calibrate(few, f.truth); });
   EXPECT_NE(m.find("3 of 8 frames"), std::string::npos) << m;
   EXPECT_NE(m.find("at least 5"), std::string::npos) << m;
   // One pose per frame.
-  m = message([&] {
+  m = messageOf([&] {
     calibrator.calibrate(f.observations, std::vector<HandPose>(3, HandModel().defaultPose()));
   });
   EXPECT_NE(m.find("8 frames, 3 poses"), std::string::npos) << m;
@@ -546,17 +549,9 @@ TEST(OnlineShapeCalibration, CalibratesTheFirstFramesAndHandsOverToTheFit) {
 }
 
 TEST(OnlineShapeCalibration, BadUseGetsAClearError) {
-  auto message = [&](auto&& call) -> std::string {
-    try {
-      call();
-    } catch (const std::exception& e) {
-      return e.what();
-    }
-    return "no exception";
-  };
   OnlineCalibrationOptions oc;
   oc.frames = 0;
-  EXPECT_NE(message([&] {
+  EXPECT_NE(messageOf([&] {
               OnlineShapeCalibration{oc};
             }).find("OnlineCalibrationOptions::frames must be >= 1, got 0"),
             std::string::npos);
@@ -564,18 +559,18 @@ TEST(OnlineShapeCalibration, BadUseGetsAClearError) {
   oc.frames = 6;
   oc.calibrator = quick();
   oc.calibrator.rounds = 0;
-  EXPECT_NE(message([&] { OnlineShapeCalibration{oc}; }).find("ShapeCalibratorOptions::rounds"),
+  EXPECT_NE(messageOf([&] { OnlineShapeCalibration{oc}; }).find("ShapeCalibratorOptions::rounds"),
             std::string::npos);
   oc.calibrator = quick();
   OnlineShapeCalibration online(oc);
-  EXPECT_NE(message([&] { online.calibrate(); }).find("no frame was added"), std::string::npos);
+  EXPECT_NE(messageOf([&] { online.calibrate(); }).find("no frame was added"), std::string::npos);
   // Six frames without a hand: the calibrator's error, and nothing changes.
   const Frames f = renderFrames(HandDescription::defaultRight(), 120, 6, 2);
   TrackResult none;
   none.state = TrackerState::kNoHand;
   for (const Observation& o : f.observations) online.add(o, none);
   EXPECT_TRUE(online.due());
-  const std::string m = message([&] { online.calibrate(); });
+  const std::string m = messageOf([&] { online.calibrate(); });
   EXPECT_NE(m.find("0 of 6 frames"), std::string::npos) << m;
   EXPECT_TRUE(online.due());
   EXPECT_EQ(online.kept(), 6);
