@@ -194,8 +194,8 @@ class LiveTracker {
         model_(o.hand ? *o.hand : handtrack::HandDescription::defaultRight()),
         tracker_(model_, trackerOptions(o)),
         builder_(builderOptions(o, model_)),
-        calibration_(o.calibrate, o.calibrate_thickness, true, model_.description(), o.threads,
-                     o.output, program_),
+        calibration_(o.calibrate, o.calibrate_thickness, /*retrack=*/false, model_.description(),
+                     o.threads, o.output, program_),
         progress_(isatty(STDERR_FILENO) != 0) {
     namespace fs = std::filesystem;
     if (!o.output.empty()) {
@@ -243,7 +243,6 @@ class LiveTracker {
       recorder_->write(frame);
     }
 
-    calibration_.handOver(tracker_, std::nullopt);  // the first frame after --calibrate N
     builder_.build(color, depth, camera_, observation_, tracker_.handPrior());
     handtrack::TrackResult r = tracker_.track(observation_);
     r.frame = frames_;  // the tracker made for a --calibrate fit starts its own count
@@ -268,10 +267,17 @@ class LiveTracker {
       }
       if (window_) keep_going = show(picture);
     }
-    if (calibrate_now) {  // the frames the sensor sends meanwhile (seconds) are not tracked
+    // The frames the sensor sends during the fit (seconds) are not tracked. The fit's tracker
+    // then initialises itself on the next frame instead of tracking the N frames again: after
+    // a gap of seconds the pose that re-tracking ends on is stale (docs/calibration.md, "Live":
+    // 4.96 mm against 6.26 over the 48 cases, no case above 10 mm against six).
+    if (calibrate_now) {
       model_ = handtrack::HandModel(calibration_.calibrate());
       tracker_ = handtrack::Tracker(model_, trackerOptions(options_));
       builder_ = handtrack::ObservationBuilder(builderOptions(options_, model_));
+      std::cerr << program_
+                << ": the next frame initialises the fit by itself (the frames during the fit "
+                   "were not tracked)\n";
     }
 
     ++frames_;

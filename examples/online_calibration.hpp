@@ -5,7 +5,8 @@
 // tracks the rest with the fit. Before the next frame the fit's tracker tracks the N frames
 // again, in order, from where the first tracker started, so that it goes on from a pose of its
 // own (docs/calibration.md, "The hand-over after --calibrate"): the last pose tracked with the
-// old model is no such start.
+// old model is no such start. The live programs do not: the sensor's frames go on during the
+// fit, and the next frame comes seconds after the N-th ("Live").
 #pragma once
 
 #include <chrono>

@@ -1219,8 +1219,9 @@ TEST_F(ExampleFaults, LiveOpenNi2TracksWithTheUsersHandModel) {
 }
 
 // --calibrate N live: the first N frames are tracked with the default hand, the fit is written
-// to DIR/hand_calibrated.json, tracks those frames again and goes on; the records keep the
-// stream's numbering. Without -o there is nowhere to write the fit: a bad command line.
+// to DIR/hand_calibrated.json, and the next frame initialises the fit by itself (no re-tracking
+// of the N frames: live, the next frame comes seconds later); the records keep the stream's
+// numbering. Without -o there is nowhere to write the fit: a bad command line.
 TEST_F(ExampleFaults, LiveOpenNi2CalibratesOnTheFirstFrames) {
 #ifndef HANDTRACK_LIVE_OPENNI2_EXE
   GTEST_SKIP() << "handtrack_live_openni2 was not built (OpenNI2 not found)";
@@ -1234,9 +1235,9 @@ TEST_F(ExampleFaults, LiveOpenNi2CalibratesOnTheFirstFrames) {
   ASSERT_TRUE(WIFEXITED(status)) << "ended by a signal: " << child.err();
   ASSERT_EQ(WEXITSTATUS(status), 0) << child.err();
   EXPECT_NE(child.err().find("calibrated the hand on 5 frames"), std::string::npos) << child.err();
-  EXPECT_NE(child.err().find("tracked the 5 calibration frames again with the fit"),
-            std::string::npos)
+  EXPECT_NE(child.err().find("the next frame initialises the fit by itself"), std::string::npos)
       << child.err();
+  EXPECT_EQ(child.err().find("calibration frames again"), std::string::npos) << child.err();
   EXPECT_EQ(child.out().find("not calibrated"), std::string::npos) << child.out();
   const HandDescription fit = HandDescription::load((out / "hand_calibrated.json").string());
   EXPECT_NO_THROW(HandModel{fit});

@@ -14,6 +14,17 @@
 // and the documented 48 cases (about 28 s each, one thread):
 //   for seed in 1 2 3 4; do for scene in 0 1; do for c in "0.8 0" "0.9 0" "1.1 0" "1.2 0" "1 1"
 //   "1 2"; do /tmp/handover $c $scene $seed; done; done; done
+// With GAP and RETRACK (SCALE VARIANT SCENE SEED GAP RETRACK), the live hand-over instead
+// (docs/calibration.md, "Live"): the 360-frame motion at its own speed; the default model tracks
+// frames 0-119, ShapeCalibrator fits them, frames 120 .. 120+GAP-1 are not tracked (the fit's
+// seconds), and the rest is tracked by (B) the fit after tracking the 120 frames again (the
+// live programs before session 21; that re-tracking loses RETRACK more frames, so B starts at
+// 120+GAP+RETRACK), (I) the fit initialising itself on the first frame after the gap (no
+// re-tracking, no prior), (A) the fit from the default model's last pose, (C) the true model
+// initialising itself after the gap (reference). Every row is scored over the same frames,
+// 120+GAP+RETRACK .. 359: the mean keypoint error, over the first 10, and the frames above 20 mm.
+// The documented 48 cases: the loop above with "$c $scene $seed 90 30" (docs/figures/
+// calibration_live_gap.txt holds their lines).
 #include <cstdio>
 #include <cstdlib>
 #include <handtrack/eval/metrics.hpp>
@@ -25,15 +36,18 @@
 #include <vector>
 namespace ht = handtrack;
 int main(int argc, char** argv) {
-  if (argc != 5) {
-    std::fprintf(stderr, "usage: %s SCALE VARIANT SCENE SEED\n", argv[0]);
+  if (argc != 5 && argc != 7) {
+    std::fprintf(stderr, "usage: %s SCALE VARIANT SCENE SEED [GAP RETRACK]\n", argv[0]);
     return 2;
   }
+  const bool live = argc == 7;
   const double scale = std::atof(argv[1]);
   const int variant = std::atoi(argv[2]);  // 0: none; else seeded finger factors
   const bool scene = std::atoi(argv[3]) != 0;
   const std::uint64_t seed = std::strtoull(argv[4], nullptr, 10);
-  const int N = 120, total = 240;
+  const int N = 120, total = live ? 360 : 240;
+  const int gap = live ? std::atoi(argv[5]) : 0, retrack = live ? std::atoi(argv[6]) : 0;
+  const int from = N + gap + retrack;  // live: the first frame scored
   ht::ShapeParameters sp;
   sp.scale = scale;
   if (variant) {
@@ -89,6 +103,54 @@ int main(int argc, char** argv) {
   ht::ShapeCalibrator cal(co);
   const ht::CalibrationResult res = cal.calibrate(obs, poses, conf);
   const ht::HandModel fit(res.description);
+  if (live) {
+    // Tracks frames `begin`..total-1 with `model` and `t`, scoring from `from` on.
+    struct Score {
+      double mean = 0, first10 = 0;
+      int over20 = 0;
+    };
+    auto after = [&](const ht::HandModel& model, ht::Tracker& t, int begin) {
+      ht::ObservationBuilderOptions b2 = bo;
+      b2.hand_length_mm = ht::handLengthMm(model);
+      ht::ObservationBuilder bb(b2);
+      ht::Observation o;
+      Score s;
+      for (int i = begin; i < total; ++i) {
+        build(bb, i, t, o);
+        auto r = t.track(o);
+        if (i < from) continue;
+        const double e = ht::eval::keypointError(model, r.pose, truem, frames[i].truth);
+        s.mean += e / (total - from);
+        if (i < from + 10) s.first10 += e / 10;
+        s.over20 += e > 20.0;
+      }
+      return s;
+    };
+    // B: the fit re-tracks the N calibration frames from the first pose, then the gap and the
+    // re-tracking's own frames are lost
+    ht::Tracker tb(fit, to);
+    tb.reset(poses.front());
+    for (int i = 0; i < N; ++i) tb.track(obs[i]);
+    const Score B = after(fit, tb, from);
+    // I: the fit initialises itself on the first frame after the gap
+    ht::Tracker ti(fit, to);
+    const Score I = after(fit, ti, N + gap);
+    // A: the fit from the default model's last pose
+    ht::Tracker ta(fit, to);
+    ta.reset(poses.back());
+    const Score A = after(fit, ta, N + gap);
+    // C: the true model initialising itself after the gap
+    ht::Tracker tc(truem, to);
+    const Score C = after(truem, tc, N + gap);
+    std::printf(
+        "scale %.2f var %d scene %d seed %llu gap %d | mean: B %.2f I %.2f A %.2f C %.2f | "
+        "first10: "
+        "B %.2f I %.2f A %.2f C %.2f | over20: %d %d %d %d | fit %.3f\n",
+        scale, variant, int(scene), (unsigned long long)seed, gap, B.mean, I.mean, A.mean, C.mean,
+        B.first10, I.first10, A.first10, C.first10, B.over20, I.over20, A.over20, C.over20,
+        res.measures.scale);
+    return 0;
+  }
   // after the handoff: track frames N..total-1 with `model` starting from `start`
   auto after = [&](const ht::HandModel& model, ht::Tracker& t, double& first10, double& conf10) {
     ht::ObservationBuilderOptions b2 = bo;

@@ -303,9 +303,12 @@ struct HANDTRACK_EXPORT OnlineCalibrationOptions {
   /// 30 fps: show the open hand, then flex each finger) is what docs/calibration.md measured.
   int frames = 120;
   /// Keep the frames after calibrate() for handOver() (the frames' images stay in memory until
-  /// then). Off when every frame is tracked from its own initialisation (Tracker::reset()
-  /// before each): there is then no tracking history to hand over, and the frames are freed at
-  /// once.
+  /// then). Turn it off, and let the fit's Tracker initialise itself on the next frame, when the
+  /// next frame does not follow the N-th: a live sensor whose frames go on while calibrate()
+  /// runs (seconds; after a gap of 4 s the hand-over's pose is stale: 6.26 mm mean keypoint
+  /// error against 4.96 for the fit initialising itself, docs/calibration.md "Live"), or every
+  /// frame tracked from its own initialisation (Tracker::reset() before each). The frames are
+  /// then freed at once.
   bool hand_over = true;
   /// The calibration; its `base` must be the description of the model the frames were tracked
   /// with (the poses are that model's).
@@ -318,7 +321,8 @@ struct HANDTRACK_EXPORT OnlineCalibrationOptions {
 /// Calibration while tracking (handtrack_track --calibrate N, the live programs' --calibrate N):
 /// the caller tracks with a model, add()s every tracked frame until due(), calibrate()s, makes a
 /// Tracker with the fit's description, and lets handOver() track the kept frames again with it
-/// before the next frame, so that the new tracker goes on from a pose of its own:
+/// before the next frame, so that the new tracker goes on from a pose of its own (for a live
+/// sensor, whose next frame comes seconds later, see hand_over):
 ///
 ///   OnlineCalibrationOptions oc;
 ///   oc.calibrator.base = model.description();
