@@ -24,7 +24,7 @@
 // initialising itself after the gap (reference). Every row is scored over the same frames,
 // 120+GAP+RETRACK .. 359: the mean keypoint error, over the first 10, and the frames above 20 mm.
 // The documented 48 cases: the loop above with "$c $scene $seed 90 30" (docs/figures/
-// calibration_live_gap.txt holds their lines).
+// calibration_live_gap90.txt holds their lines; _gap0 and _gap60 those of GAP 0 0 and 60 30).
 #include <cstdio>
 #include <cstdlib>
 #include <handtrack/eval/metrics.hpp>

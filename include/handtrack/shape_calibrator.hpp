@@ -305,10 +305,11 @@ struct HANDTRACK_EXPORT OnlineCalibrationOptions {
   /// Keep the frames after calibrate() for handOver() (the frames' images stay in memory until
   /// then). Turn it off, and let the fit's Tracker initialise itself on the next frame, when the
   /// next frame does not follow the N-th: a live sensor whose frames go on while calibrate()
-  /// runs (seconds; after a gap of 4 s the hand-over's pose is stale: 6.26 mm mean keypoint
+  /// runs (seconds; after a 3 s gap the hand-over's pose is stale: 6.26 mm mean keypoint
   /// error against 4.96 for the fit initialising itself, docs/calibration.md "Live"), or every
   /// frame tracked from its own initialisation (Tracker::reset() before each). The frames are
-  /// then freed at once.
+  /// then freed at once. Where the next frame does follow (a recording), keep it on: 4.37
+  /// against 5.09.
   bool hand_over = true;
   /// The calibration; its `base` must be the description of the model the frames were tracked
   /// with (the poses are that model's).
