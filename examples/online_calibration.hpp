@@ -34,16 +34,13 @@ class OnlineCalibration {
   // hand_calibrated.json; program: the name that starts each line on stderr.
   OnlineCalibration(int frames, bool thickness, bool retrack, const HandDescription& base,
                     int threads, std::string output, std::string program)
-      : frames_(frames),
-        thickness_(thickness),
-        output_(std::move(output)),
-        program_(std::move(program)) {
-    if (frames_ <= 0) return;
+      : output_(std::move(output)), program_(std::move(program)) {
+    if (frames <= 0) return;
     OnlineCalibrationOptions o;
-    o.frames = frames_;
+    o.frames = frames;
     o.hand_over = retrack;
     o.calibrator.base = base;
-    o.calibrator.fit_thickness = thickness_;
+    o.calibrator.fit_thickness = thickness;
     o.calibrator.renderer.threads = threads;
     online_.emplace(o);
   }
@@ -64,7 +61,8 @@ class OnlineCalibration {
     std::cerr << program_ << ": calibrated the hand on " << kept << " frames; wrote " << path
               << "\n"
               << result.briefReport() << "\n";
-    hint_ = thicknessHint(result, thickness_, "--calibrate-thickness");
+    hint_ =
+        thicknessHint(result, online_->options().calibrator.fit_thickness, "--calibrate-thickness");
     return result.description;
   }
 
@@ -83,25 +81,23 @@ class OnlineCalibration {
                  program_.c_str(), frames, seconds);
   }
 
-  bool enabled() const { return frames_ > 0; }
+  bool enabled() const { return online_.has_value(); }
   bool calibrated() const { return online_ && online_->calibrated(); }
   // The lines the run's summary ends with (stdout): the thickness hint after a calibration, or,
   // when the `source` ("recording", "run") ended before the N frames, that nothing was fitted.
   std::string summary(const char* source) const {
     std::string s = hint_;
     if (enabled() && !calibrated()) {
-      s += "--calibrate " + std::to_string(frames_) + ": the " + source + " ended after " +
-           std::to_string(online_->kept()) + " frames; not calibrated\n";
+      s += "--calibrate " + std::to_string(online_->options().frames) + ": the " + source +
+           " ended after " + std::to_string(online_->kept()) + " frames; not calibrated\n";
     }
     return s;
   }
 
  private:
-  int frames_;
-  bool thickness_;
   std::string output_;
   std::string program_;
-  std::optional<OnlineShapeCalibration> online_;  // when frames_ > 0
+  std::optional<OnlineShapeCalibration> online_;  // when --calibrate N, N > 0
   std::string hint_;
 };
 
