@@ -35,6 +35,7 @@ if(HANDTRACK_BUILD_TESTS)
     test_initializer.cpp
     test_overlay.cpp
     test_shape_calibrator.cpp
+    test_online_calibration.cpp
   )
   target_link_libraries(handtrack_tests PRIVATE handtrack::handtrack GTest::gtest GTest::gtest_main
     handtrack_warnings)
@@ -42,10 +43,12 @@ if(HANDTRACK_BUILD_TESTS)
 
   # ThreadSanitizer builds (HANDTRACK_TSAN, tests/reliability/ci.sh) build only the tests that
   # start threads, in one executable: the tracker's (two trackers in two threads among them), the
-  # renderer's with its worker pool, the overlay's per-thread buffers; with the conformance suite
-  # (thread bindings) and the allocation tests (1 and 2 render threads) below.
+  # renderer's with its worker pool, the overlay's per-thread buffers, the online calibration's
+  # background thread; with the conformance suite (thread bindings) and the allocation tests (1
+  # and 2 render threads) below.
   if(HANDTRACK_TSAN)
-    add_executable(handtrack_tsan_tests test_tracker.cpp test_renderer.cpp test_overlay.cpp)
+    add_executable(handtrack_tsan_tests test_tracker.cpp test_renderer.cpp test_overlay.cpp
+      test_online_calibration.cpp)
     target_link_libraries(handtrack_tsan_tests PRIVATE handtrack::handtrack GTest::gtest
       GTest::gtest_main handtrack_warnings)
     gtest_discover_tests(handtrack_tsan_tests DISCOVERY_TIMEOUT 60 TEST_PREFIX tsan.)

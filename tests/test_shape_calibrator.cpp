@@ -16,39 +16,17 @@
 #include <handtrack/synth/sequence.hpp>
 #include <handtrack/tracker.hpp>
 
+#include "support/calibration_frames.hpp"
 #include "support/test_support.hpp"
 
 namespace handtrack {
 namespace {
 
-// Frames of the synthetic sequence rendered with `truth`: every `step`-th of `count` frames of
-// a `length`-frame sequence, with the ground-truth poses.
-struct Frames {
-  std::vector<Observation> observations;
-  std::vector<HandPose> truth;
-};
-
-Frames renderFrames(const HandDescription& truth, int length, int count, int step) {
-  const HandModel model(truth);
-  auto renderer = test::cpuRenderer();
-  synth::SequenceOptions so;
-  so.frames = length;
-  synth::SyntheticSequence seq(model, *renderer, so);
-  Frames f;
-  for (int i = 0; i < count; ++i) {
-    synth::SyntheticFrame fr = seq.frame(i * step);
-    f.observations.push_back(fr.observation);
-    f.truth.push_back(fr.truth);
-  }
-  return f;
-}
-
-ShapeParameters variant() {
-  ShapeParameters s;
-  s.scale = 0.9;
-  s.finger_length = {1.0, 1.1, 0.92, 1.06, 0.9};
-  return s;
-}
+using test::Frames;
+using test::messageOf;
+using test::quick;
+using test::renderFrames;
+using test::variant;
 
 TEST(ShapeParameters, ApplyScalesTheDescribedQuantities) {
   const HandDescription base = HandDescription::defaultRight();
@@ -224,19 +202,6 @@ TEST(ShapeCalibrator, ImprovesTheShapeFromConsecutiveFrames) {
     const auto i = static_cast<std::size_t>(k);
     EXPECT_NEAR(r.measures.finger_length_mm[i], want.finger_length_mm[i], 5.0) << "finger " << k;
   }
-}
-
-// A quick configuration for the tests that check rules rather than accuracy.
-ShapeCalibratorOptions quick() {
-  ShapeCalibratorOptions o;
-  o.rounds = 2;
-  o.pose_particles = 32;
-  o.pose_generations = 8;
-  o.final_pose_generations = 4;
-  o.shape_particles = 16;
-  o.shape_generations = 8;
-  o.max_frames = 6;
-  return o;
 }
 
 // A hand 1.4 × the default, beyond the bounds' 1.3: the scale stops at the bound, says so,
@@ -449,17 +414,6 @@ TEST(ShapeCalibrator, DoesNotDependOnTheThreadCount) {
   EXPECT_EQ(one.final_energy, three.final_energy);
 }
 
-// What `call` throws (its what()), or "no exception".
-template <typename Call>
-std::string messageOf(Call&& call) {
-  try {
-    call();
-  } catch (const std::exception& e) {
-    return e.what();
-  }
-  return "no exception";
-}
-
 TEST(ShapeCalibrator, BadInputGetsAClearError) {
   ShapeCalibrator calibrator(quick());
   const Frames f = renderFrames(HandDescription::defaultRight(), 120, 8, 2);
@@ -487,108 +441,6 @@ TEST(ShapeCalibrator, BadInputGetsAClearError) {
   });
   EXPECT_NE(m.find("8 frames, 3 poses"), std::string::npos) << m;
   EXPECT_THROW(calibrator.calibrate(f.observations, std::vector<HandPose>(3)), InvalidArgument);
-}
-
-// OnlineShapeCalibration: keeps the first `frames` tracked frames and says when the calibration
-// is due, calibrates them exactly as ShapeCalibrator does from the tracker's poses, refuses a
-// hand-over to a tracker of another model, and hands over by tracking the kept frames again with
-// the fit from the start given (the same pose as doing it by hand).
-TEST(OnlineShapeCalibration, CalibratesTheFirstFramesAndHandsOverToTheFit) {
-  const Frames f = renderFrames(variant().apply(HandDescription::defaultRight()), 120, 10, 2);
-  OnlineCalibrationOptions oc;
-  oc.frames = 8;
-  oc.calibrator = quick();
-  OnlineShapeCalibration online(oc);
-  TrackerOptions to;
-  to.auto_initialize = false;
-  Tracker tracker(HandModel(), to);
-  tracker.reset(f.truth.front());
-  std::vector<HandPose> poses;
-  std::vector<double> confidences;
-  for (int i = 0; i < 10; ++i) {
-    const Observation& o = f.observations[static_cast<std::size_t>(i)];
-    const TrackResult r = tracker.track(o);
-    EXPECT_EQ(online.add(o, r), i == 7) << "frame " << i;
-    EXPECT_EQ(online.due(), i >= 7) << "frame " << i;
-    EXPECT_EQ(online.kept(), std::min(i + 1, 8)) << "frame " << i;
-    if (i < 8) {
-      poses.push_back(r.pose);
-      confidences.push_back(r.confidence);
-    }
-  }
-  EXPECT_FALSE(online.calibrated());
-  EXPECT_FALSE(online.handOverPending());
-  const CalibrationResult fit = online.calibrate();
-  const std::vector<Observation> kept(f.observations.begin(), f.observations.begin() + 8);
-  const CalibrationResult direct = ShapeCalibrator(quick()).calibrate(kept, poses, confidences);
-  EXPECT_EQ(fit.description, direct.description);
-  EXPECT_EQ(fit.evaluations, direct.evaluations);
-  EXPECT_TRUE(online.calibrated());
-  EXPECT_FALSE(online.due());
-  EXPECT_EQ(online.kept(), 0);
-  EXPECT_FALSE(online.add(f.observations[8], tracker.track(f.observations[8])));
-  EXPECT_TRUE(online.handOverPending());
-  try {
-    online.handOver(tracker);
-    ADD_FAILURE() << "a tracker of the old model was accepted";
-  } catch (const InvalidArgument& e) {
-    EXPECT_NE(std::string(e.what()).find("not the calibrated one"), std::string::npos) << e.what();
-  }
-  EXPECT_TRUE(online.handOverPending());
-  Tracker handed(HandModel(fit.description), to);
-  EXPECT_EQ(online.handOver(handed, f.truth.front()), 8);
-  Tracker by_hand(HandModel(fit.description), to);
-  by_hand.reset(f.truth.front());
-  for (const Observation& o : kept) by_hand.track(o);
-  EXPECT_EQ(handed.current(), by_hand.current());
-  EXPECT_NE(handed.current(), tracker.current());
-  EXPECT_FALSE(online.handOverPending());
-  EXPECT_EQ(online.handOver(handed), 0);  // nothing pending: untouched
-  EXPECT_EQ(handed.current(), by_hand.current());
-  EXPECT_THROW(online.calibrate(), RuntimeError);
-}
-
-TEST(OnlineShapeCalibration, BadUseGetsAClearError) {
-  OnlineCalibrationOptions oc;
-  oc.frames = 0;
-  EXPECT_NE(messageOf([&] {
-              OnlineShapeCalibration{oc};
-            }).find("OnlineCalibrationOptions::frames must be >= 1, got 0"),
-            std::string::npos);
-  EXPECT_THROW(OnlineShapeCalibration{oc}, InvalidArgument);
-  oc.frames = 6;
-  oc.calibrator = quick();
-  oc.calibrator.rounds = 0;
-  EXPECT_NE(messageOf([&] { OnlineShapeCalibration{oc}; }).find("ShapeCalibratorOptions::rounds"),
-            std::string::npos);
-  oc.calibrator = quick();
-  OnlineShapeCalibration online(oc);
-  EXPECT_NE(messageOf([&] { online.calibrate(); }).find("no frame was added"), std::string::npos);
-  // Six frames without a hand: the calibrator's error, and nothing changes.
-  const Frames f = renderFrames(HandDescription::defaultRight(), 120, 6, 2);
-  TrackResult none;
-  none.state = TrackerState::kNoHand;
-  for (const Observation& o : f.observations) online.add(o, none);
-  EXPECT_TRUE(online.due());
-  const std::string m = messageOf([&] { online.calibrate(); });
-  EXPECT_NE(m.find("0 of 6 frames"), std::string::npos) << m;
-  EXPECT_TRUE(online.due());
-  EXPECT_EQ(online.kept(), 6);
-  EXPECT_FALSE(online.calibrated());
-  // Without the hand-over the frames go at once, and handOver() does nothing.
-  oc.hand_over = false;
-  OnlineShapeCalibration no_hand_over(oc);
-  for (std::size_t i = 0; i < f.observations.size(); ++i) {
-    TrackResult r;
-    r.state = TrackerState::kTracking;
-    r.pose = f.truth[i];
-    r.confidence = 0.8;
-    no_hand_over.add(f.observations[i], r);
-  }
-  const CalibrationResult fit = no_hand_over.calibrate();
-  EXPECT_FALSE(no_hand_over.handOverPending());
-  Tracker tracker(HandModel(fit.description));
-  EXPECT_EQ(no_hand_over.handOver(tracker), 0);
 }
 
 }  // namespace

@@ -303,13 +303,13 @@ struct HANDTRACK_EXPORT OnlineCalibrationOptions {
   /// 30 fps: show the open hand, then flex each finger) is what docs/calibration.md measured.
   int frames = 120;
   /// Keep the frames after calibrate() for handOver() (the frames' images stay in memory until
-  /// then). Turn it off, and let the fit's Tracker initialise itself on the next frame, when the
-  /// next frame does not follow the N-th: a live sensor whose frames go on while calibrate()
-  /// runs (seconds; after a 3 s gap the hand-over's pose is stale: 6.26 mm mean keypoint
-  /// error against 4.96 for the fit initialising itself, docs/calibration.md "Live"), or every
-  /// frame tracked from its own initialisation (Tracker::reset() before each). The frames are
-  /// then freed at once. Where the next frame does follow (a recording), keep it on: 4.37
-  /// against 5.09.
+  /// then). Turn it off when the next frame does not follow the N-th: a live sensor whose frames
+  /// go on while the fit runs (seconds; after a 3 s gap the hand-over's pose is stale: 6.26 mm
+  /// mean keypoint error against 4.96 for the fit initialising itself, docs/calibration.md
+  /// "Live"; better, fit with startCalibration() while the old model tracks on and let
+  /// takeOver() start the fit: 4.75), or every frame tracked from its own initialisation
+  /// (Tracker::reset() before each). The frames are then freed at once. Where the next frame
+  /// does follow (a recording), keep it on: 4.37 against 5.09.
   bool hand_over = true;
   /// The calibration; its `base` must be the description of the model the frames were tracked
   /// with (the poses are that model's).
@@ -322,8 +322,9 @@ struct HANDTRACK_EXPORT OnlineCalibrationOptions {
 /// Calibration while tracking (handtrack_track --calibrate N, the live programs' --calibrate N):
 /// the caller tracks with a model, add()s every tracked frame until due(), calibrate()s, makes a
 /// Tracker with the fit's description, and lets handOver() track the kept frames again with it
-/// before the next frame, so that the new tracker goes on from a pose of its own (for a live
-/// sensor, whose next frame comes seconds later, see hand_over):
+/// before the next frame, so that the new tracker goes on from a pose of its own (a live sensor,
+/// whose frames go on during the fit: startCalibration() and takeOver() instead, with hand_over
+/// off):
 ///
 ///   OnlineCalibrationOptions oc;
 ///   oc.calibrator.base = model.description();
@@ -344,7 +345,8 @@ struct HANDTRACK_EXPORT OnlineCalibrationOptions {
 /// sequence as well as the true model does (5.05 against 4.98 mm mean keypoint error over 48
 /// cases; the default model going on: 5.6–28.4 mm; docs/calibration.md, "The hand-over after
 /// --calibrate").
-/// Threads: one thread at a time; it owns a ShapeCalibrator while calibrate() runs.
+/// Threads: one thread at a time calls it; it owns a ShapeCalibrator while calibrate() runs,
+/// and on a thread of its own after startCalibration().
 class HANDTRACK_EXPORT OnlineShapeCalibration {
  public:
   /// Validates the options (InvalidArgument).
@@ -378,6 +380,47 @@ class HANDTRACK_EXPORT OnlineShapeCalibration {
   /// `frames`, and the caller decides (go on with the model it has, or start over with a new
   /// OnlineShapeCalibration).
   CalibrationResult calibrate();
+
+  /// calibrate() on a thread of its own: returns at once, and the caller goes on tracking with
+  /// the model it has while the fit runs (a live sensor, whose frames go on: the fit takes
+  /// seconds, BM_Calibrate120FramesFromPoses). Poll finished() between frames; wait() then
+  /// returns the result, or throws the calibration's error, and leaves the state calibrate()
+  /// would have. Until wait(), add() keeps nothing, due() is false, and calibrate(),
+  /// startCalibration() throw RuntimeError. The result is the same as calibrate()'s
+  /// (deterministic: it reads only the kept frames). With hand_over off, hand over from the
+  /// first tracker's pose of the frame before: tracker = Tracker(fit model); tracker.reset(last
+  /// result's pose) if the hand was tracked (else let it initialise itself). Measured against
+  /// pausing for the fit: docs/calibration.md, "Live". The calibration's thread runs renderer
+  /// threads of its own (calibrator.renderer.threads). The destructor (and a move onto this
+  /// object) waits for a calibration still running. Errors: those of calibrate() that it checks
+  /// before it starts (no frame, already ran).
+  void startCalibration();
+  /// startCalibration() ran and wait() has not.
+  bool calibrating() const;
+  /// The calibration startCalibration() started has ended, successfully or not: wait() returns
+  /// at once. False when none was started.
+  bool finished() const;
+  /// Waits for startCalibration()'s calibration to end and returns its result, as calibrate()
+  /// would have: errors and the state after them are calibrate()'s. RuntimeError when none was
+  /// started.
+  CalibrationResult wait();
+
+  /// The fit's first frame after a calibration while the old model tracked on (startCalibration()
+  /// with hand_over off): `tracker` (made with the fit, as for handOver()) tracks the frame from
+  /// `from` (Tracker::reset(from); the old model's last tracked pose, none when it tracked no
+  /// hand) and from its own initialisation (Tracker::reset()), and keeps the better confidence:
+  /// the tracker goes on from that fit (FrameTrack::reinitialised says which). `observe(tracker)`
+  /// builds the frame's observation for the tracker as it is (ObservationBuilder::build with
+  /// tracker.handPrior(): the window around `from`, then the whole image) and is called once per
+  /// start. Why both: the old model may have lost a hand of another size, and its pose then
+  /// leads the fit astray; measured over the 48 hand-over cases after a 3 s fit
+  /// (docs/calibration.md, "Live since session 22"): from the pose alone three cases stay 16-22
+  /// mm off, from both none (4.75 mm mean keypoint error; the true model initialising 4.82).
+  /// Errors: RuntimeError
+  /// when nothing was calibrated, InvalidArgument when the tracker's model is not the fit;
+  /// those of Tracker::track and of `observe`.
+  FrameTrack takeOver(Tracker& tracker, const std::optional<HandPose>& from,
+                      const std::function<const Observation&(const Tracker&)>& observe);
 
   /// A hand-over is due: calibrate() succeeded with hand_over and handOver() has not run.
   bool handOverPending() const;

@@ -5,6 +5,8 @@
 #include <handtrack/shape_calibrator.hpp>
 #include <handtrack/tracker.hpp>
 
+#include <chrono>
+#include <future>
 #include <string>
 #include <utility>
 #include <vector>
@@ -30,8 +32,36 @@ struct OnlineShapeCalibration::Impl {
   std::vector<Observation> observations;
   std::vector<HandPose> poses;
   std::vector<double> confidences;
-  std::optional<HandDescription> fit;  // set by calibrate()
+  std::optional<HandDescription> fit;  // set by calibrate() or wait()
   bool pending = false;                // a hand-over is due
+  // startCalibration()'s calibration, until wait() takes it. While it runs it reads the three
+  // vectors and the options, which nothing else writes then: add() and calibrate() refuse.
+  std::future<CalibrationResult> background;
+
+  // The calibration, reading the kept frames only (any thread).
+  CalibrationResult run() const {
+    ShapeCalibrator calibrator(options.calibrator);
+    return calibrator.calibrate(observations, poses, confidences);
+  }
+  // After a calibration succeeded (the caller's thread).
+  void succeeded(const CalibrationResult& result) {
+    fit = result.description;
+    poses.clear();
+    confidences.clear();
+    pending = options.hand_over;
+    if (!pending) release();
+  }
+  void requireFit(const Tracker& tracker, const char* what) const {
+    if (!(tracker.model().description() == *fit))
+      throw InvalidArgument(std::string("OnlineShapeCalibration::") + what +
+                            ": the tracker's model is not the calibrated one; make the Tracker "
+                            "with the CalibrationResult's description");
+  }
+  void refuseWhileRunning(const char* what) const {
+    if (background.valid())
+      throw RuntimeError(std::string("OnlineShapeCalibration::") + what +
+                         ": a calibration started by startCalibration() has not been waited for");
+  }
 };
 
 OnlineShapeCalibration::OnlineShapeCalibration(const OnlineCalibrationOptions& options)
@@ -45,7 +75,9 @@ const OnlineCalibrationOptions& OnlineShapeCalibration::options() const { return
 
 bool OnlineShapeCalibration::add(const Observation& observation, const TrackResult& result) {
   Impl& s = *impl_;
-  if (s.fit || s.observations.size() >= static_cast<std::size_t>(s.options.frames)) return false;
+  if (s.fit || s.background.valid() ||
+      s.observations.size() >= static_cast<std::size_t>(s.options.frames))
+    return false;
   s.observations.push_back(observation);
   s.poses.push_back(result.pose);
   s.confidences.push_back(result.state == TrackerState::kNoHand ? -1.0 : result.confidence);
@@ -53,7 +85,7 @@ bool OnlineShapeCalibration::add(const Observation& observation, const TrackResu
 }
 
 bool OnlineShapeCalibration::due() const {
-  return !impl_->fit &&
+  return !impl_->fit && !impl_->background.valid() &&
          impl_->observations.size() == static_cast<std::size_t>(impl_->options.frames);
 }
 
@@ -65,17 +97,78 @@ int OnlineShapeCalibration::kept() const {
 
 CalibrationResult OnlineShapeCalibration::calibrate() {
   Impl& s = *impl_;
+  s.refuseWhileRunning("calibrate");
   if (s.fit) throw RuntimeError("OnlineShapeCalibration::calibrate: the calibration already ran");
   if (s.observations.empty())
     throw RuntimeError("OnlineShapeCalibration::calibrate: no frame was added");
-  ShapeCalibrator calibrator(s.options.calibrator);
-  CalibrationResult result = calibrator.calibrate(s.observations, s.poses, s.confidences);
-  s.fit = result.description;
-  s.poses.clear();
-  s.confidences.clear();
-  s.pending = s.options.hand_over;
-  if (!s.pending) s.release();
+  CalibrationResult result = s.run();
+  s.succeeded(result);
   return result;
+}
+
+void OnlineShapeCalibration::startCalibration() {
+  Impl& s = *impl_;
+  s.refuseWhileRunning("startCalibration");
+  if (s.fit)
+    throw RuntimeError("OnlineShapeCalibration::startCalibration: the calibration already ran");
+  if (s.observations.empty())
+    throw RuntimeError("OnlineShapeCalibration::startCalibration: no frame was added");
+  const Impl* impl = &s;  // the Impl stays where it is when the OnlineShapeCalibration moves
+  s.background = std::async(std::launch::async, [impl] { return impl->run(); });
+}
+
+bool OnlineShapeCalibration::calibrating() const { return impl_->background.valid(); }
+
+bool OnlineShapeCalibration::finished() const {
+  return impl_->background.valid() &&
+         impl_->background.wait_for(std::chrono::seconds(0)) == std::future_status::ready;
+}
+
+CalibrationResult OnlineShapeCalibration::wait() {
+  Impl& s = *impl_;
+  if (!s.background.valid())
+    throw RuntimeError(
+        "OnlineShapeCalibration::wait: no calibration was started (startCalibration())");
+  CalibrationResult result = s.background.get();  // rethrows the calibration's error; the
+                                                  // future is then empty either way
+  s.succeeded(result);
+  return result;
+}
+
+FrameTrack OnlineShapeCalibration::takeOver(
+    Tracker& tracker, const std::optional<HandPose>& from,
+    const std::function<const Observation&(const Tracker&)>& observe) {
+  const Impl& s = *impl_;
+  if (!s.fit)
+    throw RuntimeError(
+        "OnlineShapeCalibration::takeOver: nothing was calibrated (calibrate() or "
+        "startCalibration() and wait() first)");
+  s.requireFit(tracker, "takeOver");
+  FrameTrack t;
+  std::optional<TrackResult> followed;
+  if (from) {
+    tracker.reset(*from);
+    followed = tracker.track(observe(tracker));
+    t.evaluations = followed->evaluations;
+  }
+  tracker.reset();
+  TrackResult fresh = tracker.track(observe(tracker));
+  t.evaluations += fresh.evaluations;
+  if (followed &&
+      !(fresh.state != TrackerState::kNoHand &&
+        (followed->state == TrackerState::kNoHand || fresh.confidence > followed->confidence))) {
+    t.result = std::move(*followed);
+    if (t.result.state == TrackerState::kNoHand)
+      tracker.reset();  // the next frame initialises, as after no hand
+    else
+      tracker.reset(t.result.pose);  // go on from the followed fit
+  } else {
+    t.result = std::move(fresh);
+    t.reinitialised = true;
+  }
+  t.poor_followed_fit = followed && followed->state != TrackerState::kNoHand &&
+                        followed->confidence < tracker.options().lost_confidence;
+  return t;
 }
 
 bool OnlineShapeCalibration::handOverPending() const { return impl_->pending; }
@@ -83,10 +176,7 @@ bool OnlineShapeCalibration::handOverPending() const { return impl_->pending; }
 int OnlineShapeCalibration::handOver(Tracker& tracker, const std::optional<HandPose>& start) {
   Impl& s = *impl_;
   if (!s.pending) return 0;
-  if (!(tracker.model().description() == *s.fit))
-    throw InvalidArgument(
-        "OnlineShapeCalibration::handOver: the tracker's model is not the calibrated one; make "
-        "the Tracker with the CalibrationResult's description");
+  s.requireFit(tracker, "handOver");
   if (start)
     tracker.reset(*start);
   else

@@ -15,7 +15,8 @@
 #           (default 4: each fuzzer gets about half a core, as in the campaign; tests/fuzz/run.sh).
 #   tsan    build-tsan: ThreadSanitizer, shared libraries, without the GL and OpenNI2 drivers;
 #           runs the tests that start threads (the renderer's pool, the tracker, two trackers at
-#           once, the overlay drawers, the renderer conformance suite's thread bindings).
+#           once, the overlay drawers, the online calibration's background fit, the renderer
+#           conformance suite's thread bindings).
 #   shared  the same seeded handtrack_track run from build/ (static) and build-tsan (shared):
 #           byte-identical track.jsonl (tests/determinism/compare_builds.sh).
 #   tidy    clang-tidy with the project's .clang-tidy on every source of src/, any finding an
@@ -125,8 +126,9 @@ fuzz() {
 
 # The tests that start threads: the CPU renderer's pool (every test that renders with threads >
 # 1, the default on this machine), the tracker, two trackers at once, the overlay drawers, the
-# conformance suite's thread bindings.
-# (handtrack_tsan_tests: test_tracker, test_renderer, test_overlay; tests/CMakeLists.txt).
+# online calibration's background fit, the conformance suite's thread bindings.
+# (handtrack_tsan_tests: test_tracker, test_renderer, test_overlay, test_online_calibration;
+# tests/CMakeLists.txt).
 # (test_allocations replaces operator new, which ThreadSanitizer's runtime owns: not here.)
 tsan_tests=(handtrack_tsan_tests handtrack_conformance_tests)
 tsan() {
