@@ -102,8 +102,8 @@ inline int parseOptions(CLI::App& app, Options& o, int argc, char** argv, const 
                  "default: the default right hand");
   app.add_option("--calibrate", o.calibrate,
                  "Calibrate the hand's shape on the first N tracked frames (show the hand open, "
-                 "then flex each finger), then track with it (writes DIR/hand_calibrated.json; "
-                 "needs -o); 0 = off")
+                 "then flex each finger), fitted in the background while tracking goes on, then "
+                 "track with it (writes DIR/hand_calibrated.json; needs -o); 0 = off")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   app.add_flag("--calibrate-thickness", o.calibrate_thickness,
@@ -243,11 +243,19 @@ class LiveTracker {
       recorder_->write(frame);
     }
 
-    builder_.build(color, depth, camera_, observation_, tracker_.handPrior());
-    handtrack::TrackResult r = tracker_.track(observation_);
+    handtrack::TrackResult r;
+    // The background fit has ended: this frame is the fit's first (takeOver()).
+    if (!(calibration_.finished() && takeOver(color, depth, r))) {
+      builder_.build(color, depth, camera_, observation_, tracker_.handPrior());
+      tracker_.track(observation_, r);
+    }
     r.frame = frames_;  // the tracker made for a --calibrate fit starts its own count
-    // The N-th frame is written and drawn with the model that tracked it; then the fit.
+    // The N-th frame is written and drawn with the model that tracked it; then the fit starts.
     const bool calibrate_now = calibration_.add(observation_, r);
+    if (r.state == handtrack::TrackerState::kTracking)
+      last_pose_ = r.pose;
+    else
+      last_pose_.reset();
     if (jsonl_) jsonl_->write(r, timestamp_s);
 
     bool keep_going = true;
@@ -267,18 +275,10 @@ class LiveTracker {
       }
       if (window_) keep_going = show(picture);
     }
-    // The frames the sensor sends during the fit (seconds) are not tracked. The fit's tracker
-    // then initialises itself on the next frame instead of tracking the N frames again: after
-    // a gap of seconds the pose that re-tracking ends on is stale (docs/calibration.md, "Live":
-    // 4.96 mm against 6.26 over the 48 cases, no case above 10 mm against six).
-    if (calibrate_now) {
-      model_ = handtrack::HandModel(calibration_.calibrate());
-      tracker_ = handtrack::Tracker(model_, trackerOptions(options_));
-      builder_ = handtrack::ObservationBuilder(builderOptions(options_, model_));
-      std::cerr << program_
-                << ": the next frame initialises the fit by itself (the frames during the fit "
-                   "were not tracked)\n";
-    }
+    // The fit runs in the background (seconds); the model the frames were tracked with goes on
+    // tracking the sensor's frames meanwhile, and the fit takes over from its last pose
+    // (handOver()).
+    if (calibrate_now) calibration_.start();
 
     ++frames_;
     if (progress_) {
@@ -290,9 +290,14 @@ class LiveTracker {
     return keep_going;
   }
 
-  // Flushes and closes the files (throws if that fails) and prints a one-line summary.
+  // Flushes and closes the files (throws if that fails) and prints a one-line summary; a fit
+  // still running is waited for, so that hand_calibrated.json is written.
   void finish() {
     if (progress_ && frames_ > 0) std::fprintf(stderr, "\n");
+    if (calibration_.calibrating()) {
+      std::cerr << program_ << ": the run ended during the fit; waiting for it\n";
+      calibration_.wait();
+    }
     if (jsonl_) jsonl_->close();
     if (recorder_) recorder_->close();
     const double s = std::chrono::duration<double>(Clock::now() - start_).count();
@@ -305,6 +310,47 @@ class LiveTracker {
 
  private:
   using Clock = std::chrono::steady_clock;
+
+  // The background fit has ended (calibration_.finished()): unless it failed (false; said on
+  // stderr, and the model there is goes on), the fit's tracker tracks this frame into `r`, from
+  // the last pose the old model tracked (the frame before) and from its own initialisation, and
+  // goes on from the better (OnlineShapeCalibration::takeOver). Measured against pausing for
+  // the fit and initialising after it (docs/calibration.md, "Live since session 22"): over the
+  // 48 cases with a 3 s fit, the frames during it tracked (by the old model) instead of lost,
+  // and after it 4.75 mm mean keypoint error against 4.96 (the true model 4.82); from the old
+  // pose alone three cases stay lost.
+  bool takeOver(const cv::Mat& color, const cv::Mat& depth, handtrack::TrackResult& r) {
+    const std::optional<handtrack::HandDescription> fit = calibration_.wait();
+    if (!fit) return false;
+    model_ = handtrack::HandModel(*fit);
+    tracker_ = handtrack::Tracker(model_, trackerOptions(options_));
+    builder_ = handtrack::ObservationBuilder(builderOptions(options_, model_));
+    const handtrack::FrameTrack t = calibration_.takeOver(
+        tracker_, last_pose_,
+        [&](const handtrack::Tracker& tracker) -> const handtrack::Observation& {
+          builder_.build(color, depth, camera_, observation_, tracker.handPrior());
+          return observation_;
+        });
+    r = t.result;
+    const long long before = frames_ - 1;
+    if (!t.reinitialised) {
+      std::fprintf(stderr,
+                   "%s: the fit goes on from frame %lld's pose (the model before it tracked the "
+                   "frames during the fit; confidence %.2f)\n",
+                   program_.c_str(), before, r.confidence);
+    } else if (last_pose_) {
+      std::fprintf(stderr,
+                   "%s: the fit initialises itself on frame %lld (a better fit than from frame "
+                   "%lld's pose; confidence %.2f)\n",
+                   program_.c_str(), frames_, before, r.confidence);
+    } else {
+      std::fprintf(stderr,
+                   "%s: the fit initialises itself on frame %lld (frame %lld had no tracked hand; "
+                   "confidence %.2f)\n",
+                   program_.c_str(), frames_, before, r.confidence);
+    }
+    return true;
+  }
 
   // The builder's hand length is the model's, as handtrack_track sets it for --hand-model: it
   // scales the search for a hand in a frame without a prior (docs/observation.md).
@@ -356,6 +402,7 @@ class LiveTracker {
   std::unique_ptr<handtrack::io::ResultWriter> jsonl_;
   std::unique_ptr<handtrack::io::FrameWriter> recorder_;
   std::optional<double> last_timestamp_;
+  std::optional<handtrack::HandPose> last_pose_;  // the last frame's, if its state was kTracking
   bool window_ = false;
   bool progress_ = false;
   long long frames_ = 0;

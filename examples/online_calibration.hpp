@@ -2,16 +2,18 @@
 // library's OnlineShapeCalibration. The first N tracked frames are kept (their observations, the
 // tracker's poses and confidences); after the N-th is written and drawn, the shape is fitted on
 // them (default calibrator options) and written to DIR/hand_calibrated.json, and the caller
-// tracks the rest with the fit. Before the next frame the fit's tracker tracks the N frames
-// again, in order, from where the first tracker started, so that it goes on from a pose of its
-// own (docs/calibration.md, "The hand-over after --calibrate"): the last pose tracked with the
-// old model is no such start. The live programs do not: the sensor's frames go on during the
-// fit, and the next frame comes seconds after the N-th ("Live").
+// tracks the rest with the fit. handtrack_track waits for the fit, and before the next frame
+// the fit's tracker tracks the N frames again, in order, from where the first tracker started,
+// so that it goes on from a pose of its own (docs/calibration.md, "The hand-over after
+// --calibrate"): the last pose tracked with the old model is no such start. The live programs
+// fit in the background instead: the sensor's frames go on during the fit (seconds), the old
+// model tracks them, and the fit goes on from its pose of the last one ("Live").
 #pragma once
 
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
+#include <functional>
 #include <iostream>
 #include <optional>
 #include <string>
@@ -55,15 +57,38 @@ class OnlineCalibration {
   // summary() then ends with the thickness hint (calibration_hint.hpp).
   HandDescription calibrate() {
     const int kept = online_->kept();
-    const CalibrationResult result = online_->calibrate();
-    const std::string path = (std::filesystem::path(output_) / "hand_calibrated.json").string();
-    result.description.save(path);
-    std::cerr << program_ << ": calibrated the hand on " << kept << " frames; wrote " << path
-              << "\n"
-              << result.briefReport() << "\n";
-    hint_ =
-        thicknessHint(result, online_->options().calibrator.fit_thickness, "--calibrate-thickness");
-    return result.description;
+    return written(online_->calibrate(), kept);
+  }
+
+  // The live programs: the fit on a thread of its own, while the caller goes on tracking with
+  // the model it has (the sensor's frames go on; docs/calibration.md, "Live"). Poll finished()
+  // between frames, then wait().
+  void start() {
+    started_kept_ = online_->kept();
+    online_->startCalibration();
+    std::cerr << program_ << ": fitting the hand on " << started_kept_
+              << " frames in the background; the model it has tracks meanwhile\n";
+  }
+  bool finished() const { return online_ && online_->finished(); }
+  bool calibrating() const { return online_ && online_->calibrating(); }
+  // Waits for start()'s fit: as calibrate() (the file, the lines, the hint), or, when it failed
+  // (too few frames showed a hand), a line on stderr and nothing: the caller goes on with the
+  // model it has, and summary() says why nothing was fitted.
+  std::optional<HandDescription> wait() {
+    try {
+      return written(online_->wait(), started_kept_);
+    } catch (const RuntimeError& e) {
+      failure_ = e.what();
+      std::cerr << program_ << ": the calibration failed: " << failure_
+                << "; tracking goes on with the model it has\n";
+      return std::nullopt;
+    }
+  }
+
+  // The fit's first frame after wait() (the live programs): OnlineShapeCalibration::takeOver.
+  FrameTrack takeOver(Tracker& tracker, const std::optional<HandPose>& from,
+                      const std::function<const Observation&(const Tracker&)>& observe) {
+    return online_->takeOver(tracker, from, observe);
   }
 
   // Before the first frame after the calibration: `tracker` (the fit's) tracks the kept frames
@@ -87,7 +112,10 @@ class OnlineCalibration {
   // when the `source` ("recording", "run") ended before the N frames, that nothing was fitted.
   std::string summary(const char* source) const {
     std::string s = hint_;
-    if (enabled() && !calibrated()) {
+    if (!failure_.empty()) {
+      s += "--calibrate " + std::to_string(online_->options().frames) +
+           ": not calibrated: " + failure_ + "\n";
+    } else if (enabled() && !calibrated()) {
       s += "--calibrate " + std::to_string(online_->options().frames) + ": the " + source +
            " ended after " + std::to_string(online_->kept()) + " frames; not calibrated\n";
     }
@@ -99,6 +127,20 @@ class OnlineCalibration {
   std::string program_;
   std::optional<OnlineShapeCalibration> online_;  // when --calibrate N, N > 0
   std::string hint_;
+  int started_kept_ = 0;  // the frames start() fitted on
+  std::string failure_;   // wait()'s calibration error
+
+  // Writes the fit to DIR/hand_calibrated.json, says so on stderr, keeps the thickness hint.
+  HandDescription written(const CalibrationResult& result, int kept) {
+    const std::string path = (std::filesystem::path(output_) / "hand_calibrated.json").string();
+    result.description.save(path);
+    std::cerr << program_ << ": calibrated the hand on " << kept << " frames; wrote " << path
+              << "\n"
+              << result.briefReport() << "\n";
+    hint_ =
+        thicknessHint(result, online_->options().calibrator.fit_thickness, "--calibrate-thickness");
+    return result.description;
+  }
 };
 
 }  // namespace handtrack::examples

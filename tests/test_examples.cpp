@@ -1218,10 +1218,11 @@ TEST_F(ExampleFaults, LiveOpenNi2TracksWithTheUsersHandModel) {
 #endif
 }
 
-// --calibrate N live: the first N frames are tracked with the default hand, the fit is written
-// to DIR/hand_calibrated.json, and the next frame initialises the fit by itself (no re-tracking
-// of the N frames: live, the next frame comes seconds later); the records keep the stream's
-// numbering. Without -o there is nowhere to write the fit: a bad command line.
+// --calibrate N live: the first N frames are tracked with the default hand, the fit runs in the
+// background while the default hand tracks on, is written to DIR/hand_calibrated.json, and
+// takes over from the last pose tracked before it ended (no re-tracking of the N frames); every
+// frame is tracked and the records keep the stream's numbering. Without -o there is nowhere to
+// write the fit: a bad command line.
 TEST_F(ExampleFaults, LiveOpenNi2CalibratesOnTheFirstFrames) {
 #ifndef HANDTRACK_LIVE_OPENNI2_EXE
   GTEST_SKIP() << "handtrack_live_openni2 was not built (OpenNI2 not found)";
@@ -1230,26 +1231,84 @@ TEST_F(ExampleFaults, LiveOpenNi2CalibratesOnTheFirstFrames) {
   const fs::path out = *dir_ / "live_calibrate";
   fs::remove_all(out);
   fs::create_directories(out);
-  Child child(liveOpenNi2(oni, "8", {"--calibrate", "5", "--output", out.string()}, false), out);
+  // 240 frames: 8 s of the device's 30 frames/s (the .oni repeats), time for the fit of 5
+  // frames (3-6 s on 2 cores while tracking) to end during the run and hand over; a machine too
+  // slow for that (the sanitizer builds) ends the run during the fit, which is then waited for.
+  Child child(liveOpenNi2(oni, "240", {"--calibrate", "5", "--output", out.string()}, false), out);
   const int status = child.wait();
   ASSERT_TRUE(WIFEXITED(status)) << "ended by a signal: " << child.err();
   ASSERT_EQ(WEXITSTATUS(status), 0) << child.err();
-  EXPECT_NE(child.err().find("calibrated the hand on 5 frames"), std::string::npos) << child.err();
-  EXPECT_NE(child.err().find("the next frame initialises the fit by itself"), std::string::npos)
-      << child.err();
-  EXPECT_EQ(child.err().find("calibration frames again"), std::string::npos) << child.err();
+  const std::string& err = child.err();
+  const auto started = err.find("fitting the hand on 5 frames in the background");
+  const auto calibrated = err.find("calibrated the hand on 5 frames");
+  ASSERT_NE(started, std::string::npos) << err;
+  ASSERT_NE(calibrated, std::string::npos) << err;
+  EXPECT_LT(started, calibrated) << err;
+  EXPECT_EQ(err.find("calibration frames again"), std::string::npos) << err;
   EXPECT_EQ(child.out().find("not calibrated"), std::string::npos) << child.out();
+  // The fit takes over on a frame after the N-th, from the pose before or initialising itself
+  // (whichever fits it better), or the run ends first.
+  std::size_t handed = std::string::npos;
+  int from = -1;
+  for (const std::string line :
+       {"the fit goes on from frame ", "the fit initialises itself on frame "}) {
+    const auto at = err.find(line);
+    if (at == std::string::npos) continue;
+    EXPECT_EQ(handed, std::string::npos) << err;  // once
+    handed = at;
+    from = std::stoi(err.substr(at + line.size()));
+  }
+  const auto waited = err.find("the run ended during the fit; waiting for it");
+  EXPECT_NE(handed == std::string::npos, waited == std::string::npos) << err;  // one of them
+  if (handed != std::string::npos) {
+    EXPECT_GT(handed, calibrated) << err;
+    EXPECT_GE(from, 5) << err;  // after the frames the old model tracked during the fit
+    EXPECT_LT(from, 240) << err;
+    std::cout << err.substr(handed, err.find('\n', handed) - handed) << "\n";
+  } else {
+    std::cout << "the run ended during the fit\n";
+  }
   const HandDescription fit = HandDescription::load((out / "hand_calibrated.json").string());
   EXPECT_NO_THROW(HandModel{fit});
   EXPECT_NEAR(fit.scale, 1.0, 0.1);  // the frames show the default hand
+  // Every frame is tracked, during the fit too (wholeRecords checks frame == 0, 1, ...).
   const std::vector<nlohmann::json> records = wholeRecords(out / "track.jsonl");
-  EXPECT_EQ(records.size(), 8U);  // wholeRecords checks frame == 0, 1, ... too
+  EXPECT_EQ(records.size(), 240U);
 
   Child bad({HANDTRACK_LIVE_OPENNI2_EXE, "--device", oni.string(), "--calibrate", "5"}, out);
   const int bad_status = bad.wait();
   ASSERT_TRUE(WIFEXITED(bad_status));
   EXPECT_EQ(WEXITSTATUS(bad_status), 2) << bad.err();
   EXPECT_NE(bad.err().find("needs -o DIR"), std::string::npos) << bad.err();
+#endif
+}
+
+// --calibrate N live on a device that shows no hand: the background fit fails, which is said
+// on stderr and in the summary, nothing is written, and tracking goes on to the end (exit 0).
+TEST_F(ExampleFaults, LiveOpenNi2GoesOnWhenTheCalibrationFails) {
+#ifndef HANDTRACK_LIVE_OPENNI2_EXE
+  GTEST_SKIP() << "handtrack_live_openni2 was not built (OpenNI2 not found)";
+#else
+  const fs::path oni = *dir_ / "live_no_hand.oni";
+  const std::vector<cv::Mat> empty(3, cv::Mat(480, 640, CV_16UC1, cv::Scalar(0)));
+  test::writeOniRecording(oni.string(), {}, empty, 2 * std::atan(320 / 575.8),
+                          2 * std::atan(240 / 575.8), 30.0);
+  const fs::path out = *dir_ / "live_no_hand";
+  fs::remove_all(out);
+  fs::create_directories(out);
+  Child child(liveOpenNi2(oni, "60", {"--calibrate", "5", "--output", out.string()}), out);
+  const int status = child.wait();
+  ASSERT_TRUE(WIFEXITED(status)) << "ended by a signal: " << child.err();
+  ASSERT_EQ(WEXITSTATUS(status), 0) << child.err();
+  const auto failed = child.err().find("the calibration failed: ");
+  ASSERT_NE(failed, std::string::npos) << child.err();
+  EXPECT_NE(child.err().find("no hand in any of the 5 frames", failed), std::string::npos)
+      << child.err();
+  EXPECT_NE(child.err().find("tracking goes on with the model it has", failed), std::string::npos)
+      << child.err();
+  EXPECT_NE(child.out().find("--calibrate 5: not calibrated: "), std::string::npos) << child.out();
+  EXPECT_FALSE(fs::exists(out / "hand_calibrated.json"));
+  EXPECT_EQ(wholeRecords(out / "track.jsonl").size(), 60U);
 #endif
 }
 

@@ -23,6 +23,12 @@
 // re-tracking, no prior), (A) the fit from the default model's last pose, (C) the true model
 // initialising itself after the gap (reference). Every row is scored over the same frames,
 // 120+GAP+RETRACK .. 359: the mean keypoint error, over the first 10, and the frames above 20 mm.
+// Then the fit in the background (the live programs since session 22): the default model tracks
+// the gap's frames too (Ggap: its mean error over them), and the fit takes over on frame
+// 120+GAP from (G) the default model's pose of the frame before, (GR) the same with
+// trackCalibrationFrame's rule on that frame, (T, "both") that pose or its own initialisation,
+// whichever fits frame 120+GAP better (OnlineShapeCalibration::takeOver; "initialised" says
+// which), scored over the same frames.
 // The documented 48 cases: the loop above with "$c $scene $seed 90 30" (docs/figures/
 // calibration_live_gap90.txt holds their lines; _gap0 and _gap60 those of GAP 0 0 and 60 30).
 #include <cstdio>
@@ -100,8 +106,20 @@ int main(int argc, char** argv) {
   ht::ShapeCalibratorOptions co;
   co.renderer.threads = 1;
   co.seed = seed;
-  ht::ShapeCalibrator cal(co);
-  const ht::CalibrationResult res = cal.calibrate(obs, poses, conf);
+  ht::OnlineCalibrationOptions oc;  // the calibration as the programs run it
+  oc.frames = N;
+  oc.hand_over = false;
+  oc.calibrator = co;
+  ht::OnlineShapeCalibration online(oc);
+  for (int i = 0; i < N; ++i) {
+    ht::TrackResult r;
+    r.state = ht::TrackerState::kTracking;
+    r.pose = poses[i];
+    r.confidence = conf[i];
+    online.add(obs[i], r);
+  }
+  const ht::CalibrationResult res = online.calibrate();  // = ShapeCalibrator(co).calibrate(obs,
+                                                         // poses, conf)
   const ht::HandModel fit(res.description);
   if (live) {
     // Tracks frames `begin`..total-1 with `model` and `t`, scoring from `from` on.
@@ -142,13 +160,74 @@ int main(int argc, char** argv) {
     // C: the true model initialising itself after the gap
     ht::Tracker tc(truem, to);
     const Score C = after(truem, tc, N + gap);
+    // G: the fit in the background: the default model tracks the gap's frames (scored over
+    // them: Ggap), then the fit goes on from its pose of the last of them; GR: the same with the
+    // first frame after the gap tracked by trackCalibrationFrame's rule (again from its own
+    // initialisation if that fit is poor)
+    double g_gap = 0;
+    std::vector<ht::HandPose> gap_pose;  // the default model's pose at the gap's last frame
+    {
+      ht::Observation o;
+      for (int i = N; i < N + gap; ++i) {
+        build(builder, i, def, o);
+        const auto r = def.track(o);
+        g_gap += ht::eval::keypointError(defm, r.pose, truem, frames[i].truth) / gap;
+        if (i == N + gap - 1) gap_pose.push_back(r.pose);
+      }
+    }
+    const ht::HandPose handed = gap_pose.empty() ? poses.back() : gap_pose.front();
+    ht::Tracker tg(fit, to);
+    tg.reset(handed);
+    const Score G = after(fit, tg, N + gap);
+    ht::Tracker tr(fit, to);
+    tr.reset(handed);
+    int reinit = 0;
+    {
+      ht::ObservationBuilderOptions b2 = bo;
+      b2.hand_length_mm = ht::handLengthMm(fit);
+      ht::ObservationBuilder bb(b2);
+      ht::Observation o, fresh_o;
+      build(bb, N + gap, tr, o);
+      const auto ft = ht::trackCalibrationFrame(tr, o, [&]() -> const ht::Observation& {
+        if (!scene) return o;
+        const auto& cam = so.camera;
+        const cv::Mat color(cam.height, cam.width, CV_8UC3, frames[N + gap].color_bgr.data());
+        const cv::Mat depth(cam.height, cam.width, CV_32FC1, frames[N + gap].scene_depth.data());
+        bb.build(color, depth, cam, fresh_o, std::nullopt, nullptr);
+        return fresh_o;
+      });
+      reinit = ft.reinitialised;
+    }
+    const Score GR = after(fit, tr, N + gap + 1);
+    // T: OnlineShapeCalibration::takeOver on the first frame after the gap: the fit tracks it
+    // from the default model's pose and from its own initialisation (the frame segmented without
+    // a prior), and the better confidence goes on (the live programs since session 22)
+    ht::Tracker tt(fit, to);
+    bool gb_initialised = false;
+    {
+      ht::ObservationBuilderOptions b2 = bo;
+      b2.hand_length_mm = ht::handLengthMm(fit);
+      ht::ObservationBuilder bb(b2);
+      ht::Observation o;
+      gb_initialised = online
+                           .takeOver(tt, handed,
+                                     [&](const ht::Tracker& t) -> const ht::Observation& {
+                                       build(bb, N + gap, t, o);
+                                       return o;
+                                     })
+                           .reinitialised;
+    }
+    const Score GB = after(fit, tt, N + gap + 1);
     std::printf(
         "scale %.2f var %d scene %d seed %llu gap %d | mean: B %.2f I %.2f A %.2f C %.2f | "
         "first10: "
-        "B %.2f I %.2f A %.2f C %.2f | over20: %d %d %d %d | fit %.3f\n",
+        "B %.2f I %.2f A %.2f C %.2f | over20: %d %d %d %d | fit %.3f | background: G %.2f "
+        "GR %.2f first10 G %.2f GR %.2f over20 %d %d reinit %d Ggap %.2f | both: GB %.2f first10 "
+        "%.2f over20 %d initialised %d\n",
         scale, variant, int(scene), (unsigned long long)seed, gap, B.mean, I.mean, A.mean, C.mean,
         B.first10, I.first10, A.first10, C.first10, B.over20, I.over20, A.over20, C.over20,
-        res.measures.scale);
+        res.measures.scale, G.mean, GR.mean, G.first10, GR.first10, G.over20, GR.over20, reinit,
+        g_gap, GB.mean, GB.first10, GB.over20, int(gb_initialised));
     return 0;
   }
   // after the handoff: track frames N..total-1 with `model` starting from `start`
