@@ -252,10 +252,11 @@ class LiveTracker {
     r.frame = frames_;  // the tracker made for a --calibrate fit starts its own count
     // The N-th frame is written and drawn with the model that tracked it; then the fit starts.
     const bool calibrate_now = calibration_.add(observation_, r);
-    if (r.state == handtrack::TrackerState::kTracking)
+    if (r.state == handtrack::TrackerState::kTracking ||
+        r.state == handtrack::TrackerState::kInitialising)
       last_pose_ = r.pose;
     else
-      last_pose_.reset();
+      last_pose_.reset();  // no hand, or a fit the tracker itself gives up on (kLost)
     if (jsonl_) jsonl_->write(r, timestamp_s);
 
     bool keep_going = true;
@@ -276,8 +277,8 @@ class LiveTracker {
       if (window_) keep_going = show(picture);
     }
     // The fit runs in the background (seconds); the model the frames were tracked with goes on
-    // tracking the sensor's frames meanwhile, and the fit takes over from its last pose
-    // (handOver()).
+    // tracking the sensor's frames meanwhile, and the fit takes over on the first frame after it
+    // ends (takeOver()).
     if (calibrate_now) calibration_.start();
 
     ++frames_;
@@ -295,7 +296,8 @@ class LiveTracker {
   void finish() {
     if (progress_ && frames_ > 0) std::fprintf(stderr, "\n");
     if (calibration_.calibrating()) {
-      std::cerr << program_ << ": the run ended during the fit; waiting for it\n";
+      if (!calibration_.finished())
+        std::cerr << program_ << ": the run ended during the fit; waiting for it\n";
       calibration_.wait();
     }
     if (jsonl_) jsonl_->close();
@@ -317,7 +319,7 @@ class LiveTracker {
   // goes on from the better (OnlineShapeCalibration::takeOver). Measured against pausing for
   // the fit and initialising after it (docs/calibration.md, "Live since session 22"): over the
   // 48 cases with a 3 s fit, the frames during it tracked (by the old model) instead of lost,
-  // and after it 4.75 mm mean keypoint error against 4.96 (the true model 4.82); from the old
+  // and after it 4.84 mm mean keypoint error against 4.96 (the true model 4.82); from the old
   // pose alone three cases stay lost.
   bool takeOver(const cv::Mat& color, const cv::Mat& depth, handtrack::TrackResult& r) {
     const std::optional<handtrack::HandDescription> fit = calibration_.wait();
@@ -333,7 +335,10 @@ class LiveTracker {
         });
     r = t.result;
     const long long before = frames_ - 1;
-    if (!t.reinitialised) {
+    if (r.state == handtrack::TrackerState::kNoHand) {
+      std::fprintf(stderr, "%s: the fit takes over on frame %lld (no hand in it)\n",
+                   program_.c_str(), frames_);
+    } else if (!t.reinitialised) {
       std::fprintf(stderr,
                    "%s: the fit goes on from frame %lld's pose (the model before it tracked the "
                    "frames during the fit; confidence %.2f)\n",

@@ -7,7 +7,8 @@
 // so that it goes on from a pose of its own (docs/calibration.md, "The hand-over after
 // --calibrate"): the last pose tracked with the old model is no such start. The live programs
 // fit in the background instead: the sensor's frames go on during the fit (seconds), the old
-// model tracks them, and the fit goes on from its pose of the last one ("Live").
+// model tracks them, and the fit takes over from its pose of the last one or from its own
+// initialisation, whichever fits the next frame better (takeOver(); "Live since session 22").
 #pragma once
 
 #include <chrono>
@@ -72,17 +73,21 @@ class OnlineCalibration {
   bool finished() const { return online_ && online_->finished(); }
   bool calibrating() const { return online_ && online_->calibrating(); }
   // Waits for start()'s fit: as calibrate() (the file, the lines, the hint), or, when it failed
-  // (too few frames showed a hand), a line on stderr and nothing: the caller goes on with the
-  // model it has, and summary() says why nothing was fitted.
+  // (too few frames showed a hand), a line on stderr and nothing: the kept frames are freed,
+  // the caller goes on with the model it has, and summary() says why nothing was fitted.
   std::optional<HandDescription> wait() {
+    std::optional<CalibrationResult> result;
     try {
-      return written(online_->wait(), started_kept_);
+      result = online_->wait();
     } catch (const RuntimeError& e) {
       failure_ = e.what();
+      frames_ = online_->options().frames;
+      online_.reset();  // the frames' images go
       std::cerr << program_ << ": the calibration failed: " << failure_
                 << "; tracking goes on with the model it has\n";
       return std::nullopt;
     }
+    return written(*result, started_kept_);
   }
 
   // The fit's first frame after wait() (the live programs): OnlineShapeCalibration::takeOver.
@@ -113,8 +118,7 @@ class OnlineCalibration {
   std::string summary(const char* source) const {
     std::string s = hint_;
     if (!failure_.empty()) {
-      s += "--calibrate " + std::to_string(online_->options().frames) +
-           ": not calibrated: " + failure_ + "\n";
+      s += "--calibrate " + std::to_string(frames_) + ": not calibrated: " + failure_ + "\n";
     } else if (enabled() && !calibrated()) {
       s += "--calibrate " + std::to_string(online_->options().frames) + ": the " + source +
            " ended after " + std::to_string(online_->kept()) + " frames; not calibrated\n";
@@ -129,6 +133,7 @@ class OnlineCalibration {
   std::string hint_;
   int started_kept_ = 0;  // the frames start() fitted on
   std::string failure_;   // wait()'s calibration error
+  int frames_ = 0;        // N, once online_ is gone after that error
 
   // Writes the fit to DIR/hand_calibrated.json, says so on stderr, keeps the thickness hint.
   HandDescription written(const CalibrationResult& result, int kept) {

@@ -1246,24 +1246,29 @@ TEST_F(ExampleFaults, LiveOpenNi2CalibratesOnTheFirstFrames) {
   EXPECT_LT(started, calibrated) << err;
   EXPECT_EQ(err.find("calibration frames again"), std::string::npos) << err;
   EXPECT_EQ(child.out().find("not calibrated"), std::string::npos) << child.out();
-  // The fit takes over on a frame after the N-th, from the pose before or initialising itself
-  // (whichever fits it better), or the run ends first.
+  // The fit takes over on a frame after the N-th, from the pose of the frame before or
+  // initialising itself (whichever fits it better), or the run ends first.
   std::size_t handed = std::string::npos;
-  int from = -1;
-  for (const std::string line :
-       {"the fit goes on from frame ", "the fit initialises itself on frame "}) {
-    const auto at = err.find(line);
+  long long take_over = -1;  // the frame the fit tracks first
+  struct Line {
+    std::string text;
+    int frame_offset;  // from the frame the line names to the take-over's
+  };
+  for (const Line& line :
+       {Line{"the fit goes on from frame ", 1}, Line{"the fit initialises itself on frame ", 0},
+        Line{"the fit takes over on frame ", 0}}) {
+    const auto at = err.find(line.text);
     if (at == std::string::npos) continue;
     EXPECT_EQ(handed, std::string::npos) << err;  // once
     handed = at;
-    from = std::stoi(err.substr(at + line.size()));
+    take_over = std::stoll(err.substr(at + line.text.size())) + line.frame_offset;
   }
   const auto waited = err.find("the run ended during the fit; waiting for it");
   EXPECT_NE(handed == std::string::npos, waited == std::string::npos) << err;  // one of them
   if (handed != std::string::npos) {
     EXPECT_GT(handed, calibrated) << err;
-    EXPECT_GE(from, 5) << err;  // after the frames the old model tracked during the fit
-    EXPECT_LT(from, 240) << err;
+    EXPECT_GE(take_over, 6) << err;  // after the N-th frame, which started the fit
+    EXPECT_LT(take_over, 240) << err;
     std::cout << err.substr(handed, err.find('\n', handed) - handed) << "\n";
   } else {
     std::cout << "the run ended during the fit\n";

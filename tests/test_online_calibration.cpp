@@ -35,6 +35,17 @@ OnlineCalibrationOptions liveOptions() {
   return oc;
 }
 
+// Adds the first 8 frames with their true poses as the tracker's (confidence 0.8).
+void addTruth(OnlineShapeCalibration& online, const Frames& f) {
+  for (std::size_t i = 0; i < 8; ++i) {
+    TrackResult r;
+    r.state = TrackerState::kTracking;
+    r.pose = f.truth[i];
+    r.confidence = 0.8;
+    online.add(f.observations[i], r);
+  }
+}
+
 // OnlineShapeCalibration: keeps the first `frames` tracked frames and says when the calibration
 // is due, calibrates them exactly as ShapeCalibrator does from the tracker's poses, refuses a
 // hand-over to a tracker of another model, and hands over by tracking the kept frames again with
@@ -155,17 +166,33 @@ TEST(OnlineShapeCalibration, CalibratesInTheBackgroundAsInTheForeground) {
   EXPECT_FALSE(no_hand.calibrating());
   EXPECT_FALSE(no_hand.calibrated());
   EXPECT_EQ(no_hand.kept(), 6);
-  no_hand.startCalibration();  // may start again; destroyed while running, it waits
+  no_hand.startCalibration();  // may start again
+
+  // Moved and destroyed while a calibration that succeeds runs: each waits for it (the
+  // ThreadSanitizer build checks that nothing it reads goes first).
+  OnlineShapeCalibration running(oc), busy(oc);
+  addTruth(running, f);
+  addTruth(busy, f);
+  running.startCalibration();
+  busy.startCalibration();
+  OnlineShapeCalibration moved(std::move(running));
+  EXPECT_TRUE(moved.calibrating());
+  moved = std::move(busy);  // waits for moved's own calibration, takes busy's
+  EXPECT_TRUE(moved.calibrating());
+  EXPECT_GT(moved.wait().final_confidence, 0.5);
+  OnlineShapeCalibration left(oc);
+  addTruth(left, f);
+  left.startCalibration();  // destroyed at the end of the test while it runs
 }
 
-// takeOver(): the fit's first frame after a background calibration, tracked from the old
-// model's pose (the observation built for the tracker with that pose's prior) and from the fit's
-// own initialisation (built without a prior); the better confidence goes on, and each result
-// equals the same tracking done by hand. A pose 150 mm off (a lost hand) loses to the
-// initialisation; where the initialisation sees no hand the pose is kept; without a pose the
-// fit initialises.
+// takeOver(): the fit's first frame after a background calibration, tracked from the fit's own
+// initialisation (the observation built for a tracker without a prior) and from the old model's
+// pose (built with that pose's prior); the better confidence is kept, and the tracker goes on
+// exactly as that start alone would have (this frame and the next equal the same tracking by
+// hand). A pose 150 mm off (a lost hand) loses to the initialisation; where one start sees no
+// hand the other wins; without a pose the fit initialises; with a hand-over pending it refuses.
 TEST(OnlineShapeCalibration, TakesOverFromThePoseOrItsOwnInitialisationWhicheverFitsBetter) {
-  const Frames f = renderFrames(variant().apply(HandDescription::defaultRight()), 120, 9, 1);
+  const Frames f = renderFrames(variant().apply(HandDescription::defaultRight()), 120, 10, 1);
   const OnlineCalibrationOptions oc = liveOptions();
   OnlineShapeCalibration online(oc);
   TrackerOptions to;
@@ -179,13 +206,16 @@ TEST(OnlineShapeCalibration, TakesOverFromThePoseOrItsOwnInitialisationWhichever
     last = r.pose;
   }
   const Observation& next = f.observations[8];
+  const Observation& after = f.observations[9];
   Observation no_hand = next;
   std::fill(no_hand.skin.begin(), no_hand.skin.end(), std::uint8_t{0});
-  bool fresh_sees_no_hand = false;
+  enum class Blind { kNone, kFresh, kFollowed };  // which start sees no hand
+  Blind blind = Blind::kNone;
   std::vector<bool> with_prior;  // per call: the tracker's handPrior() was set
   const auto observe = [&](const Tracker& t) -> const Observation& {
-    with_prior.push_back(t.handPrior().has_value());
-    return !t.handPrior() && fresh_sees_no_hand ? no_hand : next;
+    const bool prior = t.handPrior().has_value();
+    with_prior.push_back(prior);
+    return (prior ? blind == Blind::kFollowed : blind == Blind::kFresh) ? no_hand : next;
   };
   EXPECT_NE(
       messageOf([&] { online.takeOver(old_model, last, observe); }).find("nothing was calibrated"),
@@ -196,46 +226,68 @@ TEST(OnlineShapeCalibration, TakesOverFromThePoseOrItsOwnInitialisationWhichever
       std::string::npos);
   EXPECT_THROW(online.takeOver(old_model, last, observe), InvalidArgument);
 
-  const auto byHand = [&](const std::optional<HandPose>& from, const Observation& o) {
+  // One start by hand: its results on `next` (or no_hand) and on `after`.
+  struct Run {
+    TrackResult first, second;
+  };
+  const auto byHand = [&](const std::optional<HandPose>& from, bool sees_no_hand) {
     Tracker t(fit, to);
     if (from) t.reset(*from);
-    return t.track(o);
+    Run run;
+    run.first = t.track(sees_no_hand ? no_hand : next);
+    run.second = t.track(after);
+    return run;
   };
-  const TrackResult fresh = byHand(std::nullopt, next);
   HandPose lost = last;
   lost[HandPose::kPositionX] += 150.0;
-  EXPECT_GT(fresh.confidence, byHand(lost, next).confidence + 0.2);
+  EXPECT_GT(byHand(std::nullopt, false).first.confidence,
+            byHand(lost, false).first.confidence + 0.2);
   struct Case {
     std::optional<HandPose> from;
-    bool fresh_sees_no_hand;
+    Blind blind;
+    bool reinitialised;
   };
-  for (const Case& c :
-       {Case{last, true}, Case{lost, false}, Case{std::nullopt, false}, Case{last, false}}) {
-    fresh_sees_no_hand = c.fresh_sees_no_hand;
+  for (const Case& c : {Case{last, Blind::kFresh, false}, Case{last, Blind::kFollowed, true},
+                        Case{lost, Blind::kNone, true}, Case{std::nullopt, Blind::kNone, true},
+                        Case{last, Blind::kNone, false}}) {
+    blind = c.blind;
     with_prior.clear();
     Tracker tracker(fit, to);
     const FrameTrack t = online.takeOver(tracker, c.from, observe);
     const std::vector<bool> want_priors =
-        c.from ? std::vector<bool>{true, false} : std::vector<bool>{false};
+        c.from ? std::vector<bool>{false, true} : std::vector<bool>{false};
     EXPECT_EQ(with_prior, want_priors);
-    const TrackResult initialised = byHand(std::nullopt, c.fresh_sees_no_hand ? no_hand : next);
-    const TrackResult followed = c.from ? byHand(c.from, next) : TrackResult{};
-    const bool want_fresh = !c.from || (initialised.state != TrackerState::kNoHand &&
-                                        initialised.confidence > followed.confidence);
+    const Run fresh = byHand(std::nullopt, c.blind == Blind::kFresh);
+    const Run followed = c.from ? byHand(c.from, c.blind == Blind::kFollowed) : Run{};
+    const bool want_fresh = !c.from || (fresh.first.state != TrackerState::kNoHand &&
+                                        (followed.first.state == TrackerState::kNoHand ||
+                                         fresh.first.confidence > followed.first.confidence));
     EXPECT_EQ(t.reinitialised, want_fresh);
-    const TrackResult& want = want_fresh ? initialised : followed;
-    EXPECT_EQ(t.result.pose, want.pose);
-    EXPECT_EQ(t.result.confidence, want.confidence);
-    EXPECT_EQ(tracker.current(), want.pose);  // it goes on from the fit it kept
-    EXPECT_EQ(t.evaluations, followed.evaluations + initialised.evaluations);
+    if (c.from && c.blind != Blind::kNone) {
+      EXPECT_EQ(t.reinitialised, c.reinitialised);
+    }
+    const Run& want = want_fresh ? fresh : followed;
+    EXPECT_EQ(t.result.pose, want.first.pose);
+    EXPECT_EQ(t.result.confidence, want.first.confidence);
+    EXPECT_EQ(t.evaluations, followed.first.evaluations + fresh.first.evaluations);
+    // It goes on as the start it kept would have alone.
+    const TrackResult second = tracker.track(after);
+    EXPECT_EQ(second.pose, want.second.pose);
+    EXPECT_EQ(second.frame, want.second.frame);
+    EXPECT_EQ(second.state, want.second.state);
   }
-  // The first case keeps the pose, the second and third initialise.
-  fresh_sees_no_hand = true;
-  Tracker kept(fit, to);
-  EXPECT_FALSE(online.takeOver(kept, last, observe).reinitialised);
-  fresh_sees_no_hand = false;
+  // The pose lost by 150 mm and the missing pose initialise (above, want_fresh agrees).
   Tracker from_lost(fit, to);
   EXPECT_TRUE(online.takeOver(from_lost, lost, observe).reinitialised);
+
+  // With hand_over on, the kept frames are handOver()'s.
+  OnlineCalibrationOptions with_hand_over = oc;
+  with_hand_over.hand_over = true;
+  OnlineShapeCalibration pending(with_hand_over);
+  addTruth(pending, f);
+  Tracker handed(HandModel(pending.calibrate().description), to);
+  EXPECT_NE(messageOf([&] { pending.takeOver(handed, last, observe); }).find("handOver()"),
+            std::string::npos);
 }
 
 TEST(OnlineShapeCalibration, BadUseGetsAClearError) {

@@ -307,7 +307,7 @@ struct HANDTRACK_EXPORT OnlineCalibrationOptions {
   /// go on while the fit runs (seconds; after a 3 s gap the hand-over's pose is stale: 6.26 mm
   /// mean keypoint error against 4.96 for the fit initialising itself, docs/calibration.md
   /// "Live"; better, fit with startCalibration() while the old model tracks on and let
-  /// takeOver() start the fit: 4.75), or every frame tracked from its own initialisation
+  /// takeOver() start the fit: 4.84), or every frame tracked from its own initialisation
   /// (Tracker::reset() before each). The frames are then freed at once. Where the next frame
   /// does follow (a recording), keep it on: 4.37 against 5.09.
   bool hand_over = true;
@@ -387,13 +387,12 @@ class HANDTRACK_EXPORT OnlineShapeCalibration {
   /// returns the result, or throws the calibration's error, and leaves the state calibrate()
   /// would have. Until wait(), add() keeps nothing, due() is false, and calibrate(),
   /// startCalibration() throw RuntimeError. The result is the same as calibrate()'s
-  /// (deterministic: it reads only the kept frames). With hand_over off, hand over from the
-  /// first tracker's pose of the frame before: tracker = Tracker(fit model); tracker.reset(last
-  /// result's pose) if the hand was tracked (else let it initialise itself). Measured against
-  /// pausing for the fit: docs/calibration.md, "Live". The calibration's thread runs renderer
+  /// (deterministic: it reads only the kept frames). With hand_over off, let takeOver() start
+  /// the fit's tracker on the next frame (measured against pausing for the fit:
+  /// docs/calibration.md, "Live since session 22"). The calibration's thread runs renderer
   /// threads of its own (calibrator.renderer.threads). The destructor (and a move onto this
   /// object) waits for a calibration still running. Errors: those of calibrate() that it checks
-  /// before it starts (no frame, already ran).
+  /// before it starts (no frame, already ran); std::system_error when no thread can be started.
   void startCalibration();
   /// startCalibration() ran and wait() has not.
   bool calibrating() const;
@@ -406,19 +405,23 @@ class HANDTRACK_EXPORT OnlineShapeCalibration {
   CalibrationResult wait();
 
   /// The fit's first frame after a calibration while the old model tracked on (startCalibration()
-  /// with hand_over off): `tracker` (made with the fit, as for handOver()) tracks the frame from
-  /// `from` (Tracker::reset(from); the old model's last tracked pose, none when it tracked no
-  /// hand) and from its own initialisation (Tracker::reset()), and keeps the better confidence:
-  /// the tracker goes on from that fit (FrameTrack::reinitialised says which). `observe(tracker)`
-  /// builds the frame's observation for the tracker as it is (ObservationBuilder::build with
-  /// tracker.handPrior(): the window around `from`, then the whole image) and is called once per
-  /// start. Why both: the old model may have lost a hand of another size, and its pose then
-  /// leads the fit astray; measured over the 48 hand-over cases after a 3 s fit
-  /// (docs/calibration.md, "Live since session 22"): from the pose alone three cases stay 16-22
-  /// mm off, from both none (4.75 mm mean keypoint error; the true model initialising 4.82).
-  /// Errors: RuntimeError
-  /// when nothing was calibrated, InvalidArgument when the tracker's model is not the fit;
-  /// those of Tracker::track and of `observe`.
+  /// with hand_over off): the frame tracked from the fit's own initialisation (`tracker`, made
+  /// with the fit as for handOver(), after Tracker::reset()) and, given `from` (the old model's
+  /// last pose, none when it had no hand), from that pose (a second Tracker of the same model
+  /// and options, reset(from)); the better confidence is kept (a fit with a hand over one
+  /// without; a tie to `from`), and `tracker` becomes the tracker that made it (moved in: its
+  /// renderer may be another), so that it goes on exactly as that start alone would have.
+  /// FrameTrack::reinitialised: the initialisation's fit was kept; poor_followed_fit: the fit
+  /// from `from` had a hand and stayed below lost_confidence. `observe(t)` builds the frame's
+  /// observation for the tracker `t` as it is (ObservationBuilder::build with t.handPrior():
+  /// the whole image for the initialisation, then the window around `from`); it is called once
+  /// per start, in that order, and its observation is read before the next call. Why both: the
+  /// old model may have lost a hand of another size, and its pose then leads the fit astray;
+  /// measured over the 48 hand-over cases after a 3 s fit (docs/calibration.md, "Live since
+  /// session 22"): from the pose alone three cases stay 16-22 mm off, from both none. Errors:
+  /// RuntimeError when nothing was calibrated or a hand-over is pending (hand_over on:
+  /// handOver() instead), InvalidArgument when the tracker's model is not the fit; those of
+  /// Tracker (its construction, track()) and of `observe`.
   FrameTrack takeOver(Tracker& tracker, const std::optional<HandPose>& from,
                       const std::function<const Observation&(const Tracker&)>& observe);
 

@@ -38,6 +38,13 @@ struct OnlineShapeCalibration::Impl {
   // vectors and the options, which nothing else writes then: add() and calibrate() refuse.
   std::future<CalibrationResult> background;
 
+  // Waits for a calibration still running before the frames it reads go.
+  ~Impl() {
+    if (background.valid()) background.wait();
+  }
+  Impl(const Impl&) = delete;
+  Impl& operator=(const Impl&) = delete;
+
   // The calibration, reading the kept frames only (any thread).
   CalibrationResult run() const {
     ShapeCalibrator calibrator(options.calibrator);
@@ -143,31 +150,35 @@ FrameTrack OnlineShapeCalibration::takeOver(
     throw RuntimeError(
         "OnlineShapeCalibration::takeOver: nothing was calibrated (calibrate() or "
         "startCalibration() and wait() first)");
+  if (s.pending)
+    throw RuntimeError(
+        "OnlineShapeCalibration::takeOver: a hand-over is pending (hand_over is on): handOver() "
+        "tracks the kept frames again instead");
   s.requireFit(tracker, "takeOver");
+  // Each start in a tracker of its own, so that the one kept goes on exactly as it would have
+  // alone (its frame count, the seeds drawn from it, its poor fits so far).
   FrameTrack t;
-  std::optional<TrackResult> followed;
-  if (from) {
-    tracker.reset(*from);
-    followed = tracker.track(observe(tracker));
-    t.evaluations = followed->evaluations;
-  }
   tracker.reset();
   TrackResult fresh = tracker.track(observe(tracker));
-  t.evaluations += fresh.evaluations;
-  if (followed &&
-      !(fresh.state != TrackerState::kNoHand &&
-        (followed->state == TrackerState::kNoHand || fresh.confidence > followed->confidence))) {
-    t.result = std::move(*followed);
-    if (t.result.state == TrackerState::kNoHand)
-      tracker.reset();  // the next frame initialises, as after no hand
-    else
-      tracker.reset(t.result.pose);  // go on from the followed fit
-  } else {
-    t.result = std::move(fresh);
-    t.reinitialised = true;
+  t.evaluations = fresh.evaluations;
+  t.result = std::move(fresh);
+  t.reinitialised = true;
+  if (from) {
+    Tracker followed_tracker(tracker.model(), tracker.options());
+    followed_tracker.reset(*from);
+    TrackResult followed = followed_tracker.track(observe(followed_tracker));
+    t.evaluations += followed.evaluations;
+    t.poor_followed_fit = followed.state != TrackerState::kNoHand &&
+                          followed.confidence < tracker.options().lost_confidence;
+    const bool fresh_better =
+        t.result.state != TrackerState::kNoHand &&
+        (followed.state == TrackerState::kNoHand || t.result.confidence > followed.confidence);
+    if (!fresh_better) {
+      t.result = std::move(followed);
+      t.reinitialised = false;
+      tracker = std::move(followed_tracker);
+    }
   }
-  t.poor_followed_fit = followed && followed->state != TrackerState::kNoHand &&
-                        followed->confidence < tracker.options().lost_confidence;
   return t;
 }
 
