@@ -407,7 +407,8 @@ class LiveTracker {
   std::unique_ptr<handtrack::io::ResultWriter> jsonl_;
   std::unique_ptr<handtrack::io::FrameWriter> recorder_;
   std::optional<double> last_timestamp_;
-  std::optional<handtrack::HandPose> last_pose_;  // the last frame's, if its state was kTracking
+  // The last frame's pose, if it had a hand the tracker kept (kTracking or kInitialising).
+  std::optional<handtrack::HandPose> last_pose_;
   bool window_ = false;
   bool progress_ = false;
   long long frames_ = 0;

@@ -80,11 +80,11 @@ class OnlineCalibration {
     try {
       result = online_->wait();
     } catch (const RuntimeError& e) {
-      failure_ = e.what();
-      frames_ = online_->options().frames;
-      online_.reset();  // the frames' images go
-      std::cerr << program_ << ": the calibration failed: " << failure_
+      std::cerr << program_ << ": the calibration failed: " << e.what()
                 << "; tracking goes on with the model it has\n";
+      failure_ = "--calibrate " + std::to_string(online_->options().frames) +
+                 ": not calibrated: " + e.what() + "\n";
+      online_.reset();  // the frames' images go
       return std::nullopt;
     }
     return written(*result, started_kept_);
@@ -118,7 +118,7 @@ class OnlineCalibration {
   std::string summary(const char* source) const {
     std::string s = hint_;
     if (!failure_.empty()) {
-      s += "--calibrate " + std::to_string(frames_) + ": not calibrated: " + failure_ + "\n";
+      s += failure_;
     } else if (enabled() && !calibrated()) {
       s += "--calibrate " + std::to_string(online_->options().frames) + ": the " + source +
            " ended after " + std::to_string(online_->kept()) + " frames; not calibrated\n";
@@ -132,8 +132,7 @@ class OnlineCalibration {
   std::optional<OnlineShapeCalibration> online_;  // when --calibrate N, N > 0
   std::string hint_;
   int started_kept_ = 0;  // the frames start() fitted on
-  std::string failure_;   // wait()'s calibration error
-  int frames_ = 0;        // N, once online_ is gone after that error
+  std::string failure_;   // summary()'s line after wait()'s calibration error
 
   // Writes the fit to DIR/hand_calibrated.json, says so on stderr, keeps the thickness hint.
   HandDescription written(const CalibrationResult& result, int kept) {
