@@ -8,7 +8,8 @@
 // (the default hand, or --hand-model), as handtrack_track would track them; then
 // ShapeCalibrator (docs/calibration.md) fits the shape on those frames, starting from the
 // tracked poses. Show the hand open to the camera and flex the fingers during those frames.
-// Prints the calibration's report; --report FILE also writes it as JSON. Errors: one line on
+// Prints the calibration's report; --report FILE also writes it as JSON. While the fit runs, a
+// progress line goes to stderr when it is a terminal. Errors: one line on
 // stderr and exit code 1 (bad input data, e.g. no hand in any frame or too few frames) or 2
 // (bad command line).
 #include <cmath>
@@ -21,12 +22,15 @@
 #include <utility>
 #include <vector>
 
+#include <unistd.h>
+
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
 #include <handtrack/handtrack.hpp>
 
 #include "calibration_hint.hpp"
+#include "calibration_progress.hpp"
 
 namespace ht = handtrack;
 
@@ -145,7 +149,22 @@ int main(int argc, char** argv) {
     co.renderer.threads = threads;
     co.seed = static_cast<std::uint64_t>(seed);
     ht::ShapeCalibrator calibrator(co);
-    const ht::CalibrationResult result = calibrator.calibrate(observations, poses, confidences);
+    const bool progress = isatty(STDERR_FILENO) != 0;  // a progress line for a terminal
+    if (progress) {
+      calibrator.setProgress([](const ht::CalibrationProgress& p) {
+        ht::examples::drawCalibrationProgress("handtrack_calibrate", p.fraction,
+                                              ht::examples::progressDetail(p));
+      });
+    }
+    const ht::CalibrationResult result = [&] {
+      try {
+        return calibrator.calibrate(observations, poses, confidences);
+      } catch (...) {
+        if (progress) std::fprintf(stderr, "\n");  // the error on a line of its own
+        throw;
+      }
+    }();
+    if (progress) std::fprintf(stderr, "\n");
     if (const auto parent = std::filesystem::path(output).parent_path(); !parent.empty()) {
       std::filesystem::create_directories(parent);
     }

@@ -253,7 +253,8 @@ int main(int argc, char** argv) {
       }
       ++frames;  // frame N's record is written: a failed calibration reports it
       if (calibrate_now) {
-        model = ht::HandModel(calibration.calibrate());
+        if (progress) std::fprintf(stderr, "\n");  // the frame's progress line ends
+        model = ht::HandModel(calibration.calibrate(progress));
         tracker = ht::Tracker(model, to);
         bo.hand_length_mm = ht::handLengthMm(model);  // the rest is segmented for the fit
         builder = ht::ObservationBuilder(bo, builder.detector());

@@ -284,9 +284,14 @@ class LiveTracker {
     ++frames_;
     if (progress_) {
       const double s = std::chrono::duration<double>(Clock::now() - start_).count();
-      std::fprintf(stderr, "\rframe %lld  %.1f frames/s  %-12s confidence %.2f   ", frames_,
+      char fitting[32] = "";  // the background fit's progress while it runs
+      if (calibration_.calibrating()) {
+        std::snprintf(fitting, sizeof fitting, "  fitting the hand %d %%",
+                      static_cast<int>(std::floor(100.0 * calibration_.progress())));
+      }
+      std::fprintf(stderr, "\rframe %lld  %.1f frames/s  %-12s confidence %.2f%s   ", frames_,
                    static_cast<double>(frames_) / std::max(s, 1e-9), handtrack::toString(r.state),
-                   r.confidence);
+                   r.confidence, fitting);
     }
     return keep_going;
   }

@@ -2,9 +2,10 @@
 // library's OnlineShapeCalibration. The first N tracked frames are kept (their observations, the
 // tracker's poses and confidences); after the N-th is written and drawn, the shape is fitted on
 // them (default calibrator options) and written to DIR/hand_calibrated.json, and the caller
-// tracks the rest with the fit. handtrack_track waits for the fit, and before the next frame
-// the fit's tracker tracks the N frames again, in order, from where the first tracker started,
-// so that it goes on from a pose of its own (docs/calibration.md, "The hand-over after
+// tracks the rest with the fit. handtrack_track waits for the fit (a progress line on a
+// terminal), and before the next frame the fit's tracker tracks the N frames again, in order,
+// from where the first tracker started, so that it goes on from a pose of its own
+// (docs/calibration.md, "The hand-over after
 // --calibrate"): the last pose tracked with the old model is no such start. The live programs
 // fit in the background instead: the sensor's frames go on during the fit (seconds), the old
 // model tracks them, and the fit takes over from its pose of the last one or from its own
@@ -18,12 +19,14 @@
 #include <iostream>
 #include <optional>
 #include <string>
+#include <thread>
 #include <utility>
 #include <vector>
 
 #include <handtrack/handtrack.hpp>
 
 #include "calibration_hint.hpp"
+#include "calibration_progress.hpp"
 
 namespace handtrack::examples {
 
@@ -55,10 +58,20 @@ class OnlineCalibration {
   }
 
   // Fits the shape on the kept frames, writes DIR/hand_calibrated.json and returns the fit;
-  // summary() then ends with the thickness hint (calibration_hint.hpp).
-  HandDescription calibrate() {
+  // summary() then ends with the thickness hint (calibration_hint.hpp). With `progress` (stderr
+  // is a terminal) a progress line is drawn while it runs: the same fit on a thread of its own,
+  // polled here (errors as calibrate()'s).
+  HandDescription calibrate(bool progress) {
     const int kept = online_->kept();
-    return written(online_->calibrate(), kept);
+    if (!progress) return written(online_->calibrate(), kept);
+    online_->startCalibration();
+    while (!online_->finished()) {
+      drawCalibrationProgress(program_, online_->progress(), "");
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    }
+    drawCalibrationProgress(program_, online_->progress(), "");
+    std::fprintf(stderr, "\n");
+    return written(online_->wait(), kept);
   }
 
   // The live programs: the fit on a thread of its own, while the caller goes on tracking with
@@ -72,6 +85,8 @@ class OnlineCalibration {
   }
   bool finished() const { return online_ && online_->finished(); }
   bool calibrating() const { return online_ && online_->calibrating(); }
+  // The share of the fit under way that is done (OnlineShapeCalibration::progress()).
+  double progress() const { return online_ ? online_->progress() : 0.0; }
   // Waits for start()'s fit: as calibrate() (the file, the lines, the hint), or, when it failed
   // (too few frames showed a hand), a line on stderr and nothing: the kept frames are freed,
   // the caller goes on with the model it has, and summary() says why nothing was fitted.

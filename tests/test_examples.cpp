@@ -502,6 +502,51 @@ TEST_F(Examples, CalibrateInitialisesTheFramesItCannotFollow) {
 // A hand much thicker for its length than the model: without --thickness the scale takes the
 // radii and the lengths end on their lower bound, and handtrack_calibrate says to try
 // --thickness; with it, or for the default hand, it does not.
+// On a terminal the programs draw the fit's progress (stderr, redrawn in place), and the fit is
+// the one they write without a terminal: handtrack_calibrate from ShapeCalibrator's reports,
+// handtrack_track --calibrate from OnlineShapeCalibration::progress() while the fit runs on a
+// thread of its own. script(1) (util-linux; Debian's essential bsdutils) gives the terminal.
+TEST_F(Examples, CalibrationDrawsItsProgressOnATerminal) {
+  if (std::system("command -v script > /dev/null 2>&1") != 0)
+    GTEST_SKIP() << "needs script(1) (util-linux) to run a program on a terminal";
+  const fs::path base = *dir_ / "progress";
+  fs::create_directories(base);
+  const std::string recording = (*dir_ / "recording").string();
+  auto onTerminal = [&](const std::string& command) {
+    return run("script -qec '" + command + "' /dev/null", base);  // the session on stdout
+  };
+  const std::string calibrate = exe("HANDTRACK_CALIBRATE_EXE") + " --input " + recording +
+                                " --frames " + std::to_string(kFrames) + " --threads 2 --output ";
+  ProgramRun t = onTerminal(calibrate + (base / "tty.json").string());
+  ASSERT_EQ(t.code, 0) << t.out;
+  EXPECT_NE(t.out.find("\rhandtrack_calibrate: fitting the hand   0 % (pass 1 of 3, round 1 of 6"),
+            std::string::npos)
+      << t.out;
+  EXPECT_NE(t.out.find("handtrack_calibrate: fitting the hand 100 % (pass 3 of 3, last pose "
+                       "searches"),
+            std::string::npos)
+      << t.out;
+  ProgramRun p = run(calibrate + (base / "plain.json").string(), base);
+  ASSERT_EQ(p.code, 0) << p.err;
+  EXPECT_EQ(p.err.find("fitting the hand"), std::string::npos) << p.err;  // not a terminal
+  EXPECT_EQ(HandDescription::load((base / "tty.json").string()),
+            HandDescription::load((base / "plain.json").string()));
+
+  const std::string track =
+      exe("HANDTRACK_TRACK_EXE") + " --input " + recording + " --calibrate 5 --threads 2 --output ";
+  t = onTerminal(track + (base / "track_tty").string());
+  ASSERT_EQ(t.code, 0) << t.out;
+  EXPECT_NE(t.out.find("\rhandtrack_track: fitting the hand 100 %"), std::string::npos) << t.out;
+  EXPECT_NE(t.out.find("calibrated the hand on 5 frames"), std::string::npos) << t.out;
+  p = run(track + (base / "track_plain").string(), base);
+  ASSERT_EQ(p.code, 0) << p.err;
+  EXPECT_EQ(p.err.find("fitting the hand"), std::string::npos) << p.err;
+  EXPECT_EQ(HandDescription::load((base / "track_tty" / "hand_calibrated.json").string()),
+            HandDescription::load((base / "track_plain" / "hand_calibrated.json").string()));
+  EXPECT_EQ(readJsonLines(base / "track_tty" / "track.jsonl").size(),
+            static_cast<std::size_t>(kFrames));
+}
+
 TEST_F(Examples, CalibrateHintsAtThicknessWhenTheLengthsEndOnTheirLowerBound) {
   auto calibrate = [&](const std::string& recording, const std::string& flags) {
     const ProgramRun r =

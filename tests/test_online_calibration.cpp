@@ -129,6 +129,7 @@ TEST(OnlineShapeCalibration, CalibratesInTheBackgroundAsInTheForeground) {
   }
   EXPECT_FALSE(background.calibrating());
   EXPECT_FALSE(background.finished());
+  EXPECT_EQ(background.progress(), 0.0);
   background.startCalibration();
   EXPECT_TRUE(background.calibrating());
   EXPECT_FALSE(background.due());
@@ -139,11 +140,20 @@ TEST(OnlineShapeCalibration, CalibratesInTheBackgroundAsInTheForeground) {
   EXPECT_NE(messageOf([&] { background.startCalibration(); }).find("has not been waited for"),
             std::string::npos);
   const CalibrationResult direct = foreground.calibrate();  // meanwhile, on this thread
-  // finished() turns true by itself (the deadline only keeps a broken build from hanging)
+  EXPECT_EQ(foreground.progress(), 1.0);
+  // finished() turns true by itself (the deadline only keeps a broken build from hanging);
+  // progress() meanwhile never decreases and stays within [0, 1]
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::minutes(10);
-  while (!background.finished() && std::chrono::steady_clock::now() < deadline)
+  double progress = 0.0;
+  while (!background.finished() && std::chrono::steady_clock::now() < deadline) {
+    const double now = background.progress();
+    EXPECT_GE(now, progress);
+    EXPECT_LE(now, 1.0);
+    progress = now;
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
   ASSERT_TRUE(background.finished());
+  EXPECT_EQ(background.progress(), 1.0);
   EXPECT_TRUE(background.calibrating());
   const CalibrationResult fit = background.wait();
   EXPECT_EQ(fit.description, direct.description);
@@ -163,6 +173,7 @@ TEST(OnlineShapeCalibration, CalibratesInTheBackgroundAsInTheForeground) {
   no_hand.startCalibration();
   const std::string m = messageOf([&] { no_hand.wait(); });
   EXPECT_NE(m.find("0 of 6 frames"), std::string::npos) << m;
+  EXPECT_LT(no_hand.progress(), 1.0);  // it failed before the rounds
   EXPECT_FALSE(no_hand.calibrating());
   EXPECT_FALSE(no_hand.calibrated());
   EXPECT_EQ(no_hand.kept(), 6);

@@ -414,6 +414,82 @@ TEST(ShapeCalibrator, DoesNotDependOnTheThreadCount) {
   EXPECT_EQ(one.final_energy, three.final_energy);
 }
 
+// setProgress(): reports in order, pass by pass (each pass's tracking, when there is one, then
+// its rounds, then its last pose searches), a fraction that never decreases and reaches 1 only
+// in the last report, and the same fit as without a callback.
+TEST(ShapeCalibrator, ReportsItsProgressToTheEnd) {
+  using Stage = CalibrationProgress::Stage;
+  const Frames f = renderFrames(variant().apply(HandDescription::defaultRight()), 120, 8, 2);
+  ShapeCalibratorOptions o = quick();
+  o.passes = 2;
+  const CalibrationResult plain = ShapeCalibrator(o).calibrate(f.observations);
+  ShapeCalibrator calibrator(o);
+  std::vector<CalibrationProgress> reports;
+  calibrator.setProgress([&](const CalibrationProgress& p) { reports.push_back(p); });
+  const CalibrationResult reported = calibrator.calibrate(f.observations);
+  EXPECT_EQ(reported.description, plain.description);
+  EXPECT_EQ(reported.evaluations, plain.evaluations);
+  const int K = static_cast<int>(reported.frames.size());
+  // Per pass: 8 frames tracked (the first tracking; the second pass's re-tracking), then per
+  // round K joint searches and the shape search, then K last pose searches.
+  const std::size_t per_pass = 8 + static_cast<std::size_t>(o.rounds) * (K + 1) + K;
+  ASSERT_EQ(reports.size(), 2 * per_pass);
+  double last = 0.0, seconds = 0.0;
+  for (std::size_t i = 0; i < reports.size(); ++i) {
+    const CalibrationProgress& p = reports[i];
+    const std::size_t at = i % per_pass;
+    SCOPED_TRACE("report " + std::to_string(i));
+    EXPECT_EQ(p.pass, static_cast<int>(i / per_pass) + 1);
+    EXPECT_EQ(p.passes, 2);
+    if (at < 8) {
+      EXPECT_EQ(p.stage, Stage::kTracking);
+      EXPECT_EQ(p.step, static_cast<int>(at) + 1);
+      EXPECT_EQ(p.steps, 8);
+    } else if (at < 8 + static_cast<std::size_t>(o.rounds) * (K + 1)) {
+      const int in_round = static_cast<int>(at - 8) % (K + 1);
+      EXPECT_EQ(p.stage, Stage::kRounds);
+      EXPECT_EQ(p.step, static_cast<int>(at - 8) / (K + 1) + (in_round == K ? 1 : 0));
+      EXPECT_EQ(p.steps, o.rounds);
+    } else {
+      EXPECT_EQ(p.stage, Stage::kFinal);
+      EXPECT_EQ(p.step,
+                static_cast<int>(at - 8 - static_cast<std::size_t>(o.rounds) * (K + 1)) + 1);
+      EXPECT_EQ(p.steps, K);
+    }
+    EXPECT_GE(p.fraction, last);
+    EXPECT_GE(p.seconds, seconds);
+    if (i + 1 < reports.size()) {
+      EXPECT_LT(p.fraction, 1.0);
+    }
+    last = p.fraction;
+    seconds = p.seconds;
+  }
+  EXPECT_EQ(reports.back().fraction, 1.0);
+  EXPECT_GT(reports[per_pass - 1].fraction, 0.3);  // the first pass is about half of the work
+  EXPECT_LT(reports[per_pass - 1].fraction, 0.7);
+}
+
+// An exception from the progress callback stops the calibration and leaves calibrate(); the
+// calibrator then calibrates as a fresh one does.
+TEST(ShapeCalibrator, StopsWhenTheProgressCallbackThrows) {
+  struct Stop {};
+  const Frames f = renderFrames(variant().apply(HandDescription::defaultRight()), 120, 8, 2);
+  const ShapeCalibratorOptions o = quick();
+  ShapeCalibrator calibrator(o);
+  int reports = 0;
+  calibrator.setProgress([&](const CalibrationProgress& p) {
+    ++reports;
+    if (p.stage == CalibrationProgress::Stage::kRounds) throw Stop{};
+  });
+  EXPECT_THROW(calibrator.calibrate(f.observations, f.truth), Stop);
+  EXPECT_EQ(reports, 1);  // the first round's first joint search
+  calibrator.setProgress({});
+  const CalibrationResult again = calibrator.calibrate(f.observations, f.truth);
+  const CalibrationResult fresh = ShapeCalibrator(o).calibrate(f.observations, f.truth);
+  EXPECT_EQ(again.description, fresh.description);
+  EXPECT_EQ(again.evaluations, fresh.evaluations);
+}
+
 TEST(ShapeCalibrator, BadInputGetsAClearError) {
   ShapeCalibrator calibrator(quick());
   const Frames f = renderFrames(HandDescription::defaultRight(), 120, 8, 2);

@@ -241,6 +241,31 @@ struct HANDTRACK_EXPORT CalibrationResult {
   std::string briefReport() const;
 };
 
+/// How far a calibration has come: what ShapeCalibrator::setProgress()'s callback is given,
+/// after each frame tracked, each frame's joint search of a round, each round's shape search and
+/// each pass's last pose searches.
+struct HANDTRACK_EXPORT CalibrationProgress {
+  enum class Stage {
+    kTracking,  ///< the frames tracked in order (calibrate(frames)' first tracking; a later
+                ///< pass's re-tracking)
+    kRounds,    ///< the rounds' pose and shape searches (step 2 of the method)
+    kFinal,     ///< the last pose search per chosen frame with the shape pinned (step 3)
+  };
+  int pass = 1;    ///< the pass under way, 1 .. passes
+  int passes = 1;  ///< ShapeCalibratorOptions::passes
+  Stage stage = Stage::kTracking;
+  /// Done of this stage so far, of `steps`: frames tracked (kTracking), rounds (kRounds: a round
+  /// counts once its shape search is done), chosen frames searched (kFinal).
+  int step = 0;
+  int steps = 0;
+  /// Share of the whole calibration done, in [0, 1], by the hypotheses it plans to render (an
+  /// estimate: it plans for the most frames the choice can take, and not for the frames that a
+  /// tracking initialises again). Never decreases; 1 only in the last report of a calibration
+  /// that succeeds.
+  double fraction = 0.0;
+  double seconds = 0.0;  ///< since calibrate() started
+};
+
 /// What trackCalibrationFrame() did with one frame.
 struct HANDTRACK_EXPORT FrameTrack {
   TrackResult result;  ///< the fit kept
@@ -278,6 +303,13 @@ class HANDTRACK_EXPORT ShapeCalibrator {
   ShapeCalibrator& operator=(const ShapeCalibrator&) = delete;
 
   const ShapeCalibratorOptions& options() const;
+
+  /// Calls `callback` as each calibrate() goes on (CalibrationProgress says when), on the
+  /// thread that runs calibrate(), between renders: a progress line, or a way to stop. An
+  /// exception the callback throws ends the calibration and leaves calibrate() as it is; the
+  /// calibrator can calibrate again. Empty (the default): no reports. It does not change the
+  /// result.
+  void setProgress(std::function<void(const CalibrationProgress&)> callback);
 
   /// Calibrates on `frames` (consecutive frames of one hand, as a tracker would see them). The
   /// poses to start from come from tracking the frames in order with the base model; a frame
@@ -396,6 +428,10 @@ class HANDTRACK_EXPORT OnlineShapeCalibration {
   void startCalibration();
   /// startCalibration() ran and wait() has not.
   bool calibrating() const;
+  /// The share of the calibration under way that is done (CalibrationProgress::fraction), from
+  /// any thread, between frames while startCalibration()'s fit runs: 0 before a calibration, 1
+  /// after one that succeeded; after a failed one, what it had reached.
+  double progress() const;
   /// The calibration startCalibration() started has ended, successfully or not: wait() returns
   /// at once. False when none was started.
   bool finished() const;

@@ -5,6 +5,7 @@
 #include <handtrack/shape_calibrator.hpp>
 #include <handtrack/tracker.hpp>
 
+#include <atomic>
 #include <chrono>
 #include <future>
 #include <string>
@@ -37,6 +38,9 @@ struct OnlineShapeCalibration::Impl {
   // startCalibration()'s calibration, until wait() takes it. While it runs it reads the three
   // vectors and the options, which nothing else writes then: add() and calibrate() refuse.
   std::future<CalibrationResult> background;
+  // progress(): the calibration's CalibrationProgress::fraction, written by the thread that
+  // runs it and read by any.
+  mutable std::atomic<double> fraction{0.0};
 
   // Waits for a calibration still running before the frames it reads go.
   ~Impl() {
@@ -48,6 +52,7 @@ struct OnlineShapeCalibration::Impl {
   // The calibration, reading the kept frames only (any thread).
   CalibrationResult run() const {
     ShapeCalibrator calibrator(options.calibrator);
+    calibrator.setProgress([this](const CalibrationProgress& p) { fraction.store(p.fraction); });
     return calibrator.calibrate(observations, poses, confidences);
   }
   // After a calibration succeeded (the caller's thread).
@@ -108,6 +113,7 @@ CalibrationResult OnlineShapeCalibration::calibrate() {
   if (s.fit) throw RuntimeError("OnlineShapeCalibration::calibrate: the calibration already ran");
   if (s.observations.empty())
     throw RuntimeError("OnlineShapeCalibration::calibrate: no frame was added");
+  s.fraction.store(0.0);
   CalibrationResult result = s.run();
   s.succeeded(result);
   return result;
@@ -120,11 +126,14 @@ void OnlineShapeCalibration::startCalibration() {
     throw RuntimeError("OnlineShapeCalibration::startCalibration: the calibration already ran");
   if (s.observations.empty())
     throw RuntimeError("OnlineShapeCalibration::startCalibration: no frame was added");
+  s.fraction.store(0.0);
   const Impl* impl = &s;  // the Impl stays where it is when the OnlineShapeCalibration moves
   s.background = std::async(std::launch::async, [impl] { return impl->run(); });
 }
 
 bool OnlineShapeCalibration::calibrating() const { return impl_->background.valid(); }
+
+double OnlineShapeCalibration::progress() const { return impl_->fraction.load(); }
 
 bool OnlineShapeCalibration::finished() const {
   return impl_->background.valid() &&

@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <optional>
 #include <random>
@@ -313,6 +314,12 @@ struct ShapeCalibrator::Impl {
   PSOOptimizer pose_pso;
   PSOOptimizer shape_pso;
   std::int64_t evaluations = 0;
+  // setProgress()'s callback, and what report() measures against: the hypotheses planned for
+  // the calibration under way (begin()) and those of the steps done so far.
+  std::function<void(const CalibrationProgress&)> progress;
+  std::chrono::steady_clock::time_point started;
+  double planned = 1.0, done = 0.0;
+  int pass_now = 1;
 
   explicit Impl(const ShapeCalibratorOptions& o)
       : options((o.validate(), o)),
@@ -354,6 +361,52 @@ struct ShapeCalibrator::Impl {
     to.objective = options.objective;
     to.seed = seed;
     return to;
+  }
+
+  // The hypotheses of one frame tracked, of one frame's joint search with `generations`, and of
+  // a shape search over k frames.
+  double trackWork() const {
+    return static_cast<double>(options.pose_particles) * options.final_pose_generations;
+  }
+  double jointWork(int generations) const {
+    return static_cast<double>(options.pose_particles) * generations;
+  }
+  double shapeWork(int k) const {
+    return static_cast<double>(options.shape_particles) * options.shape_generations * k;
+  }
+  // A calibration of n frames starts (tracked_first: calibrate(frames) tracks them first). The
+  // plan takes the most frames the choice can keep (runPass: at most max_frames of the
+  // candidates, the better-fitting candidate_fraction of the usable frames but min_frames), so
+  // that the fraction done never passes 1 before the end.
+  void begin(std::chrono::steady_clock::time_point t0, int n, bool tracked_first) {
+    started = t0;
+    done = 0.0;
+    pass_now = 1;
+    const int keep = std::max(
+        options.min_frames,
+        static_cast<int>(std::ceil(options.candidate_fraction * static_cast<double>(n) - 1e-9)));
+    const int k = std::min({options.max_frames, n, keep});
+    const double pass = options.rounds * (k * jointWork(options.pose_generations) + shapeWork(k)) +
+                        k * jointWork(options.final_pose_generations);
+    planned = options.passes * pass +
+              (options.passes - 1 + (tracked_first ? 1 : 0)) * static_cast<double>(n) * trackWork();
+    planned = std::max(planned, 1.0);
+  }
+  // A step of `work` hypotheses is done; tells the callback, if any.
+  void report(CalibrationProgress::Stage stage, int step, int steps, double work) {
+    done += work;
+    if (!progress) return;
+    CalibrationProgress p;
+    p.pass = pass_now;
+    p.passes = options.passes;
+    p.stage = stage;
+    p.step = step;
+    p.steps = steps;
+    const bool last =
+        stage == CalibrationProgress::Stage::kFinal && pass_now == options.passes && step == steps;
+    p.fraction = last ? 1.0 : std::min(done / planned, 0.999);
+    p.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+    progress(p);
   }
 
   // One pose scored on one tile with `objective`, counted in `evaluations`.
@@ -514,10 +567,14 @@ CalibrationResult ShapeCalibrator::calibrate(const std::vector<Observation>& fra
   std::vector<double> confidences;
   impl_->prepare(frames);
   impl_->evaluations = 0;
+  const int n = static_cast<int>(frames.size());
+  impl_->begin(t0, n, true);
   for (std::size_t i = 0; i < frames.size(); ++i) {
     const TrackResult r = impl_->trackFrame(tracker, impl_->view(frames, i));
     poses.push_back(r.pose);
     confidences.push_back(r.state == TrackerState::kNoHand ? -1.0 : r.confidence);
+    impl_->report(CalibrationProgress::Stage::kTracking, static_cast<int>(i) + 1, n,
+                  impl_->trackWork());
   }
   return impl_->run(frames, std::move(poses), std::move(confidences), impl_->evaluations, t0);
 }
@@ -539,7 +596,12 @@ CalibrationResult ShapeCalibrator::calibrate(const std::vector<Observation>& fra
   }
   for (const auto& pose : poses) pose.validate();
   impl_->prepare(frames);
+  impl_->begin(t0, static_cast<int>(frames.size()), false);
   return impl_->run(frames, poses, confidences, 0, t0);
+}
+
+void ShapeCalibrator::setProgress(std::function<void(const CalibrationProgress&)> callback) {
+  impl_->progress = std::move(callback);
 }
 
 CalibrationResult ShapeCalibrator::Impl::runPass(const std::vector<Observation>& frames,
@@ -688,7 +750,9 @@ CalibrationResult ShapeCalibrator::Impl::runPass(const std::vector<Observation>&
   const int PD = HandPose::kNumParameters;
   std::vector<std::vector<double>> frame_shapes(static_cast<std::size_t>(K));
   Eigen::VectorXd stage_lower = lower, stage_upper = upper;
-  auto jointRound = [&](std::uint64_t round_seed, int generations, bool couple) {
+  // `done_frame(k)` after frame k's search (its progress report).
+  auto jointRound = [&](std::uint64_t round_seed, int generations, bool couple,
+                        const std::function<void(int)>& done_frame) {
     const HandModel model(
         ShapeParameters::fromVector(shape_vec.data(), options.fit_thickness).apply(pass_base));
     const TrackerOptions t;
@@ -768,6 +832,7 @@ CalibrationResult ShapeCalibrator::Impl::runPass(const std::vector<Observation>&
           HandPose::fromData(summary.best_position.data(), static_cast<std::size_t>(PD)));
       frame_shapes[kk].assign(summary.best_position.data() + PD,
                               summary.best_position.data() + PD + D);
+      done_frame(k);
     }
   };
 
@@ -780,7 +845,10 @@ CalibrationResult ShapeCalibrator::Impl::runPass(const std::vector<Observation>&
     for (int i = free_dims; i < D; ++i)
       stage_lower[i] = stage_upper[i] = shape_vec[static_cast<std::size_t>(i)];
     jointRound(detail::mixSeed(options.seed, static_cast<std::uint64_t>(2 * round)),
-               options.pose_generations, true);
+               options.pose_generations, true, [&](int) {
+                 report(CalibrationProgress::Stage::kRounds, round, options.rounds,
+                        jointWork(options.pose_generations));
+               });
     // The shape over all chosen frames at once, every frame's pose held (the sum of Eq. 1 over
     // the frames), the swarm seeded with the current shape and the frames' own estimates.
     const BatchObjective f = [&](const double* x, std::size_t count, std::size_t dimension,
@@ -819,6 +887,7 @@ CalibrationResult ShapeCalibrator::Impl::runPass(const std::vector<Observation>&
         detail::mixSeed(options.seed ^ 0x5A17E5EEDULL, static_cast<std::uint64_t>(round)));
     for (int i = 0; i < D; ++i) shape_vec[static_cast<std::size_t>(i)] = s.best_position[i];
     result.round_objective.push_back(s.best_cost);
+    report(CalibrationProgress::Stage::kRounds, round + 1, options.rounds, shapeWork(K));
   }
 
   result.shape = ShapeParameters::fromVector(shape_vec.data(), options.fit_thickness);
@@ -830,7 +899,10 @@ CalibrationResult ShapeCalibrator::Impl::runPass(const std::vector<Observation>&
   for (int i = 0; i < D; ++i)
     stage_lower[i] = stage_upper[i] = shape_vec[static_cast<std::size_t>(i)];
   jointRound(detail::mixSeed(options.seed, static_cast<std::uint64_t>(2 * options.rounds)),
-             options.final_pose_generations, false);
+             options.final_pose_generations, false, [&](int k) {
+               report(CalibrationProgress::Stage::kFinal, k + 1, K,
+                      jointWork(options.final_pose_generations));
+             });
   {
     Objective objective(final_model, *renderer, options.objective);
     double e = 0.0, c = 0.0;
@@ -870,6 +942,7 @@ CalibrationResult ShapeCalibrator::Impl::run(const std::vector<Observation>& fra
   std::vector<double> round_objective;
   double initial_energy = 0.0, initial_confidence = 0.0;
   for (int pass = 1; pass <= options.passes; ++pass) {
+    pass_now = pass;
     if (pass > 1) {
       // Better poses, a better shape: the frames tracked again, in order, with the last pass's
       // fit (the first frame's search starts from its last pose), and the calibration repeated
@@ -917,6 +990,8 @@ CalibrationResult ShapeCalibrator::Impl::run(const std::vector<Observation>& fra
             confidences[i] = c;
           }
         }
+        report(CalibrationProgress::Stage::kTracking, static_cast<int>(i) + 1,
+               static_cast<int>(frames.size()), trackWork());
       }
     }
     CalibrationResult r = runPass(frames, poses, confidences);
