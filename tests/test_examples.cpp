@@ -499,21 +499,19 @@ TEST_F(Examples, CalibrateInitialisesTheFramesItCannotFollow) {
   EXPECT_NEAR(d.scale, 1.0, 0.05);  // the frames are the default hand
 }
 
-// A hand much thicker for its length than the model: without --thickness the scale takes the
-// radii and the lengths end on their lower bound, and handtrack_calibrate says to try
-// --thickness; with it, or for the default hand, it does not.
 // On a terminal the programs draw the fit's progress (stderr, redrawn in place), and the fit is
 // the one they write without a terminal: handtrack_calibrate from ShapeCalibrator's reports,
 // handtrack_track --calibrate from OnlineShapeCalibration::progress() while the fit runs on a
 // thread of its own. script(1) (util-linux; Debian's essential bsdutils) gives the terminal.
 TEST_F(Examples, CalibrationDrawsItsProgressOnATerminal) {
-  if (std::system("command -v script > /dev/null 2>&1") != 0)
-    GTEST_SKIP() << "needs script(1) (util-linux) to run a program on a terminal";
+  if (std::system("script -qec true /dev/null < /dev/null > /dev/null 2>&1") != 0)
+    GTEST_SKIP() << "needs util-linux's script(1) to run a program on a terminal";
   const fs::path base = *dir_ / "progress";
   fs::create_directories(base);
   const std::string recording = (*dir_ / "recording").string();
   auto onTerminal = [&](const std::string& command) {
-    return run("script -qec '" + command + "' /dev/null", base);  // the session on stdout
+    return run("script -qec '" + command + "' /dev/null < /dev/null",
+               base);  // the session on stdout
   };
   const std::string calibrate = exe("HANDTRACK_CALIBRATE_EXE") + " --input " + recording +
                                 " --frames " + std::to_string(kFrames) + " --threads 2 --output ";
@@ -547,6 +545,9 @@ TEST_F(Examples, CalibrationDrawsItsProgressOnATerminal) {
             static_cast<std::size_t>(kFrames));
 }
 
+// A hand much thicker for its length than the model: without --thickness the scale takes the
+// radii and the lengths end on their lower bound, and handtrack_calibrate says to try
+// --thickness; with it, or for the default hand, it does not.
 TEST_F(Examples, CalibrateHintsAtThicknessWhenTheLengthsEndOnTheirLowerBound) {
   auto calibrate = [&](const std::string& recording, const std::string& flags) {
     const ProgramRun r =

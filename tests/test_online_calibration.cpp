@@ -139,19 +139,24 @@ TEST(OnlineShapeCalibration, CalibratesInTheBackgroundAsInTheForeground) {
             std::string::npos);
   EXPECT_NE(messageOf([&] { background.startCalibration(); }).find("has not been waited for"),
             std::string::npos);
-  const CalibrationResult direct = foreground.calibrate();  // meanwhile, on this thread
-  EXPECT_EQ(foreground.progress(), 1.0);
-  // finished() turns true by itself (the deadline only keeps a broken build from hanging);
-  // progress() meanwhile never decreases and stays within [0, 1]
+  // Meanwhile the same fit on this thread, and a third thread reading progress() while the
+  // background fit writes it: it never decreases and stays within [0, 1]. finished() turns
+  // true by itself (the deadline only keeps a broken build from hanging).
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::minutes(10);
-  double progress = 0.0;
-  while (!background.finished() && std::chrono::steady_clock::now() < deadline) {
-    const double now = background.progress();
-    EXPECT_GE(now, progress);
-    EXPECT_LE(now, 1.0);
-    progress = now;
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
-  }
+  std::thread poller([&] {
+    double progress = 0.0;
+    while (!background.finished() && std::chrono::steady_clock::now() < deadline) {
+      const double now = background.progress();
+      EXPECT_GE(now, progress);
+      EXPECT_LE(now, 1.0);
+      progress = now;
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+  });
+  EXPECT_EQ(foreground.progress(), 0.0);
+  const CalibrationResult direct = foreground.calibrate();
+  EXPECT_EQ(foreground.progress(), 1.0);
+  poller.join();
   ASSERT_TRUE(background.finished());
   EXPECT_EQ(background.progress(), 1.0);
   EXPECT_TRUE(background.calibrating());
@@ -173,7 +178,7 @@ TEST(OnlineShapeCalibration, CalibratesInTheBackgroundAsInTheForeground) {
   no_hand.startCalibration();
   const std::string m = messageOf([&] { no_hand.wait(); });
   EXPECT_NE(m.find("0 of 6 frames"), std::string::npos) << m;
-  EXPECT_LT(no_hand.progress(), 1.0);  // it failed before the rounds
+  EXPECT_EQ(no_hand.progress(), 0.0);  // it failed before its first report
   EXPECT_FALSE(no_hand.calibrating());
   EXPECT_FALSE(no_hand.calibrated());
   EXPECT_EQ(no_hand.kept(), 6);

@@ -415,8 +415,9 @@ TEST(ShapeCalibrator, DoesNotDependOnTheThreadCount) {
 }
 
 // setProgress(): reports in order, pass by pass (each pass's tracking, when there is one, then
-// its rounds, then its last pose searches), a fraction that never decreases and reaches 1 only
-// in the last report, and the same fit as without a callback.
+// its rounds, then each chosen frame's last pose search), each with the share of the planned
+// hypotheses done (here the plan is exact: 8 frames, 5 chosen in each pass), 1 only in the last
+// report, and the same fit as without a callback.
 TEST(ShapeCalibrator, ReportsItsProgressToTheEnd) {
   using Stage = CalibrationProgress::Stage;
   const Frames f = renderFrames(variant().apply(HandDescription::defaultRight()), 120, 8, 2);
@@ -429,65 +430,87 @@ TEST(ShapeCalibrator, ReportsItsProgressToTheEnd) {
   const CalibrationResult reported = calibrator.calibrate(f.observations);
   EXPECT_EQ(reported.description, plain.description);
   EXPECT_EQ(reported.evaluations, plain.evaluations);
-  const int K = static_cast<int>(reported.frames.size());
+  const int K = 5;  // min_frames 5 of the 8 (the better-fitting half is 4)
+  ASSERT_EQ(static_cast<int>(reported.frames.size()), K);
   // Per pass: 8 frames tracked (the first tracking; the second pass's re-tracking), then per
-  // round K joint searches and the shape search, then K last pose searches.
+  // round K joint searches and the shape search, then K last pose searches; the hypotheses of
+  // each report's step.
+  const double track = o.pose_particles * o.final_pose_generations;
+  const double joint = o.pose_particles * o.pose_generations;
+  const double shape = o.shape_particles * o.shape_generations * K;
   const std::size_t per_pass = 8 + static_cast<std::size_t>(o.rounds) * (K + 1) + K;
+  const double total = 2 * (8 * track + o.rounds * (K * joint + shape) + K * track);
   ASSERT_EQ(reports.size(), 2 * per_pass);
-  double last = 0.0, seconds = 0.0;
+  double done = 0.0, seconds = 0.0;
   for (std::size_t i = 0; i < reports.size(); ++i) {
     const CalibrationProgress& p = reports[i];
     const std::size_t at = i % per_pass;
     SCOPED_TRACE("report " + std::to_string(i));
     EXPECT_EQ(p.pass, static_cast<int>(i / per_pass) + 1);
     EXPECT_EQ(p.passes, 2);
+    const std::size_t rounds_end = 8 + static_cast<std::size_t>(o.rounds) * (K + 1);
     if (at < 8) {
       EXPECT_EQ(p.stage, Stage::kTracking);
       EXPECT_EQ(p.step, static_cast<int>(at) + 1);
       EXPECT_EQ(p.steps, 8);
-    } else if (at < 8 + static_cast<std::size_t>(o.rounds) * (K + 1)) {
+      done += track;
+    } else if (at < rounds_end) {
       const int in_round = static_cast<int>(at - 8) % (K + 1);
       EXPECT_EQ(p.stage, Stage::kRounds);
       EXPECT_EQ(p.step, static_cast<int>(at - 8) / (K + 1) + (in_round == K ? 1 : 0));
       EXPECT_EQ(p.steps, o.rounds);
+      done += in_round == K ? shape : joint;
     } else {
       EXPECT_EQ(p.stage, Stage::kFinal);
-      EXPECT_EQ(p.step,
-                static_cast<int>(at - 8 - static_cast<std::size_t>(o.rounds) * (K + 1)) + 1);
+      EXPECT_EQ(p.step, static_cast<int>(at - rounds_end) + 1);
       EXPECT_EQ(p.steps, K);
+      done += track;
     }
-    EXPECT_GE(p.fraction, last);
-    EXPECT_GE(p.seconds, seconds);
     if (i + 1 < reports.size()) {
-      EXPECT_LT(p.fraction, 1.0);
+      EXPECT_NEAR(p.fraction, done / total, 1e-12);
+      EXPECT_LT(p.fraction, 0.999);
     }
-    last = p.fraction;
+    EXPECT_GE(p.seconds, seconds);
     seconds = p.seconds;
   }
   EXPECT_EQ(reports.back().fraction, 1.0);
-  EXPECT_GT(reports[per_pass - 1].fraction, 0.3);  // the first pass is about half of the work
-  EXPECT_LT(reports[per_pass - 1].fraction, 0.7);
+  EXPECT_DOUBLE_EQ(done, total);
 }
 
-// An exception from the progress callback stops the calibration and leaves calibrate(); the
+// An exception from the progress callback stops the calibration wherever it is thrown (the first
+// tracking, a round, a later pass's re-tracking, the last report) and leaves calibrate(); the
 // calibrator then calibrates as a fresh one does.
 TEST(ShapeCalibrator, StopsWhenTheProgressCallbackThrows) {
+  using Stage = CalibrationProgress::Stage;
   struct Stop {};
   const Frames f = renderFrames(variant().apply(HandDescription::defaultRight()), 120, 8, 2);
-  const ShapeCalibratorOptions o = quick();
+  ShapeCalibratorOptions o = quick();
+  o.passes = 2;
+  const CalibrationResult fresh = ShapeCalibrator(o).calibrate(f.observations);
   ShapeCalibrator calibrator(o);
-  int reports = 0;
-  calibrator.setProgress([&](const CalibrationProgress& p) {
-    ++reports;
-    if (p.stage == CalibrationProgress::Stage::kRounds) throw Stop{};
-  });
-  EXPECT_THROW(calibrator.calibrate(f.observations, f.truth), Stop);
-  EXPECT_EQ(reports, 1);  // the first round's first joint search
-  calibrator.setProgress({});
-  const CalibrationResult again = calibrator.calibrate(f.observations, f.truth);
-  const CalibrationResult fresh = ShapeCalibrator(o).calibrate(f.observations, f.truth);
-  EXPECT_EQ(again.description, fresh.description);
-  EXPECT_EQ(again.evaluations, fresh.evaluations);
+  // Where to stop: the n-th report of (pass, stage), n from 1; {2, kFinal, 5}: the last one.
+  struct At {
+    int pass;
+    Stage stage;
+    int nth;
+  };
+  for (const At at : {At{1, Stage::kTracking, 1}, At{1, Stage::kRounds, 3},
+                      At{2, Stage::kTracking, 4}, At{2, Stage::kFinal, 5}}) {
+    int seen = 0;
+    bool stopped = false;
+    calibrator.setProgress([&](const CalibrationProgress& p) {
+      if (p.pass == at.pass && p.stage == at.stage && ++seen == at.nth) {
+        stopped = true;
+        throw Stop{};
+      }
+    });
+    EXPECT_THROW(calibrator.calibrate(f.observations), Stop);
+    EXPECT_TRUE(stopped);
+    calibrator.setProgress({});
+    const CalibrationResult again = calibrator.calibrate(f.observations);
+    EXPECT_EQ(again.description, fresh.description) << "stopped in pass " << at.pass;
+    EXPECT_EQ(again.evaluations, fresh.evaluations) << "stopped in pass " << at.pass;
+  }
 }
 
 TEST(ShapeCalibrator, BadInputGetsAClearError) {

@@ -243,7 +243,7 @@ struct HANDTRACK_EXPORT CalibrationResult {
 
 /// How far a calibration has come: what ShapeCalibrator::setProgress()'s callback is given,
 /// after each frame tracked, each frame's joint search of a round, each round's shape search and
-/// each pass's last pose searches.
+/// each chosen frame's last pose search.
 struct HANDTRACK_EXPORT CalibrationProgress {
   enum class Stage {
     kTracking,  ///< the frames tracked in order (calibrate(frames)' first tracking; a later
@@ -306,9 +306,9 @@ class HANDTRACK_EXPORT ShapeCalibrator {
 
   /// Calls `callback` as each calibrate() goes on (CalibrationProgress says when), on the
   /// thread that runs calibrate(), between renders: a progress line, or a way to stop. An
-  /// exception the callback throws ends the calibration and leaves calibrate() as it is; the
-  /// calibrator can calibrate again. Empty (the default): no reports. It does not change the
-  /// result.
+  /// exception the callback throws ends the calibration and propagates out of calibrate()
+  /// unchanged; the calibrator can calibrate again. Empty (the default): no reports. It does not
+  /// change the result. Not to be called from the callback itself.
   void setProgress(std::function<void(const CalibrationProgress&)> callback);
 
   /// Calibrates on `frames` (consecutive frames of one hand, as a tracker would see them). The
@@ -428,9 +428,10 @@ class HANDTRACK_EXPORT OnlineShapeCalibration {
   void startCalibration();
   /// startCalibration() ran and wait() has not.
   bool calibrating() const;
-  /// The share of the calibration under way that is done (CalibrationProgress::fraction), from
-  /// any thread, between frames while startCalibration()'s fit runs: 0 before a calibration, 1
-  /// after one that succeeded; after a failed one, what it had reached.
+  /// The share of the calibration under way that is done (CalibrationProgress::fraction): 0
+  /// before a calibration, 1 after one that succeeded; after a failed one, what it had reached.
+  /// Any thread may call it while startCalibration()'s fit runs (so long as the object is not
+  /// moved or destroyed meanwhile).
   double progress() const;
   /// The calibration startCalibration() started has ended, successfully or not: wait() returns
   /// at once. False when none was started.
