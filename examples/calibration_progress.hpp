@@ -41,4 +41,16 @@ inline void drawCalibrationProgress(const std::string& program, double fraction,
   std::fflush(stderr);
 }
 
+// Ends the progress line (a newline on stderr) when it goes out of scope, if `drawn`: after the
+// fit, and before the error that leaves it.
+struct ProgressLineEnd {
+  explicit ProgressLineEnd(bool drawn_line) : drawn(drawn_line) {}
+  bool drawn = false;
+  ProgressLineEnd(const ProgressLineEnd&) = delete;
+  ProgressLineEnd& operator=(const ProgressLineEnd&) = delete;
+  ~ProgressLineEnd() {
+    if (drawn) std::fputc('\n', stderr);
+  }
+};
+
 }  // namespace handtrack::examples

@@ -156,15 +156,12 @@ int main(int argc, char** argv) {
                                               ht::examples::progressDetail(p));
       });
     }
-    const ht::CalibrationResult result = [&] {
-      try {
-        return calibrator.calibrate(observations, poses, confidences);
-      } catch (...) {
-        if (progress) std::fprintf(stderr, "\n");  // the error on a line of its own
-        throw;
-      }
-    }();
-    if (progress) std::fprintf(stderr, "\n");
+    ht::CalibrationResult result;
+    {
+      // The line ends with the fit, or before its error.
+      const ht::examples::ProgressLineEnd end_line{progress};
+      result = calibrator.calibrate(observations, poses, confidences);
+    }
     if (const auto parent = std::filesystem::path(output).parent_path(); !parent.empty()) {
       std::filesystem::create_directories(parent);
     }

@@ -5,8 +5,8 @@
 // tracks the rest with the fit. handtrack_track waits for the fit (a progress line on a
 // terminal), and before the next frame the fit's tracker tracks the N frames again, in order,
 // from where the first tracker started, so that it goes on from a pose of its own
-// (docs/calibration.md, "The hand-over after
-// --calibrate"): the last pose tracked with the old model is no such start. The live programs
+// (docs/calibration.md, "The hand-over after --calibrate"): the last pose tracked with the old
+// model is no such start. The live programs
 // fit in the background instead: the sensor's frames go on during the fit (seconds), the old
 // model tracks them, and the fit takes over from its pose of the last one or from its own
 // initialisation, whichever fits the next frame better (takeOver(); "Live since session 22").
@@ -65,12 +65,14 @@ class OnlineCalibration {
     const int kept = online_->kept();
     if (!progress) return written(online_->calibrate(), kept);
     online_->startCalibration();
-    while (!online_->finished()) {
+    {
+      const ProgressLineEnd end_line{true};
+      while (!online_->finished()) {
+        drawCalibrationProgress(program_, online_->progress(), "");
+        std::this_thread::sleep_for(std::chrono::milliseconds(100));
+      }
       drawCalibrationProgress(program_, online_->progress(), "");
-      std::this_thread::sleep_for(std::chrono::milliseconds(100));
     }
-    drawCalibrationProgress(program_, online_->progress(), "");
-    std::fprintf(stderr, "\n");
     return written(online_->wait(), kept);
   }
 

@@ -750,9 +750,11 @@ CalibrationResult ShapeCalibrator::Impl::runPass(const std::vector<Observation>&
   const int PD = HandPose::kNumParameters;
   std::vector<std::vector<double>> frame_shapes(static_cast<std::size_t>(K));
   Eigen::VectorXd stage_lower = lower, stage_upper = upper;
-  // `done_frame(k)` after frame k's search (its progress report).
+  // `stage`: the rounds' searches (reported as `round` rounds done) or the last ones (kFinal,
+  // reported per frame).
   auto jointRound = [&](std::uint64_t round_seed, int generations, bool couple,
-                        const std::function<void(int)>& done_frame) {
+                        CalibrationProgress::Stage stage, int round) {
+    const bool last = stage == CalibrationProgress::Stage::kFinal;
     const HandModel model(
         ShapeParameters::fromVector(shape_vec.data(), options.fit_thickness).apply(pass_base));
     const TrackerOptions t;
@@ -832,7 +834,7 @@ CalibrationResult ShapeCalibrator::Impl::runPass(const std::vector<Observation>&
           HandPose::fromData(summary.best_position.data(), static_cast<std::size_t>(PD)));
       frame_shapes[kk].assign(summary.best_position.data() + PD,
                               summary.best_position.data() + PD + D);
-      done_frame(k);
+      report(stage, last ? k + 1 : round, last ? K : options.rounds, jointWork(generations));
     }
   };
 
@@ -845,10 +847,7 @@ CalibrationResult ShapeCalibrator::Impl::runPass(const std::vector<Observation>&
     for (int i = free_dims; i < D; ++i)
       stage_lower[i] = stage_upper[i] = shape_vec[static_cast<std::size_t>(i)];
     jointRound(detail::mixSeed(options.seed, static_cast<std::uint64_t>(2 * round)),
-               options.pose_generations, true, [&](int) {
-                 report(CalibrationProgress::Stage::kRounds, round, options.rounds,
-                        jointWork(options.pose_generations));
-               });
+               options.pose_generations, true, CalibrationProgress::Stage::kRounds, round);
     // The shape over all chosen frames at once, every frame's pose held (the sum of Eq. 1 over
     // the frames), the swarm seeded with the current shape and the frames' own estimates.
     const BatchObjective f = [&](const double* x, std::size_t count, std::size_t dimension,
@@ -899,10 +898,8 @@ CalibrationResult ShapeCalibrator::Impl::runPass(const std::vector<Observation>&
   for (int i = 0; i < D; ++i)
     stage_lower[i] = stage_upper[i] = shape_vec[static_cast<std::size_t>(i)];
   jointRound(detail::mixSeed(options.seed, static_cast<std::uint64_t>(2 * options.rounds)),
-             options.final_pose_generations, false, [&](int k) {
-               report(CalibrationProgress::Stage::kFinal, k + 1, K,
-                      jointWork(options.final_pose_generations));
-             });
+             options.final_pose_generations, false, CalibrationProgress::Stage::kFinal,
+             options.rounds);
   {
     Objective objective(final_model, *renderer, options.objective);
     double e = 0.0, c = 0.0;
